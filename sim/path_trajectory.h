@@ -58,6 +58,8 @@ class PathTrajectory {
   Eigen::Vector3d VelocityIng(double t_s) const;
   double duration_s() const { return duration_s_; }
   double path_length_m() const { return length_m_; }
+  // Waypoint paths: the point and unit tangent at arc length s (clamped to the path).
+  void PointAt(double s, Eigen::Vector3d* p, Eigen::Vector3d* tangent) const;
 
  private:
   struct Piece {
@@ -69,7 +71,6 @@ class PathTrajectory {
     double length = 0, s0 = 0;
   };
   double ArcLengthAt(double t_s) const;
-  void PointAt(double s, Eigen::Vector3d* p, Eigen::Vector3d* tangent) const;
 
   PathOptions opt_;
   std::vector<Piece> pieces_;

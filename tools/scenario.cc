@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 
 #include "sensors/common/atomic_file.h"
@@ -237,6 +239,169 @@ void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
   if (!p->IsValid(&why)) throw InputError(m.file() + ": " + why);
 }
 
+Eigen::Vector2d ReadXy(StrictMap& m, const std::string& key, const Eigen::Vector2d& def) {
+  std::vector<double> v;
+  m.ReadVector(key, &v, 2, -1e5, 1e5);
+  return v.empty() ? def : Eigen::Vector2d(v[0], v[1]);
+}
+
+void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
+  {
+    StrictMap o = w.Map("origin");
+    double lat = gnss::RadToDeg(s->origin.lat_rad), lon = gnss::RadToDeg(s->origin.lon_rad);
+    o.Read("lat_deg", &lat, -89.0, 89.0);
+    o.Read("lon_deg", &lon, -180.0, 180.0);
+    o.Read("h_m", &s->origin.h_m, -500.0, 9000.0);
+    o.Finish();
+    s->origin.lat_rad = gnss::DegToRad(lat);
+    s->origin.lon_rad = gnss::DegToRad(lon);
+  }
+  sim::WorldOptions& o = s->world;
+  w.ReadEnum("layout", &o.layout, {"campus", "open"});
+  o.min_ing = ReadXy(w, "min_m", o.min_ing);
+  o.max_ing = ReadXy(w, "max_m", o.max_ing);
+  w.Read("tile_m", &o.tile_m, 2.0, 500.0);
+  std::vector<std::string> surfaces;
+  for (const auto& k : sim::KnownSurfaces()) surfaces.push_back(k.name);
+  w.ReadEnum("surface", &o.default_surface, surfaces);
+  {
+    StrictMap t = w.Map("terrain");
+    t.Read("amplitude_m", &o.terrain_amplitude_m, 0.0, 20.0);
+    t.Read("wavelength_m", &o.terrain_wavelength_m, 5.0, 10000.0);
+    t.Read("cell_m", &o.terrain_cell_m, 0.25, 50.0);
+    t.Finish();
+  }
+  if (YAML::Node n = w.Node("patches")) {
+    if (!n.IsSequence()) throw InputError(w.Error("patches", "expected a list of {min_m, max_m, surface}"));
+    int i = 0;
+    for (const auto& pn : n) {
+      StrictMap pm(pn, w.file(), w.Path("patches") + "[" + std::to_string(i++) + "]");
+      sim::GroundPatch p;
+      if (!pm.Has("min_m") || !pm.Has("max_m"))
+        throw InputError(pm.Error("min_m", "expected both corners, min_m: [x, y] and max_m: [x, y]"));
+      p.min_ing = ReadXy(pm, "min_m", p.min_ing);
+      p.max_ing = ReadXy(pm, "max_m", p.max_ing);
+      pm.ReadEnum("surface", &p.surface, surfaces);
+      pm.Finish();
+      if ((p.max_ing - p.min_ing).minCoeff() <= 0.0)
+        throw InputError(pm.Error("max_m", "expected max_m greater than min_m on both axes"));
+      o.patches.push_back(p);
+    }
+  }
+  if (YAML::Node n = w.Node("buildings")) {
+    if (!n.IsSequence()) throw InputError(w.Error("buildings", "expected a list of {centre_m, size_m, yaw_deg}"));
+    o.buildings.clear();
+    o.buildings_given = true;
+    int i = 0;
+    for (const auto& bn : n) {
+      StrictMap bm(bn, w.file(), w.Path("buildings") + "[" + std::to_string(i++) + "]");
+      sim::Building b;
+      if (!bm.Has("centre_m") || !bm.Has("size_m"))
+        throw InputError(bm.Error("centre_m", "expected centre_m: [x, y] and size_m: [length, width, height]"));
+      b.centre_ing = ReadXy(bm, "centre_m", b.centre_ing);
+      std::vector<double> size;
+      bm.ReadVector("size_m", &size, 3, 0.5, 1000.0);
+      b.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
+      bm.Read("yaw_deg", &b.yaw_deg, -360.0, 360.0);
+      bm.Finish();
+      o.buildings.push_back(b);
+    }
+  }
+  w.Read("include_mjcf", &o.include_mjcf);
+  o.include_mjcf = Resolve(base_dir, o.include_mjcf);
+  w.Finish();
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(w.file() + ": " + why);
+}
+
+void ParseVehicle(StrictMap v, Scenario* s) {
+  std::vector<double> arm;
+  v.ReadVector("lever_arm_m", &arm, 3, -10.0, 10.0);
+  if (!arm.empty()) s->r_rv_inv = Eigen::Vector3d(arm[0], arm[1], arm[2]);
+  v.ReadEnum("dynamics", &s->dynamics, {"mujoco", "kinematic"});
+  sim::VehicleOptions& o = s->vehicle;
+  v.Read("mass_kg", &o.mass_kg, 10.0, 20000.0);
+  v.Read("wheel_mass_kg", &o.wheel_mass_kg, 0.1, 1000.0);
+  v.Read("wheelbase_m", &o.wheelbase_m, 0.2, 10.0);
+  v.Read("track_m", &o.track_m, 0.2, 10.0);
+  v.Read("wheel_radius_m", &o.wheel_radius_m, 0.05, 2.0);
+  v.Read("wheel_kv", &o.wheel_kv, 1.0, 1e6);
+  v.Read("wheel_torque_max_nm", &o.wheel_torque_max_nm, 0.001, 1e6);
+  v.Read("wheel_armature_kgm2", &o.wheel_armature_kgm2, 0.0, 1000.0);
+  v.Read("mast_height_m", &o.mast_height_m, 0.0, 10.0);
+  v.Read("physics_dt_s", &s->ugv.physics_dt_s, 1e-4, 0.01);
+  v.Read("tip_angle_deg", &s->ugv.tip_angle_deg, 6.0, 89.0);
+  v.Read("stuck_after_s", &s->ugv.stuck_after_s, 2.0, 3600.0);
+  {
+    StrictMap f = v.Map("follower");
+    sim::FollowerOptions& fo = s->ugv.follower;
+    f.Read("lookahead_m", &fo.lookahead_m, 0.2, 50.0);
+    f.Read("lookahead_time_s", &fo.lookahead_time_s, 0.0, 20.0);
+    f.Read("yaw_rate_kp", &fo.yaw_rate_kp, 0.0, 20.0);
+    f.Read("yaw_rate_ki", &fo.yaw_rate_ki, 0.0, 50.0);
+    f.Read("speed_ki", &fo.speed_ki, 0.0, 50.0);
+    f.Read("skid_factor", &fo.skid_factor, 1.0, 5.0);
+    f.Finish();
+  }
+  v.Finish();
+  o.r_rv_inv = s->r_rv_inv;
+  std::string why;
+  if (!o.IsValid(&why) || !s->ugv.IsValid(&why)) throw InputError(v.file() + ": " + why);
+}
+
+void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
+  YAML::Node n = m.Node("estimators");
+  if (!n) return;
+  if (!n.IsSequence() || n.size() == 0)
+    throw InputError(m.Error("estimators", "expected a non-empty list of methods or {method, label, params|params_file}"));
+  s->estimators.clear();
+  const std::vector<std::string> methods = {"spp", "doppler", "tdcp", "tdcp_batch"};
+  int i = 0;
+  for (const auto& en : n) {
+    const std::string path = "estimators[" + std::to_string(i++) + "]";
+    EstimatorRun r;
+    r.where = Where(m.file(), en.Mark().line + 1, path);
+    if (en.IsScalar()) {
+      r.method = en.Scalar();
+    } else {
+      StrictMap em(en, m.file(), path);
+      em.ReadEnum("method", &r.method, methods);
+      if (r.method.empty()) throw InputError(em.Error("method", "expected one of: spp, doppler, tdcp, tdcp_batch"));
+      em.Read("label", &r.label);
+      em.Read("params_file", &r.params_file);
+      r.params_file = Resolve(base_dir, r.params_file);
+      if (YAML::Node p = em.Node("params")) {
+        YAML::Emitter out;
+        out << p;
+        r.params_yaml = out.c_str();
+      }
+      em.Finish();
+      if (!r.params_file.empty() && !r.params_yaml.empty())
+        throw InputError(em.Error("params", "give params or params_file, not both"));
+    }
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
+      throw InputError(m.ErrorAt(en, path, "'" + r.method + "' is not one of: spp, doppler, tdcp, tdcp_batch"));
+    if (r.label.empty()) r.label = r.method;
+    bool ok = r.label.size() <= 40;
+    for (char c : r.label) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+');
+    if (!ok) throw InputError(m.ErrorAt(en, path + ".label", "expected 1 to 40 letters, digits, '_', '-' or '+'"));
+    for (const auto& e : s->estimators)
+      if (e.label == r.label)
+        throw InputError(m.ErrorAt(en, path + ".label", "label '" + r.label + "' is used twice; give each run its own label"));
+    s->estimators.push_back(r);
+  }
+}
+
+void ParseEvaluation(StrictMap e, Scenario* s) {
+  EvaluationSettings& o = s->evaluation;
+  std::vector<double> lengths;
+  e.ReadVector("segment_lengths_m", &lengths, 0, 1.0, 1e5);
+  if (!lengths.empty()) o.segment_lengths_m = lengths;
+  e.Read("segment_spacing_m", &o.segment_spacing_m, 0.5, 1e5);
+  e.Read("align", &o.align);
+  e.Finish();
+}
+
 }  // namespace
 
 Scenario ParseScenario(const std::string& text, const std::string& file, const std::string& base_dir) {
@@ -254,32 +419,18 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
   }
   m.Read("seed", &s.seed);
   s.emulator.seeds.base = s.seed;
-  {
-    StrictMap w = m.Map("world");
-    StrictMap o = w.Map("origin");
-    double lat = gnss::RadToDeg(s.origin.lat_rad), lon = gnss::RadToDeg(s.origin.lon_rad);
-    o.Read("lat_deg", &lat, -89.0, 89.0);
-    o.Read("lon_deg", &lon, -180.0, 180.0);
-    o.Read("h_m", &s.origin.h_m, -500.0, 9000.0);
-    o.Finish();
-    s.origin.lat_rad = gnss::DegToRad(lat);
-    s.origin.lon_rad = gnss::DegToRad(lon);
-    w.Finish();
-  }
-  {
-    StrictMap v = m.Map("vehicle");
-    std::vector<double> arm;
-    v.ReadVector("lever_arm_m", &arm, 3, -10.0, 10.0);
-    if (!arm.empty()) s.r_rv_inv = Eigen::Vector3d(arm[0], arm[1], arm[2]);
-    v.Finish();
-  }
+  ParseWorld(m.Map("world"), base_dir, &s);
+  ParseVehicle(m.Map("vehicle"), &s);
   ParsePath(m.Map("path"), base_dir, &s.path);
   ParseGnss(m.Map("gnss"), base_dir, &s);
   {
     StrictMap t = m.Map("truth");
     t.Read("rate_hz", &s.truth_rate_hz, 0.1, 1000.0);
+    t.Read("rtk_noise", &s.truth_rtk_noise);
     t.Finish();
   }
+  ParseEstimators(m, base_dir, &s);
+  ParseEvaluation(m.Map("evaluation"), &s);
   m.Finish();
   std::string why;
   if (!s.emulator.IsValid(&why)) throw InputError(file + ": gnss: " + why);

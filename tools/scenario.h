@@ -17,9 +17,27 @@
 #include "sensors/gnss/gps_time.h"
 #include "sensors/gnss/occlusion.h"
 #include "sensors/gnss/wgs84.h"
+#include "sim/mjcf_world.h"
 #include "sim/path_trajectory.h"
+#include "sim/ugv_sim.h"
 
 namespace gvo::tools {
+
+// One estimator run of `gvo run`: a method, a label for its folder, and
+// parameters (a params file, or YAML text written inline in the scenario).
+struct EstimatorRun {
+  std::string method;        // spp, doppler, tdcp, tdcp_batch
+  std::string label;         // output folder name; defaults to the method
+  std::string params_file;   // resolved path, or empty
+  std::string params_yaml;   // inline parameters as YAML text, or empty
+  std::string where;         // "FILE:LINE: estimators[i]" for errors
+};
+
+struct EvaluationSettings {
+  std::vector<double> segment_lengths_m = {25.0, 50.0};
+  double segment_spacing_m = 25.0;
+  bool align = false;
+};
 
 struct Scenario {
   std::string name = "default";
@@ -28,8 +46,14 @@ struct Scenario {
   uint64_t seed = 1;
   // world
   gnss::Geodetic origin{gnss::DegToRad(43.782), gnss::DegToRad(-79.466), 150.0};  // UTIAS
+  sim::WorldOptions world;
   // vehicle
   Eigen::Vector3d r_rv_inv{0.60, 0.0, 0.52};  // antenna relative to vehicle, in v (m)
+  // "mujoco": the skid-steer vehicle in the MuJoCo world (buildings block the
+  // sky by ray casting); "kinematic": the exact path, no world (for tests).
+  std::string dynamics = "mujoco";
+  sim::VehicleOptions vehicle;  // its r_rv_inv is set from r_rv_inv
+  sim::UgvSimOptions ugv;
   // path
   sim::PathOptions path;
   // gnss
@@ -40,6 +64,11 @@ struct Scenario {
   std::vector<gnss::SkySector> sky_sectors;
   // truth
   double truth_rate_hz = 4.0;
+  bool truth_rtk_noise = false;  // RTK-like noise on truth.csv: 1 cm + 1 ppm of the distance from the origin
+  // gvo run
+  std::vector<EstimatorRun> estimators = {{"spp", "spp", "", "", ""}, {"doppler", "doppler", "", "", ""},
+                                          {"tdcp", "tdcp", "", "", ""}};
+  EvaluationSettings evaluation;
 };
 
 // Reads and validates a scenario file. Throws InputError.

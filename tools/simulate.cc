@@ -1,6 +1,8 @@
 #include "tools/simulate.h"
 
 #include <chrono>
+#include <cmath>
+#include <memory>
 #include <cstdio>
 #include <set>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include "sensors/gnss/constellation.h"
 #include "sensors/gnss/rinex.h"
 #include "sim/path_trajectory.h"
+#include "sim/ugv_sim.h"
 
 #ifndef GVO_VERSION
 #define GVO_VERSION "0.0.0"
@@ -58,36 +61,140 @@ std::string RinexDate(const gnss::GpsTime& t) {
 
 }  // namespace
 
-Simulation RunSimulation(const Scenario& s) {
+void CheckPathInWorld(const Scenario& s, const sim::PathTrajectory& path) {
+  if (s.path.type != sim::PathOptions::Type::kWaypoints) return;
+  const sim::WorldOptions& w = s.world;
+  constexpr double kMargin = 2.0;
+  const std::string file = s.file.empty() ? "scenario" : s.file;
+  for (size_t i = 0; i < s.path.waypoints.size(); ++i) {
+    const Eigen::Vector3d& p = s.path.waypoints[i];
+    if (!w.Contains(p.x(), p.y(), kMargin)) {
+      char buf[400];
+      std::snprintf(buf, sizeof(buf),
+                    "path.waypoints[%zu] (%.1f, %.1f) m leaves the world: expected x in [%.1f, %.1f] and y in "
+                    "[%.1f, %.1f] m (world.min_m and world.max_m, less a %.0f m margin)",
+                    i, p.x(), p.y(), w.min_ing.x() + kMargin, w.max_ing.x() - kMargin, w.min_ing.y() + kMargin,
+                    w.max_ing.y() - kMargin, kMargin);
+      throw InputError(file + ": " + buf);
+    }
+  }
+  const auto buildings = w.EffectiveBuildings();
+  const double half_width = 0.5 * std::max(2.0 * s.vehicle.chassis_half_m.y(), s.vehicle.track_m + s.vehicle.wheel_width_m);
+  for (double d = 0.0; d <= path.path_length_m(); d += 0.25) {
+    Eigen::Vector3d p, t;
+    path.PointAt(d, &p, &t);
+    for (size_t j = 0; j < buildings.size(); ++j) {
+      const auto& b = buildings[j];
+      const double a = b.yaw_deg * 3.14159265358979323846 / 180.0;
+      const Eigen::Vector2d q = p.head<2>() - b.centre_ing;
+      const double lx = std::cos(a) * q.x() + std::sin(a) * q.y(), ly = -std::sin(a) * q.x() + std::cos(a) * q.y();
+      const double dx = std::max(0.0, std::fabs(lx) - 0.5 * b.size_m.x());
+      const double dy = std::max(0.0, std::fabs(ly) - 0.5 * b.size_m.y());
+      if (std::hypot(dx, dy) < half_width + 1.5) {
+        char buf[400];
+        std::snprintf(buf, sizeof(buf),
+                      "path.waypoints: the path passes within %.1f m of building %zu (%s) at (%.1f, %.1f) m, %.0f m "
+                      "along it; expected at least 1.5 m of clearance beside the vehicle",
+                      std::hypot(dx, dy), j, w.buildings_given ? "world.buildings" : "the campus layout", p.x(), p.y(),
+                      d);
+        throw InputError(file + ": " + buf);
+      }
+    }
+  }
+}
+
+Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   Simulation sim;
   sim.scenario = s;
   sim.frame = gnss::LocalFrame(s.origin);
   const sim::PathTrajectory path(s.path);
-  sim.duration_s = path.duration_s();
-  sim.path_length_m = path.path_length_m();
+  const bool physics = s.dynamics == "mujoco";
+  sim.physics = physics;
+  if (physics && s.path.type == sim::PathOptions::Type::kPosesFile)
+    throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
+                     ": path.type poses_file replays poses and needs vehicle.dynamics: kinematic");
+  sim::UgvRecording rec;
+  sim::ModelPtr model;
+  if (physics) {
+    CheckPathInWorld(s, path);
+    Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), t0 = Eigen::Vector3d::UnitX();
+    double yaw0 = s.path.static_heading_deg * 3.14159265358979323846 / 180.0;
+    if (s.path.type == sim::PathOptions::Type::kWaypoints) {
+      path.PointAt(0.0, &p0, &t0);
+      yaw0 = std::atan2(t0.y(), t0.x());
+    }
+    sim::VehicleOptions veh = s.vehicle;
+    veh.r_rv_inv = s.r_rv_inv;
+    sim.model = sim::BuildMjcf(s.world, veh, p0.head<2>(), yaw0, s.ugv.physics_dt_s);
+    model = sim::CompileMjcf(sim.model, s.world.include_mjcf.empty() ? (s.file.empty() ? "scenario" : s.file) + ": world"
+                                                                   : "world.include_mjcf (" + s.world.include_mjcf + ")");
+    const auto t_phys = std::chrono::steady_clock::now();
+    rec = sim::SimulateUgv(model.get(), path, s.path, s.world, veh, s.ugv,
+                           progress ? std::function<void(double)>([&](double f) { progress("physics", f); })
+                                    : std::function<void(double)>(),
+                           &sim.ugv);
+    sim.physics_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_phys).count();
+    sim.duration_s = rec.duration_s();
+    sim.path_length_m = sim.ugv.distance_m;
+  } else {
+    sim.duration_s = path.duration_s();
+    sim.path_length_m = path.path_length_m();
+  }
   const gnss::GpsTime end = s.start + sim.duration_s;
+  if (progress) progress("gnss", 0.0);
   sim.nav = LoadNavigation(s, end, &sim.constellation_source);
 
   // gnss
-  const sim::AntennaOnPath antenna(&path, sim.frame, s.start, s.r_rv_inv);
+  const sim::AntennaOnPath antenna_path(&path, sim.frame, s.start, s.r_rv_inv);
+  const sim::AntennaOnRecording antenna_rec(&rec, sim.frame, s.start, s.r_rv_inv);
+  const gnss::AntennaTrajectory& antenna =
+      physics ? static_cast<const gnss::AntennaTrajectory&>(antenna_rec) : antenna_path;
   const gnss::SectorOcclusion sectors(s.sky_sectors);
+  std::unique_ptr<sim::MujocoSkyOcclusion> rays;
+  std::vector<const gnss::SkyOcclusion*> blockers;
+  if (!s.sky_sectors.empty()) blockers.push_back(&sectors);
+  if (physics) {
+    rays = std::make_unique<sim::MujocoSkyOcclusion>(model.get(), &rec, sim.frame, s.start);
+    blockers.push_back(rays.get());
+  }
+  const gnss::AnyOcclusion occlusion(blockers);
   const auto t0 = std::chrono::steady_clock::now();
-  sim.gnss = gnss::Emulate(s.emulator, sim.nav, antenna, s.sky_sectors.empty() ? nullptr : &sectors, s.start, end);
+  sim.gnss = gnss::Emulate(s.emulator, sim.nav, antenna, blockers.empty() ? nullptr : &occlusion, s.start, end);
   sim.emulate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (rays) {
+    sim.occlusion_rays = rays->rays();
+    sim.blocked_by = rays->blocked_by();
+  }
 
-  // truth: the vehicle frame in ECEF at the truth rate
+  // truth: the vehicle frame in ECEF at the truth rate, with optional RTK-like noise
+  Rng truth_rng(DeriveSeed(s.seed, "truth_rtk_noise"));
   const double dt = 1.0 / s.truth_rate_hz;
   const Eigen::Matrix3d C_eg = sim.frame.C_ge().transpose();
   const long n = static_cast<long>(std::floor(sim.duration_s / dt + 1e-9)) + 1;
   for (long k = 0; k < n; ++k) {
     const double t = k * dt;
-    const sim::VehiclePose p = path.PoseAt(t);
+    Eigen::Vector3d r_ing;
+    Eigen::Matrix3d C_gv;
+    if (physics) {
+      const sim::UgvSample p = rec.PoseAt(t);
+      r_ing = p.r_vg_ing;
+      C_gv = p.q_gv.toRotationMatrix();
+    } else {
+      const sim::VehiclePose p = path.PoseAt(t);
+      r_ing = p.r_vg_ing;
+      C_gv = p.C_gv;
+    }
+    if (s.truth_rtk_noise) {
+      const double sigma = 0.01 + 1e-6 * r_ing.norm();
+      r_ing += sigma * Eigen::Vector3d(truth_rng.Normal(), truth_rng.Normal(), truth_rng.Normal());
+    }
     TruthSample ts;
     ts.t = s.start + t;
-    ts.r_ve_ine = sim.frame.EcefFromEnu(p.r_vg_ing);
-    ts.q_ev = Eigen::Quaterniond(C_eg * p.C_gv);
+    ts.r_ve_ine = sim.frame.EcefFromEnu(r_ing);
+    ts.q_ev = Eigen::Quaterniond(C_eg * C_gv);
     sim.truth.push_back(ts);
   }
+  if (progress) progress("gnss", 1.0);
   return sim;
 }
 
@@ -101,6 +208,7 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
   gnss::WriteRinexObs(stage.PathOf("gnss/obs.rnx"), sim.gnss.obs, ro);
   gnss::WriteRinexNav(stage.PathOf("gnss/nav.rnx"), sim.nav, ro);
   WriteFileAtomically(stage.PathOf("truth.csv"), FormatTruthCsv(sim.truth));
+  if (sim.physics) sim::WriteMjcf(sim.model, stage.PathOf("sim"));
 
   std::ostringstream m;
   m.precision(12);
@@ -120,6 +228,25 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
     << "\"\n";
   m << "truth:\n  rate_hz: " << s.truth_rate_hz << "\n  frame: \"vehicle v in ECEF (q = C_ev)\"\n";
   m << "path:\n  duration_s: " << sim.duration_s << "\n  length_m: " << sim.path_length_m << "\n";
+  m << "truth_rtk_noise: " << (s.truth_rtk_noise ? "true" : "false") << "\n";
+  m << "dynamics: \"" << s.dynamics << "\"\n";
+  if (sim.physics) {
+    const sim::UgvDiagnostics& u = sim.ugv;
+    m << "physics:\n  model: \"sim/world.xml\"\n  dt_s: " << s.ugv.physics_dt_s << "\n  steps: " << u.steps
+      << "\n  path_progress_m: " << u.progress_m << "\n  path_length_m: " << u.path_length_m
+      << "\n  cross_track_rms_m: " << u.cross_track_rms_m << "\n  cross_track_max_m: " << u.cross_track_max_m
+      << "\n  lateral_speed_rms_mps: " << u.lateral_rms_mps << "\n  lateral_speed_max_mps: " << u.lateral_max_mps
+      << "\n  forward_slip_rms: " << u.forward_slip_rms << "\n  wheel_odometry_end_error_m: " << u.wheel_odometry_error_m
+      << "\n  wheel_odometry_end_heading_error_deg: " << u.wheel_odometry_heading_deg
+      << "\n  occlusion_rays: " << sim.occlusion_rays << "\n  rays_blocked_by:";
+    if (sim.blocked_by.empty()) m << " {}";
+    m << "\n";
+    for (const auto& kv : sim.blocked_by) m << "    " << kv.first << ": " << kv.second << "\n";
+    m << "warnings:";
+    if (u.warnings.empty()) m << " []";
+    m << "\n";
+    for (const auto& wn : u.warnings) m << "  - \"" << wn << "\"\n";
+  }
   WriteFileAtomically(stage.PathOf("meta.yaml"), m.str());
   stage.Commit();
 }

@@ -1,6 +1,8 @@
 // `gvo simulate`: scenario -> vehicle trajectory -> GNSS emulation -> DATASET.
 #pragma once
 
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -21,10 +23,24 @@ struct Simulation {
   double duration_s = 0.0;
   double path_length_m = 0.0;
   double emulate_ms = 0.0;           // wall time of the GNSS emulation
+  // MuJoCo runs (dynamics: mujoco)
+  bool physics = false;
+  sim::MjcfModel model;              // the world and vehicle (written to DATASET/sim/)
+  sim::UgvDiagnostics ugv;           // tracking, slip, speed and warnings
+  long occlusion_rays = 0;
+  std::map<std::string, long> blocked_by;  // rays blocked, by what
+  double physics_ms = 0.0;
 };
 
+// Progress of a long simulation: stage name and fraction done.
+using ProgressFn = std::function<void(const std::string&, double)>;
+
 // Runs the scenario in memory. Throws InputError on bad input.
-Simulation RunSimulation(const Scenario& scenario);
+Simulation RunSimulation(const Scenario& scenario, const ProgressFn& progress = nullptr);
+
+// Checks that a waypoint path stays inside the world and clear of its
+// buildings (by 1.5 m). Throws InputError naming the waypoint or the leg.
+void CheckPathInWorld(const Scenario& scenario, const sim::PathTrajectory& path);
 // Writes the DATASET folder (staged, then renamed into place).
 void WriteDataset(const std::string& dir, const Simulation& sim);
 

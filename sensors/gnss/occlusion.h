@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -58,6 +59,21 @@ class SectorOcclusion : public SkyOcclusion {
 
  private:
   std::vector<SkySector> sectors_;
+};
+
+// Blocked if any of several occluders blocks (sky sectors and the MuJoCo scene).
+class AnyOcclusion : public SkyOcclusion {
+ public:
+  explicit AnyOcclusion(std::vector<const SkyOcclusion*> parts) : parts_(std::move(parts)) {}
+  bool IsBlocked(const GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
+                 const Eigen::Vector3d& u_los_ecef) const override {
+    for (const SkyOcclusion* p : parts_)
+      if (p->IsBlocked(t, r_antenna_ecef, u_los_ecef)) return true;
+    return false;
+  }
+
+ private:
+  std::vector<const SkyOcclusion*> parts_;
 };
 
 }  // namespace gvo::gnss

@@ -18,6 +18,7 @@ namespace {
 
 // A 250 m drive at 1 m/s with corners, after a 5 s standstill.
 const char* kDrive =
+    "vehicle: {dynamics: kinematic}\n"
     "path: {waypoints: [[0, 0], [70, 0], [70, 50], [10, 50], [10, 15], [50, 15]], speed_mps: 1.0}\n";
 
 tools::Simulation Simulate(const std::string& extra) {
@@ -105,7 +106,7 @@ TEST(TdcpOdometry, DefaultErrorBudgetBeatsDopplerIntegration) {
 
 TEST(TdcpOdometry, StaticReceiverStaysPut) {
   const auto sim = tools::RunSimulation(tools::ParseScenario(
-      "path: {type: static, duration_s: 120}\ngnss: {errors: {all_enabled: false, noise: {enabled: true}}}\n", "s.yaml", ""));
+      "vehicle: {dynamics: kinematic}\npath: {type: static, duration_s: 120}\ngnss: {errors: {all_enabled: false, noise: {enabled: true}}}\n", "s.yaml", ""));
   TdcpOptions opt;
   opt.troposphere = false;  // the emulated sky has no atmosphere here
   opt.spp.troposphere = opt.spp.ionosphere = false;

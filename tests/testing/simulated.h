@@ -21,12 +21,15 @@ struct SimData {
   std::vector<est::EpochMeasurements> epochs;  // parallel to sim.gnss.truth
 };
 
+// The estimator tests drive the exact kinematic path: the physics is tested in tests/sim.
+inline const std::string kKinematic = "vehicle: {dynamics: kinematic}\n";
+
 inline const SimData& Simulated(const std::string& yaml) {
   static std::map<std::string, std::unique_ptr<SimData>> cache;
   auto& slot = cache[yaml];
   if (!slot) {
     slot = std::make_unique<SimData>();
-    slot->sim = tools::RunSimulation(tools::ParseScenario(yaml, "test_scenario.yaml", ""));
+    slot->sim = tools::RunSimulation(tools::ParseScenario(kKinematic + yaml, "test_scenario.yaml", ""));
     slot->epochs = est::SelectL1(slot->sim.gnss.obs, est::SystemsOptions{});
     EXPECT_EQ(slot->epochs.size(), slot->sim.gnss.truth.size());
   }

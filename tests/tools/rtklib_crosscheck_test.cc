@@ -38,7 +38,7 @@ struct SppResult {
 SppResult RunSpp(const std::string& name, const std::string& scenario_text, bool rtk_atmosphere_models) {
   const fs::path dir = fs::temp_directory_path() / ("gvo_rtklib_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const Scenario s = ParseScenario(scenario_text, name + ".yaml", dir.string());
+  const Scenario s = ParseScenario("vehicle: {dynamics: kinematic}\n" + scenario_text, name + ".yaml", dir.string());
   const Simulation sim = RunSimulation(s);
   WriteDataset((dir / "ds").string(), sim);
   const std::string conf = (dir / "spp.conf").string();

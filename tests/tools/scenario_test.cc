@@ -327,7 +327,13 @@ TEST(Scenario, DocsListEveryKeyTheParserKnows) {
                                    "gnss: {occlusion: {zz_unknown: 1}}",
                                    "gnss: {occlusion: {sectors: [{zz_unknown: 1}]}}",
                                    "gnss: {dropouts: [{zz_unknown: 1}]}",
-                                   "gnss: {seeds: {zz_unknown: 1}}"};
+                                   "gnss: {seeds: {zz_unknown: 1}}",
+                                   "world: {terrain: {zz_unknown: 1}}",
+                                   "world: {patches: [{min_m: [0, 0], max_m: [1, 1], zz_unknown: 1}]}",
+                                   "world: {buildings: [{centre_m: [0, 0], size_m: [1, 1, 1], zz_unknown: 1}]}",
+                                   "vehicle: {follower: {zz_unknown: 1}}",
+                                   "estimators: [{method: tdcp, zz_unknown: 1}]",
+                                   "evaluation: {zz_unknown: 1}"};
   for (const char* model : {"receiver_clock", "orbit", "satellite_clock", "troposphere", "ionosphere", "multipath",
                             "noise", "cycle_slips"})
     maps.push_back(std::string("gnss: {errors: {") + model + ": {zz_unknown: 1}}}");

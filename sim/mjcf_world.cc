@@ -1,0 +1,354 @@
+#include "sim/mjcf_world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include <mujoco/mujoco.h>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+
+namespace gvo::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool Finite(const Eigen::Vector2d& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+
+// A number for MJCF, shortest round-trip form.
+std::string N(double x) {
+  std::ostringstream s;
+  s.precision(10);
+  s << (std::fabs(x) < 1e-12 ? 0.0 : x);
+  return s.str();
+}
+std::string V(const Eigen::Vector3d& v) { return N(v.x()) + " " + N(v.y()) + " " + N(v.z()); }
+
+// Breakpoints along one axis: the regular tile grid plus every patch edge.
+std::vector<double> Breaks(double lo, double hi, double tile, const std::vector<double>& extra) {
+  std::set<double> b;
+  const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / tile - 1e-9)));
+  for (int i = 0; i <= n; ++i) b.insert(std::min(hi, lo + i * tile));
+  for (double e : extra)
+    if (e > lo && e < hi) b.insert(e);
+  std::vector<double> out;
+  for (double x : b)
+    if (out.empty() || x - out.back() > 0.05) out.push_back(x);  // merge slivers
+  if (out.back() < hi) out.back() = hi;
+  return out;
+}
+
+// MuJoCo's custom height-field file: int32 nrow, int32 ncol, float32 data,
+// row-major, row 0 at -y and column 0 at -x (checked in the tests by rays).
+std::string HfieldBytes(int nrow, int ncol, const std::vector<float>& data) {
+  std::string bytes(8 + 4 * data.size(), '\0');
+  const int32_t hdr[2] = {nrow, ncol};
+  std::memcpy(bytes.data(), hdr, 8);
+  std::memcpy(bytes.data() + 8, data.data(), 4 * data.size());
+  return bytes;
+}
+
+}  // namespace
+
+const std::vector<Surface>& KnownSurfaces() {
+  static const std::vector<Surface> kSurfaces = {{"pavement", 0.9}, {"grass", 0.55}, {"snow_grass", 0.35}};
+  return kSurfaces;
+}
+
+std::vector<Building> CampusBuildings() {
+  // centre (x, y), size (x, y, height), yaw
+  return {
+      {{40.0, 72.0}, {70.0, 16.0, 20.0}, 0.0},    // north hall
+      {{-22.0, 30.0}, {14.0, 60.0, 18.0}, 0.0},   // west laboratories
+      {{97.0, 25.0}, {14.0, 34.0, 30.0}, 0.0},    // east tower
+      {{35.0, -24.0}, {50.0, 12.0, 12.0}, 0.0},   // south block
+      {{85.0, 70.0}, {16.0, 16.0, 14.0}, 30.0},   // north-east residence
+  };
+}
+
+std::vector<Building> WorldOptions::EffectiveBuildings() const {
+  if (buildings_given) return buildings;
+  return layout == "campus" ? CampusBuildings() : std::vector<Building>{};
+}
+
+bool WorldOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (layout != "campus" && layout != "open") return fail("world.layout must be campus or open");
+  if (!Finite(min_ing) || !Finite(max_ing) || (max_ing - min_ing).minCoeff() < 10.0 ||
+      (max_ing - min_ing).maxCoeff() > 5000.0)
+    return fail("world extent: max must exceed min by 10 m to 5 km on both axes");
+  if (!(tile_m >= 2.0 && tile_m <= 500.0)) return fail("world.tile_m must be in [2, 500]");
+  if (!(terrain_cell_m >= 0.25 && terrain_cell_m <= tile_m)) return fail("world.terrain.cell_m must be in [0.25, tile_m]");
+  if (!(terrain_amplitude_m >= 0.0 && terrain_amplitude_m <= 20.0))
+    return fail("world.terrain.amplitude_m must be in [0, 20]");
+  if (!(terrain_wavelength_m >= 5.0 && terrain_wavelength_m <= 10000.0))
+    return fail("world.terrain.wavelength_m must be in [5, 10000]");
+  auto known = [](const std::string& s) {
+    for (const auto& k : KnownSurfaces())
+      if (k.name == s) return true;
+    return false;
+  };
+  if (!known(default_surface)) return fail("world.surface '" + default_surface + "' is not pavement, grass or snow_grass");
+  for (size_t i = 0; i < patches.size(); ++i) {
+    const auto& p = patches[i];
+    if (!Finite(p.min_ing) || !Finite(p.max_ing) || (p.max_ing - p.min_ing).minCoeff() <= 0.0)
+      return fail("world.patches[" + std::to_string(i) + "]: max must exceed min on both axes");
+    if (!known(p.surface))
+      return fail("world.patches[" + std::to_string(i) + "].surface '" + p.surface +
+                  "' is not pavement, grass or snow_grass");
+  }
+  for (size_t i = 0; i < buildings.size(); ++i) {
+    const auto& b = buildings[i];
+    if (!Finite(b.centre_ing) || !(b.size_m.minCoeff() >= 0.5) || !(b.size_m.maxCoeff() <= 1000.0))
+      return fail("world.buildings[" + std::to_string(i) + "]: sizes must be in [0.5, 1000] m");
+  }
+  return true;
+}
+
+double WorldOptions::HeightAt(double x, double y) const {
+  if (terrain_amplitude_m <= 0.0) return 0.0;
+  const double k = 2.0 * kPi / terrain_wavelength_m;
+  // Peak |h| <= amplitude; slopes <= amplitude * k * 1.2.
+  const double h = 0.5 * std::sin(k * x + 0.7) * std::cos(0.77 * k * y) + 0.3 * std::sin(1.25 * k * (x + y) + 2.1) +
+                   0.2 * std::cos(0.6 * k * (x - 0.5 * y));
+  return terrain_amplitude_m * h;
+}
+
+const Surface& WorldOptions::SurfaceAt(double x, double y) const {
+  std::string name = default_surface;
+  for (const auto& p : patches)
+    if (x >= p.min_ing.x() && x <= p.max_ing.x() && y >= p.min_ing.y() && y <= p.max_ing.y()) name = p.surface;
+  for (const auto& s : KnownSurfaces())
+    if (s.name == name) return s;
+  return KnownSurfaces().front();
+}
+
+bool WorldOptions::Contains(double x, double y, double margin) const {
+  return x >= min_ing.x() + margin && x <= max_ing.x() - margin && y >= min_ing.y() + margin &&
+         y <= max_ing.y() - margin;
+}
+
+bool VehicleOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(mass_kg >= 10.0 && mass_kg <= 20000.0)) return fail("vehicle.mass_kg must be in [10, 20000]");
+  if (!(wheel_mass_kg > 0.0 && 4.0 * wheel_mass_kg < 0.8 * mass_kg))
+    return fail("vehicle.wheel_mass_kg must be positive and the four wheels under 80 % of the mass");
+  if (!(wheelbase_m >= 0.2 && wheelbase_m <= 10.0)) return fail("vehicle.wheelbase_m must be in [0.2, 10]");
+  if (!(track_m >= 0.2 && track_m <= 10.0)) return fail("vehicle.track_m must be in [0.2, 10]");
+  if (!(wheel_radius_m >= 0.05 && wheel_radius_m <= 2.0)) return fail("vehicle.wheel_radius_m must be in [0.05, 2]");
+  if (!(wheel_width_m >= 0.02 && wheel_width_m < track_m)) return fail("vehicle.wheel_width_m must be in [0.02, track)");
+  if (!(chassis_half_m.minCoeff() > 0.01)) return fail("vehicle chassis sizes must be positive");
+  if (!(wheel_armature_kgm2 >= 0.0 && wheel_armature_kgm2 <= 1000.0))
+    return fail("vehicle.wheel_armature_kgm2 must be in [0, 1000]");
+  if (!(wheel_kv > 0.0 && wheel_torque_max_nm > 0.0 && wheel_speed_max_radps > 0.0))
+    return fail("vehicle wheel gains and limits must be positive");
+  if (!(camera_baseline_m > 0.0 && camera_baseline_m < 5.0)) return fail("camera baseline must be in (0, 5) m");
+  if (!(camera_fovy_deg > 1.0 && camera_fovy_deg < 170.0)) return fail("camera fovy must be in (1, 170) deg");
+  return true;
+}
+
+MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen::Vector2d& start, double yaw,
+                    double dt) {
+  MjcfModel model;
+  // The explicit velocity servo of a wheel in the air is stable while kv dt / I < 2.
+  const double wheel_inertia = v.wheel_armature_kgm2 + 0.5 * v.wheel_mass_kg * v.wheel_radius_m * v.wheel_radius_m;
+  if (v.wheel_kv * dt / wheel_inertia >= 1.5)
+    throw InputError("vehicle: wheel_kv " + N(v.wheel_kv) + " is too stiff for physics_dt_s " + N(dt) +
+                     " and a wheel inertia of " + N(wheel_inertia) +
+                     " kg m^2; expected kv * dt / inertia < 1.5 (raise wheel_armature_kgm2 or lower wheel_kv)");
+  std::ostringstream x;
+  const Eigen::Vector2d centre = 0.5 * (w.min_ing + w.max_ing);
+  const double extent = 0.5 * (w.max_ing - w.min_ing).norm();
+  x << "<mujoco model=\"gvo_campus\">\n"
+    << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
+    << "  <option timestep=\"" << N(dt) << "\" integrator=\"Euler\" gravity=\"0 0 -9.81\"/>\n"
+    // Depth precision near the cameras: see MEASURED.md (the extent sets znear and zfar).
+    << "  <statistic extent=\"" << N(std::min(extent, 100.0)) << "\" center=\"" << N(centre.x()) << " "
+    << N(centre.y()) << " 0\"/>\n"
+    << "  <visual>\n    <quality offsamples=\"0\"/>\n    <map znear=\"0.002\" zfar=\"30\"/>\n"
+    << "    <global offwidth=\"512\" offheight=\"384\"/>\n  </visual>\n"
+    ;
+  x << "  <asset>\n"
+    << "    <texture name=\"sky\" type=\"skybox\" builtin=\"gradient\" rgb1=\"0.55 0.7 0.9\" rgb2=\"0.95 0.97 1\" "
+       "width=\"256\" height=\"256\"/>\n"
+    << "    <texture name=\"facade\" type=\"cube\" builtin=\"flat\" mark=\"random\" random=\"0.08\" rgb1=\"0.62 0.55 "
+       "0.5\" rgb2=\"0.3 0.3 0.3\" markrgb=\"0.95 0.95 0.9\" width=\"512\" height=\"512\"/>\n"
+    << "    <material name=\"facade\" texture=\"facade\" texuniform=\"true\" texrepeat=\"0.2 0.2\"/>\n"
+    << "    <texture name=\"ground\" type=\"2d\" builtin=\"checker\" mark=\"random\" random=\"0.05\" "
+       "rgb1=\"0.42 0.42 0.4\" rgb2=\"0.36 0.36 0.35\" markrgb=\"0.7 0.7 0.7\" width=\"512\" height=\"512\"/>\n"
+    << "    <material name=\"pavement\" texture=\"ground\" texrepeat=\"8 8\"/>\n"
+    << "    <material name=\"grass\" rgba=\"0.3 0.5 0.25 1\"/>\n"
+    << "    <material name=\"snow_grass\" rgba=\"0.88 0.9 0.92 1\"/>\n"
+    << "    <material name=\"body\" rgba=\"0.85 0.75 0.1 1\"/>\n"
+    << "    <material name=\"tyre\" rgba=\"0.1 0.1 0.1 1\"/>\n";
+
+  // terrain tiles
+  std::vector<double> ex, ey;
+  for (const auto& p : w.patches) {
+    ex.push_back(p.min_ing.x());
+    ex.push_back(p.max_ing.x());
+    ey.push_back(p.min_ing.y());
+    ey.push_back(p.max_ing.y());
+  }
+  const std::vector<double> bx = Breaks(w.min_ing.x(), w.max_ing.x(), w.tile_m, ex);
+  const std::vector<double> by = Breaks(w.min_ing.y(), w.max_ing.y(), w.tile_m, ey);
+  std::ostringstream geoms;
+  int tile = 0;
+  for (size_t j = 0; j + 1 < by.size(); ++j) {
+    for (size_t i = 0; i + 1 < bx.size(); ++i, ++tile) {
+      const double x0 = bx[i], x1 = bx[i + 1], y0 = by[j], y1 = by[j + 1];
+      const Surface& surf = w.SurfaceAt(0.5 * (x0 + x1), 0.5 * (y0 + y1));
+      const std::string name = "ground_" + std::to_string(tile);
+      const std::string fr = N(surf.friction) + " 0.005 0.0001";
+      const int ncol = std::max(2, static_cast<int>(std::ceil((x1 - x0) / w.terrain_cell_m - 1e-9)) + 1);
+      const int nrow = std::max(2, static_cast<int>(std::ceil((y1 - y0) / w.terrain_cell_m - 1e-9)) + 1);
+      std::vector<float> h(static_cast<size_t>(nrow) * ncol);
+      double hmin = 1e300, hmax = -1e300;
+      for (int r = 0; r < nrow; ++r)
+        for (int c = 0; c < ncol; ++c) {
+          const double z = w.HeightAt(x0 + (x1 - x0) * c / (ncol - 1), y0 + (y1 - y0) * r / (nrow - 1));
+          hmin = std::min(hmin, z);
+          hmax = std::max(hmax, z);
+        }
+      const double range = hmax - hmin;
+      if (range < 1e-4) {  // flat: a box whose top is the ground
+        geoms << "    <geom name=\"" << name << "\" type=\"box\" pos=\"" << N(0.5 * (x0 + x1)) << " "
+              << N(0.5 * (y0 + y1)) << " " << N(hmin - 0.25) << "\" size=\"" << N(0.5 * (x1 - x0)) << " "
+              << N(0.5 * (y1 - y0)) << " 0.25\" friction=\"" << fr << "\" material=\"" << surf.name << "\"/>\n";
+        continue;
+      }
+      for (int r = 0; r < nrow; ++r)
+        for (int c = 0; c < ncol; ++c)
+          h[static_cast<size_t>(r) * ncol + c] = static_cast<float>(
+              (w.HeightAt(x0 + (x1 - x0) * c / (ncol - 1), y0 + (y1 - y0) * r / (nrow - 1)) - hmin) / range);
+      const std::string file = "terrain_" + std::to_string(tile) + ".bin";
+      model.files.emplace_back(file, HfieldBytes(nrow, ncol, h));
+      x << "    <hfield name=\"" << name << "\" file=\"" << file << "\" size=\"" << N(0.5 * (x1 - x0)) << " "
+        << N(0.5 * (y1 - y0)) << " " << N(range) << " 0.5\"/>\n";
+      geoms << "    <geom name=\"" << name << "\" type=\"hfield\" hfield=\"" << name << "\" pos=\""
+            << N(0.5 * (x0 + x1)) << " " << N(0.5 * (y0 + y1)) << " " << N(hmin) << "\" friction=\"" << fr
+            << "\" material=\"" << surf.name << "\"/>\n";
+    }
+  }
+  x << "  </asset>\n";
+  if (!w.include_mjcf.empty()) {
+    model.include_mjcf = std::filesystem::absolute(w.include_mjcf).string();
+    x << "  <include file=\"" << model.include_mjcf << "\"/>\n";
+  }
+
+  x << "  <worldbody>\n"
+    << "    <light name=\"sun\" directional=\"true\" pos=\"0 0 50\" dir=\"0.3 0.2 -1\" diffuse=\"0.8 0.8 0.8\" "
+       "castshadow=\"false\"/>\n"
+    << geoms.str();
+  const auto buildings = w.EffectiveBuildings();
+  for (size_t i = 0; i < buildings.size(); ++i) {
+    const auto& b = buildings[i];
+    // Buildings stand on the lowest point of their footprint's corners and reach 1 m below it.
+    double base = 1e300;
+    for (double sx : {-0.5, 0.5})
+      for (double sy : {-0.5, 0.5}) {
+        const double a = b.yaw_deg * kPi / 180.0;
+        const double px = b.centre_ing.x() + std::cos(a) * sx * b.size_m.x() - std::sin(a) * sy * b.size_m.y();
+        const double py = b.centre_ing.y() + std::sin(a) * sx * b.size_m.x() + std::cos(a) * sy * b.size_m.y();
+        base = std::min(base, w.HeightAt(px, py));
+      }
+    const double hz = 0.5 * (b.size_m.z() + 1.0);
+    x << "    <geom name=\"building_" << i << "\" type=\"box\" pos=\"" << N(b.centre_ing.x()) << " "
+      << N(b.centre_ing.y()) << " " << N(base - 1.0 + hz) << "\" size=\"" << N(0.5 * b.size_m.x()) << " "
+      << N(0.5 * b.size_m.y()) << " " << N(hz) << "\" euler=\"0 0 " << N(b.yaw_deg * kPi / 180.0)
+      << "\" material=\"facade\"/>\n";
+  }
+
+  // the vehicle
+  const double z0 = w.HeightAt(start.x(), start.y()) + v.wheel_radius_m + 0.02;
+  const double chassis_mass = v.mass_kg - 4.0 * v.wheel_mass_kg - 8.0;  // mast and sensors: 8 kg
+  x << "    <body name=\"" << kVehicleBody << "\" pos=\"" << N(start.x()) << " " << N(start.y()) << " " << N(z0)
+    << "\" euler=\"0 0 " << N(yaw) << "\">\n"
+    << "      <freejoint name=\"vehicle_free\"/>\n"
+    << "      <geom name=\"chassis\" type=\"box\" size=\"" << V(v.chassis_half_m) << "\" pos=\"0 0 "
+    << N(v.chassis_centre_z_m) << "\" mass=\"" << N(chassis_mass) << "\" material=\"body\" friction=\"0.5 0.005 0.0001\"/>\n"
+    << "      <geom name=\"mast\" type=\"cylinder\" fromto=\"" << V(v.mast_base_inv) << " "
+    << V(v.mast_base_inv + Eigen::Vector3d(0, 0, v.mast_height_m)) << "\" size=\"" << N(v.mast_radius_m)
+    << "\" mass=\"5\" rgba=\"0.2 0.2 0.2 1\"/>\n";
+  const Eigen::Vector3d cam_r = v.r_cv_inv - Eigen::Vector3d(0, v.camera_baseline_m, 0);
+  const Eigen::Vector3d bar_c = 0.5 * (v.r_cv_inv + cam_r);
+  x << "      <geom name=\"camera_bar\" type=\"box\" pos=\"" << V(bar_c - Eigen::Vector3d(0.03, 0, 0)) << "\" size=\"0.03 "
+    << N(0.5 * v.camera_baseline_m + 0.04) << " 0.025\" mass=\"3\" rgba=\"0.15 0.15 0.15 1\"/>\n"
+    << "      <geom name=\"antenna\" type=\"cylinder\" pos=\"" << V(v.r_rv_inv - Eigen::Vector3d(0, 0, 0.01))
+    << "\" size=\"0.08 0.01\" mass=\"0\" contype=\"0\" conaffinity=\"0\" group=\"" << kVisualOnlyGroup
+    << "\" rgba=\"0.9 0.9 0.9 1\"/>\n"
+    << "      <site name=\"" << kAntennaSite << "\" pos=\"" << V(v.r_rv_inv) << "\" size=\"0.02\"/>\n"
+    << "      <site name=\"" << kCameraLeft << "\" pos=\"" << V(v.r_cv_inv) << "\" size=\"0.015\"/>\n"
+    << "      <site name=\"" << kCameraRight << "\" pos=\"" << V(cam_r) << "\" size=\"0.015\"/>\n"
+    // MuJoCo cameras look along -z with y up: x_cam = -y_v (right), y_cam = z_v (up).
+    << "      <camera name=\"" << kCameraLeft << "\" pos=\"" << V(v.r_cv_inv) << "\" xyaxes=\"0 -1 0 0 0 1\" fovy=\""
+    << N(v.camera_fovy_deg) << "\"/>\n"
+    << "      <camera name=\"" << kCameraRight << "\" pos=\"" << V(cam_r) << "\" xyaxes=\"0 -1 0 0 0 1\" fovy=\""
+    << N(v.camera_fovy_deg) << "\"/>\n";
+  const double wx[4] = {0.5, 0.5, -0.5, -0.5}, wy[4] = {0.5, -0.5, 0.5, -0.5};
+  for (int i = 0; i < 4; ++i) {
+    x << "      <body name=\"" << kWheelNames[i] << "\" pos=\"" << N(wx[i] * v.wheelbase_m) << " "
+      << N(wy[i] * v.track_m) << " 0\">\n"
+      << "        <joint name=\"" << kWheelNames[i] << "\" type=\"hinge\" axis=\"0 1 0\" damping=\"1\" armature=\"" << N(v.wheel_armature_kgm2) << "\"/>\n"
+      << "        <geom name=\"" << kWheelNames[i] << "\" type=\"cylinder\" size=\"" << N(v.wheel_radius_m) << " "
+      << N(0.5 * v.wheel_width_m) << "\" euler=\"1.5707963267949 0 0\" mass=\"" << N(v.wheel_mass_kg)
+      // the ground sets the friction: MuJoCo takes the larger of the two geoms'
+      << "\" friction=\"0.05 0.005 0.0001\" condim=\"3\" material=\"tyre\"/>\n"
+      << "      </body>\n";
+  }
+  x << "    </body>\n  </worldbody>\n  <actuator>\n";
+  for (const char* wn : kWheelNames)
+    x << "    <velocity name=\"" << wn << "\" joint=\"" << wn << "\" kv=\"" << N(v.wheel_kv) << "\" ctrlrange=\""
+      << N(-v.wheel_speed_max_radps) << " " << N(v.wheel_speed_max_radps) << "\" forcerange=\""
+      << N(-v.wheel_torque_max_nm) << " " << N(v.wheel_torque_max_nm) << "\"/>\n";
+  x << "  </actuator>\n</mujoco>\n";
+  model.xml = x.str();
+  return model;
+}
+
+void MjModelDeleter::operator()(mjModel* m) const { mj_deleteModel(m); }
+
+ModelPtr CompileMjcf(const MjcfModel& model, const std::string& what) {
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  auto add = [&](const std::string& name, const std::string& bytes) {
+    if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(bytes.size())) != 0) {
+      mj_deleteVFS(&vfs);
+      throw std::runtime_error("MuJoCo virtual file system is full (" + name + ")");
+    }
+    const int i = mj_findFileVFS(&vfs, name.c_str());
+    std::memcpy(vfs.filedata[i], bytes.data(), bytes.size());
+  };
+  add("world.xml", model.xml);
+  for (const auto& f : model.files) add(f.first, f.second);
+  char err[2000] = "";
+  mjModel* m = mj_loadXML("world.xml", &vfs, err, sizeof(err));
+  mj_deleteVFS(&vfs);
+  if (!m) {
+    std::string msg = err;
+    while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
+    for (auto& c : msg)
+      if (c == '\n') c = ' ';
+    throw InputError(what + ": MuJoCo could not load the model: " + msg);
+  }
+  return ModelPtr(m);
+}
+
+void WriteMjcf(const MjcfModel& model, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  WriteFileAtomically(dir + "/world.xml", model.xml);
+  for (const auto& f : model.files) WriteFileAtomically(dir + "/" + f.first, f.second);
+}
+
+}  // namespace gvo::sim

@@ -1,0 +1,253 @@
+#include "sim/ugv_sim.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include <mujoco/mujoco.h>
+
+namespace gvo::sim {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+std::string Fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), f, a, b, c, d);
+  return buf;
+}
+
+int Id(const mjModel* m, mjtObj type, const char* name) {
+  const int id = mj_name2id(m, type, name);
+  if (id < 0) throw std::runtime_error(std::string("the MuJoCo model has no '") + name + "'");
+  return id;
+}
+}  // namespace
+
+bool UgvSimOptions::IsValid(std::string* why) const {
+  if (!(physics_dt_s >= 1e-4 && physics_dt_s <= 0.01)) {
+    if (why) *why = "vehicle.physics_dt_s must be in [0.0001, 0.01]";
+    return false;
+  }
+  if (!(tip_angle_deg > 5.0 && tip_angle_deg < 90.0 && stuck_after_s > 1.0 && timeout_factor >= 1.0)) {
+    if (why) *why = "vehicle: tip angle in (5, 90) deg, stuck time over 1 s, timeout factor at least 1";
+    return false;
+  }
+  return follower.IsValid(why);
+}
+
+UgvSample UgvRecording::PoseAt(double t) const {
+  if (samples_.empty()) return {};
+  if (samples_.size() == 1) return samples_[0];
+  const double u = std::clamp(t / dt_s_, 0.0, static_cast<double>(samples_.size() - 1));
+  const size_t i = std::min(samples_.size() - 2, static_cast<size_t>(u));
+  const double f = u - static_cast<double>(i);
+  UgvSample s;
+  s.r_vg_ing = (1.0 - f) * samples_[i].r_vg_ing + f * samples_[i + 1].r_vg_ing;
+  s.q_gv = samples_[i].q_gv.slerp(f, samples_[i + 1].q_gv);
+  return s;
+}
+
+Eigen::Vector3d UgvRecording::PointIng(double t, const Eigen::Vector3d& r_inv) const {
+  const UgvSample s = PoseAt(t);
+  return s.r_vg_ing + s.q_gv * r_inv;
+}
+
+UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const PathOptions& popt,
+                         const WorldOptions& world, const VehicleOptions& veh, const UgvSimOptions& opt,
+                         const std::function<void(double)>& progress, UgvDiagnostics* diag) {
+  UgvDiagnostics dg;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const int free_joint = Id(m, mjOBJ_JOINT, "vehicle_free");
+  const int free_qpos = m->jnt_qposadr[free_joint], free_dof = m->jnt_dofadr[free_joint];
+  int act[4], wheel_dof[4];
+  for (int i = 0; i < 4; ++i) {
+    act[i] = Id(m, mjOBJ_ACTUATOR, kWheelNames[i]);
+    wheel_dof[i] = m->jnt_dofadr[Id(m, mjOBJ_JOINT, kWheelNames[i])];
+  }
+  mjData* d = mj_makeData(m);
+  if (!d) throw std::runtime_error("MuJoCo could not allocate its data");
+  mj_forward(m, d);
+  const double dt = m->opt.timestep;
+  const bool is_static = popt.type == PathOptions::Type::kStatic;
+  PathFollower follower(&path, popt, opt.follower, veh.track_m, veh.wheel_radius_m);
+  const double planned = path.duration_s();
+  const double t_limit = is_static ? planned : opt.timeout_factor * planned + 60.0;
+  const double cos_tip = std::cos(opt.tip_angle_deg * kPi / 180.0);
+
+  std::vector<UgvSample> samples;
+  samples.reserve(static_cast<size_t>(planned / dt * 1.2) + 16);
+  // wheel odometry (dead reckoning from the wheel speeds and the geometric track)
+  Eigen::Vector2d odo_r = Eigen::Vector2d::Zero();
+  double odo_yaw = 0.0;
+  bool odo_init = false;
+  double ct2 = 0, lat2 = 0, slip2 = 0;
+  long n_ct = 0, n_mov = 0, n_slip = 0;
+  double last_progress = 0.0, last_progress_t = 0.0, next_report = 0.0;
+  Eigen::Vector3d prev_r = Eigen::Vector3d::Zero();
+  for (long k = 0;; ++k) {
+    const double t = k * dt;
+    // The free joint's qpos and qvel are the current state (d->xpos would lag one step after mj_step):
+    // position and quaternion (w, x, y, z) in g, linear velocity in g, angular velocity in the body frame.
+    const mjtNum* qp = d->qpos + free_qpos;
+    const mjtNum* qv = d->qvel + free_dof;
+    const Eigen::Vector3d r(qp[0], qp[1], qp[2]);
+    const Eigen::Quaterniond q = Eigen::Quaterniond(qp[3], qp[4], qp[5], qp[6]).normalized();
+    samples.push_back({r, q});
+    if (k > 0) dg.distance_m += (r - prev_r).head<2>().norm();
+    prev_r = r;
+    const Eigen::Matrix3d C = q.toRotationMatrix();
+    const double yaw = std::atan2(C(1, 0), C(0, 0));
+    const Eigen::Vector3d v_b = C.transpose() * Eigen::Vector3d(qv[0], qv[1], qv[2]);
+    const double v_fwd = v_b.x(), v_lat = v_b.y(), w_z = qv[5];
+    double wl = 0.5 * (d->qvel[wheel_dof[0]] + d->qvel[wheel_dof[2]]);
+    double wr = 0.5 * (d->qvel[wheel_dof[1]] + d->qvel[wheel_dof[3]]);
+    if (!odo_init) {
+      odo_r = r.head<2>();
+      odo_yaw = yaw;
+      odo_init = true;
+    } else {
+      const double vo = 0.5 * veh.wheel_radius_m * (wl + wr), wo = veh.wheel_radius_m * (wr - wl) / veh.track_m;
+      odo_r += dt * vo * Eigen::Vector2d(std::cos(odo_yaw + 0.5 * dt * wo), std::sin(odo_yaw + 0.5 * dt * wo));
+      odo_yaw += dt * wo;
+    }
+    if (progress && t >= next_report) {
+      progress(std::min(1.0, t / std::max(1.0, planned)));
+      next_report += 0.01 * std::max(1.0, planned);
+    }
+    // checks
+    if (C(2, 2) < cos_tip) {
+      dg.warnings.push_back(Fmt("the vehicle tipped over at t = %.1f s, (%.1f, %.1f) m; the run stops there", t,
+                                r.x(), r.y()));
+      break;
+    }
+    if (!world.Contains(r.x(), r.y(), 0.0) || r.z() < world.HeightAt(r.x(), r.y()) - 2.0) {
+      dg.warnings.push_back(
+          Fmt("the vehicle left the world at t = %.1f s, (%.1f, %.1f) m; the run stops there", t, r.x(), r.y()));
+      break;
+    }
+    if (t >= t_limit) {
+      if (!is_static)
+        dg.warnings.push_back(Fmt("the vehicle did not finish the path in %.0f s (%.1f of %.1f m); the run stops there",
+                                  t, follower.progress_m(), follower.path_length_m()));
+      break;
+    }
+    if (follower.arrived() && t >= follower.arrival_time_s() + popt.end_wait_s) break;
+    const WheelCommand cmd = follower.Update(t, r.head<2>(), yaw, v_fwd, w_z, dt);
+    if (follower.progress_m() > last_progress + 0.1) {
+      last_progress = follower.progress_m();
+      last_progress_t = t;
+    }
+    const bool driving = !is_static && t > popt.start_wait_s && !follower.arrived();
+    if (driving && t - std::max(last_progress_t, popt.start_wait_s) > opt.stuck_after_s) {
+      dg.warnings.push_back(Fmt("the vehicle is stuck at (%.1f, %.1f) m: no progress along the path for %.0f s "
+                                "(t = %.1f s); the run stops there",
+                                r.x(), r.y(), opt.stuck_after_s, t));
+      break;
+    }
+    if (driving && std::fabs(cmd.v_mps) > 0.2) {
+      if (follower.progress_m() > 2.0) {
+        ct2 += follower.cross_track_m() * follower.cross_track_m();
+        dg.cross_track_max_m = std::max(dg.cross_track_max_m, std::fabs(follower.cross_track_m()));
+        ++n_ct;
+      }
+      lat2 += v_lat * v_lat;
+      dg.lateral_max_mps = std::max(dg.lateral_max_mps, std::fabs(v_lat));
+      ++n_mov;
+      const double wheel_v = 0.5 * veh.wheel_radius_m * (wl + wr);
+      if (std::fabs(wheel_v) > 0.2) {
+        const double sl = 1.0 - v_fwd / wheel_v;
+        slip2 += sl * sl;
+        ++n_slip;
+      }
+    }
+    d->ctrl[act[0]] = d->ctrl[act[2]] = cmd.left_radps;
+    d->ctrl[act[1]] = d->ctrl[act[3]] = cmd.right_radps;
+    mj_step(m, d);
+    for (int i = 0; i < 3; ++i)
+      if (!std::isfinite(d->qpos[i])) {
+        mj_deleteData(d);
+        throw std::runtime_error("the MuJoCo simulation diverged at t = " + std::to_string(t) + " s");
+      }
+  }
+  if (progress) progress(1.0);
+  dg.steps = static_cast<long>(samples.size()) - 1;
+  dg.sim_time_s = dg.steps * dt;
+  dg.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  dg.realtime_factor = dg.wall_s > 0 ? dg.sim_time_s / dg.wall_s : 0.0;
+  dg.progress_m = follower.progress_m();
+  dg.path_length_m = follower.path_length_m();
+  dg.cross_track_rms_m = n_ct ? std::sqrt(ct2 / n_ct) : 0.0;
+  dg.lateral_rms_mps = n_mov ? std::sqrt(lat2 / n_mov) : 0.0;
+  dg.forward_slip_rms = n_slip ? std::sqrt(slip2 / n_slip) : 0.0;
+  {
+    const UgvSample& e = samples.back();
+    const Eigen::Matrix3d C = e.q_gv.toRotationMatrix();
+    dg.wheel_odometry_error_m = (odo_r - e.r_vg_ing.head<2>()).norm();
+    dg.wheel_odometry_heading_deg = std::remainder(odo_yaw - std::atan2(C(1, 0), C(0, 0)), 2 * kPi) * 180.0 / kPi;
+  }
+  mj_deleteData(d);
+  if (diag) *diag = dg;
+  return UgvRecording(dt, std::move(samples));
+}
+
+Eigen::Vector3d AntennaOnRecording::PositionEcef(const gnss::GpsTime& t) const {
+  return frame_.EcefFromEnu(rec_->PointIng(t - t0_, r_rv_inv_));
+}
+
+Eigen::Vector3d AntennaOnRecording::VelocityEcef(const gnss::GpsTime& t) const {
+  const double h = rec_->dt_s();
+  const double ts = t - t0_;
+  return frame_.C_ge().transpose() * (rec_->PointIng(ts + h, r_rv_inv_) - rec_->PointIng(ts - h, r_rv_inv_)) /
+         (2.0 * h);
+}
+
+MujocoSkyOcclusion::MujocoSkyOcclusion(const mjModel* model, const UgvRecording* rec, const gnss::LocalFrame& frame,
+                                       const gnss::GpsTime& t0)
+    : model_(model), rec_(rec), frame_(frame), t0_(t0), data_(mj_makeData(model)) {
+  if (!data_) throw std::runtime_error("MuJoCo could not allocate its data");
+  const int j = Id(model, mjOBJ_JOINT, "vehicle_free");
+  qpos_adr_ = model->jnt_qposadr[j];
+}
+
+MujocoSkyOcclusion::~MujocoSkyOcclusion() { mj_deleteData(data_); }
+
+void MujocoSkyOcclusion::PoseScene(double t_s) const {
+  if (t_s == posed_t_) return;
+  const UgvSample s = rec_->PoseAt(t_s);
+  for (int i = 0; i < 3; ++i) data_->qpos[qpos_adr_ + i] = s.r_vg_ing[i];
+  data_->qpos[qpos_adr_ + 3] = s.q_gv.w();
+  data_->qpos[qpos_adr_ + 4] = s.q_gv.x();
+  data_->qpos[qpos_adr_ + 5] = s.q_gv.y();
+  data_->qpos[qpos_adr_ + 6] = s.q_gv.z();
+  mj_kinematics(model_, data_);
+  posed_t_ = t_s;
+}
+
+bool MujocoSkyOcclusion::IsBlocked(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
+                                   const Eigen::Vector3d& u_los_ecef) const {
+  PoseScene(t - t0_);
+  const Eigen::Vector3d u = (frame_.C_ge() * u_los_ecef).normalized();
+  // start just off the antenna so that its own mount does not count
+  const Eigen::Vector3d p = frame_.EnuFromEcef(r_antenna_ecef) + 0.03 * u;
+  mjtNum pnt[3] = {p.x(), p.y(), p.z()}, vec[3] = {u.x(), u.y(), u.z()};
+  mjtByte groups[mjNGROUP];
+  for (int g = 0; g < mjNGROUP; ++g) groups[g] = g == kVisualOnlyGroup ? 0 : 1;
+  int geom = -1;
+  ++rays_;
+  const mjtNum dist = mj_ray(model_, data_, pnt, vec, groups, 1, -1, &geom);
+  if (dist < 0 || geom < 0) return false;
+  const char* name = mj_id2name(model_, mjOBJ_GEOM, geom);
+  const std::string n = name ? name : "";
+  std::string what = "other";
+  if (n.rfind("building_", 0) == 0) what = "building";
+  else if (n == "mast" || n == "camera_bar") what = "mast";
+  else if (n.rfind("ground_", 0) == 0) what = "terrain";
+  else if (model_->geom_bodyid[geom] != 0) what = "vehicle";
+  ++blocked_by_[what];
+  return true;
+}
+
+}  // namespace gvo::sim
