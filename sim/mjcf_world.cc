@@ -65,7 +65,7 @@ std::vector<Building> CampusBuildings() {
   return {
       {{40.0, 72.0}, {70.0, 16.0, 20.0}, 0.0},    // north hall
       {{-22.0, 30.0}, {14.0, 60.0, 18.0}, 0.0},   // west laboratories
-      {{97.0, 25.0}, {14.0, 34.0, 30.0}, 0.0},    // east tower
+      {{100.0, 25.0}, {14.0, 34.0, 22.0}, 0.0},   // east tower
       {{35.0, -24.0}, {50.0, 12.0, 12.0}, 0.0},   // south block
       {{85.0, 70.0}, {16.0, 16.0, 14.0}, 30.0},   // north-east residence
   };

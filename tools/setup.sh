@@ -27,15 +27,8 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build -j"$jobs"
 
 if [ "$mode" = run ]; then
-  # the default scenario end to end (gvo run will do this in one command)
-  gvo=./build/bin/gvo
-  $gvo simulate scenarios/default.yaml --out out/default/dataset
-  for m in spp doppler tdcp; do
-    $gvo estimate --dataset out/default/dataset --method $m --out out/default/$m
-  done
-  $gvo evaluate --estimate out/default/tdcp --estimate out/default/doppler --estimate out/default/spp \
-    --truth out/default/dataset --out out/default/evaluation
-  echo "setup: results in out/default (evaluation/metrics.json and PNG plots)"
+  # the main job: the default scenario end to end (report in out/default/report.md)
+  ./build/bin/gvo run scenarios/default.yaml --out out/default
 else
   ctest --test-dir build --output-on-failure -j"$jobs"
 fi

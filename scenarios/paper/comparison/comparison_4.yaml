@@ -1,0 +1,15 @@
+# The paper's comparison experiment (PAPER.md): one of 5 drives of about 150 m,
+# scored in sections of 50 m (3 per drive, 15 in all), GPS L1 only.
+name: comparison_4
+seed: 24
+path:
+  waypoints: [[0, 20], [70, 20], [70, 35], [0, 35], [0, 47]]
+  speed_mps: 1.0
+  start_wait_s: 5
+gnss:
+  start: "2020-12-02 15:00:00"
+  constellations: [gps]
+  elevation_mask_deg: 10
+evaluation:
+  segment_lengths_m: [50]
+  segment_spacing_m: 50

@@ -1,0 +1,16 @@
+# The paper's dropout experiment (PAPER.md): a drive of about 1 min with a 15 s
+# full dropout near its start (keep: satellites left), GPS L1 only.
+name: dropout_full_2
+seed: 32
+path:
+  waypoints: [[5, 25], [60, 25], [60, 35]]
+  speed_mps: 1.0
+  start_wait_s: 5
+gnss:
+  start: "2020-12-03 15:00:00"
+  constellations: [gps]
+  elevation_mask_deg: 10
+  dropouts:
+    - {start_s: 15, duration_s: 15, keep: 0}
+evaluation:
+  segment_lengths_m: [25, 50]

@@ -1,0 +1,186 @@
+// `gvo run`: a scenario from simulation to report, several scenarios to a
+// summary, determinism, and the errors and warnings of bad input.
+#include "tools/run.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "sensors/common/error.h"
+#include "tests/testing/scratch.h"
+
+namespace gvo::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A short MuJoCo drive on the campus (about 70 m), GPS only.
+const char* kShort =
+    "name: short\nseed: 5\n"
+    "path: {waypoints: [[0, 0], [40, 0], [40, 25]], start_wait_s: 3, end_wait_s: 2}\n"
+    "gnss: {constellations: [gps]}\n";
+
+class RunTest : public testing::ScratchDirTest {};
+
+TEST_F(RunTest, OneScenarioGivesAReportWithEveryMethod) {
+  const Scenario s = ParseScenario(kShort, Write("short.yaml", kShort), Path(""));
+  const RunFigures f = RunScenario(s, Path("out"), RunOptions{});
+  for (const char* file : {"report.md", "run.json", "dataset/gnss/obs.rnx", "dataset/truth.csv", "dataset/sim/world.xml",
+                           "tdcp/trajectory.tum", "doppler/antenna_ecef.csv", "spp/solution.json",
+                           "evaluation/metrics.json", "evaluation/overhead.png"})
+    EXPECT_TRUE(fs::exists(Path("out/") + file)) << file;
+  ASSERT_EQ(f.methods.size(), 3u);
+  const std::string report = Slurp(Path("out/report.md"));
+  for (const char* label : {"| spp |", "| doppler |", "| tdcp |", "satellites with L1 phase", "cross-track"})
+    EXPECT_NE(report.find(label), std::string::npos) << label;
+  EXPECT_GT(f.distance_m, 60.0);
+  EXPECT_GE(f.sats_min, 1);
+  EXPECT_LE(f.sats_max, 14);
+  // the figures the report shows come from the evaluation: TDCP beats Doppler and SPP over 25 m
+  const auto& spp = f.methods[0].drift[0];
+  const auto& dop = f.methods[1].drift[0];
+  const auto& tdcp = f.methods[2].drift[0];
+  ASSERT_GT(tdcp.count, 0u);
+  EXPECT_LT(tdcp.mean_m, dop.mean_m);
+  EXPECT_LT(tdcp.mean_m, spp.mean_m);
+  const auto j = nlohmann::json::parse(Slurp(Path("out/run.json")));
+  EXPECT_EQ(j["methods"][2]["label"], "tdcp");
+  EXPECT_DOUBLE_EQ(j["methods"][2]["drift"][0]["mean_m"].get<double>(), tdcp.mean_m);
+  EXPECT_TRUE(f.warnings.empty());
+}
+
+TEST_F(RunTest, TheSameScenarioGivesByteIdenticalOutputs) {
+  const Scenario s = ParseScenario(kShort, Write("short.yaml", kShort), Path(""));
+  RunScenario(s, Path("a"), RunOptions{});
+  RunScenario(s, Path("b"), RunOptions{});
+  // everything but the wall-clock timing (report.md, run.json and solution.json carry it)
+  int compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(Path("a"))) {
+    if (!e.is_regular_file()) continue;
+    const std::string rel = fs::relative(e.path(), Path("a")).string();
+    const std::string name = e.path().filename().string();
+    if (name == "report.md" || name == "run.json" || name == "solution.json") continue;
+    ++compared;
+    EXPECT_EQ(Slurp(e.path().string()), Slurp(Path("b/") + rel)) << rel << " differs between two runs";
+  }
+  EXPECT_GT(compared, 15);
+}
+
+TEST_F(RunTest, APathThatLeavesTheWorldIsBadInputAndWritesNothing) {
+  const std::string text = std::string(kShort) + "world: {max_m: [30, 100]}\n";
+  const Scenario s = ParseScenario(text, Write("leave.yaml", text), Path(""));
+  try {
+    RunScenario(s, Path("out"), RunOptions{});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("leave.yaml"), std::string::npos) << m;
+    EXPECT_NE(m.find("path.waypoints[1] (40.0, 0.0) m leaves the world"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(Path("out")));
+}
+
+TEST_F(RunTest, APathThroughABuildingIsBadInput) {
+  const std::string text = std::string(kShort) + "world: {buildings: [{centre_m: [20, 0], size_m: [4, 4, 10]}]}\n";
+  const Scenario s = ParseScenario(text, Write("wall.yaml", text), Path(""));
+  try {
+    RunScenario(s, Path("out"), RunOptions{});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("building 0 (world.buildings)"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(RunTest, ABrokenMjcfIncludeNamesTheFile) {
+  Write("extra.xml", "<mujoco><worldbody><geom type=\"box\" size=\"1 1 1\"></worldbody></mujoco>\n");
+  const std::string text = std::string(kShort) + "world: {include_mjcf: extra.xml}\n";
+  const Scenario s = ParseScenario(text, Write("inc.yaml", text), Path(""));
+  try {
+    RunScenario(s, Path("out"), RunOptions{});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("world.include_mjcf"), std::string::npos) << m;
+    EXPECT_NE(m.find("extra.xml"), std::string::npos) << m;
+    EXPECT_NE(m.find("MuJoCo could not load the model"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(Path("out")));
+}
+
+TEST_F(RunTest, AStuckVehicleIsAWarningInTheReport) {
+  const std::string text = std::string(kShort) + "vehicle: {wheel_torque_max_nm: 5, stuck_after_s: 5}\n";
+  const Scenario s = ParseScenario(text, Write("stuck.yaml", text), Path(""));
+  const RunFigures f = RunScenario(s, Path("out"), RunOptions{});
+  ASSERT_EQ(f.warnings.size(), 1u);
+  EXPECT_NE(f.warnings[0].find("stuck"), std::string::npos) << f.warnings[0];
+  const std::string report = Slurp(Path("out/report.md"));
+  EXPECT_NE(report.find("**WARNING:** the vehicle is stuck"), std::string::npos) << report.substr(0, 800);
+  EXPECT_NE(Slurp(Path("out/dataset/meta.yaml")).find("the vehicle is stuck"), std::string::npos);
+}
+
+TEST_F(RunTest, BadEstimatorParametersFailBeforeTheSimulation) {
+  const std::string text = std::string(kShort) + "estimators: [{method: tdcp, params: {tdcp: {window_s: -1}}}]\n";
+  const Scenario s = ParseScenario(text, Write("p.yaml", text), Path(""));
+  try {
+    RunScenario(s, Path("out"), RunOptions{});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("estimators[0].params"), std::string::npos) << m;
+    EXPECT_NE(m.find("window_s"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(fs::exists(Path("out")));
+}
+
+TEST_F(RunTest, ScenarioListsAndLabels) {
+  EXPECT_THROW(ParseScenario("estimators: [vo_magic]\n", "x.yaml", ""), InputError);
+  EXPECT_THROW(ParseScenario("estimators: [tdcp, tdcp]\n", "x.yaml", ""), InputError);  // the same label twice
+  const Scenario s = ParseScenario("estimators: [tdcp, {method: tdcp, label: tdcp_paper, params: {tdcp: "
+                                   "{doppler_sigma_mps: 0}}}]\nevaluation: {segment_lengths_m: [50], "
+                                   "segment_spacing_m: 50}\n",
+                                   "x.yaml", "");
+  ASSERT_EQ(s.estimators.size(), 2u);
+  EXPECT_EQ(s.estimators[1].label, "tdcp_paper");
+  EXPECT_NE(s.estimators[1].params_yaml.find("doppler_sigma_mps"), std::string::npos);
+  EXPECT_EQ(s.evaluation.segment_lengths_m, std::vector<double>{50.0});
+  fs::create_directories(Path("empty"));
+  EXPECT_THROW(ScenarioFiles(Path("empty")), InputError);
+  EXPECT_THROW(ScenarioFiles(Path("missing.yaml")), InputError);
+}
+
+TEST(RunSummary, PoolsTheSegmentsOfEveryRun) {
+  RunFigures a, b;
+  a.name = "a";
+  b.name = "b";
+  MethodFigures m;
+  m.label = "tdcp";
+  MethodFigures::Drift d;
+  d.length_m = 50;
+  d.count = 1;
+  d.mean_m = 0.1;
+  d.mean_pct = 0.2;
+  d.errors_m = {0.1};
+  m.drift = {d};
+  a.methods = {m};
+  d.count = 3;
+  d.errors_m = {0.2, 0.3, 0.4};
+  d.mean_m = 0.3;
+  m.drift = {d};
+  b.methods = {m};
+  const std::string md = SummaryMarkdown({a, b});
+  // pooled mean over the 4 segments: (0.1 + 0.2 + 0.3 + 0.4) / 4 = 0.25 m = 0.50 % of 50 m
+  EXPECT_NE(md.find("**0.250 m (0.50 %)**, n=4"), std::string::npos) << md;
+}
+
+}  // namespace
+}  // namespace gvo::tools

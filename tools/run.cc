@@ -1,0 +1,476 @@
+#include "tools/run.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "tools/dataset.h"
+#include "tools/estimate.h"
+#include "tools/evaluate.h"
+#include "tools/simulate.h"
+
+#ifndef GVO_SOURCE_DIR
+#define GVO_SOURCE_DIR "."
+#endif
+
+namespace gvo::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string F(double v, int decimals) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
+  return buf;
+}
+
+// The progress line: "\r[name] stage  42%" on a terminal, nothing otherwise.
+class Progress {
+ public:
+  Progress(bool on, std::string name) : on_(on), name_(std::move(name)) {}
+  void Show(const std::string& stage, double fraction) {
+    if (!on_) return;
+    std::fprintf(stderr, "\r\033[K[%s] %s %3.0f%%", name_.c_str(), stage.c_str(), 100.0 * std::clamp(fraction, 0.0, 1.0));
+    std::fflush(stderr);
+  }
+  void Done() {
+    if (on_) std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  bool on_;
+  std::string name_;
+};
+
+// Satellites with an L1 phase per epoch, for the systems the receiver tracks.
+void SatelliteCounts(const gnss::ObsData& obs, RunFigures* f) {
+  std::vector<int> n;
+  for (const auto& e : obs.epochs) {
+    int k = 0;
+    for (const auto& s : e.sats)
+      for (const auto& sig : s.signals)
+        if (sig.code.size() >= 1 && sig.code[0] == '1' && std::isfinite(sig.phase_cyc)) {
+          ++k;
+          break;
+        }
+    n.push_back(k);
+  }
+  if (n.empty()) return;
+  std::vector<int> sorted = n;
+  std::sort(sorted.begin(), sorted.end());
+  f->sats_median = sorted[sorted.size() / 2];
+  f->sats_min = sorted.front();
+  f->sats_max = sorted.back();
+}
+
+EstimatorParams ParamsOf(const EstimatorRun& r) {
+  if (!r.params_file.empty()) return LoadEstimatorParams(r.params_file);
+  if (!r.params_yaml.empty()) return ParseEstimatorParams(r.params_yaml, r.where + ".params");
+  return EstimatorParams{};
+}
+
+std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFigures& f, const Evaluation& ev,
+                           const std::vector<std::string>& plots) {
+  std::ostringstream r;
+  r << "# Run report: " << s.name << "\n\n";
+  r << "Scenario `" << (s.file.empty() ? "(built-in)" : s.file) << "`, seed " << s.seed << ", start "
+    << s.start.ToString() << " GPS time. Software gvo-testbed.\n\n";
+  if (!f.warnings.empty()) {
+    r << "## Warnings\n\n";
+    for (const auto& w : f.warnings) r << "- **WARNING:** " << w << "\n";
+    r << "\nThe figures below come from a run that did not go as planned.\n\n";
+  }
+  r << "## The run\n\n";
+  r << "| item | value |\n|---|---|\n";
+  r << "| vehicle | " << (sim.physics ? "MuJoCo skid-steer UGV (" + F(s.vehicle.mass_kg, 0) + " kg)" : "kinematic path")
+    << " |\n";
+  r << "| driven distance | " << F(f.distance_m, 1) << " m in " << F(f.duration_s, 1) << " s |\n";
+  r << "| GNSS | " << (s.emulator.use_gps ? "GPS L1" : "") << (s.emulator.use_gps && s.emulator.use_galileo ? " + " : "")
+    << (s.emulator.use_galileo ? "Galileo E1" : "") << ", " << sim.gnss.obs.epochs.size() << " epochs at "
+    << F(s.emulator.interval_s, 1) << " s, mask " << F(s.emulator.elevation_mask_deg, 0) << " deg |\n";
+  r << "| satellites with L1 phase per epoch | median " << f.sats_median << ", min " << f.sats_min << ", max "
+    << f.sats_max << " |\n";
+  if (sim.physics) {
+    const auto& u = sim.ugv;
+    r << "| path tracking | cross-track RMS " << F(u.cross_track_rms_m, 3) << " m, max " << F(u.cross_track_max_m, 3)
+      << " m |\n";
+    r << "| skid | lateral speed RMS " << F(u.lateral_rms_mps, 3) << " m/s (max " << F(u.lateral_max_mps, 3)
+      << "), forward slip RMS " << F(100 * u.forward_slip_rms, 1) << " % |\n";
+    r << "| wheel odometry at the end | " << F(u.wheel_odometry_error_m, 2) << " m, heading "
+      << F(u.wheel_odometry_heading_deg, 1) << " deg |\n";
+    long blocked = 0;
+    for (const auto& kv : sim.blocked_by) blocked += kv.second;
+    r << "| sky rays | " << sim.occlusion_rays << " cast, " << blocked << " blocked";
+    for (const auto& kv : sim.blocked_by) r << "; " << kv.first << " " << kv.second;
+    r << " |\n";
+  }
+  r << "\n## Drift\n\n";
+  r << "Segments start every " << F(s.evaluation.segment_spacing_m, 0)
+    << " m of ground-truth distance; the drift is the error of the estimated displacement over the segment "
+       "(antenna, 3-D).\n\n";
+  r << "| method | epochs |";
+  const auto& lengths = s.evaluation.segment_lengths_m;
+  for (double L : lengths) r << " " << F(L, 0) << " m mean (%) | " << F(L, 0) << " m max |";
+  r << " final drift | APE RMSE | per-epoch median |\n|---|---|";
+  for (size_t i = 0; i < lengths.size(); ++i) r << "---|---|";
+  r << "---|---|---|\n";
+  for (const auto& m : f.methods) {
+    r << "| " << m.label << " | " << m.epochs << " |";
+    for (const auto& d : m.drift) {
+      if (d.count == 0) r << " n/a | n/a |";
+      else r << " " << F(d.mean_m, 3) << " m (" << F(d.mean_pct, 2) << " %) | " << F(d.max_m, 3) << " m |";
+    }
+    r << " " << F(m.final_drift_m, 3) << " m | " << F(m.ape_rmse_m, 3) << " m | " << F(m.median_update_us, 0)
+      << " us |\n";
+  }
+  r << "\nSegment counts:";
+  if (!f.methods.empty())
+    for (const auto& d : f.methods.front().drift) r << " " << d.count << " of " << F(d.length_m, 0) << " m;";
+  r << " the APE is without alignment" << (s.evaluation.align ? " (here: aligned)" : "") << ".\n\n";
+  r << "## Plots\n\n";
+  for (const auto& p : plots) r << "![" << p << "](evaluation/" << p << ")\n\n";
+  for (const auto& n : ev.notes) r << "- " << n << "\n";
+  r << "\n## Timing\n\n| stage | wall time |\n|---|---|\n";
+  if (sim.physics)
+    r << "| physics | " << F(f.physics_s, 2) << " s (" << F(f.physics_rtf, 0) << "x real time, "
+      << sim.ugv.steps << " steps) |\n";
+  r << "| GNSS emulation | " << F(sim.emulate_ms / 1000.0, 3) << " s |\n";
+  r << "| simulate in all | " << F(f.simulate_s, 2) << " s |\n";
+  for (const auto& m : f.methods) r << "| " << m.label << " | " << F(m.estimate_s, 3) << " s |\n";
+  r << "| whole run | " << F(f.total_s, 2) << " s |\n";
+  r << "\nFiles: `dataset/` (the DATASET; `dataset/sim/world.xml` opens in `mujoco-simulate`), one folder per "
+       "estimator, `evaluation/metrics.json`, `run.json`.\n";
+  return r.str();
+}
+
+nlohmann::json FiguresJson(const RunFigures& f, bool with_timing) {
+  nlohmann::json j;
+  j["name"] = f.name;
+  j["distance_m"] = f.distance_m;
+  j["duration_s"] = f.duration_s;
+  j["satellites"] = {{"median", f.sats_median}, {"min", f.sats_min}, {"max", f.sats_max}};
+  j["warnings"] = f.warnings;
+  for (const auto& m : f.methods) {
+    nlohmann::json mj;
+    mj["label"] = m.label;
+    mj["method"] = m.method;
+    mj["epochs"] = m.epochs;
+    mj["ape_rmse_m"] = m.ape_rmse_m;
+    mj["final_drift_m"] = m.final_drift_m;
+    for (const auto& d : m.drift)
+      mj["drift"].push_back({{"length_m", d.length_m},
+                             {"count", d.count},
+                             {"mean_m", d.mean_m},
+                             {"median_m", d.median_m},
+                             {"max_m", d.max_m},
+                             {"mean_pct", d.mean_pct},
+                             {"segments_m", d.errors_m}});
+    if (with_timing) mj["timing"] = {{"estimate_s", m.estimate_s}, {"per_epoch_median_us", m.median_update_us}};
+    j["methods"].push_back(mj);
+  }
+  if (with_timing)
+    j["timing"] = {{"physics_s", f.physics_s},
+                   {"physics_realtime_factor", f.physics_rtf},
+                   {"simulate_s", f.simulate_s},
+                   {"total_s", f.total_s}};
+  return j;
+}
+
+}  // namespace
+
+RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunOptions& opt) {
+  const auto t_start = Clock::now();
+  RunFigures f;
+  f.name = s.name;
+  f.dir = out_dir;
+  {
+    EvaluateOptions eo;
+    eo.segment_lengths_m = s.evaluation.segment_lengths_m;
+    eo.segment_spacing_m = s.evaluation.segment_spacing_m;
+    eo.align = s.evaluation.align;
+    std::string why;
+    if (!eo.IsValid(&why)) throw InputError((s.file.empty() ? "scenario" : s.file) + ": evaluation: " + why);
+  }
+  // the parameters first: a bad one fails before minutes of simulation
+  std::vector<EstimatorParams> params;
+  for (const auto& e : s.estimators) params.push_back(ParamsOf(e));
+
+  Progress progress(opt.progress, s.name);
+  DatasetStaging stage(out_dir, {"report.md", "run.json"});
+  const auto t_sim = Clock::now();
+  const Simulation sim = RunSimulation(s, [&](const std::string& st, double fr) { progress.Show(st, fr); });
+  const std::string dataset = stage.PathOf("dataset/meta.yaml");
+  const std::string dataset_dir = fs::path(dataset).parent_path().string();
+  fs::remove_all(dataset_dir);
+  WriteDataset(dataset_dir, sim);
+  f.simulate_s = Since(t_sim);
+  f.physics_s = sim.physics_ms / 1000.0;
+  f.physics_rtf = sim.physics ? sim.ugv.realtime_factor : 0.0;
+  f.warnings = sim.ugv.warnings;
+  f.distance_m = sim.path_length_m;
+  f.duration_s = sim.duration_s;
+  SatelliteCounts(sim.gnss.obs, &f);
+
+  std::vector<EstimateFolder> folders;
+  for (size_t i = 0; i < s.estimators.size(); ++i) {
+    const EstimatorRun& e = s.estimators[i];
+    progress.Show(e.label, 0.0);
+    EstimateTiming timing;
+    est::TdcpStats stats;
+    const std::string obs = dataset_dir + "/gnss/obs.rnx", nav = dataset_dir + "/gnss/nav.rnx";
+    const est::Trajectory traj = Estimate(e.method, obs, nav, s.r_rv_inv, params[i], &timing, &stats);
+    const std::string dir = fs::path(stage.PathOf(e.label + "/solution.json")).parent_path().string();
+    fs::remove_all(dir);
+    // paths as seen from the run folder, which is staged elsewhere until it is complete
+    WriteEstimate(dir, traj, params[i], timing, stats, "dataset/gnss/obs.rnx", "dataset/gnss/nav.rnx");
+    folders.push_back(ReadEstimateFolder(dir));
+    MethodFigures m;
+    m.label = e.label;
+    m.method = e.method;
+    m.epochs = traj.epochs.size();
+    m.estimate_s = timing.estimate_s;
+    m.median_update_us = timing.median_update_us;
+    f.methods.push_back(m);
+    progress.Show(e.label, 1.0);
+  }
+  progress.Show("evaluate", 0.0);
+  EvaluateOptions eo;
+  eo.segment_lengths_m = s.evaluation.segment_lengths_m;
+  eo.segment_spacing_m = s.evaluation.segment_spacing_m;
+  eo.align = s.evaluation.align;
+  Evaluation ev = Evaluate(LoadTruth(dataset_dir), folders, eo);
+  ev.truth.path = "dataset";  // relative to the run folder, as above
+  for (size_t i = 0; i < ev.methods.size() && i < f.methods.size(); ++i) ev.methods[i].dir = f.methods[i].label;
+  // the labels of the scenario, not the folder names
+  for (size_t i = 0; i < ev.methods.size() && i < f.methods.size(); ++i) {
+    ev.methods[i].label = f.methods[i].label;
+    const MethodResult& mr = ev.methods[i];
+    MethodFigures& m = f.methods[i];
+    m.ape_rmse_m = mr.ape.rmse;
+    m.final_drift_m = mr.drift_from_start_final_m;
+    for (const auto& ds : mr.drift) {
+      MethodFigures::Drift d;
+      d.length_m = ds.length_m;
+      d.count = ds.m.count;
+      d.mean_m = ds.m.mean;
+      d.median_m = ds.m.median;
+      d.max_m = ds.m.max;
+      d.mean_pct = ds.pct.mean;
+      for (const auto& seg : mr.segments)
+        if (seg.length_m == ds.length_m) d.errors_m.push_back(seg.error_m);
+      m.drift.push_back(d);
+    }
+  }
+  const std::string eval_dir = fs::path(stage.PathOf("evaluation/metrics.json")).parent_path().string();
+  WriteEvaluation(eval_dir, ev);
+  std::vector<std::string> plots;
+  for (const auto& entry : fs::directory_iterator(eval_dir))
+    if (entry.path().extension() == ".png") plots.push_back(entry.path().filename().string());
+  std::sort(plots.begin(), plots.end());
+  f.total_s = Since(t_start);
+  WriteFileAtomically(stage.PathOf("report.md"), ReportMarkdown(s, sim, f, ev, plots));
+  WriteFileAtomically(stage.PathOf("run.json"), FiguresJson(f, true).dump(2) + "\n");
+  progress.Done();
+  stage.Commit();
+  f.total_s = Since(t_start);
+  return f;
+}
+
+std::vector<std::string> ScenarioFiles(const std::string& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(path))
+      if (e.is_regular_file() && (e.path().extension() == ".yaml" || e.path().extension() == ".yml"))
+        files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw InputError(path + ": the folder holds no scenario (*.yaml) files");
+    return files;
+  }
+  if (!fs::exists(path, ec)) throw InputError(path + ": no such scenario file or folder");
+  return {path};
+}
+
+std::string SummaryMarkdown(const std::vector<RunFigures>& runs) {
+  std::ostringstream r;
+  r << "# Summary of " << runs.size() << " runs\n\n";
+  // the labels and segment lengths of all runs, in first-seen order
+  std::vector<std::string> labels;
+  std::vector<double> lengths;
+  for (const auto& f : runs)
+    for (const auto& m : f.methods) {
+      if (std::find(labels.begin(), labels.end(), m.label) == labels.end()) labels.push_back(m.label);
+      for (const auto& d : m.drift)
+        if (std::find(lengths.begin(), lengths.end(), d.length_m) == lengths.end()) lengths.push_back(d.length_m);
+    }
+  std::sort(lengths.begin(), lengths.end());
+  r << "Drift: mean error of the estimated displacement over segments of the given length (3-D, antenna), "
+       "in metres and in % of the length. The pooled row averages every segment of every run.\n\n";
+  for (double L : lengths) {
+    r << "## " << F(L, 0) << " m segments\n\n| run | distance | satellites (median / min / max) |";
+    for (const auto& l : labels) r << " " << l << " |";
+    r << "\n|---|---|---|";
+    for (size_t i = 0; i < labels.size(); ++i) r << "---|";
+    r << "\n";
+    std::vector<std::vector<double>> pooled(labels.size());
+    for (const auto& f : runs) {
+      r << "| " << f.name << (f.warnings.empty() ? "" : " (warnings)") << " | " << F(f.distance_m, 0) << " m | "
+        << f.sats_median << " / " << f.sats_min << " / " << f.sats_max << " |";
+      for (size_t li = 0; li < labels.size(); ++li) {
+        std::string cell = " - |";
+        for (const auto& m : f.methods)
+          if (m.label == labels[li])
+            for (const auto& d : m.drift)
+              if (d.length_m == L && d.count > 0) {
+                cell = " " + F(d.mean_m, 3) + " m (" + F(d.mean_pct, 2) + " %, n=" + std::to_string(d.count) + ") |";
+                pooled[li].insert(pooled[li].end(), d.errors_m.begin(), d.errors_m.end());
+              }
+        r << cell;
+      }
+      r << "\n";
+    }
+    r << "| **pooled** | | |";
+    for (const auto& p : pooled) {
+      if (p.empty()) {
+        r << " - |";
+        continue;
+      }
+      double sum = 0;
+      for (double x : p) sum += x;
+      const double mean = sum / p.size();
+      r << " **" << F(mean, 3) << " m (" << F(100.0 * mean / L, 2) << " %)**, n=" << p.size() << " |";
+    }
+    r << "\n\n";
+  }
+  r << "## Final drift (end of run)\n\n| run |";
+  for (const auto& l : labels) r << " " << l << " |";
+  r << "\n|---|";
+  for (size_t i = 0; i < labels.size(); ++i) r << "---|";
+  r << "\n";
+  for (const auto& f : runs) {
+    r << "| " << f.name << " |";
+    for (const auto& l : labels) {
+      std::string cell = " - |";
+      for (const auto& m : f.methods)
+        if (m.label == l) cell = " " + F(m.final_drift_m, 3) + " m |";
+      r << cell;
+    }
+    r << "\n";
+  }
+  bool any = false;
+  for (const auto& f : runs)
+    for (const auto& w : f.warnings) {
+      if (!any) r << "\n## Warnings\n\n";
+      any = true;
+      r << "- " << f.name << ": " << w << "\n";
+    }
+  r << "\nEach run's report: `<run>/report.md`.\n";
+  return r.str();
+}
+
+namespace {
+
+const char* const kRunUsage =
+    "usage: gvo run [SCENARIO.yaml | FOLDER ...] [--out DIR] [--quiet]\n"
+    "\n"
+    "Runs scenarios end to end: simulate, every estimator the scenario lists (default spp,\n"
+    "doppler, tdcp), evaluate, and a report. With no scenario it runs scenarios/default.yaml.\n"
+    "One scenario writes DIR/dataset, DIR/<estimator>/, DIR/evaluation/, DIR/report.md and\n"
+    "DIR/run.json. A folder (its *.yaml files) or several files write DIR/<name>/ for each and\n"
+    "DIR/summary.md + DIR/summary.json, one table over all runs. DIR defaults to out/<name>\n"
+    "(one scenario) or out/<folder name> (several).\n"
+    "  --out DIR   output folder (replaced whole on success, untouched on error)\n"
+    "  --quiet     print nothing on success\n"
+    "A progress line shows when stderr is a terminal and CI is unset.\n";
+
+}  // namespace
+
+int RunRunCommand(const std::vector<std::string>& args) {
+  std::vector<std::string> inputs;
+  std::string out;
+  RunOptions opt;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--help" || args[i] == "-h") {
+      std::cout << kRunUsage;
+      return 0;
+    } else if (args[i] == "--out") {
+      if (i + 1 >= args.size()) throw InputError("--out: expected a folder after --out");
+      out = args[++i];
+    } else if (args[i] == "--quiet") {
+      opt.quiet = true;
+    } else if (!args[i].empty() && args[i][0] == '-') {
+      throw InputError(args[i] + ": unknown option of 'gvo run'; expected --out DIR or --quiet");
+    } else {
+      inputs.push_back(args[i]);
+    }
+  }
+  const bool default_run = inputs.empty();
+  if (default_run) inputs.push_back(std::string(GVO_SOURCE_DIR) + "/scenarios/default.yaml");
+  std::vector<std::string> files;
+  for (const auto& in : inputs)
+    for (const auto& f : ScenarioFiles(in)) files.push_back(f);
+  const bool many = files.size() > 1 || fs::is_directory(inputs.front());
+  // read every scenario before running any: a typo fails in a second, not after an hour
+  std::vector<Scenario> scenarios;
+  std::set<std::string> names;
+  for (const auto& f : files) {
+    scenarios.push_back(LoadScenario(f));
+    if (many && !names.insert(scenarios.back().name).second)
+      throw InputError(f + ": name '" + scenarios.back().name +
+                       "' is used by another scenario of this run; each needs its own output folder");
+  }
+  if (out.empty())
+    out = "out/" + (many ? fs::path(inputs.front()).filename().string() : scenarios.front().name);
+  if (many && out.size() && fs::path(out).filename().empty()) out = fs::path(out).parent_path().string();
+  opt.progress = !opt.quiet && isatty(STDERR_FILENO) && std::getenv("CI") == nullptr;
+
+  if (!many) {
+    const RunFigures f = RunScenario(scenarios.front(), out, opt);
+    if (!opt.quiet) {
+      std::fprintf(stderr, "gvo run: %s: %.0f m, %.1f s; report %s/report.md\n", f.name.c_str(), f.distance_m, f.total_s,
+                   out.c_str());
+      for (const auto& w : f.warnings) std::fprintf(stderr, "gvo run: WARNING: %s: %s\n", f.name.c_str(), w.c_str());
+    }
+    return 0;
+  }
+  DatasetStaging stage(out, {"summary.md", "summary.json"});
+  std::vector<RunFigures> runs;
+  nlohmann::json summary;
+  for (size_t i = 0; i < scenarios.size(); ++i) {
+    const std::string dir = fs::path(stage.PathOf(scenarios[i].name + "/report.md")).parent_path().string();
+    fs::remove_all(dir);
+    runs.push_back(RunScenario(scenarios[i], dir, opt));
+    runs.back().dir = scenarios[i].name;
+    summary["runs"].push_back(FiguresJson(runs.back(), false));
+    if (!opt.quiet) {
+      std::fprintf(stderr, "gvo run: [%zu/%zu] %s: %.0f m, %.1f s\n", i + 1, scenarios.size(), runs.back().name.c_str(),
+                   runs.back().distance_m, runs.back().total_s);
+      for (const auto& w : runs.back().warnings)
+        std::fprintf(stderr, "gvo run: WARNING: %s: %s\n", runs.back().name.c_str(), w.c_str());
+    }
+  }
+  WriteFileAtomically(stage.PathOf("summary.md"), SummaryMarkdown(runs));
+  WriteFileAtomically(stage.PathOf("summary.json"), summary.dump(2) + "\n");
+  stage.Commit();
+  if (!opt.quiet) std::fprintf(stderr, "gvo run: %zu runs; summary %s/summary.md\n", runs.size(), out.c_str());
+  return 0;
+}
+
+}  // namespace gvo::tools
