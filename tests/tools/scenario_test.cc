@@ -78,6 +78,16 @@ TEST(Scenario, TheDefaultScenarioFileParses) {
   EXPECT_GT(trajectory.duration_s(), 200.0);
 }
 
+TEST(Scenario, EveryShippedScenarioParses) {
+  int n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(GVO_SOURCE_DIR) + "/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    ++n;
+    EXPECT_NO_THROW(LoadScenario(e.path().string())) << e.path();
+  }
+  EXPECT_GE(n, 16);
+}
+
 TEST(Scenario, AnEmptyScenarioKeepsEveryDefault) {
   const Scenario s = Parse("# nothing but a comment\n");
   const Scenario d;
