@@ -228,7 +228,13 @@ TEST_F(ParsersFuzz, ParseScenario) {
       "14:00:00\"\n  constellations: [gps]\n",
       "path: {type: poses_file, poses_file: poses.csv}\ngnss: {tle_file: ../t.txt, seeds: {orbit: 3}}\n",
       "# block style lists\npath:\n  waypoints:\n    - [0, 0]\n    - [5, 5, 1]\n    - [10, 0]\n  turn_radius_m: "
-      "0\ngnss:\n  dropouts:\n    - start_s: 1\n      duration_s: 2\n      keep: 0\n"};
+      "0\ngnss:\n  dropouts:\n    - start_s: 1\n      duration_s: 2\n      keep: 0\n",
+      // the MuJoCo world, the vehicle and gvo run's sections
+      "world:\n  layout: open\n  min_m: [-50, -50]\n  max_m: [50, 60]\n  surface: grass\n  terrain: {amplitude_m: 0.5, "
+      "wavelength_m: 40, cell_m: 2}\n  patches:\n    - {min_m: [0, 0], max_m: [10, 20], surface: snow_grass}\n  "
+      "buildings:\n    - {centre_m: [30, 30], size_m: [10, 8, 12], yaw_deg: 20}\nvehicle:\n  dynamics: mujoco\n  "
+      "mass_kg: 800\n  wheel_kv: 2000\n  follower: {lookahead_m: 2, skid_factor: 1.8}\nestimators: [spp, {method: tdcp, "
+      "label: t2, params: {tdcp: {window_s: 5}}}]\nevaluation: {segment_lengths_m: [50, 250], segment_spacing_m: 50}\n"};
   const Outcome o = Fuzz("ParseScenario", corpus, 12000, 20201201, [](const std::string& text) {
     const tools::Scenario s = tools::ParseScenario(text, "fuzz.yaml", "/base");
     std::string why;
@@ -240,6 +246,10 @@ TEST_F(ParsersFuzz, ParseScenario) {
     Require(std::isfinite(s.start.tow_s()) && s.start.tow_s() >= 0.0 && s.start.tow_s() < 604800.0,
             "start time is not a valid GPS time");
     Require(s.truth_rate_hz >= 0.1 && s.truth_rate_hz <= 1000.0, "truth rate out of range");
+    Require(s.world.IsValid(&why), "accepted world options that are not valid: " + why);
+    Require(s.vehicle.IsValid(&why), "accepted vehicle options that are not valid: " + why);
+    Require(s.ugv.IsValid(&why), "accepted physics options that are not valid: " + why);
+    Require(!s.estimators.empty(), "no estimators");
     if (s.path.type != sim::PathOptions::Type::kPosesFile) CheckTrajectory(sim::PathTrajectory(s.path));
   });
   EXPECT_EQ(o.failures, 0);
