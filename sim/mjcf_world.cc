@@ -340,6 +340,8 @@ ModelPtr CompileMjcf(const MjcfModel& model, const std::string& what) {
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == ' ')) msg.pop_back();
     for (auto& c : msg)
       if (c == '\n') c = ' ';
+    if (!model.include_mjcf.empty() && msg.find("Include error") != std::string::npos)
+      msg = "in the included file " + model.include_mjcf + ": " + msg;
     throw InputError(what + ": MuJoCo could not load the model: " + msg);
   }
   return ModelPtr(m);

@@ -81,7 +81,7 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
   samples.reserve(static_cast<size_t>(planned / dt * 1.2) + 16);
   // wheel odometry (dead reckoning from the wheel speeds and the geometric track)
   Eigen::Vector2d odo_r = Eigen::Vector2d::Zero();
-  double odo_yaw = 0.0;
+  double odo_yaw = 0.0, true_yaw = 0.0;  // both unwrapped: whole turns count
   bool odo_init = false;
   double ct2 = 0, lat2 = 0, slip2 = 0;
   long n_ct = 0, n_mov = 0, n_slip = 0;
@@ -106,12 +106,13 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
     double wr = 0.5 * (d->qvel[wheel_dof[1]] + d->qvel[wheel_dof[3]]);
     if (!odo_init) {
       odo_r = r.head<2>();
-      odo_yaw = yaw;
+      odo_yaw = true_yaw = yaw;
       odo_init = true;
     } else {
       const double vo = 0.5 * veh.wheel_radius_m * (wl + wr), wo = veh.wheel_radius_m * (wr - wl) / veh.track_m;
       odo_r += dt * vo * Eigen::Vector2d(std::cos(odo_yaw + 0.5 * dt * wo), std::sin(odo_yaw + 0.5 * dt * wo));
       odo_yaw += dt * wo;
+      true_yaw += std::remainder(yaw - true_yaw, 2 * kPi);
     }
     if (progress && t >= next_report) {
       progress(std::min(1.0, t / std::max(1.0, planned)));
@@ -184,9 +185,8 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
   dg.forward_slip_rms = n_slip ? std::sqrt(slip2 / n_slip) : 0.0;
   {
     const UgvSample& e = samples.back();
-    const Eigen::Matrix3d C = e.q_gv.toRotationMatrix();
     dg.wheel_odometry_error_m = (odo_r - e.r_vg_ing.head<2>()).norm();
-    dg.wheel_odometry_heading_deg = std::remainder(odo_yaw - std::atan2(C(1, 0), C(0, 0)), 2 * kPi) * 180.0 / kPi;
+    dg.wheel_odometry_heading_deg = (odo_yaw - true_yaw) * 180.0 / kPi;
   }
   mj_deleteData(d);
   if (diag) *diag = dg;
@@ -198,7 +198,10 @@ Eigen::Vector3d AntennaOnRecording::PositionEcef(const gnss::GpsTime& t) const {
 }
 
 Eigen::Vector3d AntennaOnRecording::VelocityEcef(const gnss::GpsTime& t) const {
-  const double h = rec_->dt_s();
+  // A receiver's Doppler is the carrier's rate over its tracking loop's time
+  // constant, not per physics step: the central difference over 20 ms keeps
+  // the wheel hop of skid turns (about 1 mm at some 30 Hz) out of it.
+  const double h = std::max(rec_->dt_s(), 0.01);
   const double ts = t - t0_;
   return frame_.C_ge().transpose() * (rec_->PointIng(ts + h, r_rv_inv_) - rec_->PointIng(ts - h, r_rv_inv_)) /
          (2.0 * h);

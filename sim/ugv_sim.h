@@ -1,7 +1,7 @@
 // The skid-steer vehicle driven through the MuJoCo world, and what the GNSS
 // emulator asks of it.
 //
-// SimulateUgv() steps MuJoCo (implicit integrator, physics_dt_s) with the
+// SimulateUgv() steps MuJoCo (Euler integrator, physics_dt_s) with the
 // path follower's wheel commands and records the vehicle pose at every step:
 // that is the ground truth at the physics rate. It stops when the vehicle
 // has arrived and stood for the path's end wait (or, for a static path, after
@@ -11,7 +11,8 @@
 //
 // UgvRecording answers poses at any time by interpolating the recorded steps
 // (linear in position, slerp in rotation). AntennaOnRecording is the antenna
-// as the emulator sees it. MujocoSkyOcclusion casts a ray (mj_ray) from the
+// as the emulator sees it; its velocity (for Doppler) is the central
+// difference of its positions over 20 ms. MujocoSkyOcclusion casts a ray (mj_ray) from the
 // antenna towards each satellite through the scene posed at that time:
 // buildings, terrain and the vehicle's own mast block the sky.
 #pragma once
@@ -55,7 +56,7 @@ struct UgvDiagnostics {
   double lateral_rms_mps = 0.0, lateral_max_mps = 0.0;      // body-frame lateral speed while moving
   double forward_slip_rms = 0.0;      // 1 - forward speed / wheel speed, while moving
   double wheel_odometry_error_m = 0.0;      // wheel-odometry dead reckoning at the end vs truth
-  double wheel_odometry_heading_deg = 0.0;  // its heading error at the end
+  double wheel_odometry_heading_deg = 0.0;  // its heading error at the end, not wrapped (whole turns count)
   std::vector<std::string> warnings;
 };
 
