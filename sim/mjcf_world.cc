@@ -71,6 +71,16 @@ std::vector<Building> CampusBuildings() {
   };
 }
 
+std::vector<GroundPatch> CampusPatches() {
+  return {{{15.0, 20.0}, {55.0, 38.0}, "snow_grass"},  // the lawn inside the main loop
+          {{-10.0, 62.0}, {80.0, 64.0}, "grass"}};     // the verge in front of the north hall
+}
+
+std::vector<GroundPatch> WorldOptions::EffectivePatches() const {
+  if (patches_given) return patches;
+  return layout == "campus" ? CampusPatches() : std::vector<GroundPatch>{};
+}
+
 std::vector<Building> WorldOptions::EffectiveBuildings() const {
   if (buildings_given) return buildings;
   return layout == "campus" ? CampusBuildings() : std::vector<Building>{};
@@ -124,7 +134,7 @@ double WorldOptions::HeightAt(double x, double y) const {
 
 const Surface& WorldOptions::SurfaceAt(double x, double y) const {
   std::string name = default_surface;
-  for (const auto& p : patches)
+  for (const auto& p : EffectivePatches())
     if (x >= p.min_ing.x() && x <= p.max_ing.x() && y >= p.min_ing.y() && y <= p.max_ing.y()) name = p.surface;
   for (const auto& s : KnownSurfaces())
     if (s.name == name) return s;
@@ -195,7 +205,7 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
 
   // terrain tiles
   std::vector<double> ex, ey;
-  for (const auto& p : w.patches) {
+  for (const auto& p : w.EffectivePatches()) {
     ex.push_back(p.min_ing.x());
     ex.push_back(p.max_ing.x());
     ey.push_back(p.min_ing.y());

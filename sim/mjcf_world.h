@@ -66,20 +66,24 @@ struct WorldOptions {
   double terrain_wavelength_m = 60.0;
   std::string default_surface = "pavement";
   std::vector<GroundPatch> patches;   // later patches win where they overlap
+  bool patches_given = false;         // `patches` replaces the layout's set
   std::vector<Building> buildings;
   bool buildings_given = false;       // `buildings` replaces the layout's set
   std::string include_mjcf;           // optional extra MJCF file (<mujoco> with bodies or geoms)
   bool IsValid(std::string* why) const;
   // The buildings of the run: the layout's or the given ones.
   std::vector<Building> EffectiveBuildings() const;
+  std::vector<GroundPatch> EffectivePatches() const;
   double HeightAt(double x_m, double y_m) const;
   const Surface& SurfaceAt(double x_m, double y_m) const;
   bool Contains(double x_m, double y_m, double margin_m) const;
 };
 
 // The campus of the default world: buildings around the drives of the
-// shipped scenarios, 6 to 30 m tall.
+// shipped scenarios, 12 to 22 m tall, and a snow-covered lawn inside the main
+// loop (the paper drove on pavement and snow-covered grass).
 std::vector<Building> CampusBuildings();
+std::vector<GroundPatch> CampusPatches();
 
 // A Grizzly-like skid-steer vehicle (Clearpath Grizzly: about 2 m long,
 // 1.4 m wide, 900 kg, 0.33 m wheels).

@@ -35,7 +35,7 @@ struct FollowerOptions {
   double yaw_rate_kp = 2.0;       // PI on the yaw-rate error
   double yaw_rate_ki = 4.0;
   double speed_ki = 1.0;          // I on the forward-speed error
-  double skid_factor = 2.2;       // effective track / track
+  double skid_factor = 4.0;       // effective track / track (about 4.8 measured on pavement)
   double max_yaw_rate_radps = 1.0;
   double creep_mps = 0.05;        // least speed while the path is not done
   double arrive_m = 0.05;         // done within this of the path's end

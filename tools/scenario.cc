@@ -273,6 +273,8 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
   }
   if (YAML::Node n = w.Node("patches")) {
     if (!n.IsSequence()) throw InputError(w.Error("patches", "expected a list of {min_m, max_m, surface}"));
+    o.patches.clear();
+    o.patches_given = true;
     int i = 0;
     for (const auto& pn : n) {
       StrictMap pm(pn, w.file(), w.Path("patches") + "[" + std::to_string(i++) + "]");

@@ -62,6 +62,7 @@ WorldOptions HillyPatchedWorld() {
   w.terrain_amplitude_m = 1.0;
   w.terrain_wavelength_m = 60.0;
   w.patches = {{{13.3, -7.9}, {31.7, 12.2}, "grass"}, {{25.0, 5.0}, {40.0, 20.0}, "snow_grass"}};
+  w.patches_given = true;
   return w;
 }
 
@@ -429,8 +430,8 @@ TEST(MjcfWorld, WorldOptionsIsValidRejectsOutOfRange) {
       {"amplitude nan", [nan](WorldOptions* w) { w->terrain_amplitude_m = nan; }, "amplitude_m"},
       {"wavelength", [](WorldOptions* w) { w->terrain_wavelength_m = 2.0; }, "wavelength_m"},
       {"surface", [](WorldOptions* w) { w->default_surface = "ice"; }, "ice"},
-      {"patch empty", [](WorldOptions* w) { w->patches = {{{5.0, 5.0}, {5.0, 9.0}, "grass"}}; }, "patches[0]"},
-      {"patch surface", [](WorldOptions* w) { w->patches = {{{0, 0}, {1, 1}, "grass"}, {{0, 0}, {1, 1}, "mud"}}; },
+      {"patch empty", [](WorldOptions* w) { w->patches = {{{5.0, 5.0}, {5.0, 9.0}, "grass"}}; w->patches_given = true; }, "patches[0]"},
+      {"patch surface", [](WorldOptions* w) { w->patches = {{{0, 0}, {1, 1}, "grass"}, {{0, 0}, {1, 1}, "mud"}}; w->patches_given = true; },
        "patches[1].surface"},
       {"building small", [](WorldOptions* w) { w->buildings = {Building{{0, 0}, {10.0, 0.2, 5.0}, 0.0}}; },
        "buildings[0]"},
