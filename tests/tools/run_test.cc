@@ -2,6 +2,7 @@
 // summary, determinism, and the errors and warnings of bad input.
 #include "tools/run.h"
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -74,6 +75,18 @@ TEST_F(RunTest, TheSameScenarioGivesByteIdenticalOutputs) {
     EXPECT_EQ(Slurp(e.path().string()), Slurp(Path("b/") + rel)) << rel << " differs between two runs";
   }
   EXPECT_GT(compared, 15);
+}
+
+// The world.xml of a dataset loads on its own in Debian's MuJoCo tools (the
+// viewer, mujoco-simulate, uses the same loader as mujoco-compile).
+TEST_F(RunTest, TheWrittenWorldLoadsInDebiansMujocoTools) {
+  if (std::system("command -v mujoco-compile >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "mujoco-compile not found (Debian package libmujoco-samples; tools/setup.sh installs it)";
+  const Scenario s = ParseScenario(kShort, Write("short.yaml", kShort), Path(""));
+  RunScenario(s, Path("out"), RunOptions{});
+  const std::string cmd = "cd " + Path("") + " && mujoco-compile out/dataset/sim/world.xml world.mjb > compile.log 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << Slurp(Path("compile.log"));
+  EXPECT_GT(fs::file_size(Path("world.mjb")), 1000u);
 }
 
 TEST_F(RunTest, APathThatLeavesTheWorldIsBadInputAndWritesNothing) {
