@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
+#include "tests/testing/expect_input_error.h"
 #include "sensors/common/error.h"
 #include "tests/testing/scratch.h"
 
@@ -73,16 +74,7 @@ double RayDown(const mjModel* m, const mjData* d, double x, double y, int* geom)
   return dist < 0 ? -1e9 : 100.0 - dist;
 }
 
-// Runs f, expects an InputError whose message holds every one of `parts`.
-void ExpectInputError(const std::function<void()>& f, const std::vector<std::string>& parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    for (const auto& part : parts) EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
-  }
-}
+using gvo::testing::ExpectInputError;
 
 // The default campus world and vehicle compile in Debian's MuJoCo (2.2.2).
 TEST(MjcfWorld, DefaultModelCompilesInMujoco222) {

@@ -12,6 +12,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include "tests/testing/expect_input_error.h"
 #include "tests/testing/scratch.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/gps_time.h"
@@ -50,18 +51,7 @@ double SampledLength(const PathTrajectory& p, double dt) {
   return len;
 }
 
-// Runs f, expects an InputError whose message holds every one of `parts`.
-void ExpectInputError(const std::function<void()>& f, std::initializer_list<std::string> parts) {
-  try {
-    f();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    for (const auto& part : parts) EXPECT_NE(what.find(part), std::string::npos) << "'" << part << "' not in: " << what;
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not an InputError: " << e.what();
-  }
-}
+using gvo::testing::ExpectInputError;
 
 // A scratch folder for poses files, removed at the end of each test.
 class PosesFileTest : public gvo::testing::ScratchDirTest {
