@@ -14,8 +14,8 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
-#include "tests/testing/expect_input_error.h"
 #include "sensors/common/error.h"
+#include "tests/testing/expect_input_error.h"
 #include "tests/testing/scratch.h"
 
 namespace gvo::sim {

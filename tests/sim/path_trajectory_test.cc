@@ -12,11 +12,11 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
-#include "tests/testing/expect_input_error.h"
-#include "tests/testing/scratch.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/gps_time.h"
 #include "sensors/gnss/wgs84.h"
+#include "tests/testing/expect_input_error.h"
+#include "tests/testing/scratch.h"
 
 namespace gvo::sim {
 namespace {
