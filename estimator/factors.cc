@@ -1,6 +1,9 @@
 #include "estimator/factors.h"
 
-#include <Eigen/Cholesky>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
 #include <Eigen/Geometry>
 
 namespace gvo::est {
@@ -54,27 +57,36 @@ bool PoseManifold::MinusJacobian(const double*, double* jacobian) const {
 
 namespace {
 
+// The adapter evaluates without allocating: Ceres calls it for every factor
+// and iteration. Velocity blocks are written in place; pose blocks go through
+// a tangent buffer that is widened to 7 columns. Not thread safe (the buffer
+// is shared), as the solver runs on one thread.
 class CeresFactor : public ceres::CostFunction {
  public:
-  explicit CeresFactor(std::shared_ptr<const Factor> f) : f_(std::move(f)), is_pose_(f_->BlockIsPose()) {
+  static constexpr size_t kMaxBlocks = 4;
+  explicit CeresFactor(std::shared_ptr<const Factor> f) : f_(std::move(f)) {
+    const std::vector<bool> is_pose = f_->BlockIsPose();
+    if (is_pose.size() > kMaxBlocks) throw std::logic_error("CeresFactor: more than 4 parameter blocks");
+    n_ = is_pose.size();
     set_num_residuals(f_->ResidualSize());
-    for (bool p : is_pose_) mutable_parameter_block_sizes()->push_back(p ? kPoseSize : kVelocitySize);
-    for (size_t i = 0; i < is_pose_.size(); ++i) tangent_.emplace_back(f_->ResidualSize() * 6);
+    for (size_t i = 0; i < n_; ++i) {
+      is_pose_[i] = is_pose[i];
+      mutable_parameter_block_sizes()->push_back(is_pose[i] ? kPoseSize : kVelocitySize);
+      if (is_pose[i]) tangent_[i].resize(f_->ResidualSize() * 6);
+    }
   }
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    std::vector<double*> jt(is_pose_.size(), nullptr);
-    if (jacobians)
-      for (size_t i = 0; i < is_pose_.size(); ++i)
-        if (jacobians[i]) jt[i] = tangent_[i].data();
-    if (!f_->Evaluate(parameters, residuals, jacobians ? jt.data() : nullptr)) return false;
-    if (!jacobians) return true;
+    if (!jacobians) return f_->Evaluate(parameters, residuals, nullptr);
+    std::array<double*, kMaxBlocks> jt{};
+    for (size_t i = 0; i < n_; ++i)
+      if (jacobians[i]) jt[i] = is_pose_[i] ? tangent_[i].data() : jacobians[i];
+    if (!f_->Evaluate(parameters, residuals, jt.data())) return false;
     const int m = f_->ResidualSize();
-    for (size_t i = 0; i < is_pose_.size(); ++i) {
-      if (!jacobians[i]) continue;
-      const int cols = is_pose_[i] ? kPoseSize : kVelocitySize;
+    for (size_t i = 0; i < n_; ++i) {
+      if (!jacobians[i] || !is_pose_[i]) continue;
       for (int r = 0; r < m; ++r) {
-        for (int c = 0; c < 6; ++c) jacobians[i][r * cols + c] = tangent_[i][r * 6 + c];
-        if (is_pose_[i]) jacobians[i][r * cols + 6] = 0.0;
+        for (int c = 0; c < 6; ++c) jacobians[i][r * kPoseSize + c] = tangent_[i][r * 6 + c];
+        jacobians[i][r * kPoseSize + 6] = 0.0;
       }
     }
     return true;
@@ -82,8 +94,9 @@ class CeresFactor : public ceres::CostFunction {
 
  private:
   std::shared_ptr<const Factor> f_;
-  std::vector<bool> is_pose_;
-  mutable std::vector<std::vector<double>> tangent_;
+  size_t n_ = 0;
+  std::array<bool, kMaxBlocks> is_pose_{};
+  mutable std::array<std::vector<double>, kMaxBlocks> tangent_;
 };
 
 }  // namespace
@@ -92,17 +105,12 @@ ceres::CostFunction* MakeCeresCost(std::shared_ptr<const Factor> factor) { retur
 
 // ---------------------------------------------------------------- WNOA
 
-WnoaFactor::WnoaFactor(double dt, const Vector6d& qc) : dt_(dt) {
-  // Q^-1 = [12/dt^3 Qc^-1, -6/dt^2 Qc^-1; -6/dt^2 Qc^-1, 4/dt Qc^-1]
-  Matrix12d Qinv = Matrix12d::Zero();
-  const Vector6d qi = qc.cwiseInverse();
-  Qinv.topLeftCorner<6, 6>() = (12.0 / (dt * dt * dt)) * qi.asDiagonal();
-  Qinv.topRightCorner<6, 6>() = (-6.0 / (dt * dt)) * qi.asDiagonal();
-  Qinv.bottomLeftCorner<6, 6>() = (-6.0 / (dt * dt)) * qi.asDiagonal();
-  Qinv.bottomRightCorner<6, 6>() = (4.0 / dt) * qi.asDiagonal();
-  const Eigen::LLT<Matrix12d> llt(Qinv);
-  sqrt_info_ = llt.matrixL().transpose();
-}
+WnoaFactor::WnoaFactor(double dt, const Vector6d& qc)
+    : dt_(dt),
+      a_(std::sqrt(12.0 / (dt * dt * dt))),
+      b_(-std::sqrt(3.0 / dt)),
+      c_(std::sqrt(1.0 / dt)),
+      s_(qc.cwiseInverse().cwiseSqrt()) {}
 
 Vector12d WnoaFactor::Error(const Matrix4d& T1, const Vector6d& w1, const Matrix4d& T2, const Vector6d& w2) const {
   const Vector6d xi = Se3Log(T2 * Se3Inverse(T1));
@@ -112,46 +120,32 @@ Vector12d WnoaFactor::Error(const Matrix4d& T1, const Vector6d& w1, const Matrix
   return e;
 }
 
+void WnoaFactor::Whiten(const Matrix6d& top, const Matrix6d& bottom, double* out) const {
+  Eigen::Map<Eigen::Matrix<double, 12, 6, Eigen::RowMajor>> J(out);
+  J.topRows<6>() = s_.asDiagonal() * (a_ * top + b_ * bottom);
+  J.bottomRows<6>() = (c_ * s_).asDiagonal() * bottom;
+}
+
 bool WnoaFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
   const Matrix4d T1 = PoseFromBlock(b[0]), T2 = PoseFromBlock(b[2]);
   const Eigen::Map<const Vector6d> w1(b[1]), w2(b[3]);
   const Matrix4d T21 = T2 * Se3Inverse(T1);
   const Vector6d xi = Se3Log(T21);
   const Matrix6d Jinv = Se3LeftJacobianInverse(xi);
-  Vector12d e;
-  e.head<6>() = xi + dt_ * w1;
-  e.tail<6>() = Jinv * w2 - w1;
-  Eigen::Map<Vector12d>{residual} = sqrt_info_ * e;
+  const Vector6d e_pose = xi + dt_ * w1, e_vel = Jinv * w2 - w1;
+  Eigen::Map<Vector12d> r(residual);
+  r.head<6>() = s_.cwiseProduct(a_ * e_pose + b_ * e_vel);
+  r.tail<6>() = (c_ * s_).cwiseProduct(e_vel);
   if (!jac) return true;
-  // d(J^-1(xi) w2)/d xi by central differences of the closed form
-  Matrix6d D;
-  constexpr double h = 1e-6;
-  for (int i = 0; i < 6; ++i) {
-    Vector6d dp = xi, dm = xi;
-    dp[i] += h;
-    dm[i] -= h;
-    D.col(i) = (Se3LeftJacobianInverse(dp) * w2 - Se3LeftJacobianInverse(dm) * w2) / (2 * h);
-  }
+  // d(J^-1(xi) w2)/d xi: the Bernoulli series (numeric beyond 2 rad per interval)
+  const Matrix6d D = Se3LeftJacobianInverseDerivative(xi, w2);
   const Matrix6d dxi_d1 = -Jinv * Se3Adjoint(T21);
   const Matrix6d& dxi_d2 = Jinv;
   const Matrix6d I = Matrix6d::Identity();
-  Eigen::Matrix<double, 12, 6> J;
-  if (jac[0]) {
-    J << dxi_d1, D * dxi_d1;
-    Eigen::Map<Eigen::Matrix<double, 12, 6, Eigen::RowMajor>>{jac[0]} = sqrt_info_ * J;
-  }
-  if (jac[1]) {
-    J << dt_ * I, -I;
-    Eigen::Map<Eigen::Matrix<double, 12, 6, Eigen::RowMajor>>{jac[1]} = sqrt_info_ * J;
-  }
-  if (jac[2]) {
-    J << dxi_d2, D * dxi_d2;
-    Eigen::Map<Eigen::Matrix<double, 12, 6, Eigen::RowMajor>>{jac[2]} = sqrt_info_ * J;
-  }
-  if (jac[3]) {
-    J << Matrix6d::Zero(), Jinv;
-    Eigen::Map<Eigen::Matrix<double, 12, 6, Eigen::RowMajor>>{jac[3]} = sqrt_info_ * J;
-  }
+  if (jac[0]) Whiten(dxi_d1, D * dxi_d1, jac[0]);
+  if (jac[1]) Whiten(dt_ * I, -I, jac[1]);
+  if (jac[2]) Whiten(dxi_d2, D * dxi_d2, jac[2]);
+  if (jac[3]) Whiten(Matrix6d::Zero(), Jinv, jac[3]);
   return true;
 }
 
@@ -249,13 +243,7 @@ double RangeChange(const Vector3d& d_a, const Vector3d& d_b, const Vector3d& ds,
 }  // namespace
 
 bool TdcpFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
-  Eigen::Matrix<double, 3, 6> Ja, Jb;
-  const bool want = jac && (jac[0] || jac[1]);
   const Matrix4d Ta = PoseFromBlock(b[0]), Tb = PoseFromBlock(b[1]);
-  if (want) {
-    Antenna(Ta, &Ja);
-    Antenna(Tb, &Jb);
-  }
   // the antenna displacement, from the small g-frame coordinates
   auto in_g = [&](const Matrix4d& T) {
     return Vector3d(T.topLeftCorner<3, 3>().transpose() * (geo_.r_rv_inv - T.topRightCorner<3, 1>()));
@@ -264,11 +252,18 @@ bool TdcpFactor::Evaluate(const double* const* b, double* residual, double** jac
   const Vector3d dka = s_ka_ - anchor_, dkb = s_kb_ - anchor_ - dp, dra = s_ra_ - anchor_, drb = s_rb_ - anchor_ - dp;
   const double rho_dd = RangeChange(dka, dkb, s_kb_ - s_ka_, dp) - RangeChange(dra, drb, s_rb_ - s_ra_, dp);
   residual[0] = inv_sigma_ * (dd_ - rho_dd);
-  if (!want) return true;
-  // d e / d dp, and dp = p_b - p_a
-  const Eigen::RowVector3d de_ddp = (dkb / dkb.norm() - drb / drb.norm()).transpose();
-  if (jac[0]) Eigen::Map<Eigen::Matrix<double, 1, 6>>{jac[0]} = -inv_sigma_ * de_ddp * Ja;
-  if (jac[1]) Eigen::Map<Eigen::Matrix<double, 1, 6>>{jac[1]} = inv_sigma_ * de_ddp * Jb;
+  if (!jac || (!jac[0] && !jac[1])) return true;
+  // d e / d dp = g^T C_eg^T, and dp = p_b - p_a with d p / d xi = -C_eg C_vg^T [I, -r^]
+  // (Antenna()): with u = C_vg g, (d e / d dp)(d p / d xi) = -[u^T, (r x u)^T]
+  const Vector3d g = geo_.C_eg.transpose() * (dkb / dkb.norm() - drb / drb.norm());
+  auto row = [&](const Matrix4d& T, double scale, double* out) {
+    const Vector3d u = T.topLeftCorner<3, 3>() * g;
+    Eigen::Map<Eigen::Matrix<double, 1, 6>> J(out);
+    J.head<3>() = scale * u.transpose();
+    J.tail<3>() = scale * geo_.r_rv_inv.cross(u).transpose();
+  };
+  if (jac[0]) row(Ta, inv_sigma_, jac[0]);
+  if (jac[1]) row(Tb, -inv_sigma_, jac[1]);
   return true;
 }
 

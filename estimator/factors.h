@@ -79,8 +79,14 @@ class WnoaFactor : public Factor {
   Vector12d Error(const Eigen::Matrix4d& T1, const Vector6d& w1, const Eigen::Matrix4d& T2, const Vector6d& w2) const;
 
  private:
+  // residual = R e with R^T R = Q^-1. Q^-1 is [12/dt^3, -6/dt^2; -6/dt^2, 4/dt]
+  // (x) Qc^-1, so R = [a S, b S; 0, c S] with S = Qc^-1/2 and [a, b; 0, c] the
+  // Cholesky factor of the 2x2 matrix: a = sqrt(12/dt^3), b = -sqrt(3/dt),
+  // c = sqrt(1/dt). Applying it as diagonal scalings costs a GEMM less per block.
+  void Whiten(const Matrix6d& top, const Matrix6d& bottom, double* out_rowmajor) const;
   double dt_;
-  Matrix12d sqrt_info_;  // upper-triangular L with L^T L = Q^-1
+  double a_, b_, c_;
+  Vector6d s_;
 };
 
 // Nonholonomic constraint of a skid-steer vehicle: small lateral and vertical

@@ -1,11 +1,13 @@
 #include "estimator/tdcp_odometry.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <map>
 #include <memory>
+#include <stdexcept>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -115,6 +117,7 @@ struct WindowFactor {
   std::shared_ptr<const Factor> f;
   std::vector<std::pair<long, bool>> blocks;  // (state id, is pose)
   bool robust = false;
+  ceres::ResidualBlockId rid = nullptr;       // in the window's problem
 };
 
 Matrix4d TvgFromVehicle(const Matrix3d& C_gv, const Vector3d& r_vg_ing) {
@@ -137,6 +140,9 @@ class Filter {
     if (opt_.robust == "dcs") loss_.reset(new DcsLoss(opt_.robust_k));
     else if (opt_.robust == "cauchy") loss_.reset(new ceres::CauchyLoss(opt_.robust_k));
     else if (opt_.robust == "huber") loss_.reset(new ceres::HuberLoss(opt_.robust_k));
+    // one problem for the life of the filter: states and factors come and go
+    // with the window instead of being rebuilt every epoch
+    problem_ = std::make_unique<ceres::Problem>(ProblemOptions(true));
   }
 
   Trajectory Run(const std::vector<EpochMeasurements>& epochs, TdcpStats* stats) {
@@ -220,10 +226,25 @@ class Filter {
     Vector12d inv_sigma;
     inv_sigma << Vector3d::Constant(1.0 / 5.0), 1.0 / 0.05, 1.0 / 0.05, 1.0 / sigma_yaw, Vector3d::Constant(1.0 / 0.5),
         Vector3d::Constant(1.0 / 0.5);
-    prior_ = std::make_shared<PoseVelocityPriorFactor>(PoseFromBlock(s.pose), Eigen::Map<const Vector6d>(s.vel),
-                                                       Matrix12d(inv_sigma.asDiagonal()), Vector12d::Zero());
-    prior_id_ = s.id;
+    ReplacePrior(std::make_shared<PoseVelocityPriorFactor>(PoseFromBlock(s.pose), Eigen::Map<const Vector6d>(s.vel),
+                                                           Matrix12d(inv_sigma.asDiagonal()), Vector12d::Zero()),
+                 s.id);
     if (opt_.batch) batch_priors_.push_back({prior_, {{s.id, true}, {s.id, false}}, false});
+  }
+
+  // The prior on the window's first state, in place of the previous one.
+  void ReplacePrior(std::shared_ptr<const Factor> prior, long id) {
+    if (prior_rid_) problem_->RemoveResidualBlock(prior_rid_);
+    prior_ = std::move(prior);
+    prior_id_ = id;
+    prior_rid_ = AddResidual(problem_.get(), states_, {prior_, {{id, true}, {id, false}}, false});
+  }
+
+  // Appends a state to the window and its blocks to the problem.
+  void PushState(const State& s) {
+    states_.push_back(s);
+    problem_->AddParameterBlock(states_.back().pose, kPoseSize, &manifold_);
+    problem_->AddParameterBlock(states_.back().vel, kVelocitySize);
   }
 
   void Initialize(const SppSolution& spp, const EpochData&) {
@@ -242,7 +263,7 @@ class Filter {
     PoseToBlock(TvgFromVehicle(C_gv, start_antenna_g_ - C_gv * r_rv_inv_), s.pose);
     Eigen::Map<Vector6d>(s.vel) = Vector6d::Zero();
     if (yaw_initialized_) s.vel[0] = speed;
-    states_.push_back(s);
+    PushState(s);
     SetPrior(s, yaw_initialized_ ? 0.2 : 3.0);
     initialized_ = true;
   }
@@ -263,6 +284,7 @@ class Filter {
 
   void AddFactor(std::shared_ptr<const Factor> f, std::vector<std::pair<long, bool>> blocks, bool robust) {
     factors_.push_back({std::move(f), std::move(blocks), robust});
+    factors_.back().rid = AddResidual(problem_.get(), states_, factors_.back());
   }
 
   int AddEpoch(const EpochData& a, const EpochData& b, const SppSolution& spp, double dt, TdcpStats* stats) {
@@ -282,7 +304,7 @@ class Filter {
     }
     PoseToBlock(Se3Exp(-dt * 0.5 * (w + w_new)) * PoseFromBlock(last.pose), s.pose);
     std::copy(w_new.data(), w_new.data() + 6, s.vel);
-    states_.push_back(s);
+    PushState(s);
     const long ia = last.id, ib = s.id;
     double yaw, speed;
     if (!yaw_initialized_) {
@@ -317,8 +339,8 @@ class Filter {
     const int used = AddTdcp(a, b, ia, ib, dt, stats);
     while (states_.size() > 2 && (states_.back().t - states_.front().t) > opt_.window_s + 1e-6) Marginalize();
     const size_t n_new = factors_.size() - std::min(factors_.size(), first_new);
-    Solve(opt_.max_iterations, states_, factors_, prior_);
-    if (RejectOutliers(n_new, stats)) Solve(opt_.max_iterations, states_, factors_, prior_);
+    SolveWindow();
+    if (RejectOutliers(n_new, stats)) SolveWindow();
     return used;
   }
 
@@ -336,6 +358,7 @@ class Filter {
         f.f->Evaluate(ptrs.data(), &r, nullptr);
         if (std::fabs(r) > opt_.reject_sigma) {
           removed = true;
+          problem_->RemoveResidualBlock(f.rid);
           if (stats) ++stats->rejected;
           continue;
         }
@@ -440,23 +463,21 @@ class Filter {
     return b.second ? s->pose : s->vel;
   }
 
-  void Solve(int iterations, std::deque<State>& states, const std::vector<WindowFactor>& factors,
-             const std::shared_ptr<const Factor>& prior) {
+  static ceres::Problem::Options ProblemOptions(bool fast_removal) {
     ceres::Problem::Options po;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    for (auto& s : states) {
-      problem.AddParameterBlock(s.pose, kPoseSize, &manifold_);
-      problem.AddParameterBlock(s.vel, kVelocitySize);
-    }
-    auto add = [&](const WindowFactor& f) {
-      std::vector<double*> blocks;
-      for (const auto& b : f.blocks) blocks.push_back(BlockPtr(states, b));
-      problem.AddResidualBlock(MakeCeresCost(f.f), f.robust ? loss_.get() : nullptr, blocks);
-    };
-    if (prior) add({prior, {{prior_id_, true}, {prior_id_, false}}, false});
-    for (const auto& f : factors) add(f);
+    po.enable_fast_removal = fast_removal;
+    return po;
+  }
+
+  ceres::ResidualBlockId AddResidual(ceres::Problem* problem, std::deque<State>& states, const WindowFactor& f) {
+    std::vector<double*> blocks;
+    for (const auto& b : f.blocks) blocks.push_back(BlockPtr(states, b));
+    return problem->AddResidualBlock(MakeCeresCost(f.f), f.robust ? loss_.get() : nullptr, blocks);
+  }
+
+  void Solve(int iterations, ceres::Problem* problem) const {
     ceres::Solver::Options so;
     so.trust_region_strategy_type = ceres::DOGLEG;
     so.linear_solver_type = opt_.linear_solver == "dense_qr"                 ? ceres::DENSE_QR
@@ -467,7 +488,22 @@ class Filter {
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
     ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
+    ceres::Solve(so, problem, &summary);
+  }
+
+  void SolveWindow() { Solve(opt_.max_iterations, problem_.get()); }
+
+  // A problem of its own for the given states and factors (the smoother).
+  void SolveOnce(int iterations, std::deque<State>& states, const std::vector<WindowFactor>& factors,
+                 const std::shared_ptr<const Factor>& prior) {
+    ceres::Problem problem(ProblemOptions(false));
+    for (auto& s : states) {
+      problem.AddParameterBlock(s.pose, kPoseSize, &manifold_);
+      problem.AddParameterBlock(s.vel, kVelocitySize);
+    }
+    if (prior) AddResidual(&problem, states, {prior, {{prior_id_, true}, {prior_id_, false}}, false});
+    for (const auto& f : factors) AddResidual(&problem, states, f);
+    Solve(iterations, &problem);
   }
 
   // Linearises what touches the oldest state and folds it into a prior on the next.
@@ -476,15 +512,23 @@ class Filter {
     auto col = [&](const std::pair<long, bool>& b) { return (b.first == id0 ? 0 : 12) + (b.second ? 0 : 6); };
     Eigen::Matrix<double, 24, 24> H = Eigen::Matrix<double, 24, 24>::Zero();
     Eigen::Matrix<double, 24, 1> g = Eigen::Matrix<double, 24, 1>::Zero();
+    // fixed-capacity buffers: no factor has more than 12 rows or 4 blocks
+    constexpr int kMaxRows = 12;
+    using Rows6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor, kMaxRows, 6>;
+    using Rows24 = Eigen::Matrix<double, Eigen::Dynamic, 24, Eigen::RowMajor, kMaxRows, 24>;
     auto accumulate = [&](const WindowFactor& f) {
       const int m = f.f->ResidualSize();
-      std::vector<const double*> ptrs;
-      for (const auto& b : f.blocks) ptrs.push_back(BlockPtr(states_, b));
-      Eigen::VectorXd r(m);
-      std::vector<Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>> J(f.blocks.size(),
-                                                                               Eigen::MatrixXd::Zero(m, 6));
-      std::vector<double*> jp;
-      for (auto& j : J) jp.push_back(j.data());
+      const size_t n = f.blocks.size();
+      if (m > kMaxRows || n > 4) throw std::logic_error("tdcp: a factor beyond the marginalisation buffers");
+      std::array<const double*, 4> ptrs{};
+      std::array<Rows6, 4> J;
+      std::array<double*, 4> jp{};
+      for (size_t i = 0; i < n; ++i) {
+        ptrs[i] = BlockPtr(states_, f.blocks[i]);
+        J[i].setZero(m, 6);
+        jp[i] = J[i].data();
+      }
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1> r(m);
       f.f->Evaluate(ptrs.data(), r.data(), jp.data());
       double w = 1.0;
       if (f.robust && loss_) {
@@ -492,10 +536,10 @@ class Filter {
         loss_->Evaluate(r.squaredNorm(), rho);
         w = std::sqrt(std::max(rho[1], 0.0));
       }
-      Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, 24);
-      for (size_t i = 0; i < f.blocks.size(); ++i) A.middleCols(col(f.blocks[i]), 6) += w * J[i];
-      H += A.transpose() * A;
-      g += A.transpose() * (w * r);
+      Rows24 A = Rows24::Zero(m, 24);
+      for (size_t i = 0; i < n; ++i) A.middleCols(col(f.blocks[i]), 6) += w * J[i];
+      H.noalias() += A.transpose().lazyProduct(A);
+      g.noalias() += A.transpose() * (w * r);
     };
     if (prior_ && prior_id_ == id0) accumulate({prior_, {{id0, true}, {id0, false}}, false});
     std::vector<WindowFactor> keep;
@@ -504,6 +548,7 @@ class Filter {
       for (const auto& b : f.blocks) touches |= b.first == id0;
       if (touches) {
         accumulate(f);
+        problem_->RemoveResidualBlock(f.rid);
         if (opt_.batch) batch_factors_.push_back(f);  // the smoother keeps what the filter folds away
       } else {
         keep.push_back(f);
@@ -518,11 +563,15 @@ class Filter {
     const Matrix12d R = L.transpose();
     const Vector12d b = L.triangularView<Eigen::Lower>().solve(gs);
     const State& s1 = states_[1];
-    prior_ = std::make_shared<PoseVelocityPriorFactor>(PoseFromBlock(s1.pose), Eigen::Map<const Vector6d>(s1.vel), R, b);
-    prior_id_ = id1;
+    auto prior = std::make_shared<PoseVelocityPriorFactor>(PoseFromBlock(s1.pose), Eigen::Map<const Vector6d>(s1.vel), R, b);
     factors_.swap(keep);
     if (opt_.batch) batch_states_.push_back(states_.front());
+    if (prior_rid_) problem_->RemoveResidualBlock(prior_rid_);
+    prior_rid_ = nullptr;
+    problem_->RemoveParameterBlock(states_.front().pose);
+    problem_->RemoveParameterBlock(states_.front().vel);
     states_.pop_front();
+    ReplacePrior(prior, id1);
   }
 
   // The whole run at once, from the filter's estimates.
@@ -534,7 +583,7 @@ class Filter {
     const std::shared_ptr<const Factor> first_prior = batch_priors_.empty() ? nullptr : batch_priors_.front().f;
     const long saved = prior_id_;
     prior_id_ = batch_priors_.empty() ? all.front().id : batch_priors_.front().blocks[0].first;
-    Solve(opt_.batch_iterations, all, batch_factors_, first_prior);
+    SolveOnce(opt_.batch_iterations, all, batch_factors_, first_prior);
     prior_id_ = saved;
     // states and output epochs are one to one, in order
     size_t i = 0;
@@ -565,6 +614,8 @@ class Filter {
   std::vector<WindowFactor> factors_;
   std::shared_ptr<const Factor> prior_;
   long prior_id_ = 0;
+  std::unique_ptr<ceres::Problem> problem_;  // the window: states_, factors_ and prior_
+  ceres::ResidualBlockId prior_rid_ = nullptr;
   // batch mode: everything, kept
   std::vector<State> batch_states_;
   std::vector<WindowFactor> batch_factors_, batch_priors_;

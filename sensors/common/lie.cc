@@ -1,5 +1,6 @@
 #include "sensors/common/lie.h"
 
+#include <array>
 #include <cmath>
 
 namespace gvo {
@@ -177,6 +178,78 @@ Matrix6d Se3LeftJacobianInverse(const Vector6d& xi) {
   J.bottomRightCorner<3, 3>() = Jinv;
   J.topRightCorner<3, 3>() = -Jinv * Se3Q(xi) * Jinv;
   return J;
+}
+
+namespace {
+
+constexpr int kBernoulliTerms = 48;
+
+// c_n = B_n / n!, the Taylor coefficients of x / (e^x - 1): c_0 = 1, c_1 = -1/2,
+// c_n = 0 for odd n > 1 and c_2j = (-1)^(j+1) 2 zeta(2j) / (2 pi)^(2j).
+const std::array<double, kBernoulliTerms>& BernoulliOverFactorial() {
+  static const std::array<double, kBernoulliTerms> c = [] {
+    std::array<double, kBernoulliTerms> a{};
+    a[0] = 1.0;
+    a[1] = -0.5;
+    const double pi2 = M_PI * M_PI;
+    for (int n = 2; n < kBernoulliTerms; n += 2) {
+      double zeta = 0.0;
+      if (n == 2) {
+        zeta = pi2 / 6.0;
+      } else if (n == 4) {
+        zeta = pi2 * pi2 / 90.0;
+      } else if (n == 6) {
+        zeta = pi2 * pi2 * pi2 / 945.0;
+      } else {
+        // the tail beyond k = 400 is below 1e-19; small terms first
+        for (int k = 400; k >= 1; --k) zeta += std::pow(static_cast<double>(k), -n);
+      }
+      a[n] = ((n / 2) % 2 == 1 ? 2.0 : -2.0) * zeta / std::pow(2.0 * M_PI, n);
+    }
+    return a;
+  }();
+  return c;
+}
+
+}  // namespace
+
+Matrix6d Se3LeftJacobianInverseDerivative(const Vector6d& xi, const Vector6d& w) {
+  const double angle = xi.tail<3>().norm();
+  if (angle > kSeriesDerivativeAngle) {
+    // central differences of the closed form
+    Matrix6d D;
+    constexpr double h = 1e-6;
+    for (int i = 0; i < 6; ++i) {
+      Vector6d xp = xi, xm = xi;
+      xp[i] += h;
+      xm[i] -= h;
+      D.col(i) = (Se3LeftJacobianInverse(xp) * w - Se3LeftJacobianInverse(xm) * w) / (2.0 * h);
+    }
+    return D;
+  }
+  // J^-1 w = sum_n c_n A^n w with A = xi^curlywedge. A is linear in xi and
+  // d(A) u = -u^curlywedge d, so d(A^n w) = -sum_{k<n} A^k (A^(n-1-k) w)^curlywedge d.
+  // Collected by powers of A: D = -sum_k A^k v_k^curlywedge with
+  // v_k = sum_m c_(m+k+1) A^m w, evaluated by Horner's rule.
+  // The terms of order n fall as (angle / 2 pi)^n (at angle 0, A^2 = 0): keep
+  // n <= N with (angle / 2 pi)^N < 1e-18, plus two for the factor n of the
+  // translation rows.
+  int N = 2;
+  if (angle > 0.0) N += static_cast<int>(std::ceil(std::log(1e-18) / std::log(angle / (2.0 * M_PI))));
+  N = std::min(std::max(N, 2), kBernoulliTerms - 1);
+  const auto& c = BernoulliOverFactorial();
+  const Matrix6d A = CurlyHat(xi);
+  std::array<Vector6d, kBernoulliTerms> u;  // u_m = A^m w
+  u[0] = w;
+  for (int m = 1; m < N; ++m) u[m] = A * u[m - 1];
+  Matrix6d M = Matrix6d::Zero();
+  for (int k = N - 1; k >= 0; --k) {
+    Vector6d v = Vector6d::Zero();
+    for (int m = 0; m + k + 1 <= N; ++m)
+      if (c[m + k + 1] != 0.0) v += c[m + k + 1] * u[m];
+    M = CurlyHat(v) + A * M;
+  }
+  return -M;
 }
 
 }  // namespace gvo

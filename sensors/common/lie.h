@@ -56,6 +56,14 @@ Eigen::Matrix4d Se3Inverse(const Eigen::Matrix4d& T);
 Matrix6d Se3Adjoint(const Eigen::Matrix4d& T);
 Matrix6d Se3LeftJacobian(const Vector6d& xi);
 Matrix6d Se3LeftJacobianInverse(const Vector6d& xi);
+// d(J^-1(xi) w) / d xi for a fixed w: the Bernoulli series
+// J^-1(xi) = sum_n B_n / n! (xi^curlywedge)^n differentiated term by term and
+// summed until the terms fall below double precision (a few terms for small
+// rotations). The series converges for rotation angles below 2 pi, slowly
+// near it: beyond kSeriesDerivativeAngle this falls back to central
+// differences of the closed form (accurate to ~1e-9).
+constexpr double kSeriesDerivativeAngle = 2.0;
+Matrix6d Se3LeftJacobianInverseDerivative(const Vector6d& xi, const Vector6d& w);
 // Builds T from a rotation and a translation.
 Eigen::Matrix4d MakeTransform(const Eigen::Matrix3d& C, const Eigen::Vector3d& r);
 

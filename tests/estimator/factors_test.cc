@@ -2,6 +2,9 @@
 // shared checker (tests/testing/numeric_jacobian.h), at random states.
 #include "estimator/factors.h"
 
+#include <cmath>
+
+#include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
 #include "sensors/common/rng.h"
@@ -92,6 +95,28 @@ TEST(Factors, WnoaJacobians) {
     const Eigen::Matrix4d T1 = RandomPose(&rng, 30, 3);
     const Eigen::Matrix4d T2 = RandomPose(&rng, 2, 0.5) * T1;
     CheckFactor(f, {Block(T1), Block(RandomVector6(&rng, 1.0)), Block(T2), Block(RandomVector6(&rng, 1.0))}, 1e-6, 1e-6);
+  }
+}
+
+TEST(Factors, WnoaWhiteningIsTheSquareRootOfTheInformation) {
+  // |r|^2 = e^T Q^-1 e with Q = [dt^3/3 Qc, dt^2/2 Qc; dt^2/2 Qc, dt Qc]
+  Rng rng(12);
+  Vector6d qc;
+  qc << 0.5, 0.01, 0.1, 0.01, 0.01, 1.0;
+  for (double dt : {0.1, 1.0, 2.5}) {
+    const WnoaFactor f(dt, qc);
+    const Eigen::Matrix4d T1 = RandomPose(&rng, 30, 3), T2 = RandomPose(&rng, 2, 0.5) * T1;
+    const Vector6d w1 = RandomVector6(&rng, 1.0), w2 = RandomVector6(&rng, 1.0);
+    Matrix12d Q;
+    Q << std::pow(dt, 3) / 3 * Matrix6d(qc.asDiagonal()), dt * dt / 2 * Matrix6d(qc.asDiagonal()),
+        dt * dt / 2 * Matrix6d(qc.asDiagonal()), dt * Matrix6d(qc.asDiagonal());
+    const Vector12d e = f.Error(T1, w1, T2, w2);
+    const auto b1 = Block(T1), b2 = Block(w1), b3 = Block(T2), b4 = Block(w2);
+    const double* b[] = {b1.data(), b2.data(), b3.data(), b4.data()};
+    Vector12d r;
+    ASSERT_TRUE(f.Evaluate(b, r.data(), nullptr));
+    const double chi2 = e.dot(Q.ldlt().solve(e));
+    EXPECT_NEAR(r.squaredNorm(), chi2, 1e-9 * chi2) << dt;
   }
 }
 

@@ -117,6 +117,39 @@ INSTANTIATE_TEST_SUITE_P(Angles, Se3AngleTest,
                                            1.01 * kSeriesAngle, 1.0, 3.0,
                                            M_PI - 1e-7, M_PI));
 
+// d(J^-1(xi) w)/d xi: the Bernoulli series (and the numeric fallback beyond
+// kSeriesDerivativeAngle) against central differences of the closed form, at
+// a car's translation per epoch (10 m).
+class Se3InverseDerivativeTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(Se3InverseDerivativeTest, MatchesNumericalDifferentiation) {
+  const double angle = GetParam();
+  Vector6d xi, w;
+  xi << 8.0, -3.0, 1.5, angle * Vector3d(0.3, 0.4, -0.87).normalized();
+  w << 10.0, 0.3, -0.2, 0.05, -0.1, 0.6;
+  auto f = [&](const Eigen::VectorXd& x) -> Eigen::VectorXd { return Se3LeftJacobianInverse(Vector6d(x)) * w; };
+  // a 1e-4 step: truncation ~1e-9, rounding ~1e-11
+  const Eigen::MatrixXd num = testing::NumericJacobian(f, xi, 0.0, 1e-4);
+  EXPECT_TRUE(testing::JacobianNear(Se3LeftJacobianInverseDerivative(xi, w), num, 1e-8, 1e-8));
+  // linear in w
+  EXPECT_LT((Se3LeftJacobianInverseDerivative(xi, 2.0 * w) - 2.0 * Se3LeftJacobianInverseDerivative(xi, w)).norm(),
+            1e-12 * Se3LeftJacobianInverseDerivative(xi, w).norm());
+}
+
+INSTANTIATE_TEST_SUITE_P(Angles, Se3InverseDerivativeTest,
+                         ::testing::Values(0.0, 1e-9, 0.9 * kSmallAngle, 1.1 * kSmallAngle, 1e-2, kSeriesAngle, 0.5,
+                                           1.0, 0.99 * kSeriesDerivativeAngle, 1.01 * kSeriesDerivativeAngle, 3.0,
+                                           M_PI - 1e-3));
+
+TEST(Lie, InverseDerivativeAtZeroRotationIsExact) {
+  // at phi = 0, J^-1 w = w - (1/2) xi^curlywedge w + (1/12) (xi^curlywedge)^2 w, and the square vanishes
+  Vector6d xi, w;
+  xi << 1.0, 2.0, -3.0, 0.0, 0.0, 0.0;
+  w << 0.5, -1.0, 2.0, 0.1, 0.2, -0.3;
+  const Matrix6d expect = 0.5 * CurlyHat(w) + (1.0 / 12.0) * (-CurlyHat(xi) * CurlyHat(w) - CurlyHat(CurlyHat(xi) * w));
+  EXPECT_LT((Se3LeftJacobianInverseDerivative(xi, w) - expect).norm(), 1e-14);
+}
+
 TEST(Lie, HatVeeAreInverse) {
   const Vector3d v(1, -2, 3);
   EXPECT_EQ(Vee(Hat(v)), v);
