@@ -149,6 +149,7 @@ class Filter {
     Trajectory traj;
     traj.method = opt_.batch ? "tdcp_batch" : "tdcp";
     traj.r_rv_inv = r_rv_inv_;
+    traj.has_velocity = true;
     std::vector<double> update_us;
     Vector3d guess = Vector3d::Zero();
     bool have_guess = false;

@@ -26,6 +26,11 @@ struct Trajectory {
   std::string method;
   gnss::LocalFrame frame;                            // g
   Eigen::Vector3d r_rv_inv = Eigen::Vector3d::Zero();  // lever arm used
+  // true: EstimatedEpoch::velocity is estimated and the states are joined by
+  // the WNOA motion prior, whose posterior mean (wnoa_interpolation.h) is the
+  // trajectory between epochs (TDCP). SPP and Doppler estimate no angular
+  // rate and no motion model joins their epochs: false, velocity left zero.
+  bool has_velocity = false;
   std::vector<EstimatedEpoch> epochs;
 };
 

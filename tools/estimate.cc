@@ -156,6 +156,7 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
   tum += buf;
   std::string ant = "gps_week,tow_s,x_m,y_m,z_m\n";
   std::string sats = "gps_week,tow_s,satellites\n";
+  std::string states = "gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z\n";
   for (const auto& e : traj.epochs) {
     const Eigen::Matrix4d T_gv = Se3Inverse(e.T_vg);
     Eigen::Quaterniond q(Eigen::Matrix3d(T_gv.topLeftCorner<3, 3>()));
@@ -169,10 +170,15 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
     ant += buf;
     std::snprintf(buf, sizeof(buf), "%d,%.6f,%d\n", e.t.week(), e.t.tow_s(), e.satellites);
     sats += buf;
+    const auto& w = e.velocity;
+    std::snprintf(buf, sizeof(buf), "%d,%.6f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f\n", e.t.week(), e.t.tow_s(), w[0], w[1],
+                  w[2], w[3], w[4], w[5]);
+    states += buf;
   }
   WriteFileAtomically(stage.PathOf("trajectory.tum"), tum);
   WriteFileAtomically(stage.PathOf("antenna_ecef.csv"), ant);
   WriteFileAtomically(stage.PathOf("satellites.csv"), sats);
+  if (traj.has_velocity) WriteFileAtomically(stage.PathOf("states.csv"), states);
   const auto& t = params.tdcp;
   nlohmann::ordered_json j;
   j["method"] = traj.method;
@@ -223,7 +229,8 @@ constexpr const char* kUsage =
     "                    [--params FILE] [--lever-arm X,Y,Z] --out DIR [--quiet]\n"
     "\n"
     "Runs one estimator and writes DIR/trajectory.tum, antenna_ecef.csv, satellites.csv and\n"
-    "solution.json. --nav takes a comma-separated list of files (e.g. GPS and BeiDou navigation).\n"
+    "solution.json, and for tdcp and tdcp_batch states.csv (the body velocity of every epoch).\n"
+    "--nav takes a comma-separated list of files (e.g. GPS and BeiDou navigation).\n"
     "With --dataset the lever arm comes from DIR/meta.yaml; with field files give\n"
     "--lever-arm (the antenna relative to the vehicle centre, vehicle frame, metres; default 0).\n";
 

@@ -3,6 +3,11 @@
 //   trajectory.tum     vehicle frame v in g, "t tx ty tz qx qy qz qw", t in GPS seconds
 //   antenna_ecef.csv   gps_week,tow_s,x_m,y_m,z_m
 //   satellites.csv     gps_week,tow_s,satellites (satellites used per epoch)
+//   states.csv         gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z: the body
+//                      velocity of each epoch in v (m/s, rad/s), one row per trajectory.tum
+//                      pose; only for estimators with a continuous-time trajectory
+//                      (Trajectory::has_velocity: tdcp, tdcp_batch), which `gvo evaluate`
+//                      then interpolates with (wnoa_interpolation.h)
 //   solution.json      method, every parameter, epoch count, timing, ENU origin
 // The parameters file (--params) is YAML with the sections systems, spp and
 // tdcp; a file states only what differs from the in-code defaults.

@@ -17,6 +17,7 @@
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/lie.h"
 #include "sensors/gnss/gps_time.h"
 #include "tools/csv.h"
 #include "tools/dataset.h"
@@ -34,6 +35,9 @@ constexpr double kCoincident_s = 1e-6;  // an estimate epoch this close to a tru
 constexpr double kDistanceEps_m = 1e-3;  // "reaches start + L" within 1 mm (the truth resolution)
 constexpr const char* kAntennaHeader = "gps_week,tow_s,x_m,y_m,z_m";
 constexpr const char* kSatellitesHeader = "gps_week,tow_s,satellites";
+constexpr const char* kStatesHeader = "gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z";
+constexpr double kSameEpoch_s = 1e-5;      // rows of the estimate files at one epoch (printed to 1 us)
+constexpr double kSameAntenna_m = 1e-3;    // trajectory.tum + lever arm against antenna_ecef.csv
 constexpr const char* kTruthCsvHeader = "gps_week,tow_s,x_m,y_m,z_m,qx,qy,qz,qw";
 constexpr const char* kTruthForms =
     "expected a DATASET folder (truth.csv + meta.yaml), a truth.csv, UrbanNav ground truth rows "
@@ -180,9 +184,9 @@ std::vector<TimedPoint> ReadAntennaEcefCsv(const std::string& path) {
   return out;
 }
 
-std::vector<TimedPoint> ReadTumPositions(const std::string& path) {
+std::vector<TimedPose> ReadTumPoses(const std::string& path) {
   const std::vector<std::string> lines = ReadLines(path, "expected TUM rows 't tx ty tz qx qy qz qw'");
-  std::vector<TimedPoint> out;
+  std::vector<TimedPose> out;
   for (size_t i = 0; i < lines.size(); ++i) {
     const int n = static_cast<int>(i) + 1;
     const std::string t = Trim(lines[i]);
@@ -195,12 +199,39 @@ std::vector<TimedPoint> ReadTumPositions(const std::string& path) {
     if (!ok || v[0] < 0 || std::fabs(qn - 1.0) > 1e-3)
       throw InputError(Where(path, n,
                              "expected 8 numbers 't tx ty tz qx qy qz qw' (t in GPS seconds, a unit quaternion)"));
-    TimedPoint p;
+    TimedPose p;
     p.t_s = v[0];
-    p.r = Eigen::Vector3d(v[1], v[2], v[3]);
+    p.line = n;
+    const Eigen::Quaterniond q(v[7] / qn, v[4] / qn, v[5] / qn, v[6] / qn);
+    p.T_gv.topLeftCorner<3, 3>() = q.toRotationMatrix();
+    p.T_gv.topRightCorner<3, 1>() = Eigen::Vector3d(v[1], v[2], v[3]);
     if (!out.empty() && !(p.t_s > out.back().t_s)) throw InputError(Where(path, n, "times must increase"));
     out.push_back(p);
   }
+  return out;
+}
+
+std::vector<TimedPoint> ReadTumPositions(const std::string& path) {
+  std::vector<TimedPoint> out;
+  for (const TimedPose& p : ReadTumPoses(path)) out.push_back({p.t_s, p.T_gv.topRightCorner<3, 1>()});
+  return out;
+}
+
+std::vector<TimedVelocity> ReadStatesCsv(const std::string& path) {
+  std::vector<TimedVelocity> out;
+  ReadHeaderCsv(path, kStatesHeader, [&](const std::vector<std::string>& f, int n) {
+    TimedVelocity s;
+    s.line = n;
+    bool ok = f.size() == 8 && ParseWeekTow(f[0], f[1], &s.t_s);
+    for (int k = 0; ok && k < 6; ++k) ok = ParseFinite(f[2 + k], &s.w[k]) && std::fabs(s.w[k]) <= 1e4;
+    if (!ok)
+      throw InputError(Where(path, n,
+                             "expected 'gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z': a whole week in "
+                             "[0, 10000], tow in [0, 604800) and the body velocity in m/s and rad/s within +-1e4"));
+    if (!out.empty() && !(s.t_s > out.back().t_s)) throw InputError(Where(path, n, "times must increase"));
+    out.push_back(s);
+  });
+  if (out.empty()) throw InputError(path + ": no epochs after the header '" + std::string(kStatesHeader) + "'");
   return out;
 }
 
@@ -218,23 +249,103 @@ std::vector<SatelliteCount> ReadSatellitesCsv(const std::string& path) {
   return out;
 }
 
-std::string ReadSolutionMethod(const std::string& path) {
+namespace {
+
+nlohmann::json ParseSolutionJson(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path + ": no such file; expected solution.json of gvo estimate");
   const std::string text = ReadFileOrThrow(path);
-  nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     const size_t end = std::min(text.size(), static_cast<size_t>(e.byte > 0 ? e.byte - 1 : 0));
     const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + end, '\n'));
     throw InputError(Where(path, line, std::string("JSON syntax error (") + e.what() + ")"));
   }
+}
+
+}  // namespace
+
+std::string ReadSolutionMethod(const std::string& path) {
+  const nlohmann::json j = ParseSolutionJson(path);
   if (!j.is_object() || !j.contains("method") || !j["method"].is_string() ||
       j["method"].get<std::string>().empty())
     throw InputError(path + ": expected a JSON object with a non-empty string \"method\"");
   return j["method"].get<std::string>();
 }
+
+void ReadSolutionFrame(const std::string& path, gnss::LocalFrame* frame, Eigen::Vector3d* r_rv_inv) {
+  const nlohmann::json j = ParseSolutionJson(path);
+  auto number = [](const nlohmann::json& o, const char* key, double lo, double hi, double* v) {
+    if (!o.is_object() || !o.contains(key) || !o[key].is_number()) return false;
+    *v = o[key].get<double>();
+    return std::isfinite(*v) && *v >= lo && *v <= hi;
+  };
+  gnss::Geodetic g;
+  double lat = 0, lon = 0;
+  const bool origin_ok = j.is_object() && j.contains("enu_origin") &&
+                         number(j["enu_origin"], "lat_deg", -90, 90, &lat) &&
+                         number(j["enu_origin"], "lon_deg", -180, 360, &lon) &&
+                         number(j["enu_origin"], "h_m", -1e4, 1e6, &g.h_m);
+  bool arm_ok = origin_ok && j.contains("lever_arm_r_rv_inv_m") && j["lever_arm_r_rv_inv_m"].is_array() &&
+                j["lever_arm_r_rv_inv_m"].size() == 3;
+  for (int k = 0; arm_ok && k < 3; ++k) {
+    const nlohmann::json& x = j["lever_arm_r_rv_inv_m"][static_cast<size_t>(k)];
+    arm_ok = x.is_number() && std::isfinite(x.get<double>()) && std::fabs(x.get<double>()) <= 100.0;
+    if (arm_ok) (*r_rv_inv)[k] = x.get<double>();
+  }
+  if (!arm_ok)
+    throw InputError(path + ": expected \"enu_origin\": {\"lat_deg\", \"lon_deg\", \"h_m\"} and "
+                            "\"lever_arm_r_rv_inv_m\": [x, y, z] (metres within +-100), as gvo estimate writes them; "
+                            "the WNOA interpolation of states.csv needs the frame of trajectory.tum");
+  g.lat_rad = gnss::DegToRad(lat);
+  g.lon_rad = gnss::DegToRad(lon);
+  *frame = gnss::LocalFrame(g);
+}
+
+namespace {
+
+// The states of an estimate folder: trajectory.tum poses and states.csv
+// velocities, one per antenna epoch and at its time, checked against antenna_ecef.csv.
+void ReadStates(const fs::path& d, EstimateFolder* e) {
+  const std::string tum = (d / "trajectory.tum").string(), csv = (d / "states.csv").string();
+  std::error_code ec;
+  if (!fs::exists(tum, ec))
+    throw InputError(csv + ": expected trajectory.tum beside it (states.csv holds the velocities of its poses)");
+  const std::vector<TimedPose> poses = ReadTumPoses(tum);
+  const std::vector<TimedVelocity> vel = ReadStatesCsv(csv);
+  ReadSolutionFrame((d / "solution.json").string(), &e->frame, &e->r_rv_inv);
+  const size_t n = e->antenna.size();
+  if (poses.size() != n || vel.size() != n)
+    throw InputError(csv + ": " + std::to_string(vel.size()) + " rows, trajectory.tum " + std::to_string(poses.size()) +
+                     " poses, antenna_ecef.csv " + std::to_string(n) +
+                     " epochs; expected one row per epoch in each, at the same times");
+  for (size_t k = 0; k < n; ++k) {
+    const double t = e->antenna[k].t_s;
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), " is not that of antenna_ecef.csv epoch %zu (GPS seconds %.6f)", k + 1, t);
+    if (std::fabs(vel[k].t_s - t) > kSameEpoch_s)
+      throw InputError(Where(csv, vel[k].line, std::string("the time") + buf + "; expected one row per epoch"));
+    if (std::fabs(poses[k].t_s - t) > kSameEpoch_s)
+      throw InputError(Where(tum, poses[k].line, std::string("the time") + buf + "; expected one pose per epoch"));
+    const Eigen::Matrix4d& T_gv = poses[k].T_gv;
+    const Eigen::Vector3d antenna_g = T_gv.topLeftCorner<3, 3>() * e->r_rv_inv + T_gv.topRightCorner<3, 1>();
+    const double off = (e->frame.EcefFromEnu(antenna_g) - e->antenna[k].r).norm();
+    if (!(off <= kSameAntenna_m))
+      throw InputError(Where(tum, poses[k].line,
+                             "this pose puts the antenna (lever arm and ENU origin of solution.json) " + Num(off, 4) +
+                                 " m from antenna_ecef.csv epoch " + std::to_string(k + 1) +
+                                 "; expected the poses of the same estimate"));
+    est::WnoaState s;
+    s.t_s = t;
+    s.T_vg = Se3Inverse(T_gv);
+    s.w = vel[k].w;
+    e->states.push_back(s);
+  }
+  e->has_states = true;
+}
+
+}  // namespace
 
 EstimateFolder ReadEstimateFolder(const std::string& dir) {
   std::error_code ec;
@@ -254,6 +365,7 @@ EstimateFolder ReadEstimateFolder(const std::string& dir) {
     e.has_satellites = true;
     e.satellites = ReadSatellitesCsv((d / "satellites.csv").string());
   }
+  if (fs::exists(d / "states.csv", ec)) ReadStates(d, &e);
   return e;
 }
 
@@ -470,7 +582,7 @@ std::vector<double> TravelledDistance(const std::vector<TimedPoint>& p) {
 }
 
 MatchResult InterpolateToTruth(const std::vector<TimedPoint>& truth, const std::vector<double>& dist,
-                               const std::vector<TimedPoint>& est, double max_gap_s) {
+                               const std::vector<TimedPoint>& est, double max_gap_s, const Interpolator& between) {
   if (dist.size() != truth.size()) throw std::invalid_argument("InterpolateToTruth: one distance per truth sample");
   MatchResult r;
   for (size_t k = 0; k < truth.size(); ++k) {
@@ -493,7 +605,7 @@ MatchResult InterpolateToTruth(const std::vector<TimedPoint>& truth, const std::
     } else if (hi < est.size() && est[hi].t_s - t <= kCoincident_s) {
       m.est = est[hi].r;
     } else if (hi > 0 && hi < est.size() && est[hi].t_s - est[hi - 1].t_s <= max_gap_s) {
-      m.est = Lerp(est[hi - 1], est[hi], t);
+      m.est = between ? between(hi - 1, t) : Lerp(est[hi - 1], est[hi], t);
     } else {
       ++r.in_gap;
       continue;
@@ -661,6 +773,7 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
     for (const auto& p : e.antenna) r.est_enu.push_back({p.t_s, ev.frame.EnuFromEcef(p.r)});
 
     // pair the estimate with the truth
+    r.interpolation = truth.is_static() ? "none" : e.has_states ? "wnoa" : "linear";
     if (truth.is_static()) {
       for (size_t k = 0; k < r.est_enu.size(); ++k) {
         MatchedSample m;
@@ -671,7 +784,15 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
         r.match.samples.push_back(m);
       }
     } else {
-      r.match = InterpolateToTruth(ev.truth_enu, ev.truth_distance_m, r.est_enu, opt.max_gap_s);
+      Interpolator wnoa;
+      if (e.has_states)
+        // the vehicle pose between the states, the antenna at its lever arm, into g of the evaluation
+        wnoa = [&](size_t k, double t) {
+          const Eigen::Matrix4d T_gv = Se3Inverse(est::InterpolateWnoa(e.states[k], e.states[k + 1], t).T_vg);
+          const Eigen::Vector3d antenna = T_gv.topLeftCorner<3, 3>() * e.r_rv_inv + T_gv.topRightCorner<3, 1>();
+          return ev.frame.EnuFromEcef(e.frame.EcefFromEnu(antenna));
+        };
+      r.match = InterpolateToTruth(ev.truth_enu, ev.truth_distance_m, r.est_enu, opt.max_gap_s, wnoa);
     }
     std::vector<MatchedSample>& ms = r.match.samples;
     if (ms.empty()) {
@@ -924,6 +1045,7 @@ Json MethodJson(const Evaluation& ev, const MethodResult& m) {
   j["estimate_dir"] = m.dir;
   j["epochs"] = m.epochs;
   j["trajectory_tum_poses"] = m.has_trajectory_tum ? Json(m.trajectory_tum_poses) : Json(nullptr);
+  j["interpolation"] = m.interpolation;
   j["matching"] = Json{{"matched_samples", ms.size()},
                        {"truth_samples_outside_estimate_span", m.match.outside_span},
                        {"truth_samples_in_estimate_gaps", m.match.in_gap},
@@ -1032,7 +1154,11 @@ std::string MetricsJson(const Evaluation& ev, const std::vector<std::string>& pl
                          {"max_gap_s", ev.options.max_gap_s},
                          {"rpe_delta_s", ev.options.rpe_delta_s},
                          {"rpe_delta_m", ev.options.rpe_delta_m},
-                         {"interpolation", "estimate linear in position at the truth time stamps"},
+                         {"interpolation",
+                          "per method (methods[].interpolation), to the truth time stamps: 'wnoa' = the "
+                          "estimator's continuous-time trajectory, the WNOA posterior mean on SE(3) between "
+                          "consecutive states (trajectory.tum poses, states.csv velocities), antenna = T_gv(t) "
+                          "r_rv_inv; 'linear' = antenna_ecef.csv linear in position; 'none' = static truth"},
                          {"time_reference_gps_s", TimeReference(ev)}};
   j["notes"] = ev.notes;
   Json methods = Json::array();
@@ -1070,7 +1196,9 @@ const char* const kEvaluateUsage =
     "Scores the antenna positions of each estimate folder (antenna_ecef.csv and solution.json\n"
     "written by 'gvo estimate') against a ground truth, in the ENU frame at the first truth\n"
     "sample, and writes DIR/metrics.json and PNG plots (overhead, error_vs_distance,\n"
-    "segment_drift, satellites).\n"
+    "segment_drift, satellites). Estimates are interpolated to the truth time stamps along the\n"
+    "estimator's continuous-time trajectory when the folder has states.csv (TDCP: the WNOA\n"
+    "posterior mean between states), otherwise linearly; metrics.json says which.\n"
     "  --estimate DIR   an estimate folder; repeat for several methods on the same plots\n"
     "  --truth PATH     a DATASET folder (truth.csv + meta.yaml lever arm), UrbanNav ground truth\n"
     "                   'week,tow,lat,lon,h' rows, or a static point file 'lat lon h'\n"

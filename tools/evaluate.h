@@ -8,13 +8,21 @@
 // data. All positions are compared in the local ENU frame g anchored at the
 // FIRST truth sample (antenna position); metrics.json records that origin.
 //
-// Time alignment: the estimate (1 Hz) is interpolated linearly in position to
-// each truth time stamp (4 Hz in simulation, 1 Hz UrbanNav) inside the
-// estimate's time span. A truth sample is skipped when it lies outside that
-// span, or when the two estimate epochs around it are more than max_gap_s
-// apart (a sample that coincides with an estimate epoch within 1 us is always
-// kept). A static truth (one point) is valid at all times: every estimate
-// epoch is then compared with it, and nothing is interpolated.
+// Time alignment: the estimate (1 Hz) is interpolated to each truth time
+// stamp (4 Hz in simulation, 1 Hz UrbanNav) inside the estimate's time span,
+// with the estimator's continuous-time trajectory where it has one: when
+// states.csv (body velocities, written by TDCP) lies beside trajectory.tum,
+// the WNOA posterior mean on SE(3) between consecutive states
+// (estimator/wnoa_interpolation.h) gives the vehicle pose T_gv(t), and the
+// antenna is T_gv(t) r_rv_inv, with the lever arm and ENU origin of
+// solution.json ("wnoa"). Otherwise the antenna positions are interpolated
+// linearly ("linear"). metrics.json names the interpolation of each method.
+// A truth sample is skipped when it lies outside that span, or when the two
+// estimate epochs around it are more than max_gap_s apart (a sample that
+// coincides with an estimate epoch within 1 us is always kept, and takes that
+// epoch's antenna_ecef.csv row). A static truth (one point) is valid at all
+// times: every estimate epoch is then compared with it, and nothing is
+// interpolated ("none").
 //
 // Metrics (for each estimate folder, "method"):
 // - Drift per segment. Segments start every segment_spacing_m of ground-truth
@@ -63,8 +71,11 @@
 #include <string>
 #include <vector>
 
+#include <functional>
+
 #include <Eigen/Core>
 
+#include "estimator/wnoa_interpolation.h"
 #include "sensors/gnss/wgs84.h"
 
 namespace gvo::tools {
@@ -82,28 +93,59 @@ struct SatelliteCount {
   int satellites = 0;
 };
 
+// A vehicle pose T_gv (TUM: the vehicle frame in the estimate's ENU frame g).
+struct TimedPose {
+  double t_s = 0.0;
+  Eigen::Matrix4d T_gv = Eigen::Matrix4d::Identity();
+  int line = 0;  // line in the file, for messages
+};
+
+// A body velocity [nu; omega] of the vehicle in its own frame (m/s, rad/s).
+struct TimedVelocity {
+  double t_s = 0.0;
+  Eigen::Matrix<double, 6, 1> w = Eigen::Matrix<double, 6, 1>::Zero();
+  int line = 0;  // line in the file, for messages
+};
+
 // One `gvo estimate` output folder.
 struct EstimateFolder {
   std::string dir;
   std::string method;                // solution.json "method"
   std::vector<TimedPoint> antenna;   // antenna_ecef.csv, ECEF, times strictly increasing
-  bool has_trajectory_tum = false;   // trajectory.tum present (validated, not scored)
+  bool has_trajectory_tum = false;   // trajectory.tum present (validated; scored only with states.csv)
   size_t trajectory_tum_poses = 0;
   bool has_satellites = false;       // satellites.csv present
   std::vector<SatelliteCount> satellites;
+  // states.csv beside trajectory.tum: the estimator's continuous-time trajectory
+  bool has_states = false;
+  std::vector<est::WnoaState> states;  // one per antenna epoch, at its time; poses in `frame`
+  gnss::LocalFrame frame;              // the estimate's g (solution.json enu_origin)
+  Eigen::Vector3d r_rv_inv = Eigen::Vector3d::Zero();  // solution.json lever_arm_r_rv_inv_m
 };
 
 // Reads DIR/antenna_ecef.csv and DIR/solution.json (required), and
-// DIR/trajectory.tum and DIR/satellites.csv when present.
+// DIR/trajectory.tum, DIR/satellites.csv and DIR/states.csv when present.
+// With states.csv, trajectory.tum must be present too, both must have one
+// row per antenna_ecef.csv epoch at the same times (within 10 us), solution.json
+// must hold enu_origin and lever_arm_r_rv_inv_m, and every pose must put the
+// antenna within 1 mm of its antenna_ecef.csv row; otherwise InputError.
 EstimateFolder ReadEstimateFolder(const std::string& dir);
 // Header "gps_week,tow_s,x_m,y_m,z_m", then one row per epoch ('#' lines skipped).
 std::vector<TimedPoint> ReadAntennaEcefCsv(const std::string& path);
-// TUM "t tx ty tz qx qy qz qw" rows ('#' lines skipped); returns t and the translation.
+// TUM "t tx ty tz qx qy qz qw" rows ('#' lines skipped), times increasing;
+// the quaternion (unit within 1e-3) is normalised.
+std::vector<TimedPose> ReadTumPoses(const std::string& path);
+// The same, t and the translation only.
 std::vector<TimedPoint> ReadTumPositions(const std::string& path);
 // Header "gps_week,tow_s,satellites", a whole number 0..999 per row.
 std::vector<SatelliteCount> ReadSatellitesCsv(const std::string& path);
+// Header "gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z", then one row
+// per epoch: velocities within +-1e4 m/s and rad/s, times increasing.
+std::vector<TimedVelocity> ReadStatesCsv(const std::string& path);
 // The "method" string of a solution.json.
 std::string ReadSolutionMethod(const std::string& path);
+// solution.json's "enu_origin" {lat_deg, lon_deg, h_m} and "lever_arm_r_rv_inv_m" [x, y, z].
+void ReadSolutionFrame(const std::string& path, gnss::LocalFrame* frame, Eigen::Vector3d* r_rv_inv);
 
 enum class TruthFormat {
   kDataset,      // DATASET/truth.csv (vehicle pose, q = C_ev) + meta.yaml lever arm
@@ -165,10 +207,15 @@ struct MatchResult {
   size_t outside_span = 0;  // truth samples before or after the estimate
   size_t in_gap = 0;        // truth samples inside an estimate gap > max_gap_s
 };
-// Interpolates `est` (times strictly increasing) to each truth time.
+// The estimate's position at t_s, strictly between its epochs k and k + 1.
+using Interpolator = std::function<Eigen::Vector3d(size_t k, double t_s)>;
+// Interpolates `est` (times strictly increasing) to each truth time: with
+// `between` when given, else linearly in position. At an estimate epoch
+// (within 1 us) the epoch's position is taken as it is.
 // truth_distance_m[k] is the travelled distance at truth[k].
 MatchResult InterpolateToTruth(const std::vector<TimedPoint>& truth, const std::vector<double>& truth_distance_m,
-                               const std::vector<TimedPoint>& est, double max_gap_s);
+                               const std::vector<TimedPoint>& est, double max_gap_s,
+                               const Interpolator& between = nullptr);
 // Cumulative 3-D path length along the points.
 std::vector<double> TravelledDistance(const std::vector<TimedPoint>& points);
 
@@ -216,6 +263,7 @@ struct MethodResult {
   size_t epochs = 0;
   size_t trajectory_tum_poses = 0;
   bool has_trajectory_tum = false;
+  std::string interpolation;  // "wnoa", "linear", or "none" (static truth)
   MatchResult match;
   std::vector<TimedPoint> est_enu;  // every estimate epoch in g (aligned if align)
   bool aligned = false;

@@ -19,7 +19,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/lie.h"
 #include "sensors/gnss/gps_time.h"
 #include "sensors/gnss/wgs84.h"
 #include "tools/dataset.h"
@@ -92,6 +94,40 @@ class EvaluateTest : public gvo::testing::ScratchDirTest {
     Write(name + "/trajectory.tum", tum);
     Write(name + "/solution.json", "{\"method\": \"" + method + "\", \"epochs\": " + std::to_string(times.size()) + "}\n");
     if (satellites) Write(name + "/satellites.csv", sats);
+    return Path(name);
+  }
+
+  // An estimate folder of a vehicle with pose T_gv(s) (in ENU of kFrame) and
+  // body velocity w(s), antenna at kLever, as gvo estimate writes it for
+  // TDCP: trajectory.tum, antenna_ecef.csv, states.csv and a solution.json
+  // with enu_origin and the lever arm.
+  std::string WriteStatesEstimate(const std::string& name, const std::vector<double>& times,
+                                  const std::function<Eigen::Matrix4d(double)>& T_gv,
+                                  const std::function<Eigen::Matrix<double, 6, 1>(double)>& w) {
+    std::string csv = "gps_week,tow_s,x_m,y_m,z_m\n", tum = "# t tx ty tz qx qy qz qw\n",
+                states = "gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z\n";
+    char buf[256];
+    for (double s : times) {
+      const Eigen::Matrix4d T = T_gv(s);
+      const Vector3d antenna = kFrame.EcefFromEnu(T.topLeftCorner<3, 3>() * kLever + T.topRightCorner<3, 1>());
+      std::snprintf(buf, sizeof(buf), "%d,%.6f,%.5f,%.5f,%.5f\n", kWeek, kTow0 + s, antenna.x(), antenna.y(),
+                    antenna.z());
+      csv += buf;
+      const Eigen::Quaterniond q(Eigen::Matrix3d(T.topLeftCorner<3, 3>()));
+      std::snprintf(buf, sizeof(buf), "%.6f %.5f %.5f %.5f %.9f %.9f %.9f %.9f\n", kT0 + s, T(0, 3), T(1, 3), T(2, 3),
+                    q.x(), q.y(), q.z(), q.w());
+      tum += buf;
+      const auto v = w(s);
+      std::snprintf(buf, sizeof(buf), "%d,%.6f,%.6f,%.6f,%.6f,%.9f,%.9f,%.9f\n", kWeek, kTow0 + s, v[0], v[1], v[2],
+                    v[3], v[4], v[5]);
+      states += buf;
+    }
+    Write(name + "/antenna_ecef.csv", csv);
+    Write(name + "/trajectory.tum", tum);
+    Write(name + "/states.csv", states);
+    Write(name + "/solution.json",
+          "{\"method\": \"tdcp\", \"enu_origin\": {\"lat_deg\": 43.782, \"lon_deg\": -79.466, \"h_m\": 150.0},\n"
+          " \"lever_arm_r_rv_inv_m\": [0.6, 0.0, 0.52]}\n");
     return Path(name);
   }
 
@@ -202,6 +238,24 @@ TEST(EvaluateInterpolation, AcrossTimestampsGapsAndSpan) {
   EXPECT_DOUBLE_EQ(m.samples[4].distance_m, dist[6]);
   // a larger max gap interpolates across it
   EXPECT_EQ(InterpolateToTruth(truth, dist, est, 2.5).in_gap, 0u);
+}
+
+TEST(EvaluateInterpolation, AnInterpolatorReplacesLinearBetweenEpochsOnly) {
+  const std::vector<TimedPoint> est = {{0.0, {0, 0, 0}}, {1.0, {1, 0, 0}}, {2.0, {2, 0, 0}}};
+  std::vector<TimedPoint> truth;
+  for (double t : {0.0, 0.5, 1.0, 1.25}) truth.push_back({t, Vector3d(t, 0, 0)});
+  std::vector<std::pair<size_t, double>> calls;
+  const MatchResult m = InterpolateToTruth(truth, TravelledDistance(truth), est, 1.5, [&](size_t k, double t) {
+    calls.push_back({k, t});
+    return Vector3d(t, 7.0, 0);
+  });
+  ASSERT_EQ(m.samples.size(), 4u);
+  ASSERT_EQ(calls.size(), 2u);  // at the epochs 0 and 1 the epochs' positions are kept
+  EXPECT_EQ(calls[0], std::make_pair(size_t{0}, 0.5));
+  EXPECT_EQ(calls[1], std::make_pair(size_t{1}, 1.25));
+  EXPECT_EQ(m.samples[0].est, Vector3d(0, 0, 0));
+  EXPECT_EQ(m.samples[1].est, Vector3d(0.5, 7.0, 0));
+  EXPECT_EQ(m.samples[2].est, Vector3d(1, 0, 0));
 }
 
 // Matched samples along x at the given distances; est drifts by `drift` per metre in y.
@@ -441,6 +495,82 @@ TEST_F(EvaluateTest, GapsAndTimeOffsetsAreInterpolated) {
   EXPECT_TRUE(flagged);
 }
 
+// A vehicle on a circle of radius 20 m at 5 m/s, heading along it, from the
+// origin heading east: a constant body velocity [5, 0, 0, 0, 0, 0.25].
+constexpr double kCircleR = 20.0, kCircleV = 5.0;
+Eigen::Matrix4d CircleTgv(double s) {
+  const double yaw = kCircleV / kCircleR * s;
+  return MakeTransform(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix(),
+                       Vector3d(kCircleR * std::sin(yaw), kCircleR * (1.0 - std::cos(yaw)), 0.0));
+}
+Vector3d CircleAntenna(double s) {
+  const Eigen::Matrix4d T = CircleTgv(s);
+  return T.topLeftCorner<3, 3>() * kLever + T.topRightCorner<3, 1>();
+}
+Eigen::Matrix<double, 6, 1> CircleVelocity(double) {
+  return (Eigen::Matrix<double, 6, 1>() << kCircleV, 0, 0, 0, 0, kCircleV / kCircleR).finished();
+}
+
+TEST_F(EvaluateTest, StatesCsvInterpolatesAlongTheContinuousTimeTrajectory) {
+  const std::string ds = WriteDataset("ds", CircleAntenna, [](double s) { return kCircleV / kCircleR * s; }, 60.0);
+  const std::string wnoa = WriteStatesEstimate("wnoa", Seconds(0, 60), CircleTgv, CircleVelocity);
+  // the same folder without states.csv: linear
+  const std::string linear = WriteStatesEstimate("linear", Seconds(0, 60), CircleTgv, CircleVelocity);
+  fs::remove(linear + "/states.csv");
+  const EstimateFolder f = ReadEstimateFolder(wnoa);
+  ASSERT_TRUE(f.has_states);
+  ASSERT_EQ(f.states.size(), 61u);
+  EXPECT_FALSE(ReadEstimateFolder(linear).has_states);
+  const Evaluation ev = Evaluate(LoadTruth(ds), {f, ReadEstimateFolder(linear)}, EvaluateOptions());
+  const MethodResult &w = ev.methods.at(0), &l = ev.methods.at(1);
+  EXPECT_EQ(w.interpolation, "wnoa");
+  EXPECT_EQ(l.interpolation, "linear");
+  EXPECT_EQ(w.match.samples.size(), 241u);
+  // a constant body velocity is the WNOA mean: exact up to the files' rounding; the
+  // chords of linear interpolation cut the circle by up to R (1 - cos(0.125 rad)) = 0.16 m
+  EXPECT_LT(w.ape.max, 1e-3);
+  EXPECT_GT(l.ape.max, 0.1);
+  EXPECT_GT(l.ape.rmse, 50 * w.ape.rmse);
+  // metrics.json says which
+  const std::string json = MetricsJson(ev, {}, {});
+  const nlohmann::json j = nlohmann::json::parse(json);
+  EXPECT_EQ(j["methods"][0]["interpolation"], "wnoa");
+  EXPECT_EQ(j["methods"][1]["interpolation"], "linear");
+  EXPECT_NE(j["parameters"]["interpolation"].get<std::string>().find("wnoa"), std::string::npos);
+}
+
+TEST_F(EvaluateTest, StatesCsvMustMatchTheOtherFiles) {
+  const std::string dir = WriteStatesEstimate("e", Seconds(0, 5), CircleTgv, CircleVelocity);
+  const std::string states = dir + "/states.csv", tum = dir + "/trajectory.tum", sol = dir + "/solution.json";
+  const std::string good_states = ReadFileOrThrow(states), good_tum = ReadFileOrThrow(tum),
+                    good_sol = ReadFileOrThrow(sol);
+  EXPECT_EQ(ReadEstimateFolder(dir).states.size(), 6u);
+  // a row fewer
+  Write("e/states.csv", good_states.substr(0, good_states.rfind('\n', good_states.size() - 2) + 1));
+  ExpectInputError([&] { ReadEstimateFolder(dir); }, states + ":", {"5 rows", "6 poses", "6 epochs"});
+  // a time off by a second
+  std::string shifted = good_states;
+  shifted.replace(shifted.find(",223202.000000,"), 15, ",223202.500000,");
+  Write("e/states.csv", shifted);
+  ExpectInputError([&] { ReadEstimateFolder(dir); }, states + ":4:", {"antenna_ecef.csv epoch 3"});
+  Write("e/states.csv", good_states);
+  // a pose that does not carry the antenna of antenna_ecef.csv
+  std::string moved = good_tum;
+  const size_t line3 = moved.find('\n', moved.find('\n', moved.find('\n') + 1) + 1) + 1;  // the third pose
+  const size_t tx = moved.find(' ', line3) + 1;
+  moved[tx] = moved[tx] == '1' ? '2' : '1';  // a metre or more along x
+  Write("e/trajectory.tum", moved);
+  ExpectInputError([&] { ReadEstimateFolder(dir); }, tum + ":4:", {"from antenna_ecef.csv epoch 3"});
+  Write("e/trajectory.tum", good_tum);
+  // solution.json without the frame
+  Write("e/solution.json", "{\"method\": \"tdcp\"}\n");
+  ExpectInputError([&] { ReadEstimateFolder(dir); }, sol + ":", {"enu_origin", "lever_arm_r_rv_inv_m"});
+  Write("e/solution.json", good_sol);
+  // states.csv without trajectory.tum
+  fs::remove(tum);
+  ExpectInputError([&] { ReadEstimateFolder(dir); }, states + ":", {"trajectory.tum"});
+}
+
 TEST_F(EvaluateTest, StaticTruthScoresTheDisplacement) {
   const std::string point = Write("rover_position.txt", "35.13469901 136.97757549 104.8626\n");
   const Truth truth = LoadTruth(point);
@@ -655,6 +785,22 @@ TEST_F(EvaluateTest, MalformedEstimateFilesNameFileAndLine) {
   ExpectInputError([&] { ReadTumPositions(p); }, p + ":1:", {"unit quaternion"});
   p = Write("e/satellites.csv", "gps_week,tow_s,satellites\n2134,1,7\n2134,2,-1\n");
   ExpectInputError([&] { ReadSatellitesCsv(p); }, p + ":3:", {"satellites"});
+  const std::string states_header = "gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z\n";
+  p = Write("e/states.csv", "gps_week,tow_s,nu,omega\n");
+  ExpectInputError([&] { ReadStatesCsv(p); }, p + ":1:", {"gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z"});
+  p = Write("e/states.csv", states_header + "2134,1,1,0,0,0,0,0.1\n2134,2,1,0,0,0,0\n");
+  ExpectInputError([&] { ReadStatesCsv(p); }, p + ":3:", {"expected 'gps_week,tow_s,nu_x", "rad/s"});
+  p = Write("e/states.csv", states_header + "2134,1,1,0,0,0,0,inf\n");
+  ExpectInputError([&] { ReadStatesCsv(p); }, p + ":2:", {"body velocity"});
+  p = Write("e/states.csv", states_header + "2134,1,2e4,0,0,0,0,0\n");
+  ExpectInputError([&] { ReadStatesCsv(p); }, p + ":2:", {"1e4"});
+  p = Write("e/states.csv", states_header + "2134,2,1,0,0,0,0,0\n2134,2,1,0,0,0,0,0\n");
+  ExpectInputError([&] { ReadStatesCsv(p); }, p + ":3:", {"increase"});
+  p = Write("e/states.csv", states_header);
+  ExpectInputError([&] { ReadStatesCsv(p); }, p + ":", {"no epochs"});
+  p = Write("e/states.csv", "# velocities\r\n" + states_header + "2134, 1.5 ,1,-0.1,0,0,0,0.25\r\n");
+  ASSERT_EQ(ReadStatesCsv(p).size(), 1u);
+  EXPECT_DOUBLE_EQ(ReadStatesCsv(p)[0].w[5], 0.25);
 
   // a folder without the files names what is missing
   fs::create_directories(Path("empty"));

@@ -121,6 +121,8 @@ TEST_F(CliTest, EstimateAndEvaluateEndToEnd) {
     EXPECT_NE(r.output.find("per epoch median"), std::string::npos) << "timing report: " << r.output;
     for (const char* f : {"trajectory.tum", "antenna_ecef.csv", "satellites.csv", "solution.json"})
       EXPECT_TRUE(fs::exists(out + "/" + f)) << m << " " << f;
+    // the body velocities of the continuous-time trajectory: TDCP only
+    EXPECT_EQ(fs::exists(out + "/states.csv"), std::string(m) == "tdcp") << m;
   }
   // the same input gives the same trajectory bytes
   ASSERT_EQ(Gvo("estimate --dataset " + ds + " --method tdcp --out " + (dir_ / "tdcp2").string() + " --quiet").status, 0);
@@ -132,6 +134,10 @@ TEST_F(CliTest, EstimateAndEvaluateEndToEnd) {
   ASSERT_EQ(r.status, 0) << r.output;
   for (const char* f : {"metrics.json", "overhead.png", "error_vs_distance.png", "segment_drift.png", "satellites.png"})
     EXPECT_TRUE(fs::exists(ev + "/" + f)) << f;
+  // TDCP is interpolated along its WNOA trajectory, Doppler linearly
+  const std::string metrics = gvo::ReadFileOrThrow(ev + "/metrics.json");
+  EXPECT_NE(metrics.find("\"interpolation\": \"wnoa\""), std::string::npos);
+  EXPECT_NE(metrics.find("\"interpolation\": \"linear\""), std::string::npos);
 }
 
 TEST_F(CliTest, EstimateBadInputExitsTwoWithAMessage) {

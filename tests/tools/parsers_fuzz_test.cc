@@ -31,6 +31,7 @@
 #include "sim/path_trajectory.h"
 #include "tests/testing/fuzz_mutator.h"
 #include "tools/dataset.h"
+#include "tools/evaluate.h"
 #include "tools/scenario.h"
 
 namespace gvo {
@@ -319,6 +320,29 @@ TEST_F(ParsersFuzz, ReadTruthCsv) {
       Require(std::fabs(out[k].q_ev.norm() - 1.0) < 1e-9, "a quaternion is not of unit length");
       Require(out[k].t.tow_s() >= 0.0 && out[k].t.tow_s() < 604800.0, "tow out of range");
       Require(k == 0 || out[k - 1].t < out[k].t, "times do not increase");
+    }
+  });
+  EXPECT_EQ(o.failures, 0);
+}
+
+TEST_F(ParsersFuzz, ReadStatesCsv) {
+  const std::string header = "gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z\n";
+  const std::vector<std::string> corpus = {
+      header + "2134,604798.999984,1.250000,0.010000,-0.002000,0.000100000,-0.000200000,0.250000000\n"
+               "2134,604799.999984,1.300000,0.000000,0.001000,0.000000000,0.000000000,0.240000000\n"
+               "2135,0.999984,1.350000,-0.010000,0.000000,-0.000100000,0.000100000,0.230000000\n",
+      "# written by gvo estimate\r\n" + header + "2134,223200,0,0,0,0,0,0\r\n2134,223201,5e-1,0,0,0,0,1e-2\r\n",
+      header + "2134,10.5,-3,0.1,0,0,0,-0.5\n"};
+  const std::string path = (dir_ / "states.csv").string();
+  const Outcome o = Fuzz("ReadStatesCsv", corpus, 8000, 31, [&](const std::string& text) {
+    WriteFile("states.csv", text);
+    const auto out = tools::ReadStatesCsv(path);
+    Require(!out.empty(), "no epochs without an error");
+    for (size_t k = 0; k < out.size(); ++k) {
+      Require(out[k].w.allFinite() && out[k].w.cwiseAbs().maxCoeff() <= 1e4, "a velocity is not finite or too large");
+      Require(std::isfinite(out[k].t_s) && out[k].t_s >= 0.0, "a time is not finite");
+      Require(k == 0 || out[k - 1].t_s < out[k].t_s, "times do not increase");
+      Require(out[k].line >= 2, "a row before the header");
     }
   });
   EXPECT_EQ(o.failures, 0);
