@@ -143,7 +143,10 @@ std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFi
   r << "\nSegment counts:";
   if (!f.methods.empty())
     for (const auto& d : f.methods.front().drift) r << " " << d.count << " of " << F(d.length_m, 0) << " m;";
-  r << " the APE is without alignment" << (s.evaluation.align ? " (here: aligned)" : "") << ".\n\n";
+  r << " the APE is " << (s.evaluation.align ? "after SE(3) alignment" : "without alignment") << ".";
+  r << " Estimates are interpolated to the " << F(s.truth_rate_hz, 0) << " Hz truth:";
+  for (const auto& m : ev.methods) r << " " << m.label << " " << (m.interpolation.empty() ? "linear" : m.interpolation) << ";";
+  r << " (wnoa: along the estimator's continuous-time WNOA trajectory).\n\n";
   r << "## Plots\n\n";
   for (const auto& p : plots) r << "![" << p << "](evaluation/" << p << ")\n\n";
   for (const auto& n : ev.notes) r << "- " << n << "\n";
