@@ -325,15 +325,34 @@ std::string SummaryMarkdown(const std::vector<RunFigures>& runs) {
     }
   std::sort(lengths.begin(), lengths.end());
   r << "Drift: mean error of the estimated displacement over segments of the given length (3-D, antenna), "
-       "in metres and in % of the length. The pooled row averages every segment of every run.\n\n";
+       "in metres and in % of the length. A pooled row averages every segment of its runs (of one folder, "
+       "or of all).\n\n";
   for (double L : lengths) {
     r << "## " << F(L, 0) << " m segments\n\n| run | distance | satellites (median / min / max) |";
     for (const auto& l : labels) r << " " << l << " |";
     r << "\n|---|---|---|";
     for (size_t i = 0; i < labels.size(); ++i) r << "---|";
     r << "\n";
-    std::vector<std::vector<double>> pooled(labels.size());
-    for (const auto& f : runs) {
+    std::vector<std::vector<double>> pooled(labels.size()), group_pooled(labels.size());
+    auto pooled_row = [&](const std::string& title, std::vector<std::vector<double>>* pools) {
+      r << "| **" << title << "** | | |";
+      for (auto& p : *pools) {
+        if (p.empty()) {
+          r << " - |";
+          continue;
+        }
+        double sum = 0;
+        for (double x : p) sum += x;
+        const double mean = sum / p.size();
+        r << " **" << F(mean, 3) << " m (" << F(100.0 * mean / L, 2) << " %)**, n=" << p.size() << " |";
+        p.clear();
+      }
+      r << "\n";
+    };
+    std::set<std::string> groups;
+    for (const auto& f : runs) groups.insert(f.group);
+    for (size_t fi = 0; fi < runs.size(); ++fi) {
+      const RunFigures& f = runs[fi];
       r << "| " << f.name << (f.warnings.empty() ? "" : " (warnings)") << " | " << F(f.distance_m, 0) << " m | "
         << f.sats_median << " / " << f.sats_min << " / " << f.sats_max << " |";
       for (size_t li = 0; li < labels.size(); ++li) {
@@ -344,22 +363,16 @@ std::string SummaryMarkdown(const std::vector<RunFigures>& runs) {
               if (d.length_m == L && d.count > 0) {
                 cell = " " + F(d.mean_m, 3) + " m (" + F(d.mean_pct, 2) + " %, n=" + std::to_string(d.count) + ") |";
                 pooled[li].insert(pooled[li].end(), d.errors_m.begin(), d.errors_m.end());
+                group_pooled[li].insert(group_pooled[li].end(), d.errors_m.begin(), d.errors_m.end());
               }
         r << cell;
       }
       r << "\n";
+      // several groups (folders): a pooled row closes each one
+      if (groups.size() > 1 && (fi + 1 == runs.size() || runs[fi + 1].group != f.group))
+        pooled_row("pooled " + f.group, &group_pooled);
     }
-    r << "| **pooled** | | |";
-    for (const auto& p : pooled) {
-      if (p.empty()) {
-        r << " - |";
-        continue;
-      }
-      double sum = 0;
-      for (double x : p) sum += x;
-      const double mean = sum / p.size();
-      r << " **" << F(mean, 3) << " m (" << F(100.0 * mean / L, 2) << " %)**, n=" << p.size() << " |";
-    }
+    pooled_row(groups.size() > 1 ? "pooled, all runs" : "pooled", &pooled);
     r << "\n\n";
   }
   r << "## Final drift (end of run)\n\n| run |";
@@ -426,9 +439,14 @@ int RunRunCommand(const std::vector<std::string>& args) {
   }
   const bool default_run = inputs.empty();
   if (default_run) inputs.push_back(std::string(GVO_SOURCE_DIR) + "/scenarios/default.yaml");
-  std::vector<std::string> files;
+  std::vector<std::string> files, file_groups;
   for (const auto& in : inputs)
-    for (const auto& f : ScenarioFiles(in)) files.push_back(f);
+    for (const auto& f : ScenarioFiles(in)) {
+      files.push_back(f);
+      const fs::path p = fs::path(in).lexically_normal();
+      file_groups.push_back(fs::is_directory(p) ? (p.filename().empty() ? p.parent_path().filename() : p.filename()).string()
+                                                : "files");
+    }
   const bool many = files.size() > 1 || fs::is_directory(inputs.front());
   // read every scenario before running any: a typo fails in a second, not after an hour
   std::vector<Scenario> scenarios;
@@ -461,6 +479,7 @@ int RunRunCommand(const std::vector<std::string>& args) {
     fs::remove_all(dir);
     runs.push_back(RunScenario(scenarios[i], dir, opt));
     runs.back().dir = scenarios[i].name;
+    runs.back().group = file_groups[i];
     summary["runs"].push_back(FiguresJson(runs.back(), false));
     if (!opt.quiet) {
       std::fprintf(stderr, "gvo run: [%zu/%zu] %s: %.0f m, %.1f s\n", i + 1, scenarios.size(), runs.back().name.c_str(),

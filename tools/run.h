@@ -39,6 +39,7 @@ struct MethodFigures {
 
 struct RunFigures {
   std::string name, dir;
+  std::string group;  // the folder (or "files") it came from in a multi-scenario run
   double distance_m = 0.0, duration_s = 0.0;
   int sats_median = 0, sats_min = 0, sats_max = 0;  // satellites with L1 phase per epoch
   std::vector<MethodFigures> methods;

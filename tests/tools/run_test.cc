@@ -193,6 +193,14 @@ TEST(RunSummary, PoolsTheSegmentsOfEveryRun) {
   const std::string md = SummaryMarkdown({a, b});
   // pooled mean over the 4 segments: (0.1 + 0.2 + 0.3 + 0.4) / 4 = 0.25 m = 0.50 % of 50 m
   EXPECT_NE(md.find("**0.250 m (0.50 %)**, n=4"), std::string::npos) << md;
+  EXPECT_EQ(md.find("pooled, all runs"), std::string::npos) << "one group: one pooled row";
+  // two folders: a pooled row for each, then one for all
+  a.group = "first";
+  b.group = "second";
+  const std::string md2 = SummaryMarkdown({a, b});
+  EXPECT_NE(md2.find("| **pooled first** | | | **0.100 m (0.20 %)**, n=1 |"), std::string::npos) << md2;
+  EXPECT_NE(md2.find("| **pooled second** | | | **0.300 m (0.60 %)**, n=3 |"), std::string::npos) << md2;
+  EXPECT_NE(md2.find("| **pooled, all runs** | | | **0.250 m (0.50 %)**, n=4 |"), std::string::npos) << md2;
 }
 
 }  // namespace
