@@ -29,17 +29,22 @@ std::string N(double x) {
 }
 std::string V(const Eigen::Vector3d& v) { return N(v.x()) + " " + N(v.y()) + " " + N(v.z()); }
 
-// Breakpoints along one axis: the regular tile grid plus every patch edge.
+// Breakpoints along one axis: the world's edges and every patch edge, then
+// any interval longer than a tile split evenly. Few tiles step faster.
 std::vector<double> Breaks(double lo, double hi, double tile, const std::vector<double>& extra) {
-  std::set<double> b;
-  const int n = std::max(1, static_cast<int>(std::ceil((hi - lo) / tile - 1e-9)));
-  for (int i = 0; i <= n; ++i) b.insert(std::min(hi, lo + i * tile));
+  std::set<double> edges = {lo, hi};
   for (double e : extra)
-    if (e > lo && e < hi) b.insert(e);
-  std::vector<double> out;
-  for (double x : b)
-    if (out.empty() || x - out.back() > 0.05) out.push_back(x);  // merge slivers
-  if (out.back() < hi) out.back() = hi;
+    if (e > lo && e < hi) edges.insert(e);
+  std::vector<double> merged;
+  for (double x : edges)
+    if (merged.empty() || x - merged.back() > 0.05) merged.push_back(x);  // merge slivers
+  merged.back() = hi;
+  std::vector<double> out = {merged.front()};
+  for (size_t i = 1; i < merged.size(); ++i) {
+    const double a = merged[i - 1], b = merged[i];
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a) / tile - 1e-9)));
+    for (int k = 1; k <= n; ++k) out.push_back(k == n ? b : a + (b - a) * k / n);
+  }
   return out;
 }
 
@@ -72,8 +77,7 @@ std::vector<Building> CampusBuildings() {
 }
 
 std::vector<GroundPatch> CampusPatches() {
-  return {{{15.0, 20.0}, {55.0, 38.0}, "snow_grass"},  // the lawn inside the main loop
-          {{-10.0, 62.0}, {80.0, 64.0}, "grass"}};     // the verge in front of the north hall
+  return {{{15.0, 20.0}, {55.0, 38.0}, "snow_grass"}};  // the lawn inside the main loop
 }
 
 std::vector<GroundPatch> WorldOptions::EffectivePatches() const {
@@ -235,7 +239,7 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
       if (range < 1e-4) {  // flat: a box whose top is the ground
         geoms << "    <geom name=\"" << name << "\" type=\"box\" pos=\"" << N(0.5 * (x0 + x1)) << " "
               << N(0.5 * (y0 + y1)) << " " << N(hmin - 0.25) << "\" size=\"" << N(0.5 * (x1 - x0)) << " "
-              << N(0.5 * (y1 - y0)) << " 0.25\" friction=\"" << fr << "\" material=\"" << surf.name << "\"/>\n";
+              << N(0.5 * (y1 - y0)) << " 0.25\" contype=\"0\" conaffinity=\"1\" friction=\"" << fr << "\" material=\"" << surf.name << "\"/>\n";
         continue;
       }
       for (int r = 0; r < nrow; ++r)
@@ -247,7 +251,7 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
       x << "    <hfield name=\"" << name << "\" file=\"" << file << "\" size=\"" << N(0.5 * (x1 - x0)) << " "
         << N(0.5 * (y1 - y0)) << " " << N(range) << " 0.5\"/>\n";
       geoms << "    <geom name=\"" << name << "\" type=\"hfield\" hfield=\"" << name << "\" pos=\""
-            << N(0.5 * (x0 + x1)) << " " << N(0.5 * (y0 + y1)) << " " << N(hmin) << "\" friction=\"" << fr
+            << N(0.5 * (x0 + x1)) << " " << N(0.5 * (y0 + y1)) << " " << N(hmin) << "\" contype=\"0\" conaffinity=\"1\" friction=\"" << fr
             << "\" material=\"" << surf.name << "\"/>\n";
     }
   }
@@ -257,6 +261,10 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
     x << "  <include file=\"" << model.include_mjcf << "\"/>\n";
   }
 
+  // Collision bits: the ground (conaffinity 1) meets the wheels and the
+  // chassis (contype 1); buildings (conaffinity 3) meet them and the mast
+  // (contype 2), which never touches the ground. An included MJCF keeps
+  // MuJoCo's defaults (1, 1) and meets the wheels and chassis.
   x << "  <worldbody>\n"
     << "    <light name=\"sun\" directional=\"true\" pos=\"0 0 50\" dir=\"0.3 0.2 -1\" diffuse=\"0.8 0.8 0.8\" "
        "castshadow=\"false\"/>\n"
@@ -277,7 +285,7 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
     x << "    <geom name=\"building_" << i << "\" type=\"box\" pos=\"" << N(b.centre_ing.x()) << " "
       << N(b.centre_ing.y()) << " " << N(base - 1.0 + hz) << "\" size=\"" << N(0.5 * b.size_m.x()) << " "
       << N(0.5 * b.size_m.y()) << " " << N(hz) << "\" euler=\"0 0 " << N(b.yaw_deg * kPi / 180.0)
-      << "\" material=\"facade\"/>\n";
+      << "\" contype=\"0\" conaffinity=\"3\" material=\"facade\"/>\n";
   }
 
   // the vehicle
@@ -287,14 +295,14 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
     << "\" euler=\"0 0 " << N(yaw) << "\">\n"
     << "      <freejoint name=\"vehicle_free\"/>\n"
     << "      <geom name=\"chassis\" type=\"box\" size=\"" << V(v.chassis_half_m) << "\" pos=\"0 0 "
-    << N(v.chassis_centre_z_m) << "\" mass=\"" << N(chassis_mass) << "\" material=\"body\" friction=\"0.5 0.005 0.0001\"/>\n"
+    << N(v.chassis_centre_z_m) << "\" mass=\"" << N(chassis_mass) << "\" contype=\"1\" conaffinity=\"0\" material=\"body\" friction=\"0.5 0.005 0.0001\"/>\n"
     << "      <geom name=\"mast\" type=\"cylinder\" fromto=\"" << V(v.mast_base_inv) << " "
     << V(v.mast_base_inv + Eigen::Vector3d(0, 0, v.mast_height_m)) << "\" size=\"" << N(v.mast_radius_m)
-    << "\" mass=\"5\" rgba=\"0.2 0.2 0.2 1\"/>\n";
+    << "\" mass=\"5\" contype=\"2\" conaffinity=\"0\" rgba=\"0.2 0.2 0.2 1\"/>\n";
   const Eigen::Vector3d cam_r = v.r_cv_inv - Eigen::Vector3d(0, v.camera_baseline_m, 0);
   const Eigen::Vector3d bar_c = 0.5 * (v.r_cv_inv + cam_r);
   x << "      <geom name=\"camera_bar\" type=\"box\" pos=\"" << V(bar_c - Eigen::Vector3d(0.03, 0, 0)) << "\" size=\"0.03 "
-    << N(0.5 * v.camera_baseline_m + 0.04) << " 0.025\" mass=\"3\" rgba=\"0.15 0.15 0.15 1\"/>\n"
+    << N(0.5 * v.camera_baseline_m + 0.04) << " 0.025\" mass=\"3\" contype=\"2\" conaffinity=\"0\" rgba=\"0.15 0.15 0.15 1\"/>\n"
     << "      <geom name=\"antenna\" type=\"cylinder\" pos=\"" << V(v.r_rv_inv - Eigen::Vector3d(0, 0, 0.01))
     << "\" size=\"0.08 0.01\" mass=\"0\" contype=\"0\" conaffinity=\"0\" group=\"" << kVisualOnlyGroup
     << "\" rgba=\"0.9 0.9 0.9 1\"/>\n"
@@ -314,7 +322,7 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
       << "        <geom name=\"" << kWheelNames[i] << "\" type=\"cylinder\" size=\"" << N(v.wheel_radius_m) << " "
       << N(0.5 * v.wheel_width_m) << "\" euler=\"1.5707963267949 0 0\" mass=\"" << N(v.wheel_mass_kg)
       // the ground sets the friction: MuJoCo takes the larger of the two geoms'
-      << "\" friction=\"0.05 0.005 0.0001\" condim=\"3\" material=\"tyre\"/>\n"
+      << "\" friction=\"0.05 0.005 0.0001\" condim=\"3\" contype=\"1\" conaffinity=\"0\" material=\"tyre\"/>\n"
       << "      </body>\n";
   }
   x << "    </body>\n  </worldbody>\n  <actuator>\n";

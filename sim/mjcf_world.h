@@ -9,8 +9,8 @@
 // centre of the wheel axles, at axle height, x forward, y left, z up.
 //
 // The terrain is a smooth height field h(x, y) of a few sinusoids (mild
-// slopes of a few per cent). It is cut into tiles along a regular grid and
-// along the edges of the ground patches, so that each tile is one MuJoCo
+// slopes of a few per cent). It is cut into tiles at the edges of the ground
+// patches, and intervals longer than tile_m are split evenly, so that each tile is one MuJoCo
 // height field with one surface (pavement, grass, snow-covered grass) and its
 // friction. MuJoCo normalises each height field to [0, 1]; each tile is
 // therefore placed at its own lowest height and scaled by its own range, and

@@ -34,7 +34,9 @@ constexpr const char* kSimulateUsage =
     "usage: gvo simulate SCENARIO.yaml --out DIR [--quiet]\n"
     "\n"
     "Simulates the scenario and writes DIR/gnss/obs.rnx, DIR/gnss/nav.rnx (RINEX 3.03),\n"
-    "DIR/truth.csv and DIR/meta.yaml. DIR is replaced whole, or left untouched on error.\n"
+    "DIR/truth.csv, DIR/meta.yaml and, when the vehicle runs in MuJoCo, DIR/sim/world.xml\n"
+    "(open it with mujoco-simulate). DIR is replaced whole, or left untouched on error.\n"
+    "Warnings (the vehicle tipped over, got stuck, left the world) go to stderr and meta.yaml.\n"
     "  --out DIR   output folder (required)\n"
     "  --quiet     print nothing on success\n";
 
@@ -67,7 +69,11 @@ int Simulate(const std::vector<std::string>& args) {
     std::fprintf(stderr, "gvo simulate: %s: %zu epochs, %.1f s, %.1f m path, emulation %.1f ms -> %s\n",
                  scenario.name.c_str(), sim.gnss.obs.epochs.size(), sim.duration_s, sim.path_length_m,
                  sim.emulate_ms, out.c_str());
+    if (sim.physics)
+      std::fprintf(stderr, "gvo simulate: physics %.2f s (%.0fx real time), cross-track RMS %.3f m\n",
+                   sim.physics_ms / 1000.0, sim.ugv.realtime_factor, sim.ugv.cross_track_rms_m);
   }
+  for (const auto& w : sim.ugv.warnings) std::fprintf(stderr, "gvo simulate: WARNING: %s\n", w.c_str());
   return 0;
 }
 
