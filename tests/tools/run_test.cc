@@ -11,12 +11,14 @@
 #include <nlohmann/json.hpp>
 
 #include "sensors/common/error.h"
+#include "tests/testing/expect_input_error.h"
 #include "tests/testing/scratch.h"
 
 namespace gvo::tools {
 namespace {
 
 namespace fs = std::filesystem;
+using gvo::testing::ExpectInputError;
 
 std::string Slurp(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -92,41 +94,23 @@ TEST_F(RunTest, TheWrittenWorldLoadsInDebiansMujocoTools) {
 TEST_F(RunTest, APathThatLeavesTheWorldIsBadInputAndWritesNothing) {
   const std::string text = std::string(kShort) + "world: {max_m: [30, 100]}\n";
   const Scenario s = ParseScenario(text, Write("leave.yaml", text), Path(""));
-  try {
-    RunScenario(s, Path("out"), RunOptions{});
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("leave.yaml"), std::string::npos) << m;
-    EXPECT_NE(m.find("path.waypoints[1] (40.0, 0.0) m leaves the world"), std::string::npos) << m;
-  }
+  ExpectInputError([&] { RunScenario(s, Path("out"), RunOptions{}); },
+                   {"leave.yaml", "path.waypoints[1] (40.0, 0.0) m leaves the world"});
   EXPECT_FALSE(fs::exists(Path("out")));
 }
 
 TEST_F(RunTest, APathThroughABuildingIsBadInput) {
   const std::string text = std::string(kShort) + "world: {buildings: [{centre_m: [20, 0], size_m: [4, 4, 10]}]}\n";
   const Scenario s = ParseScenario(text, Write("wall.yaml", text), Path(""));
-  try {
-    RunScenario(s, Path("out"), RunOptions{});
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("building 0 (world.buildings)"), std::string::npos) << e.what();
-  }
+  ExpectInputError([&] { RunScenario(s, Path("out"), RunOptions{}); }, {"wall.yaml", "building 0 (world.buildings)"});
 }
 
 TEST_F(RunTest, ABrokenMjcfIncludeNamesTheFile) {
   Write("extra.xml", "<mujoco><worldbody><geom type=\"box\" size=\"1 1 1\"></worldbody></mujoco>\n");
   const std::string text = std::string(kShort) + "world: {include_mjcf: extra.xml}\n";
   const Scenario s = ParseScenario(text, Write("inc.yaml", text), Path(""));
-  try {
-    RunScenario(s, Path("out"), RunOptions{});
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("world.include_mjcf"), std::string::npos) << m;
-    EXPECT_NE(m.find("extra.xml"), std::string::npos) << m;
-    EXPECT_NE(m.find("MuJoCo could not load the model"), std::string::npos) << m;
-  }
+  ExpectInputError([&] { RunScenario(s, Path("out"), RunOptions{}); },
+                   {"world.include_mjcf", "extra.xml", "MuJoCo could not load the model"});
   EXPECT_FALSE(fs::exists(Path("out")));
 }
 
@@ -144,14 +128,7 @@ TEST_F(RunTest, AStuckVehicleIsAWarningInTheReport) {
 TEST_F(RunTest, BadEstimatorParametersFailBeforeTheSimulation) {
   const std::string text = std::string(kShort) + "estimators: [{method: tdcp, params: {tdcp: {window_s: -1}}}]\n";
   const Scenario s = ParseScenario(text, Write("p.yaml", text), Path(""));
-  try {
-    RunScenario(s, Path("out"), RunOptions{});
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("estimators[0].params"), std::string::npos) << m;
-    EXPECT_NE(m.find("window_s"), std::string::npos) << m;
-  }
+  ExpectInputError([&] { RunScenario(s, Path("out"), RunOptions{}); }, {"p.yaml", "estimators[0].params", "window_s"});
   EXPECT_FALSE(fs::exists(Path("out")));
 }
 
