@@ -213,6 +213,46 @@ MujocoSkyOcclusion::MujocoSkyOcclusion(const mjModel* model, const UgvRecording*
   if (!data_) throw std::runtime_error("MuJoCo could not allocate its data");
   const int j = Id(model, mjOBJ_JOINT, "vehicle_free");
   qpos_adr_ = model->jnt_qposadr[j];
+  for (int g = 0; g < model->ngeom; ++g) {
+    const char* name = mj_id2name(model, mjOBJ_GEOM, g);
+    if (name && std::string(name).rfind("building_", 0) == 0 && model->geom_type[g] == mjGEOM_BOX)
+      building_geoms_.push_back(g);
+  }
+}
+
+bool MujocoSkyOcclusion::Reflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
+                                    const Eigen::Vector3d& u_los_ecef, double* excess_path_m) const {
+  constexpr double kMaxWallDistance_m = 60.0;
+  if (building_geoms_.empty()) return false;
+  PoseScene(t - t0_);
+  const Eigen::Vector3d u = (frame_.C_ge() * u_los_ecef).normalized();
+  const Eigen::Vector3d p = frame_.EnuFromEcef(r_antenna_ecef);
+  mjtByte groups[mjNGROUP];
+  for (int g = 0; g < mjNGROUP; ++g) groups[g] = g == kVisualOnlyGroup ? 0 : 1;
+  bool found = false;
+  double best_d = kMaxWallDistance_m;
+  for (int g : building_geoms_) {
+    const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> R(data_->geom_xmat + 9 * g);
+    const Eigen::Vector3d c(data_->geom_xpos[3 * g], data_->geom_xpos[3 * g + 1], data_->geom_xpos[3 * g + 2]);
+    for (int axis = 0; axis < 2; ++axis)
+      for (double side : {-1.0, 1.0}) {
+        const Eigen::Vector3d n = side * R.col(axis);  // outward normal of a vertical face
+        const double d = (p - c).dot(n) - model_->geom_size[3 * g + axis];
+        const double un = u.dot(n);
+        if (d <= 0.05 || d >= best_d || un <= 1e-3) continue;  // behind the face, too far, or satellite behind it
+        const Eigen::Vector3d u_mirror = u - 2.0 * un * n;       // from the antenna towards the wall
+        const Eigen::Vector3d start = p + 0.03 * u_mirror;
+        mjtNum pnt[3] = {start.x(), start.y(), start.z()}, vec[3] = {u_mirror.x(), u_mirror.y(), u_mirror.z()};
+        int hit = -1;
+        const mjtNum dist = mj_ray(model_, data_, pnt, vec, groups, 1, -1, &hit);
+        if (dist < 0 || hit != g) continue;  // the specular point is off this face, or something is in the way
+        best_d = d;
+        *excess_path_m = 2.0 * d * un;
+        found = true;
+      }
+  }
+  if (found) ++reflections_;
+  return found;
 }
 
 MujocoSkyOcclusion::~MujocoSkyOcclusion() { mj_deleteData(data_); }

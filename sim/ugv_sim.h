@@ -111,6 +111,14 @@ class MujocoSkyOcclusion : public gnss::SkyOcclusion {
   MujocoSkyOcclusion& operator=(const MujocoSkyOcclusion&) = delete;
   bool IsBlocked(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
                  const Eigen::Vector3d& u_los_ecef) const override;
+  // The nearest building wall that reflects the satellite's signal into the
+  // antenna: a vertical box face within 60 m that the antenna faces, on the
+  // satellite's side, whose mirrored ray from the antenna hits that face
+  // unobstructed. Excess path 2 d (u . n) for a face at distance d with
+  // normal n.
+  bool Reflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef, const Eigen::Vector3d& u_los_ecef,
+                  double* excess_path_m) const override;
+  long reflections() const { return reflections_; }
   // Rays cast and blocked, and by what ("building", "mast", "vehicle", "terrain", "other").
   long rays() const { return rays_; }
   const std::map<std::string, long>& blocked_by() const { return blocked_by_; }
@@ -124,7 +132,8 @@ class MujocoSkyOcclusion : public gnss::SkyOcclusion {
   mjData* data_;
   int qpos_adr_ = 0;
   mutable double posed_t_ = -1e300;
-  mutable long rays_ = 0;
+  mutable long rays_ = 0, reflections_ = 0;
+  std::vector<int> building_geoms_;
   mutable std::map<std::string, long> blocked_by_;
 };
 

@@ -120,6 +120,9 @@ std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFi
     r << "| sky rays | " << sim.occlusion_rays << " cast, " << blocked << " blocked";
     for (const auto& kv : sim.blocked_by) r << "; " << kv.first << " " << kv.second;
     r << " |\n";
+    if (s.emulator.mp_wall_alpha > 0.0)
+      r << "| wall reflections | " << sim.wall_reflections << " queries found a reflecting wall (multipath wall_alpha "
+        << F(s.emulator.mp_wall_alpha, 2) << ") |\n";
   }
   r << "\n## Drift\n\n";
   r << "Segments start every " << F(s.evaluation.segment_spacing_m, 0)

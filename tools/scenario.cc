@@ -104,6 +104,7 @@ void ParseErrors(StrictMap m, gnss::EmulatorOptions* o) {
     e.Read("phase_alpha", &o->mp_phase_alpha, 0.0, 0.99);
     e.Read("elevation_scale_deg", &o->mp_elevation_scale_deg, 1.0, 90.0);
     e.Read("reflector_height_m", &o->mp_reflector_height_m, 0.01, 100.0);
+    e.Read("wall_alpha", &o->mp_wall_alpha, 0.0, 0.99);
     e.Read("period_min_s", &o->mp_period_min_s, 0.5, 86400.0);
     e.Read("period_max_s", &o->mp_period_max_s, 0.5, 86400.0);
     e.Finish();

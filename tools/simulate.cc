@@ -163,6 +163,7 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   sim.emulate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (rays) {
     sim.occlusion_rays = rays->rays();
+    sim.wall_reflections = rays->reflections();
     sim.blocked_by = rays->blocked_by();
   }
 
@@ -238,7 +239,8 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
       << "\n  lateral_speed_rms_mps: " << u.lateral_rms_mps << "\n  lateral_speed_max_mps: " << u.lateral_max_mps
       << "\n  forward_slip_rms: " << u.forward_slip_rms << "\n  wheel_odometry_end_error_m: " << u.wheel_odometry_error_m
       << "\n  wheel_odometry_end_heading_error_deg: " << u.wheel_odometry_heading_deg
-      << "\n  occlusion_rays: " << sim.occlusion_rays << "\n  rays_blocked_by:";
+      << "\n  occlusion_rays: " << sim.occlusion_rays << "\n  wall_reflection_queries_with_a_wall: " << sim.wall_reflections
+      << "\n  rays_blocked_by:";
     if (sim.blocked_by.empty()) m << " {}";
     m << "\n";
     for (const auto& kv : sim.blocked_by) m << "    " << kv.first << ": " << kv.second << "\n";

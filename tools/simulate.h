@@ -28,6 +28,7 @@ struct Simulation {
   sim::MjcfModel model;              // the world and vehicle (written to DATASET/sim/)
   sim::UgvDiagnostics ugv;           // tracking, slip, speed and warnings
   long occlusion_rays = 0;
+  long wall_reflections = 0;         // satellite-epochs with a wall reflection
   std::map<std::string, long> blocked_by;  // rays blocked, by what
   double physics_ms = 0.0;
 };

@@ -63,6 +63,7 @@ bool EmulatorOptions::IsValid(std::string* why) const {
          Check(mp_phase_alpha >= 0 && mp_phase_alpha < 1, "mp_phase_alpha must be in [0, 1)", why) &&
          Check(mp_elevation_scale_deg > 0 && mp_elevation_scale_deg <= 90,
                "mp_elevation_scale_deg must be in (0, 90]", why) &&
+         Check(mp_wall_alpha >= 0 && mp_wall_alpha < 1, "mp_wall_alpha must be in [0, 1)", why) &&
          Check(mp_reflector_height_m > 0 && mp_reflector_height_m <= 100,
                "mp_reflector_height_m must be in (0, 100]", why) &&
          Check(mp_period_min_s > 0 && mp_period_max_s >= mp_period_min_s && mp_period_max_s <= 86400,
@@ -350,7 +351,31 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         mp_ph = lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
         mp_rate = lambda / (2.0 * M_PI) * (alpha * (alpha + cp) / den * psi_rate + sp / den * alpha_rate);
       }
-      const double mp_code = sigma_scale_mp * std::exp(-RadToDeg(el) / opt.mp_elevation_scale_deg) * ch.mp_code.Value(t_rel);
+      double mp_code = sigma_scale_mp * std::exp(-RadToDeg(el) / opt.mp_elevation_scale_deg) * ch.mp_code.Value(t_rel);
+      // a wall's specular reflection: a second ray whose excess path delta
+      // follows the geometry (and so the vehicle's motion); its rate by a
+      // difference over 10 ms of the same geometry
+      double delta = 0.0;
+      if (fm > 0.0 && opt.mp_wall_alpha > 0.0 && occlusion &&
+          occlusion->Reflection(t, r_rx, rs.u_rx_to_sat, &delta)) {
+        double delta2 = delta;
+        constexpr double kH = 0.01;
+        // the receiver and the line of sight 10 ms on
+        const Eigen::Vector3d r_rx2 = r_rx + kH * v_rx;
+        const Eigen::Vector3d& u = rs.u_rx_to_sat;
+        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
+        if (!occlusion->Reflection(t + kH, r_rx2, u2, &delta2)) delta2 = delta;
+        const double alpha = std::min(0.99, fm * opt.mp_wall_alpha);
+        const double psi = 2.0 * M_PI * delta / lambda + ch.mp_phase0 + 1.0;
+        const double psi_rate = 2.0 * M_PI * (delta2 - delta) / kH / lambda;
+        const double sp = std::sin(psi), cp = std::cos(psi);
+        const double den = 1.0 + 2.0 * alpha * cp + alpha * alpha;
+        mp_ph += lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
+        mp_rate += lambda / (2.0 * M_PI) * alpha * (alpha + cp) / den * psi_rate;
+        // the DLL sees the delayed ray up to about half its correlator spacing
+        const double half_spacing = 0.5 * opt.correlator_spacing_chips * kChipCa_m;
+        mp_code += alpha * std::min(delta, half_spacing) * cp / (1.0 + alpha * cp);
+      }
 
       // signal strength and thermal noise
       const double cn0_nominal =

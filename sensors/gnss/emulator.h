@@ -88,6 +88,9 @@ struct EmulatorOptions {
   double mp_phase_alpha = 0.4;        // reflected/direct amplitude at 0 deg elevation (< 1)
   double mp_elevation_scale_deg = 20; // both fall off as exp(-el / scale)
   double mp_reflector_height_m = 1.5; // ground reflector below the antenna
+  // A wall that the scene reports (SkyOcclusion::Reflection) adds a second
+  // reflected ray of this amplitude (reflected/direct) to phase and code.
+  double mp_wall_alpha = 0.0;  // 0: off (opt-in; see docs/scenario.md)
   double mp_period_min_s = 20.0;      // band of the multipath processes
   double mp_period_max_s = 300.0;
 

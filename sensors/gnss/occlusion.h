@@ -27,6 +27,13 @@ class SkyOcclusion {
   // True if the ray from the antenna along the unit ECEF direction u is blocked.
   virtual bool IsBlocked(const GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
                          const Eigen::Vector3d& u_los_ecef) const = 0;
+  // A specular reflection off a wall near the antenna for the line of sight
+  // u: true, with the reflected signal's excess path (m), if there is one.
+  // The default scene has no walls.
+  virtual bool Reflection(const GpsTime& t, const Eigen::Vector3d& r_antenna_ecef, const Eigen::Vector3d& u_los_ecef,
+                          double* excess_path_m) const {
+    return false;
+  }
 };
 
 // A static antenna (for tests and static scenarios).
@@ -70,6 +77,19 @@ class AnyOcclusion : public SkyOcclusion {
     for (const SkyOcclusion* p : parts_)
       if (p->IsBlocked(t, r_antenna_ecef, u_los_ecef)) return true;
     return false;
+  }
+  // The shortest excess path among the parts' reflections (the nearest wall).
+  bool Reflection(const GpsTime& t, const Eigen::Vector3d& r_antenna_ecef, const Eigen::Vector3d& u_los_ecef,
+                  double* excess_path_m) const override {
+    bool any = false;
+    for (const SkyOcclusion* p : parts_) {
+      double d = 0.0;
+      if (p->Reflection(t, r_antenna_ecef, u_los_ecef, &d) && (!any || d < *excess_path_m)) {
+        *excess_path_m = d;
+        any = true;
+      }
+    }
+    return any;
   }
 
  private:

@@ -410,6 +410,50 @@ TEST(UgvSim, MujocoSkyOcclusionSeesBuildingMastVehicleAndTerrain) {
   EXPECT_EQ(count("other"), 0);
 }
 
+// Wall multipath geometry: a building whose west face stands d = 19.4 m east
+// of the antenna (the vehicle faces it) reflects a satellite in the west (u . n > 0 with n = west)
+// with excess path 2 d (u . n); a satellite in the east (behind the face's
+// normal) or one whose mirrored ray passes over the roof has no reflection.
+TEST(UgvSim, MujocoSkyOcclusionFindsTheReflectingWall) {
+  WorldOptions world;
+  world.layout = "open";
+  world.terrain_amplitude_m = 0.0;
+  world.buildings_given = true;
+  world.buildings = {Building{{25.0, 0.0}, {10.0, 40.0, 20.0}, 0.0}};  // west face at x = 20
+  const VehicleOptions v;
+  const ModelPtr model = CompileMjcf(BuildMjcf(world, v, {0.0, 0.0}, 0.0, 0.002), "wall");
+  // facing the wall: the mast stands west of the antenna, out of the reflected ray's way
+  const UgvRecording rec(1.0, {RestingAt(0.0, v), RestingAt(0.0, v)});
+  const gnss::LocalFrame frame(gnss::Geodetic{gnss::DegToRad(45.5), gnss::DegToRad(-73.6), 50.0});
+  const gnss::GpsTime t0(2200, 345600.0);
+  const MujocoSkyOcclusion sky(model.get(), &rec, frame, t0);
+  const Eigen::Vector3d p = rec.PointIng(0.0, v.r_rv_inv);
+  const Eigen::Vector3d r_ant = frame.EcefFromEnu(p);
+  auto reflect = [&](const Eigen::Vector3d& u_enu, double* delta) {
+    return sky.Reflection(t0, r_ant, frame.C_ge().transpose() * u_enu, delta);
+  };
+  const double d = 20.0 - p.x();
+  double delta = 0.0;
+  // west, 30 degrees up: mirrored towards the wall at 30 degrees, it meets the face 20 m tall
+  const Eigen::Vector3d u_west = EnuDir(180.0, 30.0);
+  ASSERT_TRUE(reflect(u_west, &delta));
+  EXPECT_NEAR(delta, 2.0 * d * u_west.dot(-Eigen::Vector3d::UnitX()), 1e-9);
+  // south-west at 20 degrees: still in front of the face, the mirrored ray hits it off-axis
+  const Eigen::Vector3d u_sw = EnuDir(200.0, 20.0);
+  ASSERT_TRUE(reflect(u_sw, &delta));
+  EXPECT_NEAR(delta, 2.0 * d * u_sw.dot(-Eigen::Vector3d::UnitX()), 1e-9);
+  // east: behind the face normal, no specular reflection off it
+  EXPECT_FALSE(reflect(EnuDir(0.0, 30.0), &delta));
+  // west but high: the mirrored ray at 60 degrees passes over the 20 m roof
+  EXPECT_FALSE(reflect(EnuDir(180.0, 60.0), &delta));
+  EXPECT_EQ(sky.reflections(), 2);
+  // turned round, the mast stands between the antenna and the wall and takes the reflected ray
+  const UgvRecording turned(1.0, {RestingAt(kPi, v), RestingAt(kPi, v)});
+  const MujocoSkyOcclusion sky_turned(model.get(), &turned, frame, t0);
+  EXPECT_FALSE(sky_turned.Reflection(t0, frame.EcefFromEnu(turned.PointIng(0.0, v.r_rv_inv)),
+                                     frame.C_ge().transpose() * u_west, &delta));
+}
+
 // (7) AntennaOnRecording: at the recorded steps the antenna is the recorded
 // pose applied to r_rv_inv, between them it is interpolated; its velocity is
 // the central difference of those positions over 20 ms (a tracking loop's

@@ -255,6 +255,87 @@ TEST_F(EmulatorTest, ReceiverClockEntersCodeAndPhaseAlike) {
   }
 }
 
+// A scene that blocks nothing and reports a wall 40 m east of the receiver:
+// every satellite to the west sees the wall's reflection, excess path
+// 2 d (u . n) with n = west. The distance is held, so the second ray fades
+// only as the satellites move (slowly enough for 1 s phase differences).
+class EastWall : public SkyOcclusion {
+ public:
+  explicit EastWall(const LocalFrame& frame) : frame_(frame) {}
+  bool IsBlocked(const GpsTime&, const Eigen::Vector3d&, const Eigen::Vector3d&) const override { return false; }
+  bool Reflection(const GpsTime&, const Eigen::Vector3d&, const Eigen::Vector3d& u_ecef,
+                  double* excess_path_m) const override {
+    const Eigen::Vector3d u = frame_.C_ge() * u_ecef;
+    const double un = -u.x();  // n = west
+    if (un <= 0.0) return false;
+    *excess_path_m = 2.0 * 40.0 * un;
+    return true;
+  }
+
+ private:
+  LocalFrame frame_;
+};
+
+// The wall's second ray: with wall_alpha 0 (the default) the observations are
+// those of an empty scene; with alpha the phase error of each western
+// satellite stays within the two-ray bound lambda / (2 pi) asin(alpha), the
+// Doppler still equals minus the phase rate, and eastern satellites are
+// untouched.
+TEST_F(EmulatorTest, WallReflectionAddsABoundedSecondRay) {
+  EmulatorOptions o;
+  o.DisableAllErrors();
+  o.multipath.enabled = true;
+  o.mp_code_sigma_m = 0.0;
+  o.mp_phase_alpha = 0.0;  // no ground ray: the wall's alone
+  const MovingAntenna ant(t0_, 1.0);
+  const EastWall wall(ant.frame());
+  const EmulatorOutput none = Run(o, 30.0);
+  const EmulatorOutput off = Run(o, 30.0, &wall);
+  ASSERT_EQ(none.obs.epochs.size(), off.obs.epochs.size());
+  for (size_t k = 0; k < none.obs.epochs.size(); ++k)
+    for (size_t i = 0; i < none.obs.epochs[k].sats.size(); ++i)
+      EXPECT_EQ(L1(none.obs.epochs[k].sats[i]).phase_cyc, L1(off.obs.epochs[k].sats[i]).phase_cyc);
+  o.mp_wall_alpha = 0.3;
+  const EmulatorOutput on = Run(o, 30.0, &wall);
+  const double bound = kLambdaL1_m / (2.0 * M_PI) * std::asin(0.3);
+  int west = 0, east = 0;
+  double worst = 0.0, largest = 0.0;
+  for (size_t k = 0; k < on.truth.size(); ++k)
+    for (const auto& st : on.truth[k].sats) {
+      const bool is_west = std::sin(st.az_rad) < 0.0;
+      if (is_west) {
+        ++west;
+        worst = std::max(worst, std::fabs(st.mp_phase_m) - bound);
+        largest = std::max(largest, std::fabs(st.mp_phase_m));
+      } else {
+        ++east;
+        EXPECT_EQ(st.mp_phase_m, 0.0);
+        EXPECT_EQ(st.mp_code_m, 0.0);
+      }
+    }
+  EXPECT_GT(west, 30);
+  EXPECT_GT(east, 30);
+  EXPECT_LE(worst, 1e-12);
+  EXPECT_GT(largest, 0.3 * bound);  // the ray is really there
+  // Doppler = - phase rate: the wall term's rate is carried into the Doppler.
+  // The mean of two Dopplers matches the 1 s phase difference as well with
+  // the wall as without it (the trapezoid rule's own error is the same).
+  auto worst_rate_mismatch = [](const EmulatorOutput& out) {
+    double worst = 0.0;
+    for (size_t k = 1; k < out.obs.epochs.size(); ++k)
+      for (const auto& sb : out.obs.epochs[k].sats)
+        for (const auto& sa : out.obs.epochs[k - 1].sats)
+          if (sa.sat == sb.sat && L1(sb).phase_lli == 0)
+            worst = std::max(worst, std::fabs(0.5 * (L1(sa).doppler_hz + L1(sb).doppler_hz) +
+                                              (L1(sb).phase_cyc - L1(sa).phase_cyc)));
+    return worst;
+  };
+  const double m_none = worst_rate_mismatch(none), m_on = worst_rate_mismatch(on);
+  std::printf("wall ray: largest phase error %.2f mm (bound %.2f mm); Doppler vs phase rate mismatch %.4f cycles/s "
+              "(no wall %.4f)\n", 1e3 * largest, 1e3 * bound, m_on, m_none);
+  EXPECT_LT(m_on, m_none + 0.002);
+}
+
 TEST(EmulatorOptions, Validation) {
   EmulatorOptions o;
   std::string why;
