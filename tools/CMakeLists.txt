@@ -31,3 +31,6 @@ endif()
 
 add_executable(gvo_accuracy_study accuracy_study_main.cc)
 target_link_libraries(gvo_accuracy_study PRIVATE gvo_tools)
+
+add_executable(gvo_error_study error_study_main.cc)
+target_link_libraries(gvo_error_study PRIVATE gvo_tools)
