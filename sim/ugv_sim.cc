@@ -62,11 +62,15 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
   const auto wall0 = std::chrono::steady_clock::now();
   const int free_joint = Id(m, mjOBJ_JOINT, "vehicle_free");
   const int free_qpos = m->jnt_qposadr[free_joint], free_dof = m->jnt_dofadr[free_joint];
-  int act[4], wheel_dof[4];
+  int act[4], wheel_dof[4], wheel_qpos[4];
   for (int i = 0; i < 4; ++i) {
     act[i] = Id(m, mjOBJ_ACTUATOR, kWheelNames[i]);
     wheel_dof[i] = m->jnt_dofadr[Id(m, mjOBJ_JOINT, kWheelNames[i])];
+    wheel_qpos[i] = m->jnt_qposadr[Id(m, mjOBJ_JOINT, kWheelNames[i])];
   }
+  constexpr double kHoldGain_ps = 5.0;  // wheel-angle hold: speed command per radian of error
+  double hold_q[4] = {0, 0, 0, 0};
+  bool holding = false;
   mjData* d = mj_makeData(m);
   if (!d) throw std::runtime_error("MuJoCo could not allocate its data");
   mj_forward(m, d);
@@ -164,8 +168,19 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
         ++n_slip;
       }
     }
-    d->ctrl[act[0]] = d->ctrl[act[2]] = cmd.left_radps;
-    d->ctrl[act[1]] = d->ctrl[act[3]] = cmd.right_radps;
+    // Standing (before the start, after arriving, a static path): the wheels
+    // hold their angles like a brake, or the vehicle would creep down slopes
+    // (the velocity servo alone is a damper).
+    const bool standing = cmd.left_radps == 0.0 && cmd.right_radps == 0.0;
+    if (standing && !holding) {
+      for (int i = 0; i < 4; ++i) hold_q[i] = d->qpos[wheel_qpos[i]];
+      holding = true;
+    }
+    if (!standing) holding = false;
+    for (int i = 0; i < 4; ++i) {
+      const double drive = (i % 2 == 0) ? cmd.left_radps : cmd.right_radps;
+      d->ctrl[act[i]] = holding ? -kHoldGain_ps * (d->qpos[wheel_qpos[i]] - hold_q[i]) : drive;
+    }
     mj_step(m, d);
     for (int i = 0; i < 3; ++i)
       if (!std::isfinite(d->qpos[i])) {

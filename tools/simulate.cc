@@ -107,12 +107,12 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   Simulation sim;
   sim.scenario = s;
   sim.frame = gnss::LocalFrame(s.origin);
-  const sim::PathTrajectory path(s.path);
   const bool physics = s.dynamics == "mujoco";
   sim.physics = physics;
   if (physics && s.path.type == sim::PathOptions::Type::kPosesFile)
     throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
                      ": path.type poses_file replays poses and needs vehicle.dynamics: kinematic");
+  const sim::PathTrajectory path(s.path);
   sim::UgvRecording rec;
   sim::ModelPtr model;
   if (physics) {
