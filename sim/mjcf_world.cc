@@ -227,14 +227,13 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
       const std::string fr = N(surf.friction) + " 0.005 0.0001";
       const int ncol = std::max(2, static_cast<int>(std::ceil((x1 - x0) / w.terrain_cell_m - 1e-9)) + 1);
       const int nrow = std::max(2, static_cast<int>(std::ceil((y1 - y0) / w.terrain_cell_m - 1e-9)) + 1);
-      std::vector<float> h(static_cast<size_t>(nrow) * ncol);
-      double hmin = 1e300, hmax = -1e300;
+      std::vector<double> z(static_cast<size_t>(nrow) * ncol);
       for (int r = 0; r < nrow; ++r)
-        for (int c = 0; c < ncol; ++c) {
-          const double z = w.HeightAt(x0 + (x1 - x0) * c / (ncol - 1), y0 + (y1 - y0) * r / (nrow - 1));
-          hmin = std::min(hmin, z);
-          hmax = std::max(hmax, z);
-        }
+        for (int c = 0; c < ncol; ++c)
+          z[static_cast<size_t>(r) * ncol + c] =
+              w.HeightAt(x0 + (x1 - x0) * c / (ncol - 1), y0 + (y1 - y0) * r / (nrow - 1));
+      const auto [zmin, zmax] = std::minmax_element(z.begin(), z.end());
+      const double hmin = *zmin, hmax = *zmax;
       const double range = hmax - hmin;
       if (range < 1e-4) {  // flat: a box whose top is the ground
         geoms << "    <geom name=\"" << name << "\" type=\"box\" pos=\"" << N(0.5 * (x0 + x1)) << " "
@@ -242,10 +241,8 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
               << N(0.5 * (y1 - y0)) << " 0.25\" contype=\"0\" conaffinity=\"1\" friction=\"" << fr << "\" material=\"" << surf.name << "\"/>\n";
         continue;
       }
-      for (int r = 0; r < nrow; ++r)
-        for (int c = 0; c < ncol; ++c)
-          h[static_cast<size_t>(r) * ncol + c] = static_cast<float>(
-              (w.HeightAt(x0 + (x1 - x0) * c / (ncol - 1), y0 + (y1 - y0) * r / (nrow - 1)) - hmin) / range);
+      std::vector<float> h(z.size());
+      for (size_t i = 0; i < z.size(); ++i) h[i] = static_cast<float>((z[i] - hmin) / range);
       const std::string file = "terrain_" + std::to_string(tile) + ".bin";
       model.files.emplace_back(file, HfieldBytes(nrow, ncol, h));
       x << "    <hfield name=\"" << name << "\" file=\"" << file << "\" size=\"" << N(0.5 * (x1 - x0)) << " "

@@ -228,6 +228,8 @@ MujocoSkyOcclusion::MujocoSkyOcclusion(const mjModel* model, const UgvRecording*
   if (!data_) throw std::runtime_error("MuJoCo could not allocate its data");
   const int j = Id(model, mjOBJ_JOINT, "vehicle_free");
   qpos_adr_ = model->jnt_qposadr[j];
+  static_assert(mjNGROUP == sizeof(groups_), "ugv_sim.h sizes groups_ for MuJoCo 2.2.2");
+  for (int g = 0; g < mjNGROUP; ++g) groups_[g] = g == kVisualOnlyGroup ? 0 : 1;
   for (int g = 0; g < model->ngeom; ++g) {
     const char* name = mj_id2name(model, mjOBJ_GEOM, g);
     if (name && std::string(name).rfind("building_", 0) == 0 && model->geom_type[g] == mjGEOM_BOX)
@@ -242,8 +244,6 @@ bool MujocoSkyOcclusion::Reflection(const gnss::GpsTime& t, const Eigen::Vector3
   PoseScene(t - t0_);
   const Eigen::Vector3d u = (frame_.C_ge() * u_los_ecef).normalized();
   const Eigen::Vector3d p = frame_.EnuFromEcef(r_antenna_ecef);
-  mjtByte groups[mjNGROUP];
-  for (int g = 0; g < mjNGROUP; ++g) groups[g] = g == kVisualOnlyGroup ? 0 : 1;
   bool found = false;
   double best_d = kMaxWallDistance_m;
   for (int g : building_geoms_) {
@@ -259,7 +259,7 @@ bool MujocoSkyOcclusion::Reflection(const gnss::GpsTime& t, const Eigen::Vector3
         const Eigen::Vector3d start = p + 0.03 * u_mirror;
         mjtNum pnt[3] = {start.x(), start.y(), start.z()}, vec[3] = {u_mirror.x(), u_mirror.y(), u_mirror.z()};
         int hit = -1;
-        const mjtNum dist = mj_ray(model_, data_, pnt, vec, groups, 1, -1, &hit);
+        const mjtNum dist = mj_ray(model_, data_, pnt, vec, groups_, 1, -1, &hit);
         if (dist < 0 || hit != g) continue;  // the specular point is off this face, or something is in the way
         best_d = d;
         *excess_path_m = 2.0 * d * un;
@@ -291,11 +291,9 @@ bool MujocoSkyOcclusion::IsBlocked(const gnss::GpsTime& t, const Eigen::Vector3d
   // start just off the antenna so that its own mount does not count
   const Eigen::Vector3d p = frame_.EnuFromEcef(r_antenna_ecef) + 0.03 * u;
   mjtNum pnt[3] = {p.x(), p.y(), p.z()}, vec[3] = {u.x(), u.y(), u.z()};
-  mjtByte groups[mjNGROUP];
-  for (int g = 0; g < mjNGROUP; ++g) groups[g] = g == kVisualOnlyGroup ? 0 : 1;
   int geom = -1;
   ++rays_;
-  const mjtNum dist = mj_ray(model_, data_, pnt, vec, groups, 1, -1, &geom);
+  const mjtNum dist = mj_ray(model_, data_, pnt, vec, groups_, 1, -1, &geom);
   if (dist < 0 || geom < 0) return false;
   const char* name = mj_id2name(model_, mjOBJ_GEOM, geom);
   const std::string n = name ? name : "";

@@ -134,6 +134,7 @@ class MujocoSkyOcclusion : public gnss::SkyOcclusion {
   mutable double posed_t_ = -1e300;
   mutable long rays_ = 0, reflections_ = 0;
   std::vector<int> building_geoms_;
+  unsigned char groups_[6] = {};  // mj_ray's geom groups (mjNGROUP): all but kVisualOnlyGroup
   mutable std::map<std::string, long> blocked_by_;
 };
 

@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
         tools::EstimateTiming timing;
         est::TdcpStats stats;
         const auto traj = tools::Estimate(m, run + "/dataset/gnss/obs.rnx", run + "/dataset/gnss/nav.rnx",
-                                          s.r_rv_inv, params, &timing, &stats);
+                                          s.vehicle.r_rv_inv, params, &timing, &stats);
         tools::WriteEstimate(run + "/" + m, traj, params, timing, stats, "obs.rnx", "nav.rnx");
         folders.push_back(tools::ReadEstimateFolder(run + "/" + m));
       }

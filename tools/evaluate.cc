@@ -307,12 +307,11 @@ namespace {
 
 // The states of an estimate folder: trajectory.tum poses and states.csv
 // velocities, one per antenna epoch and at its time, checked against antenna_ecef.csv.
-void ReadStates(const fs::path& d, EstimateFolder* e) {
+// `poses`: trajectory.tum, read once by the caller.
+void ReadStates(const fs::path& d, const std::vector<TimedPose>& poses, EstimateFolder* e) {
   const std::string tum = (d / "trajectory.tum").string(), csv = (d / "states.csv").string();
-  std::error_code ec;
-  if (!fs::exists(tum, ec))
+  if (!e->has_trajectory_tum)
     throw InputError(csv + ": expected trajectory.tum beside it (states.csv holds the velocities of its poses)");
-  const std::vector<TimedPose> poses = ReadTumPoses(tum);
   const std::vector<TimedVelocity> vel = ReadStatesCsv(csv);
   ReadSolutionFrame((d / "solution.json").string(), &e->frame, &e->r_rv_inv);
   const size_t n = e->antenna.size();
@@ -357,15 +356,17 @@ EstimateFolder ReadEstimateFolder(const std::string& dir) {
   e.dir = dir;
   e.antenna = ReadAntennaEcefCsv((d / "antenna_ecef.csv").string());
   e.method = ReadSolutionMethod((d / "solution.json").string());
+  std::vector<TimedPose> poses;
   if (fs::exists(d / "trajectory.tum", ec)) {
     e.has_trajectory_tum = true;
-    e.trajectory_tum_poses = ReadTumPositions((d / "trajectory.tum").string()).size();
+    poses = ReadTumPoses((d / "trajectory.tum").string());
+    e.trajectory_tum_poses = poses.size();
   }
   if (fs::exists(d / "satellites.csv", ec)) {
     e.has_satellites = true;
     e.satellites = ReadSatellitesCsv((d / "satellites.csv").string());
   }
-  if (fs::exists(d / "states.csv", ec)) ReadStates(d, &e);
+  if (fs::exists(d / "states.csv", ec)) ReadStates(d, poses, &e);
   return e;
 }
 

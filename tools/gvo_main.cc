@@ -69,7 +69,7 @@ int Simulate(const std::vector<std::string>& args) {
     std::fprintf(stderr, "gvo simulate: %s: %zu epochs, %.1f s, %.1f m path, emulation %.1f ms -> %s\n",
                  scenario.name.c_str(), sim.gnss.obs.epochs.size(), sim.duration_s, sim.path_length_m,
                  sim.emulate_ms, out.c_str());
-    if (sim.physics)
+    if (sim.physics())
       std::fprintf(stderr, "gvo simulate: physics %.2f s (%.0fx real time), cross-track RMS %.3f m\n",
                    sim.physics_ms / 1000.0, sim.ugv.realtime_factor, sim.ugv.cross_track_rms_m);
   }

@@ -99,7 +99,7 @@ std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFi
   }
   r << "## The run\n\n";
   r << "| item | value |\n|---|---|\n";
-  r << "| vehicle | " << (sim.physics ? "MuJoCo skid-steer UGV (" + F(s.vehicle.mass_kg, 0) + " kg)" : "kinematic path")
+  r << "| vehicle | " << (sim.physics() ? "MuJoCo skid-steer UGV (" + F(s.vehicle.mass_kg, 0) + " kg)" : "kinematic path")
     << " |\n";
   r << "| driven distance | " << F(f.distance_m, 1) << " m in " << F(f.duration_s, 1) << " s |\n";
   r << "| GNSS | " << (s.emulator.use_gps ? "GPS L1" : "") << (s.emulator.use_gps && s.emulator.use_galileo ? " + " : "")
@@ -107,7 +107,7 @@ std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFi
     << F(s.emulator.interval_s, 1) << " s, mask " << F(s.emulator.elevation_mask_deg, 0) << " deg |\n";
   r << "| satellites with L1 phase per epoch | median " << f.sats_median << ", min " << f.sats_min << ", max "
     << f.sats_max << " |\n";
-  if (sim.physics) {
+  if (sim.physics()) {
     const auto& u = sim.ugv;
     r << "| path tracking | cross-track RMS " << F(u.cross_track_rms_m, 3) << " m, max " << F(u.cross_track_max_m, 3)
       << " m |\n";
@@ -154,7 +154,7 @@ std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFi
   for (const auto& p : plots) r << "![" << p << "](evaluation/" << p << ")\n\n";
   for (const auto& n : ev.notes) r << "- " << n << "\n";
   r << "\n## Timing\n\n| stage | wall time |\n|---|---|\n";
-  if (sim.physics)
+  if (sim.physics())
     r << "| physics | " << F(f.physics_s, 2) << " s (" << F(f.physics_rtf, 0) << "x real time, "
       << sim.ugv.steps << " steps) |\n";
   r << "| GNSS emulation | " << F(sim.emulate_ms / 1000.0, 3) << " s |\n";
@@ -206,14 +206,6 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
   RunFigures f;
   f.name = s.name;
   f.dir = out_dir;
-  {
-    EvaluateOptions eo;
-    eo.segment_lengths_m = s.evaluation.segment_lengths_m;
-    eo.segment_spacing_m = s.evaluation.segment_spacing_m;
-    eo.align = s.evaluation.align;
-    std::string why;
-    if (!eo.IsValid(&why)) throw InputError((s.file.empty() ? "scenario" : s.file) + ": evaluation: " + why);
-  }
   // the parameters first: a bad one fails before minutes of simulation
   std::vector<EstimatorParams> params;
   for (const auto& e : s.estimators) params.push_back(ParamsOf(e));
@@ -228,7 +220,7 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
   WriteDataset(dataset_dir, sim);
   f.simulate_s = Since(t_sim);
   f.physics_s = sim.physics_ms / 1000.0;
-  f.physics_rtf = sim.physics ? sim.ugv.realtime_factor : 0.0;
+  f.physics_rtf = sim.physics() ? sim.ugv.realtime_factor : 0.0;
   f.warnings = sim.ugv.warnings;
   f.distance_m = sim.path_length_m;
   f.duration_s = sim.duration_s;
@@ -241,7 +233,7 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     EstimateTiming timing;
     est::TdcpStats stats;
     const std::string obs = dataset_dir + "/gnss/obs.rnx", nav = dataset_dir + "/gnss/nav.rnx";
-    const est::Trajectory traj = Estimate(e.method, obs, nav, s.r_rv_inv, params[i], &timing, &stats);
+    const est::Trajectory traj = Estimate(e.method, obs, nav, s.vehicle.r_rv_inv, params[i], &timing, &stats);
     const std::string dir = fs::path(stage.PathOf(e.label + "/solution.json")).parent_path().string();
     fs::remove_all(dir);
     // paths as seen from the run folder, which is staged elsewhere until it is complete
@@ -257,11 +249,7 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     progress.Show(e.label, 1.0);
   }
   progress.Show("evaluate", 0.0);
-  EvaluateOptions eo;
-  eo.segment_lengths_m = s.evaluation.segment_lengths_m;
-  eo.segment_spacing_m = s.evaluation.segment_spacing_m;
-  eo.align = s.evaluation.align;
-  Evaluation ev = Evaluate(LoadTruth(dataset_dir), folders, eo);
+  Evaluation ev = Evaluate(LoadTruth(dataset_dir), folders, s.evaluation);
   ev.truth.path = "dataset";  // relative to the run folder, as above
   for (size_t i = 0; i < ev.methods.size() && i < f.methods.size(); ++i) ev.methods[i].dir = f.methods[i].label;
   // the labels of the scenario, not the folder names
@@ -462,7 +450,6 @@ int RunRunCommand(const std::vector<std::string>& args) {
   }
   if (out.empty())
     out = "out/" + (many ? fs::path(inputs.front()).filename().string() : scenarios.front().name);
-  if (many && out.size() && fs::path(out).filename().empty()) out = fs::path(out).parent_path().string();
   opt.progress = !opt.quiet && isatty(STDERR_FILENO) && std::getenv("CI") == nullptr;
 
   if (!many) {

@@ -320,7 +320,7 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
 void ParseVehicle(StrictMap v, Scenario* s) {
   std::vector<double> arm;
   v.ReadVector("lever_arm_m", &arm, 3, -10.0, 10.0);
-  if (!arm.empty()) s->r_rv_inv = Eigen::Vector3d(arm[0], arm[1], arm[2]);
+  if (!arm.empty()) s->vehicle.r_rv_inv = Eigen::Vector3d(arm[0], arm[1], arm[2]);
   v.ReadEnum("dynamics", &s->dynamics, {"mujoco", "kinematic"});
   sim::VehicleOptions& o = s->vehicle;
   v.Read("mass_kg", &o.mass_kg, 10.0, 20000.0);
@@ -347,7 +347,6 @@ void ParseVehicle(StrictMap v, Scenario* s) {
     f.Finish();
   }
   v.Finish();
-  o.r_rv_inv = s->r_rv_inv;
   std::string why;
   if (!o.IsValid(&why) || !s->ugv.IsValid(&why)) throw InputError(v.file() + ": " + why);
 }
@@ -396,13 +395,15 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
 }
 
 void ParseEvaluation(StrictMap e, Scenario* s) {
-  EvaluationSettings& o = s->evaluation;
+  EvaluateOptions& o = s->evaluation;
   std::vector<double> lengths;
   e.ReadVector("segment_lengths_m", &lengths, 0, 1.0, 1e5);
   if (!lengths.empty()) o.segment_lengths_m = lengths;
   e.Read("segment_spacing_m", &o.segment_spacing_m, 0.5, 1e5);
   e.Read("align", &o.align);
   e.Finish();
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(e.file() + ": evaluation: " + why);
 }
 
 }  // namespace

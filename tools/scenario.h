@@ -17,6 +17,7 @@
 #include "sensors/gnss/gps_time.h"
 #include "sensors/gnss/occlusion.h"
 #include "sensors/gnss/wgs84.h"
+#include "tools/evaluate.h"
 #include "sim/mjcf_world.h"
 #include "sim/path_trajectory.h"
 #include "sim/ugv_sim.h"
@@ -33,12 +34,6 @@ struct EstimatorRun {
   std::string where;         // "FILE:LINE: estimators[i]" for errors
 };
 
-struct EvaluationSettings {
-  std::vector<double> segment_lengths_m = {25.0, 50.0};
-  double segment_spacing_m = 25.0;
-  bool align = false;
-};
-
 struct Scenario {
   std::string name = "default";
   std::string file;            // where it was read from ("" for built-in defaults)
@@ -48,11 +43,10 @@ struct Scenario {
   gnss::Geodetic origin{gnss::DegToRad(43.782), gnss::DegToRad(-79.466), 150.0};  // UTIAS
   sim::WorldOptions world;
   // vehicle
-  Eigen::Vector3d r_rv_inv{0.60, 0.0, 0.52};  // antenna relative to vehicle, in v (m)
   // "mujoco": the skid-steer vehicle in the MuJoCo world (buildings block the
   // sky by ray casting); "kinematic": the exact path, no world (for tests).
   std::string dynamics = "mujoco";
-  sim::VehicleOptions vehicle;  // its r_rv_inv is set from r_rv_inv
+  sim::VehicleOptions vehicle;  // and vehicle.r_rv_inv, the antenna in v (m), for every dynamics
   sim::UgvSimOptions ugv;
   // path
   sim::PathOptions path;
@@ -68,7 +62,7 @@ struct Scenario {
   // gvo run
   std::vector<EstimatorRun> estimators = {{"spp", "spp", "", "", ""}, {"doppler", "doppler", "", "", ""},
                                           {"tdcp", "tdcp", "", "", ""}};
-  EvaluationSettings evaluation;
+  EvaluateOptions evaluation;  // evaluation.* keys; validated when parsed
 };
 
 // Reads and validates a scenario file. Throws InputError.

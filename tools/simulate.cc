@@ -107,8 +107,7 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   Simulation sim;
   sim.scenario = s;
   sim.frame = gnss::LocalFrame(s.origin);
-  const bool physics = s.dynamics == "mujoco";
-  sim.physics = physics;
+  const bool physics = sim.physics();
   if (physics && s.path.type == sim::PathOptions::Type::kPosesFile)
     throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
                      ": path.type poses_file replays poses and needs vehicle.dynamics: kinematic");
@@ -123,8 +122,7 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
       path.PointAt(0.0, &p0, &t0);
       yaw0 = std::atan2(t0.y(), t0.x());
     }
-    sim::VehicleOptions veh = s.vehicle;
-    veh.r_rv_inv = s.r_rv_inv;
+    const sim::VehicleOptions& veh = s.vehicle;
     sim.model = sim::BuildMjcf(s.world, veh, p0.head<2>(), yaw0, s.ugv.physics_dt_s);
     model = sim::CompileMjcf(sim.model, s.world.include_mjcf.empty() ? (s.file.empty() ? "scenario" : s.file) + ": world"
                                                                    : "world.include_mjcf (" + s.world.include_mjcf + ")");
@@ -145,8 +143,8 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   sim.nav = LoadNavigation(s, end, &sim.constellation_source);
 
   // gnss
-  const sim::AntennaOnPath antenna_path(&path, sim.frame, s.start, s.r_rv_inv);
-  const sim::AntennaOnRecording antenna_rec(&rec, sim.frame, s.start, s.r_rv_inv);
+  const sim::AntennaOnPath antenna_path(&path, sim.frame, s.start, s.vehicle.r_rv_inv);
+  const sim::AntennaOnRecording antenna_rec(&rec, sim.frame, s.start, s.vehicle.r_rv_inv);
   const gnss::AntennaTrajectory& antenna =
       physics ? static_cast<const gnss::AntennaTrajectory&>(antenna_rec) : antenna_path;
   const gnss::SectorOcclusion sectors(s.sky_sectors);
@@ -209,7 +207,7 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
   gnss::WriteRinexObs(stage.PathOf("gnss/obs.rnx"), sim.gnss.obs, ro);
   gnss::WriteRinexNav(stage.PathOf("gnss/nav.rnx"), sim.nav, ro);
   WriteFileAtomically(stage.PathOf("truth.csv"), FormatTruthCsv(sim.truth));
-  if (sim.physics) sim::WriteMjcf(sim.model, stage.PathOf("sim"));
+  if (sim.physics()) sim::WriteMjcf(sim.model, stage.PathOf("sim"));
 
   std::ostringstream m;
   m.precision(12);
@@ -222,7 +220,7 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
   for (const char* name : gnss::kStreamNames) m << "  " << name << ": " << s.emulator.seeds.Seed(name) << "\n";
   m << "enu_origin:\n  lat_deg: " << gnss::RadToDeg(s.origin.lat_rad) << "\n  lon_deg: "
     << gnss::RadToDeg(s.origin.lon_rad) << "\n  h_m: " << s.origin.h_m << "\n";
-  m << "lever_arms:\n  r_rv_inv_m: [" << s.r_rv_inv.x() << ", " << s.r_rv_inv.y() << ", " << s.r_rv_inv.z() << "]\n";
+  m << "lever_arms:\n  r_rv_inv_m: [" << s.vehicle.r_rv_inv.x() << ", " << s.vehicle.r_rv_inv.y() << ", " << s.vehicle.r_rv_inv.z() << "]\n";
   m << "gnss:\n  start: \"" << s.start.ToString() << "\"\n  start_week: " << s.start.week()
     << "\n  start_tow_s: " << s.start.tow_s() << "\n  interval_s: " << s.emulator.interval_s
     << "\n  epochs: " << sim.gnss.obs.epochs.size() << "\n  constellation_source: \"" << sim.constellation_source
@@ -231,7 +229,7 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
   m << "path:\n  duration_s: " << sim.duration_s << "\n  length_m: " << sim.path_length_m << "\n";
   m << "truth_rtk_noise: " << (s.truth_rtk_noise ? "true" : "false") << "\n";
   m << "dynamics: \"" << s.dynamics << "\"\n";
-  if (sim.physics) {
+  if (sim.physics()) {
     const sim::UgvDiagnostics& u = sim.ugv;
     m << "physics:\n  model: \"sim/world.xml\"\n  dt_s: " << s.ugv.physics_dt_s << "\n  steps: " << u.steps
       << "\n  path_progress_m: " << u.progress_m << "\n  path_length_m: " << u.path_length_m

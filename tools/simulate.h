@@ -24,7 +24,7 @@ struct Simulation {
   double path_length_m = 0.0;
   double emulate_ms = 0.0;           // wall time of the GNSS emulation
   // MuJoCo runs (dynamics: mujoco)
-  bool physics = false;
+  bool physics() const { return scenario.dynamics == "mujoco"; }
   sim::MjcfModel model;              // the world and vehicle (written to DATASET/sim/)
   sim::UgvDiagnostics ugv;           // tracking, slip, speed and warnings
   long occlusion_rays = 0;

@@ -67,7 +67,7 @@ int CountValid(const SimData& d, const SppOptions& opt) {
 TEST(Baselines, DopplerFollowsTheTrueDisplacement) {
   const SimData& d = Simulated(kNoiseDrive);
   const SppOptions opt = NoAtmosphere();
-  const Trajectory traj = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.r_rv_inv, opt);
+  const Trajectory traj = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, opt);
   ASSERT_GT(traj.epochs.size(), 100u);
   const Eigen::Vector3d r0_true = TruthAt(d, traj.epochs.front().t).r_antenna_ecef;
   const Eigen::Vector3d r0_est = traj.epochs.front().r_antenna_ecef;
@@ -98,7 +98,7 @@ TEST(Baselines, DopplerOnExactDataHasOnlyTheTrapezoidError) {
   // v dt (sin(th/2) / (th/2) - cos(th/2)) = 9 mm, about 4 cm per 90 deg turn;
   // where the acceleration switches on or off, by up to a dt^2 / 8 = 6 cm.
   const SimData& d = Simulated(kExactDrive);
-  const Trajectory traj = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.r_rv_inv, NoAtmosphere());
+  const Trajectory traj = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, NoAtmosphere());
   ASSERT_EQ(traj.epochs.size(), d.epochs.size());
   const Eigen::Vector3d r0_true = d.sim.gnss.truth.front().r_antenna_ecef;
   const Eigen::Vector3d r0_est = traj.epochs.front().r_antenna_ecef;
@@ -114,7 +114,7 @@ TEST(Baselines, DopplerOnExactDataHasOnlyTheTrapezoidError) {
   std::printf("Doppler on exact data: worst displacement error %.4f m over %.0f m\n", worst, d.sim.path_length_m);
   EXPECT_LT(worst, 0.2);
   // SPP on the same data is exact
-  const Trajectory spp = RunSppTrajectory(d.epochs, d.sim.nav, d.sim.scenario.r_rv_inv, NoAtmosphere());
+  const Trajectory spp = RunSppTrajectory(d.epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, NoAtmosphere());
   ASSERT_EQ(spp.epochs.size(), d.epochs.size());
   for (size_t k = 0; k < spp.epochs.size(); ++k)
     EXPECT_LT((spp.epochs[k].r_antenna_ecef - d.sim.gnss.truth[k].r_antenna_ecef).norm(), 1e-3);
@@ -123,8 +123,8 @@ TEST(Baselines, DopplerOnExactDataHasOnlyTheTrapezoidError) {
 TEST(Baselines, SppScattersMoreThanDopplerDriftsOverShortSegments) {
   const SimData& d = Simulated(kNoiseDrive);
   const SppOptions opt = NoAtmosphere();
-  const Trajectory spp = RunSppTrajectory(d.epochs, d.sim.nav, d.sim.scenario.r_rv_inv, opt);
-  const Trajectory dop = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.r_rv_inv, opt);
+  const Trajectory spp = RunSppTrajectory(d.epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, opt);
+  const Trajectory dop = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, opt);
   // SPP: per-epoch error against the truth
   double spp2 = 0.0;
   for (const auto& e : spp.epochs) spp2 += (e.r_antenna_ecef - TruthAt(d, e.t).r_antenna_ecef).squaredNorm();
@@ -154,12 +154,12 @@ TEST(Baselines, OneEpochPerSolvableEpoch) {
   const int valid = CountValid(d, opt);
   const int total = static_cast<int>(d.epochs.size());
   ASSERT_EQ(valid, total - 3);  // the outage is there
-  const Trajectory spp = RunSppTrajectory(d.epochs, d.sim.nav, d.sim.scenario.r_rv_inv, opt);
+  const Trajectory spp = RunSppTrajectory(d.epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, opt);
   EXPECT_EQ(static_cast<int>(spp.epochs.size()), valid);
   for (const auto& e : spp.epochs) EXPECT_GE(e.satellites, 5);
   // Doppler: one epoch per epoch from the first fix on; epochs without a
   // velocity carry the last one and report no satellites
-  const Trajectory dop = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.r_rv_inv, opt);
+  const Trajectory dop = RunDopplerTrajectory(d.epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, opt);
   EXPECT_EQ(static_cast<int>(dop.epochs.size()), total);
   int carried = 0;
   for (const auto& e : dop.epochs) carried += e.satellites == 0;
@@ -177,7 +177,7 @@ TEST(Baselines, OneEpochPerSolvableEpoch) {
 TEST(Baselines, FrameOriginAtTheFirstFixAndPosesMatchTheLeverArm) {
   const SimData& d = Simulated(kNoiseDrive);
   const SppOptions opt = NoAtmosphere();
-  const Eigen::Vector3d r_rv_inv = d.sim.scenario.r_rv_inv;
+  const Eigen::Vector3d r_rv_inv = d.sim.scenario.vehicle.r_rv_inv;
   ASSERT_GT(r_rv_inv.norm(), 0.5);
   const SppSolution first = SolveSpp(d.epochs.front(), d.sim.nav, opt, nullptr);
   ASSERT_TRUE(first.valid);
@@ -220,15 +220,15 @@ TEST(Baselines, DopplerNeedsDopplerObservations) {
     for (auto& s : e.sats)
       for (auto& sig : s.signals) sig.doppler_hz = gnss::kNaN;
   const auto epochs = SelectL1(stripped, SystemsOptions{});
-  EXPECT_THROW(RunDopplerTrajectory(epochs, d.sim.nav, d.sim.scenario.r_rv_inv, NoAtmosphere()), InputError);
+  EXPECT_THROW(RunDopplerTrajectory(epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, NoAtmosphere()), InputError);
   // SPP does not need them
-  const Trajectory spp = RunSppTrajectory(epochs, d.sim.nav, d.sim.scenario.r_rv_inv, NoAtmosphere());
+  const Trajectory spp = RunSppTrajectory(epochs, d.sim.nav, d.sim.scenario.vehicle.r_rv_inv, NoAtmosphere());
   EXPECT_FALSE(spp.epochs.empty());
 }
 
 TEST(Baselines, NothingSolvableIsAnInputError) {
   const SimData& d = Simulated(kNoiseDrive);
-  const Eigen::Vector3d lever = d.sim.scenario.r_rv_inv;
+  const Eigen::Vector3d lever = d.sim.scenario.vehicle.r_rv_inv;
   const SppOptions opt = NoAtmosphere();
   // no epochs
   EXPECT_THROW(RunSppTrajectory({}, d.sim.nav, lever, opt), InputError);

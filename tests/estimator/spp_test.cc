@@ -512,7 +512,7 @@ TEST(SolveSpp, SystemWithEverySatelliteBelowTheMask) {
 TEST(SolveVelocity, NoiseOnlyDriveWithinCentimetresPerSecond) {
   const SimData& d = Simulated(kNoiseDrive);
   const sim::PathTrajectory path(d.sim.scenario.path);
-  const sim::AntennaOnPath antenna(&path, d.sim.frame, d.sim.scenario.start, d.sim.scenario.r_rv_inv);
+  const sim::AntennaOnPath antenna(&path, d.sim.frame, d.sim.scenario.start, d.sim.scenario.vehicle.r_rv_inv);
   const SppOptions opt = NoAtmosphere();
   double v2 = 0.0, d2 = 0.0, speed_sum = 0.0;
   int n = 0;
@@ -557,7 +557,7 @@ TEST(SolveVelocity, ExactDataGivesExactVelocity) {
 TEST(SolveVelocity, DopplerOutlierIsRejected) {
   const SimData& d = Simulated(kNoiseDrive);
   const sim::PathTrajectory path(d.sim.scenario.path);
-  const sim::AntennaOnPath antenna(&path, d.sim.frame, d.sim.scenario.start, d.sim.scenario.r_rv_inv);
+  const sim::AntennaOnPath antenna(&path, d.sim.frame, d.sim.scenario.start, d.sim.scenario.vehicle.r_rv_inv);
   const SppOptions opt = NoAtmosphere();
   for (size_t k = 10; k < d.epochs.size(); k += 10) {
     EpochMeasurements m = d.epochs[k];

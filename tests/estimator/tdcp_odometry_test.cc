@@ -32,7 +32,7 @@ Eigen::Vector3d TruthAntenna(const tools::Simulation& sim, const gnss::GpsTime& 
   const double x = (t - tr.front().t) / dt;
   const size_t i = std::min(tr.size() - 2, static_cast<size_t>(std::max(0.0, std::floor(x))));
   const double f = std::clamp(x - i, 0.0, 1.0);
-  auto ant = [&](size_t k) { return Eigen::Vector3d(tr[k].r_ve_ine + tr[k].q_ev.toRotationMatrix() * sim.scenario.r_rv_inv); };
+  auto ant = [&](size_t k) { return Eigen::Vector3d(tr[k].r_ve_ine + tr[k].q_ev.toRotationMatrix() * sim.scenario.vehicle.r_rv_inv); };
   return ant(i) + f * (ant(i + 1) - ant(i));
 }
 
@@ -73,7 +73,7 @@ Drift Score(const tools::Simulation& sim, const Trajectory& traj) {
 
 Trajectory Estimate(const tools::Simulation& sim, const TdcpOptions& opt = TdcpOptions{}, TdcpStats* stats = nullptr,
                const gnss::ObsData* obs = nullptr) {
-  return RunTdcpOdometry(SelectL1(obs ? *obs : sim.gnss.obs, {}), sim.nav, sim.scenario.r_rv_inv, opt, stats);
+  return RunTdcpOdometry(SelectL1(obs ? *obs : sim.gnss.obs, {}), sim.nav, sim.scenario.vehicle.r_rv_inv, opt, stats);
 }
 
 TEST(TdcpOdometry, WhiteNoiseOnlyDriftIsBelowFiveHundredthsOfAPercent) {
@@ -96,7 +96,7 @@ TEST(TdcpOdometry, WhiteNoiseOnlyDriftIsBelowFiveHundredthsOfAPercent) {
 TEST(TdcpOdometry, DefaultErrorBudgetBeatsDopplerIntegration) {
   const auto sim = Simulate("");
   const Trajectory tdcp = Estimate(sim);
-  const Trajectory dopp = RunDopplerTrajectory(SelectL1(sim.gnss.obs, {}), sim.nav, sim.scenario.r_rv_inv, SppOptions{});
+  const Trajectory dopp = RunDopplerTrajectory(SelectL1(sim.gnss.obs, {}), sim.nav, sim.scenario.vehicle.r_rv_inv, SppOptions{});
   const Drift dt = Score(sim, tdcp), dd = Score(sim, dopp);
   std::printf("default errors: TDCP 50 m mean %.3f m (%.2f %%), final %.3f m; Doppler 50 m mean %.3f m, final %.3f m\n",
               dt.mean_50m, 100 * dt.mean_50m / 50, dt.final_m, dd.mean_50m, dd.final_m);

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "sim/path_trajectory.h"
+#include "tests/testing/path_distance.h"
 
 namespace gvo::sim {
 namespace {
@@ -29,16 +30,7 @@ PathOptions CornerPath() {
   return o;
 }
 
-// The distance from p to the path, by brute force over the path sampled every 1 cm.
-double DistanceToPath(const PathTrajectory& path, const Eigen::Vector2d& p) {
-  double best = 1e300;
-  for (double s = 0.0; s <= path.path_length_m() + 0.005; s += 0.01) {
-    Eigen::Vector3d q, t;
-    path.PointAt(s, &q, &t);
-    best = std::min(best, (q.head<2>() - p).norm());
-  }
-  return best;
-}
+using gvo::testing::DistanceToPath;
 
 // A skid-steer vehicle as a kinematic unicycle: it moves at the mean wheel
 // speed and turns at the wheel-speed difference over an effective track of

@@ -18,6 +18,7 @@
 #include "sim/mjcf_world.h"
 #include "sim/path_follower.h"
 #include "sim/path_trajectory.h"
+#include "tests/testing/path_distance.h"
 
 namespace gvo::sim {
 namespace {
@@ -101,16 +102,7 @@ double LateralRmsFromRecording(const UgvRecording& rec) {
   return n ? std::sqrt(sum2 / n) : 0.0;
 }
 
-// The distance from p to the path, by brute force over the path sampled every 2 cm.
-double DistanceToPath(const PathTrajectory& path, const Eigen::Vector2d& p) {
-  double best = 1e300;
-  for (double s = 0.0; s <= path.path_length_m() + 0.01; s += 0.02) {
-    Eigen::Vector3d q, t;
-    path.PointAt(s, &q, &t);
-    best = std::min(best, (q.head<2>() - p).norm());
-  }
-  return best;
-}
+using gvo::testing::DistanceToPath;
 
 // The yaw change of a recording from its first to its last pose, unwrapped (whole turns count).
 double TurnedDeg(const UgvRecording& rec) {

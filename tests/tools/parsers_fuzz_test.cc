@@ -243,7 +243,7 @@ TEST_F(ParsersFuzz, ParseScenario) {
     Require(s.path.IsValid(&why), "accepted path options that are not valid: " + why);
     Require(std::isfinite(s.origin.lat_rad) && std::isfinite(s.origin.lon_rad) && std::isfinite(s.origin.h_m),
             "origin is not finite");
-    Require(Finite(s.r_rv_inv), "lever arm is not finite");
+    Require(Finite(s.vehicle.r_rv_inv), "lever arm is not finite");
     Require(std::isfinite(s.start.tow_s()) && s.start.tow_s() >= 0.0 && s.start.tow_s() < 604800.0,
             "start time is not a valid GPS time");
     Require(s.truth_rate_hz >= 0.1 && s.truth_rate_hz <= 1000.0, "truth rate out of range");

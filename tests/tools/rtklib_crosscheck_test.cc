@@ -53,7 +53,7 @@ SppResult RunSpp(const std::string& name, const std::string& scenario_text, bool
   // antenna truth at each whole second: vehicle pose times the lever arm
   std::map<long, Eigen::Vector3d> truth;
   for (const auto& t : sim.truth)
-    truth[std::lround(t.t.tow_s() * 1000)] = t.r_ve_ine + t.q_ev.toRotationMatrix() * s.r_rv_inv;
+    truth[std::lround(t.t.tow_s() * 1000)] = t.r_ve_ine + t.q_ev.toRotationMatrix() * s.vehicle.r_rv_inv;
   SppResult r;
   r.epochs = static_cast<int>(sim.gnss.obs.epochs.size());
   std::ifstream in(pos);

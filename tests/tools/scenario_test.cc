@@ -57,7 +57,7 @@ TEST(Scenario, TheDefaultScenarioFileParses) {
   EXPECT_NEAR(gnss::RadToDeg(s.origin.lat_rad), 43.782, 1e-12);
   EXPECT_NEAR(gnss::RadToDeg(s.origin.lon_rad), -79.466, 1e-12);
   EXPECT_EQ(s.origin.h_m, 150.0);
-  EXPECT_EQ(s.r_rv_inv, Eigen::Vector3d(0.60, 0.0, 0.52));
+  EXPECT_EQ(s.vehicle.r_rv_inv, Eigen::Vector3d(0.60, 0.0, 0.52));
   EXPECT_EQ(s.path.type, sim::PathOptions::Type::kWaypoints);
   ASSERT_EQ(s.path.waypoints.size(), 7u);
   EXPECT_EQ(s.path.waypoints[1], Eigen::Vector3d(60, 0, 0));
@@ -95,7 +95,7 @@ TEST(Scenario, AnEmptyScenarioKeepsEveryDefault) {
   EXPECT_EQ(s.name, d.name);
   EXPECT_EQ(s.seed, d.seed);
   EXPECT_EQ(s.start, d.start);
-  EXPECT_EQ(s.r_rv_inv, d.r_rv_inv);
+  EXPECT_EQ(s.vehicle.r_rv_inv, d.vehicle.r_rv_inv);
   EXPECT_EQ(s.path.waypoints, d.path.waypoints);
   EXPECT_EQ(s.truth_rate_hz, d.truth_rate_hz);
   EXPECT_EQ(s.emulator.interval_s, e.interval_s);
@@ -165,7 +165,7 @@ truth:
   EXPECT_NEAR(gnss::RadToDeg(s.origin.lat_rad), -33.5, 1e-12);
   EXPECT_NEAR(gnss::RadToDeg(s.origin.lon_rad), 151.25, 1e-12);
   EXPECT_EQ(s.origin.h_m, 25.5);
-  EXPECT_EQ(s.r_rv_inv, Eigen::Vector3d(0.1, -0.2, 1.5));
+  EXPECT_EQ(s.vehicle.r_rv_inv, Eigen::Vector3d(0.1, -0.2, 1.5));
   // path
   const sim::PathOptions& p = s.path;
   EXPECT_EQ(p.type, sim::PathOptions::Type::kWaypoints);

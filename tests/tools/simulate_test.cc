@@ -55,7 +55,7 @@ TEST(Simulate, RtkNoiseOnTruthHasItsStatedSize) {
 TEST(Simulate, StaticVehicleStaysPutInMujoco) {
   const Simulation s =
       RunSimulation(ParseScenario("path: {type: static, duration_s: 30, heading_deg: 90}\n", "s.yaml", ""));
-  ASSERT_TRUE(s.physics);
+  ASSERT_TRUE(s.physics());
   EXPECT_TRUE(s.ugv.warnings.empty());
   const Eigen::Vector3d r0 = s.truth[8].r_ve_ine;  // after 2 s of settling
   double moved = 0.0;

@@ -23,7 +23,7 @@ void BM_TdcpOdometryOneHour(benchmark::State& state) {
   est::TdcpStats stats;
   for (auto _ : state) {
     stats = est::TdcpStats{};
-    benchmark::DoNotOptimize(est::RunTdcpOdometry(epochs, sim.nav, sim.scenario.r_rv_inv, est::TdcpOptions{}, &stats));
+    benchmark::DoNotOptimize(est::RunTdcpOdometry(epochs, sim.nav, sim.scenario.vehicle.r_rv_inv, est::TdcpOptions{}, &stats));
   }
   state.counters["epochs"] = static_cast<double>(stats.epochs);
   state.counters["update_median_us"] = stats.median_update_us;
@@ -38,7 +38,7 @@ void BM_DopplerOneHour(benchmark::State& state) {
   const auto& sim = Drive();
   const auto epochs = est::SelectL1(sim.gnss.obs, {});
   for (auto _ : state)
-    benchmark::DoNotOptimize(est::RunDopplerTrajectory(epochs, sim.nav, sim.scenario.r_rv_inv, est::SppOptions{}));
+    benchmark::DoNotOptimize(est::RunDopplerTrajectory(epochs, sim.nav, sim.scenario.vehicle.r_rv_inv, est::SppOptions{}));
 }
 BENCHMARK(BM_DopplerOneHour)->Unit(benchmark::kMillisecond);
 
