@@ -19,7 +19,7 @@ endif()
 
 # Evaluation library (`gvo evaluate`) and its PNG plots.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-target_sources(gvo_tools PRIVATE evaluate.cc plot.cc run.cc)
+target_sources(gvo_tools PRIVATE evaluate.cc plot.cc run.cc gnss_stats.cc)
 target_link_libraries(gvo_tools PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(gvo_tools SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

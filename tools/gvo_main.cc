@@ -9,6 +9,7 @@
 #include "sensors/common/error.h"
 #include "tools/estimate.h"
 #include "tools/evaluate.h"
+#include "tools/gnss_stats.h"
 #include "tools/run.h"
 #include "tools/scenario.h"
 #include "tools/simulate.h"
@@ -24,6 +25,8 @@ constexpr const char* kUsage =
     "                                     run spp, doppler, tdcp or tdcp_batch on RINEX\n"
     "  evaluate --estimate DIR [--estimate DIR ...] --truth (DATASET|FILE) --out DIR\n"
     "                                     score estimates against a ground truth\n"
+    "  gnss-stats (--obs F --nav F | --dataset DIR) [--truth T] --out DIR\n"
+    "                                     tracking and carrier-phase quality of a GNSS log\n"
     "  run [SCENARIO.yaml|FOLDER ...] [--out DIR]\n"
     "                                     simulate, estimate, evaluate and report (the main job;\n"
     "                                     no argument: the default scenario)\n"
@@ -91,6 +94,7 @@ int main(int argc, char** argv) {
     if (cmd == "simulate") return Simulate(args);
     if (cmd == "estimate") return gvo::tools::RunEstimateCommand(args);
     if (cmd == "evaluate") return gvo::tools::RunEvaluateCommand(args);
+    if (cmd == "gnss-stats") return gvo::tools::RunGnssStatsCommand(args);
     if (cmd == "run") return gvo::tools::RunRunCommand(args);
     std::cerr << "gvo: unknown command '" << cmd << "'\n" << kUsage;
     return 2;

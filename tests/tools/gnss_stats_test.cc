@@ -1,0 +1,381 @@
+// gvo gnss-stats: exact arc, LLI and DD statistics on a hand-built log, the
+// figures of two real receivers (skipped without ../shared/data/real), and the
+// CLI's exit statuses with no partial output.
+#include "tools/gnss_stats.h"
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "sensors/gnss/constants.h"
+#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/wgs84.h"
+#include "tests/testing/default_constellation.h"
+#include "tests/testing/scratch.h"
+
+namespace gvo::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using gnss::kLambdaL1_m;
+using gnss::kSpeedOfLight_mps;
+
+// ---------------------------------------------------------------- a hand-built log
+//
+// 20 epochs at 1 s with a 3 s gap between epochs 9 and 10, a static receiver
+// with a 0.1 ms clock offset, exact GPS L1 observables (no atmosphere) of the
+// three highest satellites A, B, C and one satellite D below the mask:
+//   A: phase everywhere; LLI bit 0 at epoch 5; half-cycle bit at epochs 3 and 15
+//      -> arcs 5, 5, 10 (bit 0), 3, 2, 5, 5, 5 (any bit)
+//   B: no phase at 12 and 13, phase 0 at 17 -> arcs 10, 2, 3, 2
+//   C: absent at 0 and 1, LLI bit 0 at its first epoch 2 -> arcs 8, 10
+struct Synthetic {
+  gnss::ObsData obs;
+  gnss::NavData nav;
+  gnss::Geodetic where;
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  bool have_low = false;  // D found
+};
+
+double EpochTime(int k) { return k < 10 ? k : k + 2; }
+
+Synthetic MakeSynthetic() {
+  Synthetic s;
+  const gnss::GpsTime t0(2139, 2 * 86400.0 + 10 * 3600.0 + 600.0);  // 10 min after a whole hour
+  s.nav = testing::DefaultBroadcast(t0 - 3600.0, t0 + 3600.0);
+  s.where.lat_rad = gnss::DegToRad(43.66);
+  s.where.lon_rad = gnss::DegToRad(-79.40);
+  s.where.h_m = 120.0;
+  s.r = gnss::GeodeticToEcef(s.where);
+  // the GPS satellites by elevation at t0
+  std::vector<std::pair<double, gnss::SatId>> sky;
+  for (int prn = 1; prn <= 32; ++prn) {
+    const gnss::SatId sat{gnss::System::kGps, prn};
+    const gnss::KeplerEphemeris* eph = s.nav.Find(sat, t0);
+    if (!eph) continue;
+    const auto rs = gnss::SolveRange(*eph, s.r, t0);
+    sky.push_back({gnss::AzimuthElevation(s.r, rs.sat.r_ecef_m).el_rad, sat});
+  }
+  std::sort(sky.rbegin(), sky.rend());
+  std::vector<gnss::SatId> use = {sky.at(0).second, sky.at(1).second, sky.at(2).second};
+  for (const auto& [el, sat] : sky)
+    if (el > gnss::DegToRad(3) && el < gnss::DegToRad(12)) {
+      use.push_back(sat);
+      s.have_low = true;
+      break;
+    }
+  const double clock_s = 1e-4;
+  s.obs.header.obs_types = {{'G', {"C1C", "L1C", "D1C", "S1C"}}};
+  s.obs.header.interval_s = 1.0;
+  for (int k = 0; k < 20; ++k) {
+    gnss::ObsEpoch e;
+    e.t = t0 + EpochTime(k);
+    const gnss::GpsTime t_true = e.t - clock_s;
+    for (size_t i = 0; i < use.size(); ++i) {
+      if (i == 2 && k < 2) continue;  // C absent
+      const gnss::KeplerEphemeris* eph = s.nav.Find(use[i], e.t);
+      const gnss::RangeSolution rs = gnss::SolveRange(*eph, s.r, t_true);
+      gnss::SatObs so;
+      so.sat = use[i];
+      gnss::SignalObs sig;
+      sig.code = "1C";
+      sig.pseudorange_m = rs.range_m + kSpeedOfLight_mps * (clock_s - rs.sat.clock_s);
+      // a different integer ambiguity per arc
+      const double n_cyc = 1000.0 * static_cast<double>(i + 1) + (i == 0 && k >= 5 ? 7 : 0) + (k >= 10 ? 11 : 0);
+      sig.phase_cyc = (sig.pseudorange_m + n_cyc * kLambdaL1_m) / kLambdaL1_m;
+      sig.doppler_hz = -(rs.RangeRate(Eigen::Vector3d::Zero()) -
+                         kSpeedOfLight_mps * rs.sat.clock_drift_sps) / kLambdaL1_m;
+      sig.cn0_dbhz = i == 0 ? 45.0 : i == 1 ? 35.0 : i == 2 ? 40.0 : 30.0;
+      if (i == 0 && k == 5) sig.phase_lli = gnss::kLliSlip;
+      if (i == 0 && (k == 3 || k == 15)) sig.phase_lli = gnss::kLliHalfCycle;
+      if (i == 1 && (k == 12 || k == 13)) sig.phase_cyc = gnss::kNaN;
+      if (i == 1 && k == 17) sig.phase_cyc = 0.0;
+      if (i == 2 && k == 2) sig.phase_lli = gnss::kLliSlip;
+      so.signals.push_back(sig);
+      e.sats.push_back(so);
+    }
+    s.obs.epochs.push_back(e);
+  }
+  return s;
+}
+
+GnssStatsOptions ExactOptions() {
+  GnssStatsOptions o;
+  o.troposphere = false;  // the observables carry no atmosphere
+  return o;
+}
+
+TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
+  const Synthetic s = MakeSynthetic();
+  ASSERT_TRUE(s.have_low) << "no satellite between 3 and 12 degrees in the test sky";
+  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
+  const RawLli raw = RawPhaseLli(s.obs, epochs);
+  const TruthSource truth = TruthSource::Static(s.r, "test point");
+  const GnssStats g = ComputeGnssStats(epochs, s.nav, &truth, ExactOptions(), &raw);
+  ASSERT_EQ(g.systems.size(), 1u);
+  const SystemStats& st = g.systems[0];
+  EXPECT_EQ(g.epochs, 20u);
+  EXPECT_DOUBLE_EQ(g.median_interval_s, 1.0);
+  EXPECT_EQ(g.epochs_with_truth, 20u);
+  // population
+  EXPECT_EQ(st.sat_epochs_total, 78u);
+  EXPECT_EQ(st.sat_epochs_below_mask, 20u);
+  EXPECT_EQ(st.sat_epochs, 58u);
+  EXPECT_EQ(st.phase_sat_epochs, 55u);
+  EXPECT_DOUBLE_EQ(st.phase_availability, 55.0 / 58.0);
+  // arcs split at bit 0: 5 5 10 | 10 2 3 2 | 8 10
+  std::vector<int> lengths = st.arc_lengths;
+  std::sort(lengths.begin(), lengths.end());
+  EXPECT_EQ(lengths, (std::vector<int>{2, 2, 3, 5, 5, 8, 10, 10, 10}));
+  EXPECT_DOUBLE_EQ(st.arcs.mean, 55.0 / 9.0);
+  EXPECT_DOUBLE_EQ(st.arcs.median, 5.0);
+  EXPECT_DOUBLE_EQ(st.arcs.p90, 10.0);
+  EXPECT_EQ(st.arc_breaks_lli, 1u);      // A at 5 (C's flag opens its first arc)
+  EXPECT_EQ(st.arc_breaks_gap, 3u);      // A, B and C at the gap
+  EXPECT_EQ(st.arc_breaks_missing, 2u);  // B at 12 and 17
+  // split at any bit: 3 2 5 5 5 | 10 2 3 2 | 8 10
+  EXPECT_EQ(st.arcs_any_lli.count, 11u);
+  EXPECT_DOUBLE_EQ(st.arcs_any_lli.mean, 5.0);
+  // LLI rates over the 55 phase sat-epochs
+  EXPECT_EQ(st.lli_slip, 2u);
+  EXPECT_EQ(st.lli_half_cycle, 2u);
+  EXPECT_DOUBLE_EQ(st.lli_slip_rate, 2.0 / 55.0);
+  EXPECT_DOUBLE_EQ(st.lli_half_cycle_rate, 2.0 / 55.0);
+  // C/N0: 20 x 35, 18 x 40, 20 x 45 above the mask
+  EXPECT_EQ(st.cn0.count, 58u);
+  EXPECT_DOUBLE_EQ(st.cn0.median, 40.0);
+  EXPECT_DOUBLE_EQ(st.cn0.p10, 35.0);
+  // CMC is constant within an arc: one difference per arc epoch after the first
+  EXPECT_EQ(st.cmc_diff_m.count, 55u - 9u);
+  EXPECT_LT(st.cmc_diff_m.rms, 1e-6);
+  // DDs: 15 over the 9 pairs before the gap, 13 over the 9 after it
+  EXPECT_EQ(st.dd_pairs_considered, 18u);
+  EXPECT_EQ(st.dd_pairs, 18u);
+  EXPECT_EQ(st.dd_m.count, 28u);
+  EXPECT_DOUBLE_EQ(st.dd_per_pair, 28.0 / 18.0);
+  EXPECT_LT(st.dd_m.rms, 1e-5);
+  EXPECT_DOUBLE_EQ(st.dd_share_over_threshold, 0.0);
+  // Doppler: exact, with the clock drift fitted
+  EXPECT_EQ(st.doppler_epochs, 20u);
+  EXPECT_LT(st.doppler_residual_mps.rms, 1e-6);
+  // the by-elevation table counts D in its bin
+  size_t binned = 0;
+  for (const auto& b : st.by_elevation) binned += b.sat_epochs;
+  EXPECT_EQ(binned, 78u);
+  EXPECT_EQ(st.by_elevation.at(0).sat_epochs, 20u);
+}
+
+TEST(GnssStatsSynthetic, WithoutTruthTheDisplacementFitNeedsFourDds) {
+  const Synthetic s = MakeSynthetic();
+  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
+  GnssStatsOptions o = ExactOptions();
+  o.elevation_mask_deg = 0.0;  // A, B, C, D: at most 3 DDs
+  o.spp.elevation_mask_deg = 0.0;  // SPP on the four satellites
+  o.spp.ionosphere = o.spp.troposphere = false;
+  const GnssStats g = ComputeGnssStats(epochs, s.nav, nullptr, o);
+  const SystemStats& st = g.systems.at(0);
+  EXPECT_EQ(st.dd_mode, "post-fit");
+  EXPECT_EQ(st.dd_pairs, 0u);
+  EXPECT_TRUE(std::isnan(st.dd_m.rms));
+  EXPECT_FALSE(st.half_cycle_known);
+  EXPECT_TRUE(std::isnan(st.lli_half_cycle_rate));
+  EXPECT_EQ(g.epochs_with_spp, 18u);  // epochs 0 and 1 have 3 satellites: positions from their neighbours
+  EXPECT_EQ(g.epochs_with_position, 20u);
+  EXPECT_EQ(st.arcs.count, 9u + 2u);  // D's arcs: 10 and 10
+}
+
+TEST(GnssStatsSynthetic, InvalidOptionsAndEpochOrder) {
+  const Synthetic s = MakeSynthetic();
+  auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
+  GnssStatsOptions o;
+  std::string why;
+  EXPECT_TRUE(o.IsValid(&why));
+  o.elevation_mask_deg = 95;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("elevation_mask_deg"), std::string::npos);
+  EXPECT_THROW(ComputeGnssStats(epochs, s.nav, nullptr, o), InputError);
+  std::swap(epochs[3], epochs[4]);
+  EXPECT_THROW(ComputeGnssStats(epochs, s.nav, nullptr, GnssStatsOptions{}), InputError);
+}
+
+TEST(GnssStatsSynthetic, DistributionFigures) {
+  const Distribution d = Summarise({4, -1, 3, -2, 10});
+  EXPECT_EQ(d.count, 5u);
+  EXPECT_DOUBLE_EQ(d.median, 3.0);
+  EXPECT_DOUBLE_EQ(d.median_abs, 3.0);
+  EXPECT_DOUBLE_EQ(d.p90, 7.6);  // between 4 and 10
+  EXPECT_DOUBLE_EQ(d.rms, std::sqrt(130.0 / 5.0));
+  EXPECT_TRUE(std::isnan(Summarise({}).median));
+}
+
+// ---------------------------------------------------------------- real logs
+
+class GnssStatsRealTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = testing::RealDataDir();
+    if (!fs::exists(root_)) GTEST_SKIP() << "real data not found at " << root_ << " (set GVO_REAL_DATA)";
+  }
+  std::string root_;
+};
+
+void Print(const char* what, const SystemStats& st) {
+  std::printf("%s: phase %.1f %%, arcs mean %.1f (split at any LLI %.1f) epochs, C/N0 %.1f (%.1f) dB-Hz, "
+              "DD RMS %.1f mm / median %.1f mm / > 5 cm %.1f %%, %.2f DDs per pair over %zu pairs, "
+              "CMC %.3f m, Doppler %.3f m/s\n",
+              what, 100 * st.phase_availability, st.arcs.mean, st.arcs_any_lli.mean, st.cn0.median, st.cn0.p10,
+              1000 * st.dd_m.rms, 1000 * st.dd_m.median_abs, 100 * st.dd_share_over_threshold, st.dd_per_pair,
+              st.dd_pairs, st.cmc_diff_m.rms, st.doppler_residual_mps.rms);
+}
+
+TEST_F(GnssStatsRealTest, NagoyaStaticRoverFirstTwoMinutes) {
+  const std::string dir = root_ + "/matrtklib_nagoya_20240624_mosaicx5_static";
+  if (!fs::exists(dir + "/rover.obs")) GTEST_SKIP() << "Nagoya static data not found in " << dir;
+  const gnss::ObsData obs = gnss::ReadRinexObs(dir + "/rover.obs");
+  const gnss::NavData nav = gnss::ReadRinexNav(dir + "/base.nav");
+  auto epochs = est::SelectL1(obs, est::SystemsOptions{});
+  RawLli raw = RawPhaseLli(obs, epochs);
+  epochs.resize(120);
+  raw.resize(120);
+  const TruthSource truth = TruthSource::FromTruth(LoadTruth(dir + "/rover_position.txt"), 2.5);
+  const GnssStats g = ComputeGnssStats(epochs, nav, &truth, GnssStatsOptions{}, &raw);
+  const SystemStats& st = g.systems.at(0);
+  Print("Nagoya rover, 120 epochs", st);
+  // measured: 100 %, 120 epochs, DD 2.6 mm RMS, 8 DDs per pair
+  EXPECT_EQ(g.epochs_with_truth, 120u);
+  EXPECT_GT(st.phase_availability, 0.90);
+  EXPECT_GT(st.arcs.mean, 100.0);
+  EXPECT_LT(st.dd_m.rms, 0.005);
+  EXPECT_GE(st.dd_per_pair, 6.0);
+  EXPECT_EQ(st.dd_pairs, 119u);
+  // without the truth: SPP positions, the displacement fitted to the DDs (post-fit, so smaller)
+  const GnssStats nt = ComputeGnssStats(epochs, nav, nullptr, GnssStatsOptions{}, &raw);
+  const SystemStats& n = nt.systems.at(0);
+  Print("Nagoya rover, 120 epochs, no truth", n);
+  EXPECT_EQ(n.dd_mode, "post-fit");
+  EXPECT_EQ(n.dd_pairs, 119u);
+  EXPECT_LT(n.dd_m.rms, st.dd_m.rms);
+  EXPECT_EQ(n.arcs.count, st.arcs.count);
+}
+
+TEST_F(GnssStatsRealTest, UrbanNavCanyonDrive) {
+  const std::string dir = root_ + "/urbannav_hk_20190428_tst_m8t_vehicle";
+  if (!fs::exists(dir + "/COM3_190428_124409.obs")) GTEST_SKIP() << "UrbanNav data not found in " << dir;
+  const gnss::ObsData obs = gnss::ReadRinexObs(dir + "/COM3_190428_124409.obs");
+  gnss::NavData nav = gnss::ReadRinexNav(dir + "/hksc1180.19n");
+  const gnss::NavData bds = gnss::ReadRinexNav(dir + "/hksc1180.19b");
+  nav.ephemerides.insert(nav.ephemerides.end(), bds.ephemerides.begin(), bds.ephemerides.end());
+  const auto epochs = est::SelectL1(obs, est::SystemsOptions{});
+  const RawLli raw = RawPhaseLli(obs, epochs);
+  const TruthSource truth = TruthSource::FromTruth(LoadTruth(dir + "/groundTruth_TST.csv"), 2.5);
+  const GnssStats g = ComputeGnssStats(epochs, nav, &truth, GnssStatsOptions{}, &raw);
+  const SystemStats& st = g.systems.at(0);
+  Print("UrbanNav M8T", st);
+  // measured: 62.5 %, 8.9 epochs (2.1 split at any LLI bit), C/N0 33 (21), DD 218 mm / 12.2 mm / 23.6 %, 2.7
+  EXPECT_EQ(g.epochs_with_truth, 484u);
+  EXPECT_GT(st.phase_availability, 0.40);
+  EXPECT_LT(st.phase_availability, 0.80);
+  EXPECT_GT(st.dd_m.median_abs, 0.005);
+  EXPECT_LT(st.dd_m.median_abs, 0.030);
+  EXPECT_LT(st.arcs_any_lli.mean, 4.0);  // the M8T sets the half-cycle bit on about half the epochs
+  EXPECT_GT(st.lli_half_cycle_rate, 0.2);
+}
+
+// ---------------------------------------------------------------- the CLI
+
+struct Result {
+  int status = -1;
+  std::string output;
+};
+
+Result Gvo(const std::string& args) {
+  const std::string cmd = std::string(GVO_BINARY_DIR) + "/bin/gvo gnss-stats " + args + " 2>&1";
+  Result r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
+  const int st = pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+class GnssStatsCliTest : public testing::ScratchDirTest {
+ protected:
+  // Writes the synthetic log as RINEX; returns "--obs F --nav F".
+  std::string WriteLog() {
+    const Synthetic s = MakeSynthetic();
+    gnss::WriteRinexObs(Path("obs.rnx"), s.obs);
+    gnss::WriteRinexNav(Path("nav.rnx"), s.nav);
+    where_ = s.where;
+    return "--obs " + Path("obs.rnx") + " --nav " + Path("nav.rnx");
+  }
+  gnss::Geodetic where_;
+};
+
+TEST_F(GnssStatsCliTest, WritesTheReportWithAStaticPointTruth) {
+  const std::string in = WriteLog();
+  char point[128];
+  std::snprintf(point, sizeof(point), "\"%.9f %.9f %.4f\"", gnss::RadToDeg(where_.lat_rad),
+                gnss::RadToDeg(where_.lon_rad), where_.h_m);
+  const std::string out = Path("out");
+  const Result r = Gvo(in + " --truth " + point + " --out " + out + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* f : {"stats.json", "stats.md", "cn0_G.png", "arcs_G.png", "dd_G.png", "cmc_G.png"})
+    EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  const auto j = nlohmann::json::parse(ReadFileOrThrow(out + "/stats.json"));
+  const auto& g = j["systems"]["G"];
+  EXPECT_EQ(g["arcs"]["count"], 9);
+  EXPECT_EQ(g["arcs_split_at_any_lli"]["count"], 11);  // the half-cycle flags survive RINEX
+  EXPECT_EQ(g["dd"]["residual_m"]["count"], 28);
+  EXPECT_LT(g["dd"]["residual_m"]["rms"].get<double>(), 0.002);  // RINEX rounds to 1e-3 (with troposphere on)
+  EXPECT_EQ(j["options"]["elevation_mask_deg"], 15.0);
+  // a second run replaces its own output
+  EXPECT_EQ(Gvo(in + " --truth " + point + " --mask 10 --out " + out + " --quiet").status, 0);
+  EXPECT_EQ(nlohmann::json::parse(ReadFileOrThrow(out + "/stats.json"))["options"]["elevation_mask_deg"], 10.0);
+  EXPECT_EQ(Gvo("--help").status, 0);
+}
+
+TEST_F(GnssStatsCliTest, BadInputExitsWithTwoAndWritesNothing) {
+  const std::string in = WriteLog();
+  const std::string out = Path("out");
+  struct Case {
+    std::string args, expect;
+  };
+  const std::string bad_truth = Write("bad_truth.txt", "35.1 136.9\n");
+  const std::vector<Case> cases = {
+      {"--obs " + Path("missing.obs") + " --nav " + Path("nav.rnx"), "missing.obs"},
+      {"--obs " + Path("obs.rnx") + " --nav " + Path("missing.nav"), "missing.nav"},
+      {in + " --mask abc", "--mask"},
+      {in + " --mask 95", "--mask"},
+      {in + " --system R", "--system"},
+      {in + " --lever-arm 1,2", "--lever-arm"},
+      {in + " --truth " + bad_truth, "bad_truth.txt:1"},
+      {in + " --truth \"91 0 0\"", "--truth"},
+      {in + " --frobnicate", "--frobnicate"},
+      {"--obs " + Path("obs.rnx"), "--nav"},
+  };
+  for (const Case& c : cases) {
+    const Result r = Gvo(c.args + " --out " + out);
+    EXPECT_EQ(r.status, 2) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+  // a folder that is not an earlier output is not replaced
+  Write("notmine/keep.txt", "x");
+  const Result r = Gvo(in + " --out " + Path("notmine"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_TRUE(fs::exists(Path("notmine/keep.txt")));
+}
+
+}  // namespace
+}  // namespace gvo::tools

@@ -1,0 +1,1165 @@
+#include "tools/gnss_stats.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "sensors/gnss/constants.h"
+#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/wgs84.h"
+#include "tools/csv.h"
+#include "tools/dataset.h"
+#include "tools/plot.h"
+
+namespace gvo::tools {
+
+namespace fs = std::filesystem;
+using gnss::kNaN;
+
+// ---------------------------------------------------------------- truth
+
+TruthSource TruthSource::Static(const Eigen::Vector3d& r_ecef_m, const std::string& description) {
+  TruthSource t;
+  t.static_ = true;
+  TimedPoint p;
+  p.r = r_ecef_m;
+  t.samples_.push_back(p);
+  t.description_ = description;
+  return t;
+}
+
+TruthSource TruthSource::Trajectory(std::vector<TimedPoint> antenna, double max_gap_s,
+                                    const std::string& description) {
+  if (antenna.empty()) throw InputError(description + ": the truth has no samples");
+  for (size_t i = 1; i < antenna.size(); ++i)
+    if (!(antenna[i].t_s > antenna[i - 1].t_s))
+      throw InputError(description + ": truth sample " + std::to_string(i + 1) + ": times must increase");
+  TruthSource t;
+  t.samples_ = std::move(antenna);
+  t.max_gap_s_ = max_gap_s;
+  t.description_ = description;
+  return t;
+}
+
+TruthSource TruthSource::FromTruth(const Truth& truth, double max_gap_s) {
+  const std::string d = std::string(TruthFormatName(truth.format)) + " " + truth.path;
+  if (truth.is_static()) return Static(truth.antenna.at(0).r, d);
+  return Trajectory(truth.antenna, max_gap_s, d);
+}
+
+bool TruthSource::PositionAt(double t_s, Eigen::Vector3d* r) const {
+  if (samples_.empty()) return false;
+  if (static_) {
+    *r = samples_[0].r;
+    return true;
+  }
+  constexpr double kEdge = 1e-6;  // a time on a sample within 1 us takes it
+  if (t_s < samples_.front().t_s - kEdge || t_s > samples_.back().t_s + kEdge) return false;
+  auto it = std::lower_bound(samples_.begin(), samples_.end(), t_s,
+                             [](const TimedPoint& p, double t) { return p.t_s < t; });
+  if (it == samples_.end()) {
+    *r = samples_.back().r;
+    return true;
+  }
+  if (std::fabs(it->t_s - t_s) <= kEdge || it == samples_.begin()) {
+    *r = it->r;
+    return true;
+  }
+  const TimedPoint& b = *it;
+  const TimedPoint& a = *(it - 1);
+  if (b.t_s - a.t_s > max_gap_s_) return false;
+  const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
+  *r = a.r + f * (b.r - a.r);
+  return true;
+}
+
+bool TruthSource::VelocityAt(double t_s, Eigen::Vector3d* v) const {
+  if (static_) {
+    *v = Eigen::Vector3d::Zero();
+    return !samples_.empty();
+  }
+  Eigen::Vector3d r0, r1;
+  if (!PositionAt(t_s - 0.5, &r0) || !PositionAt(t_s + 0.5, &r1)) return false;
+  *v = r1 - r0;
+  return true;
+}
+
+RawLli RawPhaseLli(const gnss::ObsData& obs, const std::vector<est::EpochMeasurements>& epochs) {
+  RawLli out;
+  out.reserve(epochs.size());
+  size_t k = 0;
+  for (const auto& e : obs.epochs) {
+    if (e.flag > 1) continue;  // as SelectL1
+    if (k >= epochs.size()) break;
+    std::map<gnss::SatId, int> lli;
+    for (const auto& m : epochs[k].sats) {
+      for (const auto& s : e.sats) {
+        if (s.sat != m.sat) continue;
+        if (const gnss::SignalObs* sig = s.Find(m.code)) lli[m.sat] = sig->phase_lli;
+      }
+    }
+    out.push_back(std::move(lli));
+    ++k;
+  }
+  if (out.size() != epochs.size())
+    throw std::invalid_argument("RawPhaseLli: the epochs do not come from this observation data");
+  return out;
+}
+
+// ---------------------------------------------------------------- options and summaries
+
+bool GnssStatsOptions::IsValid(std::string* why) const {
+  if (systems.empty()) {
+    *why = "systems: expected at least one of G, E, C";
+    return false;
+  }
+  for (auto s : systems)
+    if (s != gnss::System::kGps && s != gnss::System::kGalileo && s != gnss::System::kBeidou) {
+      *why = std::string("systems: '") + static_cast<char>(s) + "' is not one of G, E, C";
+      return false;
+    }
+  if (!(elevation_mask_deg >= 0.0 && elevation_mask_deg <= 80.0)) {
+    *why = "elevation_mask_deg: expected a number of degrees in [0, 80]";
+    return false;
+  }
+  if (!(gap_factor >= 1.0 && gap_factor <= 100.0)) {
+    *why = "gap_factor: expected a factor in [1, 100]";
+    return false;
+  }
+  if (cmc_min_arc_epochs < 2) {
+    *why = "cmc_min_arc_epochs: expected at least 2";
+    return false;
+  }
+  if (!(dd_threshold_m > 0.0 && dd_threshold_m < 100.0)) {
+    *why = "dd_threshold_m: expected a positive distance below 100 m";
+    return false;
+  }
+  if (elevation_bins_deg.size() < 2) {
+    *why = "elevation_bins_deg: expected at least two edges";
+    return false;
+  }
+  for (size_t i = 0; i < elevation_bins_deg.size(); ++i) {
+    const double e = elevation_bins_deg[i];
+    if (!(e >= 0.0 && e <= 90.0) || (i > 0 && !(e > elevation_bins_deg[i - 1]))) {
+      *why = "elevation_bins_deg: expected increasing edges in [0, 90] degrees";
+      return false;
+    }
+  }
+  return spp.IsValid(why);
+}
+
+double Percentile(const std::vector<double>& v, double pct) {
+  if (v.empty()) return kNaN;
+  const double pos = pct / 100.0 * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(pos));
+  if (i + 1 >= v.size()) return v.back();
+  const double f = pos - static_cast<double>(i);
+  return v[i] + f * (v[i + 1] - v[i]);
+}
+
+Distribution Summarise(std::vector<double> v) {
+  Distribution d;
+  d.count = v.size();
+  if (v.empty()) {
+    d.mean = d.rms = d.median = d.median_abs = d.p10 = d.p90 = d.min = d.max = kNaN;
+    return d;
+  }
+  std::sort(v.begin(), v.end());
+  double sum = 0, sq = 0;
+  for (double x : v) sum += x, sq += x * x;
+  const double n = static_cast<double>(v.size());
+  d.mean = sum / n;
+  d.rms = std::sqrt(sq / n);
+  d.median = Percentile(v, 50.0);
+  d.p10 = Percentile(v, 10.0);
+  d.p90 = Percentile(v, 90.0);
+  d.min = v.front();
+  d.max = v.back();
+  for (double& x : v) x = std::fabs(x);
+  std::sort(v.begin(), v.end());
+  d.median_abs = Percentile(v, 50.0);
+  return d;
+}
+
+// ---------------------------------------------------------------- the statistics
+
+namespace {
+
+constexpr double kC = gnss::kSpeedOfLight_mps;
+
+bool ValidPhase(const est::SatMeasurement& m) { return std::isfinite(m.phase_cyc) && m.phase_cyc != 0.0; }
+
+// The receiver position and clock of one epoch.
+struct EpochContext {
+  double t_s = 0.0;                 // receiver tag, GPS seconds
+  bool has_position = false;
+  bool from_truth = false;          // position interpolated from the truth
+  bool spp_valid = false;
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  double clock_m = 0.0;             // c * receiver clock offset
+  gnss::GpsTime t_true;             // tag minus clock
+};
+
+// One scored-system satellite of one epoch, seen from the epoch's position.
+struct SatGeo {
+  const est::SatMeasurement* m = nullptr;
+  const gnss::KeplerEphemeris* eph = nullptr;
+  bool ok = false;                  // ephemeris and position known
+  gnss::RangeSolution range;
+  double el_rad = 0.0;
+  double tropo_m = 0.0;
+  int raw_lli = 0;
+};
+
+// c * receiver clock from the pseudoranges at a known position: the median of
+// P - rho + c dts, iterated once for the reception time (robust to NLOS).
+double ClockFromPseudoranges(const est::EpochMeasurements& m, const gnss::NavData& nav, const Eigen::Vector3d& r,
+                             bool* ok) {
+  double clk = 0.0;
+  *ok = false;
+  for (int it = 0; it < 2; ++it) {
+    std::vector<double> v;
+    const gnss::GpsTime t = m.t_rx - clk / kC;
+    for (const auto& s : m.sats) {
+      const gnss::KeplerEphemeris* eph = nav.Find(s.sat, m.t_rx);
+      if (!eph) continue;
+      const gnss::RangeSolution rs = gnss::SolveRange(*eph, r, t);
+      v.push_back(s.pseudorange_m - rs.range_m + kC * rs.sat.clock_s);
+    }
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    clk = Percentile(v, 50.0);
+    *ok = true;
+  }
+  return clk;
+}
+
+double Tropo(const GnssStatsOptions& o, const Eigen::Vector3d& r, double el, const gnss::GpsTime& t) {
+  if (!o.troposphere) return 0.0;
+  const gnss::Geodetic g = gnss::EcefToGeodetic(r);
+  return gnss::SlantTroposphereDelay(el, g.lat_rad, g.h_m, gnss::FractionalDayOfYear(t));
+}
+
+struct ArcMember {
+  size_t epoch;
+  const SatGeo* geo;
+};
+struct Arc {
+  std::vector<ArcMember> members;
+};
+enum class Break { kEnd, kLli, kGap, kMissing };
+
+// Arcs of one system above mask_rad (see the header, figure 2).
+std::vector<Arc> BuildArcs(const std::vector<std::vector<SatGeo>>& geo, const std::vector<EpochContext>& ctx,
+                           gnss::System sys, double mask_rad, double max_gap_s, bool split_half_cycle,
+                           size_t breaks[4]) {
+  std::vector<Arc> done;
+  std::map<gnss::SatId, Arc> open;
+  for (int i = 0; i < 4; ++i) breaks[i] = 0;
+  auto close = [&](std::map<gnss::SatId, Arc>::iterator it, Break why) {
+    ++breaks[static_cast<int>(why)];
+    done.push_back(std::move(it->second));
+    return open.erase(it);
+  };
+  for (size_t k = 0; k < geo.size(); ++k) {
+    const bool gap_ok = k > 0 && ctx[k].t_s - ctx[k - 1].t_s <= max_gap_s;
+    for (const SatGeo& g : geo[k]) {
+      if (g.m->sat.sys != sys) continue;
+      if (!(g.ok && g.el_rad >= mask_rad && ValidPhase(*g.m))) continue;
+      auto it = open.find(g.m->sat);
+      if (it != open.end()) {
+        const bool lli = g.m->lli || (split_half_cycle && (g.raw_lli & gnss::kLliHalfCycle));
+        if (it->second.members.back().epoch + 1 == k && gap_ok && !lli) {
+          it->second.members.push_back({k, &g});
+          continue;
+        }
+        const Break why = it->second.members.back().epoch + 1 != k ? Break::kMissing
+                          : !gap_ok                                ? Break::kGap
+                                                                   : Break::kLli;
+        close(it, why);
+      }
+      Arc a;
+      a.members.push_back({k, &g});
+      open.emplace(g.m->sat, std::move(a));
+    }
+    // arcs without this epoch are over
+    for (auto it = open.begin(); it != open.end();) {
+      if (it->second.members.back().epoch != k) {
+        it = close(it, Break::kMissing);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (auto it = open.begin(); it != open.end();) it = close(it, Break::kEnd);
+  return done;
+}
+
+int BinOf(const std::vector<double>& edges_deg, double el_rad) {
+  const double e = gnss::RadToDeg(el_rad);
+  for (size_t i = 0; i + 1 < edges_deg.size(); ++i) {
+    const bool last = i + 2 == edges_deg.size();
+    if (e >= edges_deg[i] && (e < edges_deg[i + 1] || (last && e <= edges_deg[i + 1]))) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return Percentile(v, 50.0);
+}
+
+const char* SystemName(gnss::System s) {
+  switch (s) {
+    case gnss::System::kGps: return "GPS";
+    case gnss::System::kGalileo: return "Galileo";
+    case gnss::System::kBeidou: return "BeiDou";
+    default: return "?";
+  }
+}
+
+// The figures of one system.
+SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasurements>& epochs,
+                        const std::vector<EpochContext>& ctx, const std::vector<std::vector<SatGeo>>& geo,
+                        const TruthSource* truth, const GnssStatsOptions& o, double max_gap_s, bool have_raw) {
+  SystemStats st;
+  st.system = sys;
+  const double mask = gnss::DegToRad(o.elevation_mask_deg);
+  const size_t nbins = o.elevation_bins_deg.size() - 1;
+  st.by_elevation.resize(nbins);
+  std::vector<std::vector<double>> bin_cn0(nbins), bin_cmc(nbins);
+  for (size_t i = 0; i < nbins; ++i) {
+    st.by_elevation[i].lo_deg = o.elevation_bins_deg[i];
+    st.by_elevation[i].hi_deg = o.elevation_bins_deg[i + 1];
+  }
+  std::map<std::string, int> codes;
+  size_t epochs_with_sats = 0;
+
+  // 1, 3, 4: population, phase, LLI, C/N0
+  for (size_t k = 0; k < epochs.size(); ++k) {
+    bool any = false;
+    for (const SatGeo& g : geo[k]) {
+      if (g.m->sat.sys != sys) continue;
+      ++st.sat_epochs_total;
+      ++codes[g.m->code];
+      if (!g.ok) {
+        ++st.sat_epochs_no_geometry;
+        continue;
+      }
+      const bool phase = ValidPhase(*g.m);
+      if (g.el_rad >= 0.0) {
+        const int b = BinOf(o.elevation_bins_deg, g.el_rad);
+        if (b >= 0) {
+          ++st.by_elevation[b].sat_epochs;
+          if (phase) ++st.by_elevation[b].phase_sat_epochs;
+          if (std::isfinite(g.m->cn0_dbhz) && g.m->cn0_dbhz > 0) bin_cn0[b].push_back(g.m->cn0_dbhz);
+        }
+      }
+      if (g.el_rad < mask) {
+        ++st.sat_epochs_below_mask;
+        continue;
+      }
+      any = true;
+      ++st.sat_epochs;
+      if (std::isfinite(g.m->cn0_dbhz) && g.m->cn0_dbhz > 0) st.cn0_dbhz.push_back(g.m->cn0_dbhz);
+      if (!phase) continue;
+      ++st.phase_sat_epochs;
+      if (g.m->lli) ++st.lli_slip;
+      if (have_raw && (g.raw_lli & gnss::kLliHalfCycle)) ++st.lli_half_cycle;
+    }
+    if (any) ++epochs_with_sats;
+  }
+  for (const auto& [c, n] : codes) st.signal += (st.signal.empty() ? "" : ",") + c;
+  st.phase_availability = st.sat_epochs ? double(st.phase_sat_epochs) / double(st.sat_epochs) : kNaN;
+  st.satellites_per_epoch = epochs_with_sats ? double(st.sat_epochs) / double(epochs_with_sats) : kNaN;
+  st.half_cycle_known = have_raw;
+  st.lli_slip_rate = st.phase_sat_epochs ? double(st.lli_slip) / double(st.phase_sat_epochs) : kNaN;
+  st.lli_half_cycle_rate =
+      have_raw && st.phase_sat_epochs ? double(st.lli_half_cycle) / double(st.phase_sat_epochs) : kNaN;
+  st.cn0 = Summarise(st.cn0_dbhz);
+  for (size_t i = 0; i < nbins; ++i) st.by_elevation[i].cn0_median_dbhz = Median(bin_cn0[i]);
+
+  // 2, 5: arcs and code minus carrier
+  size_t breaks[4];
+  const std::vector<Arc> arcs = BuildArcs(geo, ctx, sys, mask, max_gap_s, false, breaks);
+  st.arc_breaks_lli = breaks[static_cast<int>(Break::kLli)];
+  st.arc_breaks_gap = breaks[static_cast<int>(Break::kGap)];
+  st.arc_breaks_missing = breaks[static_cast<int>(Break::kMissing)];
+  std::vector<double> lengths, cmc_arc;
+  auto cmc = [](const SatGeo* g) { return g->m->pseudorange_m - g->m->wavelength_m * g->m->phase_cyc; };
+  for (const Arc& a : arcs) {
+    st.arc_lengths.push_back(static_cast<int>(a.members.size()));
+    lengths.push_back(static_cast<double>(a.members.size()));
+    for (size_t j = 1; j < a.members.size(); ++j)
+      st.cmc_diff_values_m.push_back((cmc(a.members[j].geo) - cmc(a.members[j - 1].geo)) / std::sqrt(2.0));
+    if (static_cast<int>(a.members.size()) >= o.cmc_min_arc_epochs) {
+      double mean = 0;
+      for (const auto& m : a.members) mean += cmc(m.geo);
+      mean /= static_cast<double>(a.members.size());
+      for (const auto& m : a.members) cmc_arc.push_back(cmc(m.geo) - mean);
+    }
+  }
+  st.arcs = Summarise(lengths);
+  st.cmc_diff_m = Summarise(st.cmc_diff_values_m);
+  st.cmc_arc_m = Summarise(cmc_arc);
+  size_t breaks0[4];
+  if (have_raw) {
+    std::vector<double> any;
+    for (const Arc& a : BuildArcs(geo, ctx, sys, mask, max_gap_s, true, breaks0))
+      any.push_back(static_cast<double>(a.members.size()));
+    st.arcs_any_lli = Summarise(any);
+  } else {
+    st.arcs_any_lli = Summarise({});
+  }
+  for (const Arc& a : BuildArcs(geo, ctx, sys, 0.0, max_gap_s, false, breaks0))
+    for (size_t j = 1; j < a.members.size(); ++j) {
+      const int b = BinOf(o.elevation_bins_deg, a.members[j].geo->el_rad);
+      if (b >= 0) bin_cmc[b].push_back((cmc(a.members[j].geo) - cmc(a.members[j - 1].geo)) / std::sqrt(2.0));
+    }
+  for (size_t i = 0; i < nbins; ++i) st.by_elevation[i].cmc_diff_m = Summarise(bin_cmc[i]);
+
+  // 6: Doppler residuals
+  const bool with_truth = truth != nullptr;
+  st.doppler_mode = with_truth ? "truth velocity, clock drift fitted" : "velocity and clock drift fitted";
+  std::vector<double> dop;
+  for (size_t k = 0; k < epochs.size(); ++k) {
+    const EpochContext& c = ctx[k];
+    if (!c.has_position) continue;
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    if (with_truth && !(c.from_truth && truth->VelocityAt(c.t_true.SecondsSinceEpoch(), &v))) continue;
+    std::vector<const SatGeo*> rows;
+    for (const SatGeo& g : geo[k])
+      if (g.m->sat.sys == sys && g.ok && g.el_rad >= mask && std::isfinite(g.m->doppler_hz) && g.m->doppler_hz != 0)
+        rows.push_back(&g);
+    auto y_of = [](const SatGeo* g) {
+      return -g->m->wavelength_m * g->m->doppler_hz + kC * g->range.sat.clock_drift_sps;
+    };
+    if (with_truth) {
+      if (rows.size() < 2) continue;
+      std::vector<double> r;
+      double mean = 0;
+      for (const SatGeo* g : rows) {
+        r.push_back(y_of(g) - g->range.RangeRate(v));
+        mean += r.back();
+      }
+      mean /= static_cast<double>(r.size());
+      for (double x : r) dop.push_back(x - mean);
+    } else {
+      if (rows.size() < 5) continue;
+      // range rate = (a - u.v) / k: linear in v and the drift
+      Eigen::MatrixXd H(rows.size(), 4);
+      Eigen::VectorXd y(rows.size());
+      for (size_t i = 0; i < rows.size(); ++i) {
+        const gnss::RangeSolution& rs = rows[i]->range;
+        const Eigen::Vector3d& rsat = rs.sat.r_ecef_m;
+        const Eigen::Vector3d& u = rs.u_rx_to_sat;
+        const double a = u.dot(rs.sat.v_ecef_mps);
+        const double b = gnss::kOmegaEarth_radps * (u.x() * rsat.y() - u.y() * rsat.x());
+        const double kk = 1.0 + (a - b) / kC;
+        H.row(i) << -u.transpose() / kk, 1.0;
+        y[i] = y_of(rows[i]) - a / kk;
+      }
+      const Eigen::VectorXd x = H.colPivHouseholderQr().solve(y);
+      if (!x.allFinite()) continue;
+      const Eigen::VectorXd e = y - H * x;
+      for (int i = 0; i < e.size(); ++i) dop.push_back(e[i]);
+    }
+    ++st.doppler_epochs;
+  }
+  st.doppler_residual_mps = Summarise(dop);
+
+  // 7: 1 s double differences
+  st.dd_mode = with_truth ? "truth" : "post-fit";
+  size_t dd_total = 0;
+  for (size_t k = 1; k < epochs.size(); ++k) {
+    const EpochContext& A = ctx[k - 1];
+    const EpochContext& B = ctx[k];
+    if (B.t_s - A.t_s > max_gap_s || !A.has_position || !B.has_position) continue;
+    if (with_truth && !(A.from_truth && B.from_truth)) continue;
+    ++st.dd_pairs_considered;
+    std::map<gnss::SatId, const SatGeo*> at_a;
+    for (const SatGeo& g : geo[k - 1])
+      if (g.m->sat.sys == sys && g.ok && g.el_rad >= mask && ValidPhase(*g.m)) at_a[g.m->sat] = &g;
+    struct Pair {
+      const SatGeo* a;
+      const SatGeo* b;
+    };
+    std::vector<Pair> pairs;
+    for (const SatGeo& g : geo[k]) {
+      if (g.m->sat.sys != sys || !g.ok || g.el_rad < mask || !ValidPhase(*g.m) || g.m->lli) continue;
+      auto it = at_a.find(g.m->sat);
+      if (it != at_a.end()) pairs.push_back({it->second, &g});
+    }
+    if (pairs.size() < 2) continue;
+    // the reference: highest elevation at a
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
+      if (x.a->el_rad != y.a->el_rad) return x.a->el_rad > y.a->el_rad;
+      return x.a->m->sat < y.a->m->sat;
+    });
+    // single difference at a receiver position rb for b (ephemeris of a for both)
+    auto single = [&](const Pair& p, const Eigen::Vector3d& rb, Eigen::Vector3d* u_b) {
+      const gnss::RangeSolution& ra = p.a->range;
+      gnss::RangeSolution rsb;
+      double tb;
+      if (p.b->eph == p.a->eph && rb == B.r) {
+        rsb = p.b->range;
+        tb = p.b->tropo_m;
+      } else {
+        rsb = gnss::SolveRange(*p.a->eph, rb, B.t_true);
+        const gnss::AzEl ae = gnss::AzimuthElevation(rb, rsb.sat.r_ecef_m);
+        tb = Tropo(o, rb, ae.el_rad, B.t_true);
+      }
+      if (u_b) *u_b = rsb.u_rx_to_sat;
+      return p.b->m->wavelength_m * (p.b->m->phase_cyc - p.a->m->phase_cyc) - (rsb.range_m - ra.range_m) +
+             kC * (rsb.sat.clock_s - ra.sat.clock_s) - (tb - p.a->tropo_m);
+    };
+    const size_t n = pairs.size() - 1;
+    std::vector<double> dd(n);
+    if (with_truth) {
+      const double ref = single(pairs[0], B.r, nullptr);
+      for (size_t i = 0; i < n; ++i) dd[i] = single(pairs[i + 1], B.r, nullptr) - ref;
+    } else {
+      if (n < 4) continue;
+      // fit the displacement a -> b to the DDs (Gauss-Newton, converges in 2-3 steps)
+      Eigen::Vector3d dx = Eigen::Vector3d::Zero();
+      bool ok = true;
+      for (int it = 0; it < 4; ++it) {
+        const Eigen::Vector3d rb = A.r + dx;
+        Eigen::Vector3d u_ref, u;
+        const double ref = single(pairs[0], rb, &u_ref);
+        Eigen::MatrixXd H(n, 3);
+        Eigen::VectorXd y(n);
+        for (size_t i = 0; i < n; ++i) {
+          y[i] = single(pairs[i + 1], rb, &u) - ref;
+          // d(rho_i - rho_ref)/d rb = -(u_i - u_ref), so d y_i / d rb = u_i - u_ref
+          H.row(i) = (u - u_ref).transpose();
+          dd[i] = y[i];
+        }
+        const Eigen::Vector3d step = H.colPivHouseholderQr().solve(y);
+        if (!step.allFinite()) {
+          ok = false;
+          break;
+        }
+        dx -= step;
+        if (step.norm() < 1e-6) break;
+      }
+      if (!ok) continue;
+      // residuals at the final displacement
+      const Eigen::Vector3d rb = A.r + dx;
+      const double ref = single(pairs[0], rb, nullptr);
+      for (size_t i = 0; i < n; ++i) dd[i] = single(pairs[i + 1], rb, nullptr) - ref;
+    }
+    ++st.dd_pairs;
+    dd_total += n;
+    st.dd_values_m.insert(st.dd_values_m.end(), dd.begin(), dd.end());
+  }
+  st.dd_per_pair = st.dd_pairs ? double(dd_total) / double(st.dd_pairs) : kNaN;
+  st.dd_m = Summarise(st.dd_values_m);
+  size_t over = 0;
+  for (double x : st.dd_values_m)
+    if (std::fabs(x) > o.dd_threshold_m) ++over;
+  st.dd_share_over_threshold = st.dd_values_m.empty() ? kNaN : double(over) / double(st.dd_values_m.size());
+  return st;
+}
+
+}  // namespace
+
+GnssStats ComputeGnssStats(const std::vector<est::EpochMeasurements>& epochs, const gnss::NavData& nav,
+                           const TruthSource* truth, const GnssStatsOptions& options, const RawLli* raw_lli) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("gnss-stats options: " + why);
+  if (raw_lli && raw_lli->size() != epochs.size())
+    throw InputError("gnss-stats: the raw LLI flags are not parallel to the epochs");
+  for (size_t k = 1; k < epochs.size(); ++k)
+    if (!(epochs[k].t_rx > epochs[k - 1].t_rx))
+      throw InputError("gnss-stats: epoch " + std::to_string(k + 1) + " (" + epochs[k].t_rx.ToString() +
+                       "): epoch times must increase");
+  GnssStats out;
+  out.options = options;
+  out.epochs = epochs.size();
+  out.has_truth = truth != nullptr;
+  if (truth) out.truth_description = truth->description();
+  {
+    std::vector<double> dt;
+    for (size_t k = 1; k < epochs.size(); ++k) dt.push_back(epochs[k].t_rx - epochs[k - 1].t_rx);
+    out.median_interval_s = Median(dt);
+  }
+  const double max_gap_s = std::isfinite(out.median_interval_s) ? options.gap_factor * out.median_interval_s : 0.0;
+
+  // receiver position and clock per epoch: the truth where it covers, else SPP
+  std::vector<EpochContext> ctx(epochs.size());
+  Eigen::Vector3d last = Eigen::Vector3d::Zero();
+  bool have_last = false;
+  for (size_t k = 0; k < epochs.size(); ++k) {
+    EpochContext& c = ctx[k];
+    const est::EpochMeasurements& m = epochs[k];
+    c.t_s = m.t_rx.SecondsSinceEpoch();
+    c.t_true = m.t_rx;
+    Eigen::Vector3d r;
+    if (truth && truth->PositionAt(c.t_s, &r)) {
+      bool ok = false;
+      double clk = ClockFromPseudoranges(m, nav, r, &ok);
+      // the truth at the true reception time, then the clock again
+      if (ok && truth->PositionAt(c.t_s - clk / kC, &r)) clk = ClockFromPseudoranges(m, nav, r, &ok);
+      if (ok) {
+        c.has_position = c.from_truth = true;
+        c.r = r;
+        c.clock_m = clk;
+        c.t_true = m.t_rx - clk / kC;
+        ++out.epochs_with_truth;
+        last = r;
+        have_last = true;
+        continue;
+      }
+    }
+    const est::SppSolution sol = est::SolveSpp(m, nav, options.spp, have_last ? &last : nullptr);
+    if (sol.valid) {
+      c.spp_valid = c.has_position = true;
+      c.r = sol.r_ecef_m;
+      c.t_true = sol.ReceptionTime();
+      c.clock_m = (m.t_rx - c.t_true) * kC;
+      ++out.epochs_with_spp;
+      last = c.r;
+      have_last = true;
+    }
+  }
+  // epochs without a position take the nearest one (for the elevations only)
+  {
+    std::vector<long> prev(epochs.size(), -1), next(epochs.size(), -1);
+    long p = -1;
+    for (size_t k = 0; k < epochs.size(); ++k) {
+      if (ctx[k].has_position) p = static_cast<long>(k);
+      prev[k] = p;
+    }
+    p = -1;
+    for (size_t k = epochs.size(); k-- > 0;) {
+      if (ctx[k].has_position) p = static_cast<long>(k);
+      next[k] = p;
+    }
+    for (size_t k = 0; k < epochs.size(); ++k) {
+      if (ctx[k].has_position) continue;
+      long j = prev[k];
+      if (j < 0 || (next[k] >= 0 && next[k] - static_cast<long>(k) < static_cast<long>(k) - j)) j = next[k];
+      if (j < 0) continue;
+      bool ok = false;
+      const double clk = ClockFromPseudoranges(epochs[k], nav, ctx[j].r, &ok);
+      if (!ok) continue;
+      ctx[k].has_position = true;
+      ctx[k].r = ctx[j].r;
+      ctx[k].clock_m = clk;
+      ctx[k].t_true = epochs[k].t_rx - clk / kC;
+    }
+  }
+  for (const auto& c : ctx)
+    if (c.has_position) ++out.epochs_with_position;
+
+  // geometry of every scored satellite
+  auto scored = [&](gnss::System s) {
+    return std::find(options.systems.begin(), options.systems.end(), s) != options.systems.end();
+  };
+  std::vector<std::vector<SatGeo>> geo(epochs.size());
+  for (size_t k = 0; k < epochs.size(); ++k) {
+    const EpochContext& c = ctx[k];
+    for (const auto& m : epochs[k].sats) {
+      if (!scored(m.sat.sys)) continue;
+      SatGeo g;
+      g.m = &m;
+      if (raw_lli) {
+        auto it = (*raw_lli)[k].find(m.sat);
+        if (it != (*raw_lli)[k].end()) g.raw_lli = it->second;
+      }
+      g.eph = nav.Find(m.sat, epochs[k].t_rx);
+      if (g.eph && c.has_position) {
+        g.range = gnss::SolveRange(*g.eph, c.r, c.t_true);
+        g.el_rad = gnss::AzimuthElevation(c.r, g.range.sat.r_ecef_m).el_rad;
+        g.tropo_m = Tropo(options, c.r, g.el_rad, c.t_true);
+        g.ok = true;
+      }
+      geo[k].push_back(g);
+    }
+  }
+
+  for (gnss::System s : options.systems)
+    out.systems.push_back(ScoreSystem(s, epochs, ctx, geo, truth, options, max_gap_s, raw_lli != nullptr));
+
+  // notes
+  if (truth) {
+    out.notes.push_back("receiver positions from the truth (" + truth->description() + ") where it covers the epoch (" +
+                        std::to_string(out.epochs_with_truth) + " of " + std::to_string(out.epochs) +
+                        " epochs), else SPP; the Doppler and DD figures use the truth epochs only");
+  } else {
+    out.notes.push_back(
+        "no truth: positions from SPP; the DD residual is POST-FIT (a displacement fitted per epoch pair to the DDs "
+        "themselves, >= 4 DDs), so smaller than against a truth; Doppler residuals after fitting velocity and drift");
+  }
+  if (!raw_lli) out.notes.push_back("raw LLI flags not given: the half-cycle rate is unknown");
+  for (const auto& st : out.systems) {
+    if (st.sat_epochs_total == 0)
+      out.notes.push_back(std::string(SystemName(st.system)) + ": no observations in the log");
+    else if (st.sat_epochs_no_geometry == st.sat_epochs_total)
+      out.notes.push_back(std::string(SystemName(st.system)) +
+                          ": no satellite has an ephemeris (or no position): nothing scored; give its navigation file");
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- outputs
+
+namespace {
+
+nlohmann::json Num(double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); }
+
+nlohmann::json DistJson(const Distribution& d) {
+  return {{"count", d.count},   {"mean", Num(d.mean)},         {"rms", Num(d.rms)},  {"median", Num(d.median)},
+          {"median_abs", Num(d.median_abs)}, {"p10", Num(d.p10)}, {"p90", Num(d.p90)}, {"min", Num(d.min)},
+          {"max", Num(d.max)}};
+}
+
+std::string SysKey(gnss::System s) { return std::string(1, static_cast<char>(s)); }
+
+std::string Fmt(const char* f, double x) {
+  if (!std::isfinite(x)) return "n/a";
+  char b[64];
+  std::snprintf(b, sizeof(b), f, x);
+  return b;
+}
+std::string Pct(double share) { return Fmt("%.1f %%", 100.0 * share); }
+std::string Mm(double m) { return Fmt("%.1f mm", 1000.0 * m); }
+
+// Bars of a histogram as closed outlines (NaN between bars).
+plot::Series Bars(const std::vector<double>& values, double lo, double hi, double width, size_t* outside) {
+  const size_t n = static_cast<size_t>(std::ceil((hi - lo) / width - 1e-9));
+  std::vector<double> count(n, 0.0);
+  *outside = 0;
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    if (v < lo || v >= hi) {
+      ++*outside;
+      continue;
+    }
+    count[std::min(n - 1, static_cast<size_t>((v - lo) / width))] += 1.0;
+  }
+  plot::Series s;
+  s.color = plot::PaletteColor(0);
+  for (size_t i = 0; i < n; ++i) {
+    if (count[i] == 0) continue;
+    const double x0 = lo + width * static_cast<double>(i), x1 = x0 + width;
+    for (auto [x, y] : {std::pair{x0, 0.0}, {x0, count[i]}, {x1, count[i]}, {x1, 0.0}}) {
+      s.xs.push_back(x);
+      s.ys.push_back(y);
+    }
+    s.xs.push_back(kNaN);
+    s.ys.push_back(kNaN);
+  }
+  if (s.xs.empty()) {  // an empty histogram still gets axes
+    s.xs = {lo, hi};
+    s.ys = {0.0, 0.0};
+  }
+  return s;
+}
+
+std::string Histogram(const std::string& title, const std::string& xlabel, const std::vector<double>& values, double lo,
+                      double hi, double width) {
+  size_t outside = 0;
+  plot::Series s = Bars(values, lo, hi, width, &outside);
+  std::string t = title + " (" + std::to_string(values.size()) + " values";
+  if (outside) t += ", " + std::to_string(outside) + " outside the axis";
+  t += ")";
+  plot::PlotOptions po;
+  po.width = 900;
+  po.height = 550;
+  po.y_from_zero = true;
+  return plot::RenderLinePlotPng(t, xlabel, "count", {s}, po);
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> RenderGnssStatsPlots(const GnssStats& s) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& st : s.systems) {
+    if (st.sat_epochs == 0) continue;
+    const std::string k = SysKey(st.system), name = SystemName(st.system);
+    out.emplace_back("cn0_" + k + ".png", Histogram(name + " C/N0", "C/N0 (dB-Hz)", st.cn0_dbhz, 10.0, 60.0, 1.0));
+    std::vector<double> log_len;
+    for (int n : st.arc_lengths) log_len.push_back(std::log10(static_cast<double>(n)));
+    out.emplace_back("arcs_" + k + ".png", Histogram(name + " phase arc lengths", "arc length, log10(epochs)",
+                                                     log_len, 0.0, 4.0, 0.1));
+    std::vector<double> dd_mm;
+    for (double x : st.dd_values_m) dd_mm.push_back(1000.0 * x);
+    out.emplace_back("dd_" + k + ".png", Histogram(name + " 1 s DD phase residual (" + st.dd_mode + ")",
+                                                   "residual (mm)", dd_mm, -100.0, 100.0, 2.0));
+    std::vector<double> cmc_cm;
+    for (double x : st.cmc_diff_values_m) cmc_cm.push_back(100.0 * x);
+    out.emplace_back("cmc_" + k + ".png", Histogram(name + " code minus carrier, first difference / sqrt 2",
+                                                    "CMC (cm)", cmc_cm, -300.0, 300.0, 5.0));
+  }
+  return out;
+}
+
+std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
+  nlohmann::json j;
+  j["tool"] = "gvo gnss-stats";
+  j["inputs"] = {{"obs", in.obs}, {"nav", in.nav}, {"truth", in.truth.empty() ? nlohmann::json(nullptr) : nlohmann::json(in.truth)}};
+  if (in.lever_arm_given) j["inputs"]["lever_arm_r_rv_inv_m"] = {in.lever_arm.x(), in.lever_arm.y(), in.lever_arm.z()};
+  const GnssStatsOptions& o = s.options;
+  std::vector<std::string> sys;
+  for (auto x : o.systems) sys.push_back(SysKey(x));
+  j["options"] = {{"systems", sys},
+                  {"elevation_mask_deg", o.elevation_mask_deg},
+                  {"gap_factor", o.gap_factor},
+                  {"cmc_min_arc_epochs", o.cmc_min_arc_epochs},
+                  {"dd_threshold_m", o.dd_threshold_m},
+                  {"troposphere", o.troposphere},
+                  {"elevation_bins_deg", o.elevation_bins_deg}};
+  j["epochs"] = s.epochs;
+  j["median_interval_s"] = Num(s.median_interval_s);
+  j["has_truth"] = s.has_truth;
+  j["truth"] = s.truth_description;
+  j["epochs_with_truth"] = s.epochs_with_truth;
+  j["epochs_with_spp"] = s.epochs_with_spp;
+  j["epochs_with_position"] = s.epochs_with_position;
+  for (const auto& st : s.systems) {
+    nlohmann::json y;
+    y["system"] = SystemName(st.system);
+    y["signal"] = st.signal;
+    y["sat_epochs_total"] = st.sat_epochs_total;
+    y["sat_epochs_no_geometry"] = st.sat_epochs_no_geometry;
+    y["sat_epochs_below_mask"] = st.sat_epochs_below_mask;
+    y["sat_epochs"] = st.sat_epochs;
+    y["satellites_per_epoch"] = Num(st.satellites_per_epoch);
+    y["phase_sat_epochs"] = st.phase_sat_epochs;
+    y["phase_availability"] = Num(st.phase_availability);
+    y["arcs"] = DistJson(st.arcs);
+    y["arcs"]["breaks"] = {{"lli", st.arc_breaks_lli}, {"gap", st.arc_breaks_gap}, {"missing", st.arc_breaks_missing}};
+    y["arcs_split_at_any_lli"] = DistJson(st.arcs_any_lli);
+    y["lli"] = {{"slip_bit0", st.lli_slip},
+                {"slip_rate", Num(st.lli_slip_rate)},
+                {"half_cycle_known", st.half_cycle_known},
+                {"half_cycle_bit1", st.half_cycle_known ? nlohmann::json(st.lli_half_cycle) : nlohmann::json(nullptr)},
+                {"half_cycle_rate", Num(st.lli_half_cycle_rate)}};
+    y["cn0_dbhz"] = DistJson(st.cn0);
+    y["cmc_diff_m"] = DistJson(st.cmc_diff_m);
+    y["cmc_arc_mean_removed_m"] = DistJson(st.cmc_arc_m);
+    nlohmann::json bins = nlohmann::json::array();
+    for (const auto& b : st.by_elevation)
+      bins.push_back({{"lo_deg", b.lo_deg},
+                      {"hi_deg", b.hi_deg},
+                      {"sat_epochs", b.sat_epochs},
+                      {"phase_sat_epochs", b.phase_sat_epochs},
+                      {"phase_availability", Num(b.sat_epochs ? double(b.phase_sat_epochs) / double(b.sat_epochs) : kNaN)},
+                      {"cn0_median_dbhz", Num(b.cn0_median_dbhz)},
+                      {"cmc_diff_m", DistJson(b.cmc_diff_m)}});
+    y["by_elevation"] = bins;
+    y["doppler"] = {{"mode", st.doppler_mode},
+                    {"epochs", st.doppler_epochs},
+                    {"residual_mps", DistJson(st.doppler_residual_mps)}};
+    y["dd"] = {{"mode", st.dd_mode},
+               {"epoch_pairs_considered", st.dd_pairs_considered},
+               {"epoch_pairs", st.dd_pairs},
+               {"dd_per_epoch_pair", Num(st.dd_per_pair)},
+               {"residual_m", DistJson(st.dd_m)},
+               {"share_over_threshold", Num(st.dd_share_over_threshold)}};
+    j["systems"][SysKey(st.system)] = y;
+  }
+  j["notes"] = s.notes;
+  return j.dump(2) + "\n";
+}
+
+std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, const std::vector<std::string>& plots) {
+  std::ostringstream md;
+  md << "# GNSS tracking and phase quality\n\n";
+  md << "- observations: `" << in.obs << "`\n- navigation: `" << in.nav << "`\n";
+  md << "- truth: " << (in.truth.empty() ? std::string("none") : "`" + in.truth + "` (" + s.truth_description + ")")
+     << "\n";
+  md << "- " << s.epochs << " epochs, median interval " << Fmt("%.3f", s.median_interval_s) << " s; "
+     << s.epochs_with_truth << " with truth, " << s.epochs_with_spp << " with SPP only\n";
+  md << "- elevation mask " << Fmt("%.1f", s.options.elevation_mask_deg) << " deg; arcs break at gaps > "
+     << Fmt("%.2f", s.options.gap_factor) << " x the median interval and at LLI bit 0\n\n";
+
+  md << "## Summary\n\n";
+  md << "| system | signal | phase present | mean phase arc | C/N0 median (p10) | DD residual RMS / median / share > "
+     << Fmt("%.0f", s.options.dd_threshold_m * 100) << " cm | DDs per epoch pair |\n";
+  md << "|---|---|---|---|---|---|---|\n";
+  for (const auto& st : s.systems)
+    md << "| " << SystemName(st.system) << " | " << st.signal << " | " << Pct(st.phase_availability) << " | "
+       << Fmt("%.1f", st.arcs.mean) << " epochs | " << Fmt("%.0f", st.cn0.median) << " (" << Fmt("%.0f", st.cn0.p10)
+       << ") dB-Hz | " << Mm(st.dd_m.rms) << " / " << Mm(st.dd_m.median_abs) << " / "
+       << Pct(st.dd_share_over_threshold) << " (" << st.dd_mode << ") | " << Fmt("%.1f", st.dd_per_pair) << " |\n";
+
+  md << "\n## Population, arcs and LLI\n\n";
+  md << "| system | sat-epochs (scored / below mask / no ephemeris or position / all) | satellites per epoch | arcs | "
+        "arc mean / median / p90 | arcs broken by LLI / gap / missing | arc mean, split at any LLI bit | LLI bit 0 | "
+        "LLI bit 1 (half cycle) |\n";
+  md << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& st : s.systems)
+    md << "| " << SystemName(st.system) << " | " << st.sat_epochs << " / " << st.sat_epochs_below_mask << " / "
+       << st.sat_epochs_no_geometry << " / " << st.sat_epochs_total << " | " << Fmt("%.1f", st.satellites_per_epoch)
+       << " | " << st.arcs.count << " | " << Fmt("%.1f", st.arcs.mean) << " / " << Fmt("%.1f", st.arcs.median)
+       << " / " << Fmt("%.1f", st.arcs.p90) << " | " << st.arc_breaks_lli << " / " << st.arc_breaks_gap << " / "
+       << st.arc_breaks_missing << " | " << Fmt("%.1f", st.arcs_any_lli.mean) << " | " << Pct(st.lli_slip_rate) << " | "
+       << (st.half_cycle_known ? Pct(st.lli_half_cycle_rate) : std::string("unknown")) << " |\n";
+
+  md << "\n## Code minus carrier and Doppler\n\n";
+  md << "| system | CMC first difference / sqrt 2: RMS / median abs | CMC minus arc mean (arcs >= "
+     << s.options.cmc_min_arc_epochs << " epochs): RMS / median abs | Doppler residual RMS / median abs | Doppler "
+     << "epochs (mode) |\n|---|---|---|---|---|\n";
+  for (const auto& st : s.systems)
+    md << "| " << SystemName(st.system) << " | " << Fmt("%.3f", st.cmc_diff_m.rms) << " / "
+       << Fmt("%.3f", st.cmc_diff_m.median_abs) << " m | " << Fmt("%.3f", st.cmc_arc_m.rms) << " / "
+       << Fmt("%.3f", st.cmc_arc_m.median_abs) << " m | " << Fmt("%.3f", st.doppler_residual_mps.rms) << " / "
+       << Fmt("%.3f", st.doppler_residual_mps.median_abs) << " m/s | " << st.doppler_epochs << " ("
+       << st.doppler_mode << ") |\n";
+
+  for (const auto& st : s.systems) {
+    md << "\n## " << SystemName(st.system) << " by elevation (all sat-epochs at or above 0 deg)\n\n";
+    md << "| elevation | sat-epochs | phase present | C/N0 median | CMC first difference RMS / median abs |\n";
+    md << "|---|---|---|---|---|\n";
+    for (const auto& b : st.by_elevation)
+      md << "| " << Fmt("%.0f", b.lo_deg) << "-" << Fmt("%.0f", b.hi_deg) << " deg | " << b.sat_epochs << " | "
+         << Pct(b.sat_epochs ? double(b.phase_sat_epochs) / double(b.sat_epochs) : kNaN) << " | "
+         << Fmt("%.1f", b.cn0_median_dbhz) << " dB-Hz | " << Fmt("%.3f", b.cmc_diff_m.rms) << " / "
+         << Fmt("%.3f", b.cmc_diff_m.median_abs) << " m |\n";
+  }
+
+  md << "\n## 1 s double differences\n\n";
+  md << "| system | mode | epoch pairs considered / with DDs | DDs | RMS | median abs | p90 | share > threshold |\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& st : s.systems) {
+    std::vector<double> a;
+    for (double x : st.dd_values_m) a.push_back(std::fabs(x));
+    std::sort(a.begin(), a.end());
+    md << "| " << SystemName(st.system) << " | " << st.dd_mode << " | " << st.dd_pairs_considered << " / "
+       << st.dd_pairs << " | " << st.dd_m.count << " | " << Mm(st.dd_m.rms) << " | " << Mm(st.dd_m.median_abs)
+       << " | " << Mm(Percentile(a, 90.0)) << " (abs) | " << Pct(st.dd_share_over_threshold) << " |\n";
+  }
+
+  if (!plots.empty()) {
+    md << "\n## Histograms\n\n";
+    for (const auto& p : plots) md << "![" << p << "](" << p << ")\n";
+  }
+  if (!s.notes.empty()) {
+    md << "\n## Notes\n\n";
+    for (const auto& n : s.notes) md << "- " << n << "\n";
+  }
+  return md.str();
+}
+
+void WriteGnssStats(const std::string& out_dir, const GnssStats& s, const GnssStatsInputs& in) {
+  const auto plots = RenderGnssStatsPlots(s);
+  std::vector<std::string> names;
+  for (const auto& p : plots) names.push_back(p.first);
+  const std::string json = GnssStatsJson(s, in);
+  const std::string md = GnssStatsMarkdown(s, in, names);
+  DatasetStaging stage(out_dir, {"stats.json"});
+  for (const auto& [name, bytes] : plots) WriteFileAtomically(stage.PathOf(name), bytes);
+  WriteFileAtomically(stage.PathOf("stats.md"), md);
+  WriteFileAtomically(stage.PathOf("stats.json"), json);
+  stage.Commit();
+}
+
+// ---------------------------------------------------------------- the command
+
+const char* const kGnssStatsUsage =
+    "usage: gvo gnss-stats (--obs FILE --nav FILE[,FILE...] | --dataset DIR)\n"
+    "                      [--truth FILE|DIR|\"lat lon h\"] [--system G|E|C|all] [--mask DEG]\n"
+    "                      [--lever-arm X,Y,Z] --out DIR [--quiet]\n"
+    "\n"
+    "Scores the tracking and carrier-phase quality of an observation log per constellation:\n"
+    "phase availability, phase arc lengths, LLI rates, C/N0 (overall and by elevation),\n"
+    "code-minus-carrier noise, Doppler residuals and the 1 s double-difference phase residual\n"
+    "against the truth geometry (post-fit against a fitted displacement when there is no truth).\n"
+    "Writes DIR/stats.json, DIR/stats.md and PNG histograms; DIR appears whole or not at all.\n"
+    "  --obs FILE       RINEX 2/3 observations\n"
+    "  --nav FILES      RINEX navigation, a comma-separated list (e.g. GPS and BeiDou files)\n"
+    "  --dataset DIR    a simulated DATASET: DIR/gnss/obs.rnx, DIR/gnss/nav.rnx, truth DIR/truth.csv\n"
+    "  --truth T        a DATASET folder or truth.csv, an UrbanNav ground-truth file, a file with one\n"
+    "                   line 'lat lon h', or the static point itself as \"lat lon h\" (degrees, metres)\n"
+    "  --system S       G (default), E, C or all (each scored on its own)\n"
+    "  --mask DEG       elevation mask in degrees, 0 to 80 (default 15)\n"
+    "  --lever-arm XYZ  the antenna in the vehicle frame (m), for a DATASET truth only (default: meta.yaml)\n"
+    "  --out DIR        output folder (required)\n"
+    "  --quiet          print nothing on success\n";
+
+namespace {
+
+constexpr double kTruthMaxGapS = 2.5;
+
+bool ParseNumber(const std::string& s, double* v) {
+  const std::string t = Trim(s);
+  if (t.empty()) return false;
+  char* end = nullptr;
+  *v = std::strtod(t.c_str(), &end);
+  return end && *end == '\0' && std::isfinite(*v);
+}
+
+// "lat lon h" given on the command line, or false.
+bool ParseStaticLiteral(const std::string& s, gnss::Geodetic* g) {
+  std::istringstream is(s);
+  std::vector<std::string> f;
+  for (std::string w; is >> w;) f.push_back(w);
+  double lat, lon, h;
+  if (f.size() != 3 || !ParseNumber(f[0], &lat) || !ParseNumber(f[1], &lon) || !ParseNumber(f[2], &h)) return false;
+  if (lat < -90 || lat > 90 || lon < -180 || lon > 360 || h < -1000 || h > 1e5) return false;
+  g->lat_rad = gnss::DegToRad(lat);
+  g->lon_rad = gnss::DegToRad(lon);
+  g->h_m = h;
+  return true;
+}
+
+}  // namespace
+
+int RunGnssStatsCommand(const std::vector<std::string>& args) {
+  std::string dataset, obs_path, nav_arg, truth_arg, system = "G", mask_text, arm_text, out;
+  bool quiet = false, truth_given = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string* v) {
+      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
+      *v = args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << kGnssStatsUsage;
+      return 0;
+    } else if (a == "--obs") value(&obs_path);
+    else if (a == "--nav") value(&nav_arg);
+    else if (a == "--dataset") value(&dataset);
+    else if (a == "--truth") value(&truth_arg), truth_given = true;
+    else if (a == "--system") value(&system);
+    else if (a == "--mask") value(&mask_text);
+    else if (a == "--lever-arm") value(&arm_text);
+    else if (a == "--out") value(&out);
+    else if (a == "--quiet") quiet = true;
+    else throw InputError(a + ": unknown argument of 'gvo gnss-stats' (see --help)");
+  }
+  if (out.empty()) throw InputError("gvo gnss-stats: expected --out DIR");
+  if (dataset.empty() == (obs_path.empty() && nav_arg.empty()))
+    throw InputError("gvo gnss-stats: expected either --dataset DIR or both --obs FILE and --nav FILE");
+  if (!dataset.empty()) {
+    obs_path = dataset + "/gnss/obs.rnx";
+    nav_arg = dataset + "/gnss/nav.rnx";
+    if (!truth_given) truth_arg = dataset;
+  } else if (obs_path.empty() || nav_arg.empty()) {
+    throw InputError("gvo gnss-stats: --obs and --nav go together");
+  }
+  if (truth_given && Trim(truth_arg).empty()) throw InputError("--truth: expected a file, a folder or \"lat lon h\"");
+
+  GnssStatsOptions opt;
+  {
+    std::string s = system;
+    for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    if (s == "G") opt.systems = {gnss::System::kGps};
+    else if (s == "E") opt.systems = {gnss::System::kGalileo};
+    else if (s == "C") opt.systems = {gnss::System::kBeidou};
+    else if (s == "ALL") opt.systems = {gnss::System::kGps, gnss::System::kGalileo, gnss::System::kBeidou};
+    else throw InputError("--system: expected G, E, C or all, got '" + system + "'");
+  }
+  if (!mask_text.empty()) {
+    double m;
+    if (!ParseNumber(mask_text, &m) || m < 0 || m > 80)
+      throw InputError("--mask: expected an elevation in degrees from 0 to 80, got '" + mask_text + "'");
+    opt.elevation_mask_deg = m;
+  }
+  GnssStatsInputs in;
+  in.obs = obs_path;
+  in.nav = nav_arg;
+  in.truth = truth_arg;
+  if (!arm_text.empty()) {
+    double x, y, z;
+    char tail;
+    if (std::sscanf(arm_text.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !(std::fabs(x) <= 10) ||
+        !(std::fabs(y) <= 10) || !(std::fabs(z) <= 10))
+      throw InputError("--lever-arm: expected X,Y,Z in metres within +-10, got '" + arm_text + "'");
+    in.lever_arm = Eigen::Vector3d(x, y, z);
+    in.lever_arm_given = true;
+  }
+
+  // the truth first: it is the cheapest input to get wrong
+  std::unique_ptr<TruthSource> truth;
+  if (!truth_arg.empty()) {
+    std::error_code ec;
+    gnss::Geodetic g;
+    if (!fs::exists(truth_arg, ec) && ParseStaticLiteral(truth_arg, &g)) {
+      if (in.lever_arm_given)
+        throw InputError("--lever-arm: applies to a DATASET truth only (the vehicle attitude is needed); the truth '" +
+                         truth_arg + "' is a static point");
+      truth = std::make_unique<TruthSource>(TruthSource::Static(gnss::GeodeticToEcef(g), "static point " + truth_arg));
+    } else {
+      if (!fs::exists(truth_arg, ec))
+        throw InputError("--truth: '" + truth_arg +
+                         "': no such file or folder, and not a static point \"lat_deg lon_deg h_m\" (latitude in "
+                         "[-90, 90], longitude in [-180, 360], height in metres)");
+      Truth t = LoadTruth(truth_arg);
+      if (in.lever_arm_given) {
+        if (t.format != TruthFormat::kDataset)
+          throw InputError("--lever-arm: applies to a DATASET truth only (the vehicle attitude is needed); '" +
+                           truth_arg + "' is " + TruthFormatName(t.format));
+        const std::string csv = fs::is_directory(truth_arg, ec) ? truth_arg + "/truth.csv" : truth_arg;
+        t.antenna.clear();
+        for (const TruthSample& s : ReadTruthCsv(csv)) {
+          TimedPoint p;
+          p.t_s = s.t.SecondsSinceEpoch();
+          p.r = s.r_ve_ine + s.q_ev * in.lever_arm;
+          t.antenna.push_back(p);
+        }
+        t.r_rv_inv = in.lever_arm;
+      }
+      truth = std::make_unique<TruthSource>(TruthSource::FromTruth(t, kTruthMaxGapS));
+    }
+  } else if (in.lever_arm_given) {
+    throw InputError("--lever-arm: applies to a DATASET truth only; no --truth given");
+  }
+
+  const gnss::ObsData obs = gnss::ReadRinexObs(obs_path);
+  gnss::NavData nav;
+  for (const std::string& path : SplitComma(nav_arg)) {
+    if (path.empty()) continue;
+    gnss::NavData part = gnss::ReadRinexNav(path);
+    nav.ephemerides.insert(nav.ephemerides.end(), part.ephemerides.begin(), part.ephemerides.end());
+    if (!nav.gps_iono.valid && part.gps_iono.valid) nav.gps_iono = part.gps_iono;
+    if (nav.leap_seconds < 0) nav.leap_seconds = part.leap_seconds;
+  }
+  // every system for the positions; only opt.systems are scored
+  const std::vector<est::EpochMeasurements> epochs = est::SelectL1(obs, est::SystemsOptions{});
+  size_t scored = 0, with_eph = 0;
+  for (const auto& e : epochs)
+    for (const auto& s : e.sats)
+      if (std::find(opt.systems.begin(), opt.systems.end(), s.sat.sys) != opt.systems.end()) {
+        ++scored;
+        if (nav.Find(s.sat, e.t_rx)) ++with_eph;
+      }
+  if (scored == 0)
+    throw InputError(obs_path + ": no pseudoranges of the system(s) '" + system +
+                     "'; expected C1C (GPS), C1C/C1X/C1B (Galileo) or C2I (BeiDou) observations");
+  if (with_eph == 0)
+    throw InputError(nav_arg + ": no ephemeris of the system(s) '" + system + "' matches the observations of " +
+                     obs_path + " (from " + epochs.front().t_rx.ToString() + ")");
+  const RawLli raw = RawPhaseLli(obs, epochs);
+  const GnssStats stats = ComputeGnssStats(epochs, nav, truth.get(), opt, &raw);
+  WriteGnssStats(out, stats, in);
+  if (!quiet) {
+    for (const auto& st : stats.systems)
+      std::fprintf(stderr,
+                   "gvo gnss-stats: %s: phase %.1f %%, mean arc %.1f epochs, C/N0 %.0f (%.0f) dB-Hz, DD %s RMS %.1f "
+                   "mm, median %.1f mm, > 5 cm %.1f %%, %.1f DDs per pair\n",
+                   SystemName(st.system), 100 * st.phase_availability, st.arcs.mean, st.cn0.median, st.cn0.p10,
+                   st.dd_mode.c_str(), 1000 * st.dd_m.rms, 1000 * st.dd_m.median_abs,
+                   100 * st.dd_share_over_threshold, st.dd_per_pair);
+    std::fprintf(stderr, "gvo gnss-stats: %zu epochs -> %s\n", stats.epochs, out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace gvo::tools
