@@ -116,7 +116,7 @@ Vector12d WnoaFactor::Error(const Matrix4d& T1, const Vector6d& w1, const Matrix
   const Vector6d xi = Se3Log(T2 * Se3Inverse(T1));
   Vector12d e;
   e.head<6>() = xi + dt_ * w1;
-  e.tail<6>() = Se3LeftJacobianInverse(xi) * w2 - w1;
+  e.tail<6>() = w1 - Se3LeftJacobianInverse(xi) * w2;
   return e;
 }
 
@@ -132,7 +132,9 @@ bool WnoaFactor::Evaluate(const double* const* b, double* residual, double** jac
   const Matrix4d T21 = T2 * Se3Inverse(T1);
   const Vector6d xi = Se3Log(T21);
   const Matrix6d Jinv = Se3LeftJacobianInverse(xi);
-  const Vector6d e_pose = xi + dt_ * w1, e_vel = Jinv * w2 - w1;
+  // xi_dot(t2) - xi_dot(t1), with xi_dot = -J^-1(xi) w: the sign that pairs with Q's
+  // positive cross term (the opposite sign makes the prior extrapolate backwards)
+  const Vector6d e_pose = xi + dt_ * w1, e_vel = w1 - Jinv * w2;
   Eigen::Map<Vector12d> r(residual);
   r.head<6>() = s_.cwiseProduct(a_ * e_pose + b_ * e_vel);
   r.tail<6>() = (c_ * s_).cwiseProduct(e_vel);
@@ -142,10 +144,10 @@ bool WnoaFactor::Evaluate(const double* const* b, double* residual, double** jac
   const Matrix6d dxi_d1 = -Jinv * Se3Adjoint(T21);
   const Matrix6d& dxi_d2 = Jinv;
   const Matrix6d I = Matrix6d::Identity();
-  if (jac[0]) Whiten(dxi_d1, D * dxi_d1, jac[0]);
-  if (jac[1]) Whiten(dt_ * I, -I, jac[1]);
-  if (jac[2]) Whiten(dxi_d2, D * dxi_d2, jac[2]);
-  if (jac[3]) Whiten(Matrix6d::Zero(), Jinv, jac[3]);
+  if (jac[0]) Whiten(dxi_d1, -D * dxi_d1, jac[0]);
+  if (jac[1]) Whiten(dt_ * I, I, jac[1]);
+  if (jac[2]) Whiten(dxi_d2, -D * dxi_d2, jac[2]);
+  if (jac[3]) Whiten(Matrix6d::Zero(), -Jinv, jac[3]);
   return true;
 }
 

@@ -65,9 +65,16 @@ ceres::CostFunction* MakeCeresCost(std::shared_ptr<const Factor> factor);
 
 // White-noise-on-acceleration prior between (T_1, w_1) and (T_2, w_2), dt
 // apart (Anderson and Barfoot, IROS 2015, "Full STEAM ahead"), written for
-// w = -(STEAM's velocity):
-//   e = [ ln(T_2 T_1^-1) + dt w_1 ;  J^-1(ln(T_2 T_1^-1)) w_2 - w_1 ],
+// w = -(STEAM's velocity). With xi = ln(T_2 T_1^-1) and the local rate
+// xi_dot = -J^-1(xi) w, the error is the local state's departure from a
+// constant rate, [xi(t2) - xi(t1) - dt xi_dot(t1); xi_dot(t2) - xi_dot(t1)]:
+//   e = [ xi + dt w_1 ;  w_1 - J^-1(xi) w_2 ],
 //   Q = [ dt^3/3 Qc, dt^2/2 Qc ; dt^2/2 Qc, dt Qc ].
+// Pitfall: the sign of the velocity row must match Q's positive cross term.
+// With the other sign (J^-1 w_2 - w_1) the factor is still zero at constant
+// velocity, but its conditional mean from rest after moving d forward is
+// w_2 = -1.5 d/dt: the prior then amplifies velocity errors. The conditional-
+// mean test in factors_test.cc checks this against the cubic Hermite spline.
 // Blocks: T_1, w_1, T_2, w_2.
 class WnoaFactor : public Factor {
  public:

@@ -58,6 +58,7 @@ std::vector<EpochMeasurements> SelectL1(const gnss::ObsData& obs, const SystemsO
       sm.doppler_hz = sig->doppler_hz;
       sm.cn0_dbhz = sig->cn0_dbhz;
       sm.lli = (sig->phase_lli & gnss::kLliSlip) != 0;
+      sm.half_cycle = (sig->phase_lli & gnss::kLliHalfCycle) != 0;
       sm.wavelength_m = s.sat.sys == gnss::System::kBeidou ? gnss::kSpeedOfLight_mps / gnss::kFreqB1I_hz
                                                            : gnss::kLambdaL1_m;
       m.sats.push_back(sm);

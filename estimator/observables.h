@@ -30,6 +30,7 @@ struct SatMeasurement {
   double doppler_hz = gnss::kNaN;
   double cn0_dbhz = gnss::kNaN;
   bool lli = false;           // loss of lock since the previous epoch (RINEX LLI bit 0)
+  bool half_cycle = false;    // half-cycle ambiguity not resolved (RINEX LLI bit 1)
   double wavelength_m = 0.0;
 };
 

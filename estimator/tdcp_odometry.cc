@@ -45,6 +45,12 @@ bool TdcpOptions::IsValid(std::string* why) const {
   for (int i = 0; i < 6; ++i)
     if (!(qc[i] > 0.0 && qc[i] <= 1e4)) return fail("tdcp.qc entries must be in (0, 1e4]");
   if (!(max_iterations >= 1 && max_iterations <= 100)) return fail("tdcp.max_iterations must be in [1, 100]");
+  if (!(gnc_steps >= 0 && gnc_steps <= 10)) return fail("tdcp.gnc_steps must be in [0, 10]");
+  if (!(reverse_reinit_s >= 0.0 && reverse_reinit_s <= 1e4)) return fail("tdcp.reverse_reinit_s must be in [0, 1e4]");
+  if (!(cn0_ref_dbhz >= 0.0 && cn0_ref_dbhz <= 60.0)) return fail("tdcp.cn0_ref_dbhz must be in [0, 60]");
+  if (!(prescreen_sigma >= 0.0 && prescreen_sigma <= 1e6)) return fail("tdcp.prescreen_sigma must be in [0, 1e6]");
+  if (!(prescreen_along_m > 0.0 && prescreen_along_m <= 1e3 && prescreen_cross_m > 0.0 && prescreen_cross_m <= 1e3))
+    return fail("tdcp.prescreen_along_m and tdcp.prescreen_cross_m must be in (0, 1000]");
   if (linear_solver != "dense_normal_cholesky" && linear_solver != "sparse_normal_cholesky" && linear_solver != "dense_qr")
     return fail("tdcp.linear_solver must be one of: dense_normal_cholesky, sparse_normal_cholesky, dense_qr");
   if (!(start_speed_mps > 0.0 && start_speed_mps <= 10.0)) return fail("tdcp.start_speed_mps must be in (0, 10]");
@@ -60,8 +66,8 @@ namespace {
 
 struct PhaseSat {
   gnss::SatId sat;
-  double phase_cyc = 0.0, doppler_hz = gnss::kNaN, lambda_m = 0.0;
-  bool lli = false;
+  double phase_cyc = 0.0, doppler_hz = gnss::kNaN, lambda_m = 0.0, cn0_dbhz = gnss::kNaN;
+  bool lli = false, half_cycle = false;
   const gnss::KeplerEphemeris* eph = nullptr;
   gnss::GpsTime t_tx;
 };
@@ -89,6 +95,8 @@ EpochData Prepare(const EpochMeasurements& m, const gnss::NavData& nav) {
     p.doppler_hz = s.doppler_hz;
     p.lambda_m = s.wavelength_m;
     p.lli = s.lli;
+    p.half_cycle = s.half_cycle;
+    p.cn0_dbhz = s.cn0_dbhz;
     p.eph = eph;
     // transmit time from the pseudorange: t_rx - P/c - dts, no receiver clock needed
     gnss::GpsTime t = m.t_rx - s.pseudorange_m / kSpeedOfLight_mps;
@@ -126,6 +134,12 @@ Matrix4d TvgFromVehicle(const Matrix3d& C_gv, const Vector3d& r_vg_ing) {
 
 Matrix3d Yaw(double yaw) { return So3Exp(Vector3d(0, 0, yaw)); }
 
+// |s_b - p_b| - |s_a - p_a| from d_a = s_a - p_a, d_b = s_b - p_b, ds = s_b - s_a and
+// dp = p_b - p_a, without the cancellation of two 2e7 m ranges (as TdcpFactor)
+double RangeChange(const Vector3d& d_a, const Vector3d& d_b, const Vector3d& ds, const Vector3d& dp) {
+  return (ds - dp).dot(d_a + d_b) / (d_a.norm() + d_b.norm());
+}
+
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -137,9 +151,7 @@ class Filter {
  public:
   Filter(const gnss::NavData& nav, const Vector3d& r_rv_inv, const TdcpOptions& opt)
       : nav_(nav), opt_(opt), r_rv_inv_(r_rv_inv) {
-    if (opt_.robust == "dcs") loss_.reset(new DcsLoss(opt_.robust_k));
-    else if (opt_.robust == "cauchy") loss_.reset(new ceres::CauchyLoss(opt_.robust_k));
-    else if (opt_.robust == "huber") loss_.reset(new ceres::HuberLoss(opt_.robust_k));
+    if (opt_.robust != "none") loss_.reset(new ceres::LossFunctionWrapper(MakeLoss(opt_.robust_k), ceres::TAKE_OWNERSHIP));
     // one problem for the life of the filter: states and factors come and go
     // with the window instead of being rebuilt every epoch
     problem_ = std::make_unique<ceres::Problem>(ProblemOptions(true));
@@ -338,11 +350,39 @@ class Filter {
                 {{ib, true}, {ib, false}}, true);
     const size_t first_new = factors_.size();
     const int used = AddTdcp(a, b, ia, ib, dt, stats);
+    // counted before marginalising, which removes older factors: the new TDCP factors
+    // touch only the last two states, which stay, so they remain the last n_new in order
+    const size_t n_new = factors_.size() - first_new;
     while (states_.size() > 2 && (states_.back().t - states_.front().t) > opt_.window_s + 1e-6) Marginalize();
-    const size_t n_new = factors_.size() - std::min(factors_.size(), first_new);
     SolveWindow();
     if (RejectOutliers(n_new, stats)) SolveWindow();
+    CheckReversing(dt, stats);
     return used;
+  }
+
+  // A heading wrong by half a turn explains the phases and Dopplers as well as the right
+  // one, with the vehicle driving backwards. When the estimate has driven backwards for
+  // reverse_reinit_s, the window is turned about its antennas to the direction of its
+  // velocity and driven forwards.
+  void CheckReversing(double dt, TdcpStats* stats) {
+    if (opt_.reverse_reinit_s <= 0.0 || !yaw_initialized_) return;
+    const State& s = states_.back();
+    reverse_s_ = s.vel[0] < -opt_.start_speed_mps ? reverse_s_ + dt : 0.0;
+    if (reverse_s_ < opt_.reverse_reinit_s) return;
+    const Matrix3d C_gv = PoseFromBlock(s.pose).topLeftCorner<3, 3>().transpose();
+    const Vector3d v_g = C_gv * Vector3d(s.vel[0], s.vel[1], s.vel[2]);
+    const double speed = v_g.head<2>().norm();
+    Reorient(std::atan2(v_g.y(), v_g.x()), speed);
+    for (auto& st : states_) {
+      const double omega_z = st.vel[5];
+      const double nu = std::fabs(st.vel[0]);
+      std::fill(st.vel, st.vel + 6, 0.0);
+      st.vel[0] = nu;
+      st.vel[5] = omega_z;
+    }
+    reverse_s_ = 0.0;
+    if (stats) ++stats->heading_reinit;
+    SolveWindow();
   }
 
   // Drops the newest epoch's TDCP factors whose whitened residual is beyond reject_sigma.
@@ -370,6 +410,83 @@ class Filter {
     return removed;
   }
 
+  // The sigma of one satellite's time-differenced phase: tdcp_sigma_m / sqrt(2) at or above
+  // cn0_ref_dbhz (so that a double difference of two such satellites has tdcp_sigma_m),
+  // growing as 10^(-C/N0 / 20) below it: the SIGMA-epsilon form, variance proportional to
+  // 10^(-C/N0 / 10) (Hartinger and Brunner, "Variances of GPS phase observations: the
+  // SIGMA-epsilon model", GPS Solutions 2(4), 1999).
+  double SatSigma(double cn0_dbhz) const {
+    double f = 1.0;
+    if (opt_.cn0_ref_dbhz > 0.0 && std::isfinite(cn0_dbhz))
+      f = std::max(1.0, std::pow(10.0, (opt_.cn0_ref_dbhz - cn0_dbhz) / 20.0));
+    return opt_.tdcp_sigma_m / std::sqrt(2.0) * f;
+  }
+
+  struct ScreenRow {
+    Vector3d u_b;    // receiver to satellite at b (ECEF)
+    double y_m;      // measured minus predicted range change
+    double sigma_m;
+  };
+
+  // Weighted least squares of y = -u_b . delta + c dt_clock over the epoch's satellites, with
+  // delta (ECEF) the correction to the predicted antenna displacement under a prior that is
+  // loose along the vehicle's x axis (prescreen_along_m) and tight across it
+  // (prescreen_cross_m): the nonholonomic motion. While the largest normalised residual
+  // exceeds prescreen_sigma, that satellite is dropped (a slip, a non-line-of-sight or
+  // multipath-hit phase). Returns the inlier flags; *delta is the last fit's correction.
+  std::vector<bool> Screen(const std::vector<ScreenRow>& rows, const Matrix4d& T_vg_pred, Vector3d* delta) const {
+    std::vector<bool> in(rows.size(), true);
+    const Matrix3d C_ev = geo_.C_eg * T_vg_pred.topLeftCorner<3, 3>().transpose();
+    Vector3d prior_inv_var;
+    const double cross = yaw_initialized_ ? opt_.prescreen_cross_m : opt_.prescreen_along_m;
+    prior_inv_var << 1.0 / (opt_.prescreen_along_m * opt_.prescreen_along_m), 1.0 / (cross * cross),
+        1.0 / (cross * cross);
+    const Eigen::Matrix4d N_prior = [&] {
+      Eigen::Matrix4d N = Eigen::Matrix4d::Zero();
+      N.topLeftCorner<3, 3>() = C_ev * prior_inv_var.asDiagonal() * C_ev.transpose();
+      N(3, 3) = 1e-12;  // the clock is free
+      return N;
+    }();
+    Eigen::Vector4d x = Eigen::Vector4d::Zero();
+    for (size_t iter = 0; iter <= rows.size(); ++iter) {
+      Eigen::Matrix4d N = N_prior;
+      Eigen::Vector4d g = Eigen::Vector4d::Zero();
+      int n = 0;
+      for (size_t i = 0; i < rows.size(); ++i) {
+        if (!in[i]) continue;
+        Eigen::Vector4d h;
+        h << -rows[i].u_b, 1.0;
+        const double w = 1.0 / (rows[i].sigma_m * rows[i].sigma_m);
+        N += w * h * h.transpose();
+        g += w * rows[i].y_m * h;
+        ++n;
+      }
+      if (n == 0) break;
+      x = N.ldlt().solve(g);
+      double worst = 0.0;
+      size_t wi = 0;
+      for (size_t i = 0; i < rows.size(); ++i) {
+        if (!in[i]) continue;
+        const double r = std::fabs(rows[i].y_m - (-rows[i].u_b.dot(x.head<3>()) + x[3])) / rows[i].sigma_m;
+        if (r > worst) {
+          worst = r;
+          wi = i;
+        }
+      }
+      if (worst <= opt_.prescreen_sigma) break;
+      in[wi] = false;
+    }
+    *delta = x.head<3>();
+    return in;
+  }
+
+  // Moves a state so that its antenna moves by d_g (in g), keeping its attitude.
+  void MoveAntenna(State* s, const Vector3d& d_g) const {
+    Matrix4d T_gv = Se3Inverse(PoseFromBlock(s->pose));
+    T_gv.topRightCorner<3, 1>() += d_g;
+    PoseToBlock(Se3Inverse(T_gv), s->pose);
+  }
+
   int AddTdcp(const EpochData& a, const EpochData& b, long ia, long ib, double dt, TdcpStats* stats) {
     const State& sa = states_[states_.size() - 2];
     const State& sb = states_.back();
@@ -385,6 +502,7 @@ class Filter {
       double el;
       double q_cyc;    // Doppler test statistic
       bool has_q;
+      double sigma_m;  // of sd_m (C/N0 weighting)
     };
     std::vector<Cand> cands;
     for (const PhaseSat& pb : b.sats) {
@@ -392,6 +510,11 @@ class Filter {
       if (!pa) continue;
       if (pb.lli) {
         if (stats) ++stats->slips_flagged;
+        continue;
+      }
+      // a half-cycle ambiguity resolved (or lost) between the epochs can step the phase by half a cycle
+      if (pa->half_cycle != pb.half_cycle) {
+        if (stats) ++stats->half_cycle_skipped;
         continue;
       }
       // one ephemeris for both epochs: a set change must not enter the difference
@@ -415,6 +538,7 @@ class Filter {
         c.sd_m += (pb.lambda_m / gnss::kLambdaL1_m) * (pb.lambda_m / gnss::kLambdaL1_m) * kSpeedOfLight_mps *
                   (gnss::KlobucharDelay(nav_.gps_iono, geo_b, azel_b, b.t_rx.tow_s(), true).delay_s -
                    gnss::KlobucharDelay(nav_.gps_iono, geo_b, azel_a, a.t_rx.tow_s(), true).delay_s);
+      c.sigma_m = SatSigma(std::fmin(pa->cn0_dbhz, pb.cn0_dbhz));
       c.has_q = std::isfinite(pa->doppler_hz) && std::isfinite(pb.doppler_hz);
       c.q_cyc = c.has_q ? (pb.phase_cyc - pa->phase_cyc) + 0.5 * (pa->doppler_hz + pb.doppler_hz) * dt : 0.0;
       cands.push_back(c);
@@ -435,6 +559,28 @@ class Filter {
       }
       cands.swap(kept);
     }
+    // robust screening of the epoch's phases against each other and the motion prediction
+    if (opt_.prescreen_sigma > 0.0 && !cands.empty()) {
+      std::vector<ScreenRow> rows;
+      for (const auto& c : cands) {
+        const Vector3d d_a = c.s_a - ra, d_b = c.s_b - rb;
+        ScreenRow r;
+        r.u_b = d_b / d_b.norm();
+        r.y_m = c.sd_m - RangeChange(d_a, d_b, c.s_b - c.s_a, rb - ra);
+        r.sigma_m = c.sigma_m;
+        rows.push_back(r);
+      }
+      Vector3d delta;
+      const std::vector<bool> inlier = Screen(rows, PoseFromBlock(sb.pose), &delta);
+      std::vector<Cand> kept;
+      for (size_t i = 0; i < cands.size(); ++i) {
+        if (inlier[i]) kept.push_back(cands[i]);
+        else if (stats) ++stats->prescreen_rejected;
+      }
+      cands.swap(kept);
+      // the screened displacement is the new state's initial guess
+      if (cands.size() >= 2) MoveAntenna(&states_.back(), frame_.C_ge() * delta);
+    }
     // per system: the highest satellite is the reference
     std::map<gnss::System, std::vector<const Cand*>> by_sys;
     for (const auto& c : cands) by_sys[c.sat.sys].push_back(&c);
@@ -445,7 +591,7 @@ class Filter {
       for (const Cand* c : list) {
         if (c == ref) continue;
         AddFactor(std::make_shared<TdcpFactor>(geo_, ra, c->s_a, c->s_b, ref->s_a, ref->s_b, c->sd_m - ref->sd_m,
-                                               opt_.tdcp_sigma_m),
+                                               std::hypot(c->sigma_m, ref->sigma_m)),
                   {{ia, true}, {ib, true}}, true);
         if (stats) ++stats->tdcp_factors;
       }
@@ -492,7 +638,22 @@ class Filter {
     ceres::Solve(so, problem, &summary);
   }
 
-  void SolveWindow() { Solve(opt_.max_iterations, problem_.get()); }
+  ceres::LossFunction* MakeLoss(double k) const {
+    if (opt_.robust == "dcs") return new DcsLoss(k);
+    if (opt_.robust == "cauchy") return new ceres::CauchyLoss(k);
+    return new ceres::HuberLoss(k);
+  }
+
+  void SolveWindow() {
+    if (loss_ && opt_.gnc_steps > 0) {
+      for (int n = opt_.gnc_steps; n >= 1; --n) {
+        loss_->Reset(MakeLoss(opt_.robust_k * std::ldexp(1.0, n)), ceres::TAKE_OWNERSHIP);
+        Solve(opt_.max_iterations, problem_.get());
+      }
+      loss_->Reset(MakeLoss(opt_.robust_k), ceres::TAKE_OWNERSHIP);
+    }
+    Solve(opt_.max_iterations, problem_.get());
+  }
 
   // A problem of its own for the given states and factors (the smoother).
   void SolveOnce(int iterations, std::deque<State>& states, const std::vector<WindowFactor>& factors,
@@ -600,7 +761,7 @@ class Filter {
   const gnss::NavData& nav_;
   TdcpOptions opt_;
   Vector3d r_rv_inv_;
-  std::unique_ptr<ceres::LossFunction> loss_;
+  std::unique_ptr<ceres::LossFunctionWrapper> loss_;
   PoseManifold manifold_;
   gnss::LocalFrame frame_;
   TdcpGeometry geo_;
@@ -608,6 +769,7 @@ class Filter {
   Vector3d start_antenna_g_ = Vector3d::Zero();
   Vector3d anchor_offset_ = Vector3d::Zero();
   bool still_before_ = false;
+  double reverse_s_ = 0.0;  // how long the estimate has driven backwards
   double clock_offset_s_ = 0.0;
   long anchor_count_ = 0;
   long next_id_ = 0;

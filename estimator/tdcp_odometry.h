@@ -48,6 +48,15 @@ struct TdcpOptions {
   double elevation_mask_deg = 10.0;
   double slip_threshold_cyc = 0.8;   // between-satellite Doppler prediction test (cycles)
   double reject_sigma = 5.0;         // after the solve, new TDCP factors beyond this are dropped
+  // C/N0 weighting: below this C/N0 a satellite's phase sigma grows as 10^((ref - C/N0)/20)
+  // (0 = off, every satellite tdcp_sigma_m / sqrt 2)
+  double cn0_ref_dbhz = 40.0;
+  // Screening of each epoch's phases before they enter the graph (0 = off): a satellite
+  // whose normalised residual in a least-squares fit of the epoch's displacement and clock
+  // change exceeds this is dropped. The fit's prior on the predicted displacement has
+  // these sigmas along and across the vehicle.
+  double prescreen_sigma = 4.0;
+  double prescreen_along_m = 3.0, prescreen_cross_m = 0.5;
   double anchor_time_constant_s = 120.0;  // averaging of the SPP offset that anchors the geometry
   bool troposphere = true;           // UNB3m + Niell
   bool ionosphere = true;            // Klobuchar, jump-free day term (the paper omitted it)
@@ -55,10 +64,17 @@ struct TdcpOptions {
   double nhc_sigma_y_mps = 0.1, nhc_sigma_z_mps = 0.1;
   double nhc_sigma_roll_radps = 0.1, nhc_sigma_pitch_radps = 0.1;
   // WNOA power spectral densities, linear (x, y, z) and angular (x, y, z)
-  Vector6d qc = (Vector6d() << 0.5, 0.01, 0.1, 0.01, 0.01, 1.0).finished();
-  int max_iterations = 5;            // Dogleg iterations per epoch
+  Vector6d qc = (Vector6d() << 0.5, 0.01, 0.1, 0.01, 0.01, 0.1).finished();
+  int max_iterations = 20;           // Dogleg iterations per epoch (at most; converged solves stop early)
+  // Graduated robust kernel: before the final solve, the window is solved with the kernel
+  // width at robust_k * 2^n for n = gnc_steps .. 1 (0 = one solve at robust_k), so that a poor
+  // initial guess cannot leave every phase in the kernel's flat tail
+  int gnc_steps = 0;
   std::string linear_solver = "sparse_normal_cholesky";  // or dense_normal_cholesky, dense_qr
   double start_speed_mps = 0.3;      // Doppler speed that marks the start of motion
+  // Heading re-initialisation: after this long driving backwards faster than start_speed_mps,
+  // the window is turned half a turn and driven forwards (0 = reversing is allowed)
+  double reverse_reinit_s = 2.0;
   // Standstill: while the Doppler speed stays below zupt_speed_mps (0 = off), zero-velocity
   // and zero-motion factors with these sigmas hold the vehicle. Satellite-side errors of
   // ~1 mm/s in the double differences otherwise accumulate into the position of a parked
@@ -81,6 +97,9 @@ struct TdcpStats {
   long slips_flagged = 0;            // by LLI
   long slips_detected = 0;           // by the Doppler test
   long rejected = 0;                 // by the residual test after the solve
+  long prescreen_rejected = 0;       // by the epoch's screening fit
+  long half_cycle_skipped = 0;       // half-cycle flag changed between the epochs
+  long heading_reinit = 0;           // heading turned by reverse_reinit_s
   long zupt_epochs = 0;              // epochs held by the zero-velocity factor
   double median_update_us = 0.0, p95_update_us = 0.0;
 };

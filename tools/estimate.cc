@@ -71,6 +71,14 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.Read("zupt_sigma_mps", &o.zupt_sigma_mps, 1e-6, 10);
     s.Read("zupt_sigma_radps", &o.zupt_sigma_radps, 1e-6, 10);
     s.Read("batch_iterations", &o.batch_iterations, 1, 1000);
+    s.Read("reject_sigma", &o.reject_sigma, 1e-3, 1e6);
+    s.Read("anchor_time_constant_s", &o.anchor_time_constant_s, 1, 1e6);
+    s.Read("cn0_ref_dbhz", &o.cn0_ref_dbhz, 0, 60);
+    s.Read("prescreen_sigma", &o.prescreen_sigma, 0, 1e6);
+    s.Read("prescreen_along_m", &o.prescreen_along_m, 1e-3, 1e3);
+    s.Read("prescreen_cross_m", &o.prescreen_cross_m, 1e-3, 1e3);
+    s.Read("gnc_steps", &o.gnc_steps, 0, 10);
+    s.Read("reverse_reinit_s", &o.reverse_reinit_s, 0, 1e4);
     s.Finish();
   }
   root.Finish();
@@ -205,7 +213,10 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
         {"linear_solver", t.linear_solver}, {"start_speed_mps", t.start_speed_mps},
         {"zupt_speed_mps", t.zupt_speed_mps}, {"doppler_sigma_mps", t.doppler_sigma_mps}, {"zupt_sigma_mps", t.zupt_sigma_mps},
         {"zupt_sigma_radps", t.zupt_sigma_radps}, {"reject_sigma", t.reject_sigma},
-        {"anchor_time_constant_s", t.anchor_time_constant_s},
+        {"anchor_time_constant_s", t.anchor_time_constant_s}, {"cn0_ref_dbhz", t.cn0_ref_dbhz},
+        {"prescreen_sigma", t.prescreen_sigma}, {"prescreen_along_m", t.prescreen_along_m},
+        {"prescreen_cross_m", t.prescreen_cross_m}, {"gnc_steps", t.gnc_steps},
+        {"reverse_reinit_s", t.reverse_reinit_s},
         {"batch_iterations", t.batch_iterations}}}};
   j["timing"] = {{"total_s", timing.total_s},
                  {"read_s", timing.read_s},
@@ -217,6 +228,9 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
                        {"slips_flagged_lli", stats.slips_flagged},
                        {"slips_detected_doppler", stats.slips_detected},
                        {"rejected_by_residual", stats.rejected},
+                       {"rejected_by_prescreen", stats.prescreen_rejected},
+                       {"half_cycle_skipped", stats.half_cycle_skipped},
+                       {"heading_reinit", stats.heading_reinit},
                        {"zupt_epochs", stats.zupt_epochs}};
   WriteFileAtomically(stage.PathOf("solution.json"), j.dump(2) + "\n");
   stage.Commit();

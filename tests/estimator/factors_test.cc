@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
+#include "estimator/wnoa_interpolation.h"
 #include "sensors/common/rng.h"
 #include "tests/testing/numeric_jacobian.h"
 
@@ -134,6 +135,99 @@ TEST(Factors, WnoaIsZeroForConstantVelocity) {
   EXPECT_GT((p2 - p1).dot(Se3Inverse(T1).topLeftCorner<3, 3>().col(0)), 0.9);
 }
 
+// The conditional mean of the WNOA prior: a middle state free between two
+// fixed states, and the two factors that join them, minimised by Ceres. For
+// a translation along one axis the prior is once-integrated white noise per
+// axis, and its posterior mean is the cubic Hermite spline through the end
+// positions and velocities (Barfoot, Tong and Sarkka, "Batch continuous-time
+// trajectory estimation as exactly sparse Gaussian process regression", RSS
+// 2014, sec. IV; Barfoot, "State Estimation for Robotics", sec. 3.4): at the
+// midpoint of [0, 2h], x = (x0 + x2)/2 + h (v0 - v2)/4 and
+// v = 3 (x2 - x0)/(4 h) - (v0 + v2)/4. This is a second derivation, not the
+// factor's own error: the sign of the velocity row decides it.
+struct WnoaMidpoint {
+  Eigen::Matrix4d T;
+  Vector6d w;
+};
+WnoaMidpoint MinimiseWnoaMidpoint(const Eigen::Matrix4d& T0, const Vector6d& w0, const Eigen::Matrix4d& T2,
+                                  const Vector6d& w2, double h, const Vector6d& qc) {
+  std::vector<double> b0 = Block(T0), v0 = Block(w0), b2 = Block(T2), v2 = Block(w2);
+  // the start guess: the first state
+  std::vector<double> b1 = b0, v1 = v0;
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  PoseManifold manifold;
+  for (double* p : {b0.data(), b1.data(), b2.data()}) problem.AddParameterBlock(p, kPoseSize, &manifold);
+  for (double* v : {v0.data(), v1.data(), v2.data()}) problem.AddParameterBlock(v, kVelocitySize);
+  problem.AddResidualBlock(MakeCeresCost(std::make_shared<WnoaFactor>(h, qc)), nullptr, b0.data(), v0.data(),
+                           b1.data(), v1.data());
+  problem.AddResidualBlock(MakeCeresCost(std::make_shared<WnoaFactor>(h, qc)), nullptr, b1.data(), v1.data(),
+                           b2.data(), v2.data());
+  for (double* p : {b0.data(), v0.data(), b2.data(), v2.data()}) problem.SetParameterBlockConstant(p);
+  ceres::Solver::Options so;
+  so.max_num_iterations = 50;
+  so.function_tolerance = 1e-16;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  return {PoseFromBlock(b1.data()), Eigen::Map<const Vector6d>(v1.data())};
+}
+
+TEST(Factors, WnoaConditionalMeanIsTheCubicHermiteSpline) {
+  Vector6d qc;
+  qc << 0.5, 0.01, 0.1, 0.01, 0.01, 1.0;
+  const double h = 1.0;
+  struct Case {
+    double x0, v0, x2, v2;
+  };
+  // from rest, moved forward by d: the prior's mean velocity at the middle is
+  // forward (+0.75 d/h), never backwards; then general end states
+  for (const Case& c : {Case{0.0, 0.0, 2.0, 0.0}, Case{0.0, 0.0, 1.0, 1.0}, Case{3.0, 1.0, 5.5, 1.5},
+                        Case{-1.0, 2.0, 1.0, -0.5}}) {
+    auto pose = [](double x) {  // T_vg of a vehicle at x along g's x axis, unrotated
+      return Se3Inverse(MakeTransform(Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, 0, 0)));
+    };
+    auto vel = [](double v) {
+      Vector6d w = Vector6d::Zero();
+      w[0] = v;
+      return w;
+    };
+    const WnoaMidpoint m = MinimiseWnoaMidpoint(pose(c.x0), vel(c.v0), pose(c.x2), vel(c.v2), h, qc);
+    const double x_hermite = 0.5 * (c.x0 + c.x2) + h * (c.v0 - c.v2) / 4.0;
+    const double v_hermite = 3.0 * (c.x2 - c.x0) / (4.0 * h) - (c.v0 + c.v2) / 4.0;
+    const Eigen::Vector3d p1 = Se3Inverse(m.T).topRightCorner<3, 1>();
+    EXPECT_NEAR(p1.x(), x_hermite, 1e-6) << c.x0 << " " << c.v0 << " " << c.x2 << " " << c.v2;
+    EXPECT_NEAR(m.w[0], v_hermite, 1e-6) << c.x0 << " " << c.v0 << " " << c.x2 << " " << c.v2;
+    EXPECT_NEAR(p1.tail<2>().norm(), 0.0, 1e-9);
+    EXPECT_NEAR(m.w.tail<5>().norm(), 0.0, 1e-9);
+  }
+}
+
+TEST(Factors, WnoaConditionalMeanMatchesTheInterpolatedMeanWhileTurning) {
+  // with rotation, the two-factor minimiser and the single-interval posterior
+  // mean (wnoa_interpolation, the Lambda/Psi form) use different local
+  // variables, and agree to second order in the motion: a car turning at
+  // 0.2 rad/s and accelerating
+  Vector6d qc = Vector6d::Ones();
+  Rng rng(21);
+  for (int i = 0; i < 5; ++i) {
+    const double h = 0.5;
+    Vector6d w0 = Vector6d::Zero(), w2 = Vector6d::Zero();
+    w0[0] = rng.Uniform(0.5, 2.0);
+    w0[5] = rng.Uniform(-0.2, 0.2);
+    w2[0] = w0[0] + rng.Uniform(-0.3, 0.3);
+    w2[5] = w0[5] + rng.Uniform(-0.05, 0.05);
+    const Eigen::Matrix4d T0 = Se3Exp(RandomVector6(&rng, 5.0));
+    const Eigen::Matrix4d T2 = Se3Exp(-h * (w0 + w2)) * T0;
+    const WnoaMidpoint m = MinimiseWnoaMidpoint(T0, w0, T2, w2, h, qc);
+    const WnoaState interp = InterpolateWnoa({0.0, T0, w0}, {2 * h, T2, w2}, h);
+    EXPECT_LT(Se3Log(m.T * Se3Inverse(interp.T_vg)).norm(), 2e-3) << i;
+    EXPECT_LT((m.w - interp.w).norm(), 1e-2) << i;
+  }
+}
+
 TEST(Factors, NonholonomicJacobianAndValue) {
   const NonholonomicFactor f(0.1, 0.1, 0.05, 0.05);
   Vector6d w;
@@ -258,7 +352,9 @@ TEST(Factors, DcsLossMatchesTheDcsWeight) {
     loss.Evaluate(chi2 - 1e-6, lo);
     loss.Evaluate(chi2 + 1e-6, hi);
     EXPECT_NEAR((hi[0] - lo[0]) / 2e-6, rho[1], 1e-5);
-    if (chi2 > phi + 1e-3) EXPECT_NEAR((hi[1] - lo[1]) / 2e-6, rho[2], 1e-5);
+    if (chi2 > phi + 1e-3) {
+      EXPECT_NEAR((hi[1] - lo[1]) / 2e-6, rho[2], 1e-5);
+    }
   }
 }
 

@@ -3,6 +3,7 @@
 #include "estimator/tdcp_odometry.h"
 
 #include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 
@@ -171,6 +172,61 @@ TEST(TdcpOdometry, InjectedOutliersAndUndetectedSlipsBarelyMoveTheDrift) {
               "residual test %ld)\n", clean.mean_50m, outliers, slips, dirty.mean_50m, stats.slips_detected, stats.rejected);
   EXPECT_GT(outliers, 100);
   EXPECT_LT(dirty.mean_50m, 1.5 * clean.mean_50m + 0.01);
+}
+
+TEST(TdcpOdometry, ResidualTestRejectsOutliersAfterTheWindowFills) {
+  // single-epoch phase spikes of 0.6 m on one low satellite, well after the 10 s window
+  // has filled: each spike spoils two double differences (into and out of the epoch).
+  // The Doppler test and the epoch screening are switched off so that the residual test
+  // must find them; then the screening alone.
+  const auto sim = Simulate("gnss: {errors: {all_enabled: false, noise: {enabled: true}}}\n");
+  gnss::ObsData obs = sim.gnss.obs;
+  TdcpOptions opt;
+  opt.troposphere = opt.ionosphere = false;
+  opt.spp.troposphere = opt.spp.ionosphere = false;
+  opt.slip_threshold_cyc = 1000.0;
+  opt.prescreen_sigma = 0.0;
+  // the satellite seen at every epoch with the lowest mean elevation proxy: the last
+  // satellite listed at the first epoch that stays in view throughout
+  std::map<gnss::SatId, int> seen;
+  for (const auto& e : obs.epochs)
+    for (const auto& s : e.sats) ++seen[s.sat];
+  gnss::SatId victim{};
+  bool found = false;
+  for (const auto& s : obs.epochs.front().sats)
+    if (seen[s.sat] == static_cast<int>(obs.epochs.size()) && s.sat.sys == gnss::System::kGps) {
+      victim = s.sat;
+      found = true;
+    }
+  ASSERT_TRUE(found);
+  TdcpStats clean_stats;
+  Estimate(sim, opt, &clean_stats, &obs);
+  int spikes = 0;
+  for (size_t k = 30; k + 1 < obs.epochs.size(); k += 20) {
+    for (auto& s : obs.epochs[k].sats)
+      if (s.sat == victim) s.signals.at(0).phase_cyc += 0.6 / gnss::kLambdaL1_m;
+    ++spikes;
+  }
+  TdcpStats stats;
+  const Drift dirty = Score(sim, Estimate(sim, opt, &stats, &obs));
+  std::printf("%d spikes on %s: %ld rejected by the residual test (clean run: %ld)\n", spikes,
+              victim.ToString().c_str(), stats.rejected, clean_stats.rejected);
+  ASSERT_GT(spikes, 8);
+  // both double differences of every spike, except where the victim was the reference
+  // (then the spike spoils every double difference of the epoch, and they are rejected too)
+  EXPECT_GE(stats.rejected, 2 * spikes);
+  EXPECT_LE(stats.rejected, 2 * spikes * 12);
+  EXPECT_LE(clean_stats.rejected, 2);
+  EXPECT_LT(dirty.mean_50m, 0.05);
+  // the screening fit finds the spiked satellite in both epoch pairs before the solve
+  opt.prescreen_sigma = TdcpOptions{}.prescreen_sigma;
+  TdcpStats screened;
+  const Drift with_screen = Score(sim, Estimate(sim, opt, &screened, &obs));
+  std::printf("with screening: %ld dropped by the screen, %ld by the residual test, 50 m drift %.3f m\n",
+              screened.prescreen_rejected, screened.rejected, with_screen.mean_50m);
+  EXPECT_GE(screened.prescreen_rejected, 2 * spikes);
+  EXPECT_LE(screened.prescreen_rejected, 2 * spikes + 2);
+  EXPECT_LT(with_screen.mean_50m, 0.05);
 }
 
 TEST(TdcpOdometry, HeadingComesFromTheDataAndLateralVelocityIsSmall) {

@@ -20,9 +20,11 @@ namespace fs = std::filesystem;
 
 using gvo::testing::RealDataDir;
 
-// 50 m drift means measured on 2026-12-14 (GPS + BeiDou), plus about 10 %.
+// 50 m drift means measured on 2026-12-14 (GPS + BeiDou), plus about 10 %; TDCP on 2026-12-16
+// after the WNOA sign fix, the epoch screening, C/N0 weighting, heading re-initialisation
+// and 20 iterations.
 double UrbanNavThreshold(const std::string& method) {
-  if (method == "tdcp") return 14.5;     // measured 13.1 m (34.0 m without the Doppler factors; see the notes)
+  if (method == "tdcp") return 7.4;      // measured 6.66 m (13.1 m before; 23.6 m with the sign fix alone)
   if (method == "doppler") return 21.5;  // measured 19.2 m
   return 52.0;                           // spp: measured 47.4 m (rnx2rtkp GPS+BDS: 18.7 m on 140 of 485 epochs)
 }
@@ -98,6 +100,8 @@ TEST_F(RealDataTest, UrbanNavDriveFiftyMetreDrift) {
   EXPECT_LT(drift50["tdcp"], UrbanNavThreshold("tdcp"));
   EXPECT_LT(drift50["doppler"], UrbanNavThreshold("doppler"));
   EXPECT_LT(drift50["spp"], UrbanNavThreshold("spp"));
+  // the field promise: TDCP is never worse than integrating the Doppler velocity
+  EXPECT_LT(drift50["tdcp"], drift50["doppler"]);
 }
 
 }  // namespace
