@@ -47,6 +47,7 @@ bool TdcpOptions::IsValid(std::string* why) const {
   if (!(max_iterations >= 1 && max_iterations <= 100)) return fail("tdcp.max_iterations must be in [1, 100]");
   if (!(gnc_steps >= 0 && gnc_steps <= 10)) return fail("tdcp.gnc_steps must be in [0, 10]");
   if (!(reverse_reinit_s >= 0.0 && reverse_reinit_s <= 1e4)) return fail("tdcp.reverse_reinit_s must be in [0, 1e4]");
+  if (!(reinit_sigma_pos_m > 0.0 && reinit_sigma_pos_m <= 100.0)) return fail("tdcp.reinit_sigma_pos_m must be in (0, 100]");
   if (!(cn0_ref_dbhz >= 0.0 && cn0_ref_dbhz <= 60.0)) return fail("tdcp.cn0_ref_dbhz must be in [0, 60]");
   if (!(prescreen_sigma >= 0.0 && prescreen_sigma <= 1e6)) return fail("tdcp.prescreen_sigma must be in [0, 1e6]");
   if (!(prescreen_along_m > 0.0 && prescreen_along_m <= 1e3 && prescreen_cross_m > 0.0 && prescreen_cross_m <= 1e3))
@@ -235,9 +236,9 @@ class Filter {
     return *speed > opt_.start_speed_mps;
   }
 
-  void SetPrior(const State& s, double sigma_yaw) {
+  void SetPrior(const State& s, double sigma_yaw, double sigma_pos_m = 5.0) {
     Vector12d inv_sigma;
-    inv_sigma << Vector3d::Constant(1.0 / 5.0), 1.0 / 0.05, 1.0 / 0.05, 1.0 / sigma_yaw, Vector3d::Constant(1.0 / 0.5),
+    inv_sigma << Vector3d::Constant(1.0 / sigma_pos_m), 1.0 / 0.05, 1.0 / 0.05, 1.0 / sigma_yaw, Vector3d::Constant(1.0 / 0.5),
         Vector3d::Constant(1.0 / 0.5);
     ReplacePrior(std::make_shared<PoseVelocityPriorFactor>(PoseFromBlock(s.pose), Eigen::Map<const Vector6d>(s.vel),
                                                            Matrix12d(inv_sigma.asDiagonal()), Vector12d::Zero()),
@@ -283,7 +284,9 @@ class Filter {
 
   // Turns every state of the window to a heading about its antenna, the point the
   // phase has measured; the vehicle centre moves with the lever arm.
-  void Reorient(double yaw, double speed) {
+  // sigma_pos_m: the new prior's position sigma (loose when the heading is first set; tight
+  // when a running filter turns, so that the window's position is not lost with its heading).
+  void Reorient(double yaw, double speed, double sigma_pos_m = 5.0) {
     const Matrix3d C_gv = Yaw(yaw);
     for (auto& s : states_) {
       const Matrix4d T_gv = Se3Inverse(PoseFromBlock(s.pose));
@@ -291,7 +294,7 @@ class Filter {
       PoseToBlock(TvgFromVehicle(C_gv, antenna_g - C_gv * r_rv_inv_), s.pose);
     }
     states_.back().vel[0] = speed;
-    SetPrior(states_.front(), 0.2);
+    SetPrior(states_.front(), 0.2, sigma_pos_m);
     yaw_initialized_ = true;
   }
 
@@ -372,7 +375,7 @@ class Filter {
     const Matrix3d C_gv = PoseFromBlock(s.pose).topLeftCorner<3, 3>().transpose();
     const Vector3d v_g = C_gv * Vector3d(s.vel[0], s.vel[1], s.vel[2]);
     const double speed = v_g.head<2>().norm();
-    Reorient(std::atan2(v_g.y(), v_g.x()), speed);
+    // forwards first: Reorient's new prior takes the first state's velocity as its mean
     for (auto& st : states_) {
       const double omega_z = st.vel[5];
       const double nu = std::fabs(st.vel[0]);
@@ -380,6 +383,7 @@ class Filter {
       st.vel[0] = nu;
       st.vel[5] = omega_z;
     }
+    Reorient(std::atan2(v_g.y(), v_g.x()), speed, opt_.reinit_sigma_pos_m);
     reverse_s_ = 0.0;
     if (stats) ++stats->heading_reinit;
     SolveWindow();

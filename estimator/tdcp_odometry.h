@@ -75,6 +75,7 @@ struct TdcpOptions {
   // Heading re-initialisation: after this long driving backwards faster than start_speed_mps,
   // the window is turned half a turn and driven forwards (0 = reversing is allowed)
   double reverse_reinit_s = 2.0;
+  double reinit_sigma_pos_m = 0.05;  // position sigma of the window's prior after such a turn
   // Standstill: while the Doppler speed stays below zupt_speed_mps (0 = off), zero-velocity
   // and zero-motion factors with these sigmas hold the vehicle. Satellite-side errors of
   // ~1 mm/s in the double differences otherwise accumulate into the position of a parked

@@ -79,6 +79,7 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.Read("prescreen_cross_m", &o.prescreen_cross_m, 1e-3, 1e3);
     s.Read("gnc_steps", &o.gnc_steps, 0, 10);
     s.Read("reverse_reinit_s", &o.reverse_reinit_s, 0, 1e4);
+    s.Read("reinit_sigma_pos_m", &o.reinit_sigma_pos_m, 1e-4, 100);
     s.Finish();
   }
   root.Finish();
@@ -216,7 +217,7 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
         {"anchor_time_constant_s", t.anchor_time_constant_s}, {"cn0_ref_dbhz", t.cn0_ref_dbhz},
         {"prescreen_sigma", t.prescreen_sigma}, {"prescreen_along_m", t.prescreen_along_m},
         {"prescreen_cross_m", t.prescreen_cross_m}, {"gnc_steps", t.gnc_steps},
-        {"reverse_reinit_s", t.reverse_reinit_s},
+        {"reverse_reinit_s", t.reverse_reinit_s}, {"reinit_sigma_pos_m", t.reinit_sigma_pos_m},
         {"batch_iterations", t.batch_iterations}}}};
   j["timing"] = {{"total_s", timing.total_s},
                  {"read_s", timing.read_s},
