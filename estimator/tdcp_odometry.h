@@ -5,7 +5,7 @@
 // factors.h). Factors: TDCP double differences between consecutive epochs
 // (reference: the highest satellite of each system; satellites only while in
 // lock: the receiver's loss-of-lock flag and a between-satellite Doppler
-// prediction test reject slips), with a robust loss (DCS by default); the
+// prediction test reject slips), with a robust loss (Cauchy by default; DCS, Huber or none); the
 // nonholonomic constraint on every velocity; the WNOA motion prior between
 // consecutive states.
 //
@@ -43,7 +43,7 @@ namespace gvo::est {
 struct TdcpOptions {
   double window_s = 10.0;            // sliding window length
   double tdcp_sigma_m = 0.03;        // double-difference sigma
-  std::string robust = "dcs";        // dcs | cauchy | huber | none
+  std::string robust = "cauchy";     // dcs | cauchy | huber | none (Cauchy(2): the authors' later choice)
   double robust_k = 2.0;             // kernel width, in sigmas
   double elevation_mask_deg = 10.0;
   double slip_threshold_cyc = 0.8;   // between-satellite Doppler prediction test (cycles)

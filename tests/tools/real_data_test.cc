@@ -24,7 +24,7 @@ using gvo::testing::RealDataDir;
 // after the WNOA sign fix, the epoch screening, C/N0 weighting, heading re-initialisation
 // and 20 iterations.
 double UrbanNavThreshold(const std::string& method) {
-  if (method == "tdcp") return 7.4;      // measured 6.66 m (13.1 m before; 23.6 m with the sign fix alone)
+  if (method == "tdcp") return 5.2;      // measured 4.69 m with Cauchy(2) (DCS(2): 6.66 m; 13.1 m before; 23.6 m with the sign fix alone)
   if (method == "doppler") return 21.5;  // measured 19.2 m
   return 52.0;                           // spp: measured 47.4 m (rnx2rtkp GPS+BDS: 18.7 m on 140 of 485 epochs)
 }
