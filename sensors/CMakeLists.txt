@@ -7,5 +7,5 @@ gvo_add_library(gvo_gnss
     gnss/gps_time.cc gnss/wgs84.cc gnss/observation.cc gnss/ephemeris.cc
     gnss/ionosphere.cc gnss/troposphere.cc
     gnss/rinex.cc gnss/constellation.cc gnss/range_model.cc gnss/error_process.cc
-    gnss/occlusion.cc gnss/emulator.cc
+    gnss/occlusion.cc gnss/emulator.cc gnss/receiver_profile.cc
   DEPS gvo_common Eigen3::Eigen)

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <iterator>
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
+#include "sensors/gnss/receiver_profile.h"
 #include "tools/yaml_util.h"
 
 #ifndef GVO_SOURCE_DIR
@@ -153,7 +155,35 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
       else throw InputError(m.ErrorAt(e, m.Path("constellations"), "'" + v + "' is not one of: gps, galileo"));
     }
   }
+  {
+    std::string profile = "survey";
+    m.ReadEnum("receiver_profile", &profile, gnss::ReceiverProfileNames());
+    gnss::ApplyReceiverProfile(profile, &o);  // before the errors and tracking keys, which override it
+    s->receiver_profile = profile;
+  }
   ParseErrors(m.Map("errors"), &o);
+  {
+    StrictMap t = m.Map("tracking");
+    gnss::TrackingOptions& k = o.tracking;
+    t.Read("enabled", &k.enabled);
+    t.Read("fading_sigma_db", &k.fading_sigma_db, 0.0, 30.0);
+    t.Read("fading_period_min_s", &k.fading_period_min_s, 0.1, 86400.0);
+    t.Read("fading_period_max_s", &k.fading_period_max_s, 0.1, 86400.0);
+    t.Read("lock_loss_max_hz", &k.lock_loss_max_hz, 0.0, 100.0);
+    t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz, 0.0, 60.0);
+    t.Read("lock_loss_width_db", &k.lock_loss_width_db, 0.01, 20.0);
+    t.Read("reacquire_min_s", &k.reacquire_min_s, 0.0, 3600.0);
+    t.Read("reacquire_mean_s", &k.reacquire_mean_s, 0.0, 3600.0);
+    t.Read("half_cycle", &k.half_cycle);
+    t.Read("half_cycle_rate", &k.half_cycle_rate, 0.001, 1.0);
+    t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability, 0.0, 1.0);
+    t.Read("undetected_slip_rate", &k.undetected_slip_rate, 0.0, 1.0);
+    t.Read("adr_reset_rate", &k.adr_reset_rate, 0.0, 1.0);
+    t.Read("duty_cycle_off_share", &k.duty_cycle_off_share, 0.0, 0.99);
+    t.Read("clock_jumps_per_hour", &k.clock_jumps_per_hour, 0.0, 3600.0);
+    t.Read("clock_jump_max_s", &k.clock_jump_max_s, 0.0, 0.01);
+    t.Finish();
+  }
   {
     StrictMap occ = m.Map("occlusion");
     YAML::Node sectors = occ.Node("sectors");
@@ -190,7 +220,9 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
   }
   {
     StrictMap sm = m.Map("seeds");
-    for (const char* name : gnss::kStreamNames) {
+    std::vector<const char*> names(std::begin(gnss::kStreamNames), std::end(gnss::kStreamNames));
+    names.insert(names.end(), std::begin(gnss::kTrackingStreamNames), std::end(gnss::kTrackingStreamNames));
+    for (const char* name : names) {
       const bool given = sm.Has(name);
       uint64_t v = 0;
       sm.Read(name, &v);  // also lists the name among the expected keys

@@ -54,6 +54,7 @@ struct Scenario {
   gnss::GpsTime start = gnss::GpsTime::FromCalendar({2020, 12, 1, 14, 0, 0.0});
   std::string nav_file;        // RINEX navigation file; empty = the TLE constellation
   std::string tle_file;        // TLE subset; empty = the shipped 2020-12-01 set
+  std::string receiver_profile = "survey";  // gnss.receiver_profile (applied to emulator)
   gnss::EmulatorOptions emulator;
   std::vector<gnss::SkySector> sky_sectors;
   // truth

@@ -17,6 +17,8 @@ namespace gvo::gnss {
 const char* const kStreamNames[9] = {"receiver_clock", "orbit",     "satellite_clock",
                                      "troposphere",    "ionosphere", "multipath",
                                      "noise",          "cycle_slips", "ambiguity"};
+const char* const kTrackingStreamNames[7] = {"fading",     "loss_of_lock", "half_cycle", "undetected_slips",
+                                             "adr_resets", "duty_cycle",   "clock_jumps"};
 
 uint64_t StreamSeeds::Seed(const std::string& stream) const {
   auto it = overrides.find(stream);
@@ -28,6 +30,7 @@ void EmulatorOptions::DisableAllErrors() {
   for (ErrorSwitch* s : {&receiver_clock, &orbit, &satellite_clock, &troposphere, &ionosphere,
                          &multipath, &noise, &cycle_slips})
     s->enabled = false;
+  tracking.enabled = false;  // an exact receiver keeps its phase lock
 }
 
 namespace {
@@ -41,11 +44,33 @@ bool ScaleOk(const ErrorSwitch& s) { return s.scale >= 0.0 && s.scale <= 100.0; 
 
 }  // namespace
 
+bool TrackingOptions::IsValid(std::string* why) const {
+  auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+  return Check(in(fading_sigma_db, 0, 30), "tracking.fading_sigma_db must be in [0, 30]", why) &&
+         Check(fading_period_min_s > 0 && fading_period_min_s <= fading_period_max_s && fading_period_max_s <= 86400,
+               "tracking fading periods must satisfy 0 < min <= max <= 86400", why) &&
+         Check(in(lock_loss_max_hz, 0, 100), "tracking.lock_loss_max_hz must be in [0, 100]", why) &&
+         Check(in(lock_loss_cn0_dbhz, 0, 60), "tracking.lock_loss_cn0_dbhz must be in [0, 60]", why) &&
+         Check(lock_loss_width_db > 0 && lock_loss_width_db <= 20, "tracking.lock_loss_width_db must be in (0, 20]",
+               why) &&
+         Check(reacquire_min_s >= 0 && reacquire_mean_s >= reacquire_min_s && reacquire_mean_s <= 3600,
+               "tracking re-acquisition must satisfy 0 <= reacquire_min_s <= reacquire_mean_s <= 3600", why) &&
+         Check(half_cycle_rate > 0 && half_cycle_rate <= 1, "tracking.half_cycle_rate must be in (0, 1]", why) &&
+         Check(in(half_cycle_shift_probability, 0, 1), "tracking.half_cycle_shift_probability must be in [0, 1]", why) &&
+         Check(in(undetected_slip_rate, 0, 1), "tracking.undetected_slip_rate must be in [0, 1]", why) &&
+         Check(in(adr_reset_rate, 0, 1), "tracking.adr_reset_rate must be in [0, 1]", why) &&
+         Check(duty_cycle_off_share >= 0 && duty_cycle_off_share < 1, "tracking.duty_cycle_off_share must be in [0, 1)",
+               why) &&
+         Check(in(clock_jumps_per_hour, 0, 3600), "tracking.clock_jumps_per_hour must be in [0, 3600]", why) &&
+         Check(in(clock_jump_max_s, 0, 1e-2), "tracking.clock_jump_max_s must be in [0, 0.01]", why);
+}
+
 bool EmulatorOptions::IsValid(std::string* why) const {
   for (const ErrorSwitch* s : {&receiver_clock, &orbit, &satellite_clock, &troposphere, &ionosphere,
                                &multipath, &noise, &cycle_slips})
     if (!ScaleOk(*s)) return Check(false, "every error scale must be in [0, 100]", why);
   if (!clock.IsValid(why)) return false;
+  if (!tracking.IsValid(why)) return false;
   return Check(interval_s >= 0.05 && interval_s <= 60.0, "interval_s must be in [0.05, 60]", why) &&
          Check(elevation_mask_deg >= -5.0 && elevation_mask_deg <= 60.0,
                "elevation_mask_deg must be in [-5, 60]", why) &&
@@ -101,7 +126,21 @@ struct SatChannel {
   Rng noise, slips, ambiguity;
   bool tracking = false;
   int64_t ambiguity_cyc = 0;
+  // the tracking model (TrackingOptions; unused when it is off)
+  SmoothProcess fading;
+  Rng loss_of_lock, half_cycle, undetected_slips, adr_resets;
+  bool phase_lock = false;
+  double reacquire_at_s = 0.0;   // t_rel at which a lost phase lock returns
+  bool half_pending = false;     // the half-cycle ambiguity is not resolved yet (LLI bit 1)
+  double half_offset_cyc = 0.0;  // 0 or 0.5 while pending
+  bool phase_gap = false;        // the phase was missing (duty cycling): the next one restarts
 };
+
+// A non-zero random integer number of cycles (an ambiguity jump).
+int64_t JumpCycles(Rng* rng, double u_sign, int64_t max_cycles) {
+  const int64_t j = rng->UniformInt(1, max_cycles);
+  return u_sign < 0.5 ? -j : j;
+}
 
 const KeplerEphemeris* SelectEph(const SatChannel& ch, const GpsTime& t) {
   const double max_dt = ch.sat.sys == System::kGalileo ? 10800.0 : 7201.0;
@@ -164,7 +203,20 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
     ch.noise = Rng(DeriveSeed(opt.seeds.Seed("noise"), idx));
     ch.slips = Rng(DeriveSeed(opt.seeds.Seed("cycle_slips"), idx));
     ch.ambiguity = Rng(DeriveSeed(opt.seeds.Seed("ambiguity"), idx));
+    if (opt.tracking.enabled) {
+      Rng fading_rng(DeriveSeed(opt.seeds.Seed("fading"), idx));
+      ch.fading = SmoothProcess(&fading_rng, opt.tracking.fading_sigma_db, opt.tracking.fading_period_min_s,
+                                opt.tracking.fading_period_max_s);
+      ch.loss_of_lock = Rng(DeriveSeed(opt.seeds.Seed("loss_of_lock"), idx));
+      ch.half_cycle = Rng(DeriveSeed(opt.seeds.Seed("half_cycle"), idx));
+      ch.undetected_slips = Rng(DeriveSeed(opt.seeds.Seed("undetected_slips"), idx));
+      ch.adr_resets = Rng(DeriveSeed(opt.seeds.Seed("adr_resets"), idx));
+    }
   }
+  const TrackingOptions& tk = opt.tracking;
+  Rng duty_rng(opt.seeds.Seed("duty_cycle"));
+  Rng clock_jump_rng(opt.seeds.Seed("clock_jumps"));
+  double clock_jump_s = 0.0;
   Rng tropo_rng(opt.seeds.Seed("troposphere"));
   const SmoothProcess tropo_wet(&tropo_rng, opt.tropo_wet_residual_sigma_m, 3600.0, 21600.0);
   Rng iono_rng(opt.seeds.Seed("ionosphere"));
@@ -206,8 +258,16 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
 
   for (long k = 0; k < n_epochs; ++k) {
     if (k > 0) rx_clock.Step(opt.interval_s);
+    // the tracking model's receiver-wide draws: a fixed number per epoch, so
+    // each stream's samples do not depend on the other sources
+    bool duty_off = false;
+    if (tk.enabled) {
+      const double u_jump = clock_jump_rng.Uniform(), size = clock_jump_rng.Uniform(-1.0, 1.0);
+      if (k > 0 && u_jump < tk.clock_jumps_per_hour * opt.interval_s / 3600.0) clock_jump_s += tk.clock_jump_max_s * size;
+      duty_off = duty_rng.Uniform() < tk.duty_cycle_off_share;
+    }
     const GpsTime T = start + k * opt.interval_s;  // receiver tag
-    const double bias = f_clock * rx_clock.bias_s();
+    const double bias = f_clock * rx_clock.bias_s() + clock_jump_s;
     const double drift = f_clock * rx_clock.drift();
     const GpsTime t = T - bias;  // true reception time
     const double t_rel = t - start;
@@ -292,6 +352,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
     truth.t_rx_true = t;
     truth.clock_bias_s = bias;
     truth.clock_drift = drift;
+    truth.clock_jump_s = clock_jump_s;
     truth.r_antenna_ecef = r_rx;
     for (Candidate& cd : cands) {
       SatChannel& ch = *cd.ch;
@@ -378,8 +439,19 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       }
 
       // signal strength and thermal noise
+      // survey: the legacy shape, horizon + (zenith - horizon) sqrt(sin el).
+      // Tracking model: linear in sin el, the first-order shape of a patch
+      // antenna's gain pattern (a right-hand circularly polarised patch loses
+      // about 10 to 15 dB from zenith to the horizon; e.g. the patch pattern
+      // of Kaplan and Hegarty, "Understanding GPS/GNSS", 3rd ed., antenna
+      // chapter), plus a fading process for shadowing by what the scene does
+      // not model (trees, vehicles, diffraction at building edges). A line of
+      // sight that the scene blocks is not tracked at all (as before).
       const double cn0_nominal =
-          opt.cn0_horizon_dbhz + (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * std::sqrt(std::max(0.0, std::sin(el)));
+          tk.enabled ? opt.cn0_zenith_dbhz - (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * (1.0 - std::sin(el)) +
+                           ch.fading.Value(t_rel)
+                     : opt.cn0_horizon_dbhz + (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) *
+                                                  std::sqrt(std::max(0.0, std::sin(el)));
       const double cn0 = cn0_nominal + fn * opt.cn0_sigma_db * ch.noise.Normal();
       const double cn0_ratio = DbToRatio(cn0);
       const double T_int = opt.integration_time_s, d = opt.correlator_spacing_chips;
@@ -399,6 +471,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
 
       // lock: a new lock draws a fresh ambiguity; a slip adds a whole number of cycles
       bool lli = false;
+      const bool new_lock = !ch.tracking;
       if (!ch.tracking) {
         ch.tracking = true;
         ch.ambiguity_cyc = ch.ambiguity.UniformInt(-2000000, 2000000);
@@ -412,6 +485,63 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
           lli = true;
         }
       }
+      // the tracking model: phase lock, half cycles, undetected slips, ADR resets, duty cycling
+      bool phase_valid = true, half_flag = false, undetected = false;
+      if (tk.enabled) {
+        // fixed draws per satellite-epoch and stream
+        const double u_loss = ch.loss_of_lock.Uniform(), u_delay = ch.loss_of_lock.Uniform();
+        const double u_jsign = ch.loss_of_lock.Uniform();
+        const int64_t reacq_jump = JumpCycles(&ch.loss_of_lock, u_jsign, 1000);
+        const double u_half_clear = ch.half_cycle.Uniform(), u_half_shift = ch.half_cycle.Uniform();
+        const double u_us = ch.undetected_slips.Uniform(), u_us_sign = ch.undetected_slips.Uniform();
+        const int64_t us_jump = JumpCycles(&ch.undetected_slips, u_us_sign, 20);
+        const double u_adr = ch.adr_resets.Uniform(), u_adr_sign = ch.adr_resets.Uniform();
+        const int64_t adr_jump = JumpCycles(&ch.adr_resets, u_adr_sign, 100000);
+        bool restart = false;  // a new phase arc starts at this epoch
+        if (new_lock) {
+          ch.phase_lock = true;
+          ch.phase_gap = false;
+          restart = true;
+        } else if (ch.phase_lock) {
+          const double hazard = tk.lock_loss_max_hz / (1.0 + std::exp((cn0 - tk.lock_loss_cn0_dbhz) / tk.lock_loss_width_db));
+          if (u_loss < 1.0 - std::exp(-hazard * opt.interval_s)) {
+            ch.phase_lock = false;
+            // the delay, from the loss (taken at this epoch): min + exponential
+            ch.reacquire_at_s = t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
+          }
+        } else if (t_rel >= ch.reacquire_at_s - 1e-9) {
+          ch.phase_lock = true;
+          ch.ambiguity_cyc += reacq_jump;
+          restart = true;
+        }
+        if (ch.phase_lock && !restart && u_adr < tk.adr_reset_rate) {
+          ch.ambiguity_cyc += adr_jump;
+          restart = true;
+        }
+        if (ch.phase_lock && duty_off) {
+          ch.phase_gap = true;
+        } else if (ch.phase_lock && ch.phase_gap) {
+          ch.phase_gap = false;
+          if (!restart) ch.ambiguity_cyc += adr_jump;
+          restart = true;
+        }
+        phase_valid = ch.phase_lock && !duty_off;
+        if (phase_valid && !restart && u_us < tk.undetected_slip_rate) {
+          ch.ambiguity_cyc += us_jump;
+          undetected = true;
+        }
+        // the half-cycle ambiguity: pending from a restart until resolved
+        if (restart) {
+          lli = true;
+          ch.half_pending = tk.half_cycle;
+          ch.half_offset_cyc = tk.half_cycle && u_half_shift < tk.half_cycle_shift_probability ? 0.5 : 0.0;
+        } else if (ch.half_pending && phase_valid && u_half_clear < tk.half_cycle_rate) {
+          ch.half_pending = false;
+          ch.half_offset_cyc = 0.0;
+        }
+        half_flag = ch.half_pending;
+        if (!phase_valid) lli = false;
+      }
 
       const double clock_term = c * (bias - rs.sat.clock_s);
       const double rho_dot = rs.RangeRate(v_rx);
@@ -422,10 +552,11 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       s.pseudorange_m = rs.range_m + clock_term + tropo + iono + mp_code + n_code;
       s.phase_cyc = (rs.range_m + clock_term + tropo - iono + mp_ph + n_phase) / lambda +
                     static_cast<double>(ch.ambiguity_cyc);
+      if (tk.enabled) s.phase_cyc = phase_valid ? s.phase_cyc + ch.half_offset_cyc : kNaN;
       const double phase_rate = rho_dot + c * (drift - rs.sat.clock_drift_sps) + tropo_rate - iono_rate + mp_rate;
       s.doppler_hz = -phase_rate / lambda + n_dopp;
       s.cn0_dbhz = cn0;
-      s.phase_lli = lli ? kLliSlip : 0;
+      s.phase_lli = (lli ? kLliSlip : 0) | (phase_valid && half_flag ? kLliHalfCycle : 0);
       so.signals.push_back(s);
       epoch.sats.push_back(std::move(so));
 
@@ -443,7 +574,11 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       st.noise_code_m = n_code;
       st.noise_phase_m = n_phase;
       st.ambiguity_cyc = ch.ambiguity_cyc;
+      st.half_cycle_offset_cyc = phase_valid ? ch.half_offset_cyc : 0.0;
       st.slip = lli;
+      st.phase_valid = phase_valid;
+      st.undetected_slip = undetected;
+      st.cn0_dbhz = cn0;
       truth.sats.push_back(st);
     }
     out.obs.epochs.push_back(std::move(epoch));

@@ -52,6 +52,58 @@ struct Dropout {
 
 // The names of the random streams, in the order the emulator documents them.
 extern const char* const kStreamNames[9];
+// The streams of the tracking model (TrackingOptions), one per noise source.
+// They are kept apart from kStreamNames so that a run without the tracking
+// model (the survey profile) lists and draws exactly what it did before.
+extern const char* const kTrackingStreamNames[7];
+
+// The phase tracking model of the receiver profiles (receiver_profile.h).
+// Off (enabled = false, the survey profile): the legacy model, where the
+// phase is present whenever the code is. On:
+// - C/N0 = cn0_zenith - (cn0_zenith - cn0_horizon) (1 - sin el) + fading
+//   (a smooth process in dB for shadowing by unmodelled obstacles) + the
+//   C/N0 noise of EmulatorOptions.
+// - Phase lock is lost at a hazard that rises as C/N0 falls,
+//   lock_loss_max_hz / (1 + exp((C/N0 - lock_loss_cn0_dbhz) / lock_loss_width_db)),
+//   so the probability per epoch is 1 - exp(-hazard dt). The phase is then
+//   missing until re-acquisition after reacquire_min_s + an exponential
+//   delay of mean reacquire_mean_s - reacquire_min_s. On re-acquisition the
+//   LLI bit 0 is set and the ambiguity jumps by a random integer. Code and
+//   Doppler stay available while the phase is lost.
+// - Half-cycle ambiguity (half_cycle): from every (re-)acquisition the LLI
+//   bit 1 is set until the ambiguity is resolved, with probability
+//   half_cycle_rate per later epoch (so for 1 / half_cycle_rate epochs on
+//   average). With probability half_cycle_shift_probability the flagged
+//   epochs carry a phase offset of exactly half a cycle, which is removed
+//   when the flag clears.
+// - Undetected slips: an integer jump with no LLI, undetected_slip_rate per
+//   satellite-epoch in lock.
+// - Phone receivers: the accumulated delta range resets (LLI bit 0, a new
+//   ambiguity) with probability adr_reset_rate per satellite-epoch;
+//   duty cycling removes the phase of every satellite on a share
+//   duty_cycle_off_share of the epochs (the next phase carries LLI bit 0 and
+//   a new ambiguity); the receiver clock jumps by a uniform amount in
+//   +-clock_jump_max_s at clock_jumps_per_hour, in code and phase alike.
+struct TrackingOptions {
+  bool enabled = false;
+  double fading_sigma_db = 0.0;       // RMS of the C/N0 fading process, dB
+  double fading_period_min_s = 2.0;   // its band, s
+  double fading_period_max_s = 60.0;
+  double lock_loss_max_hz = 1.0;      // hazard of losing phase lock at very low C/N0, 1/s
+  double lock_loss_cn0_dbhz = 22.0;   // C/N0 at half that hazard
+  double lock_loss_width_db = 2.0;    // logistic width, dB
+  double reacquire_min_s = 1.0;       // phase re-acquisition delay: minimum
+  double reacquire_mean_s = 3.0;      // and mean (>= minimum), s
+  bool half_cycle = false;            // model the half-cycle ambiguity (LLI bit 1)
+  double half_cycle_rate = 0.25;      // per epoch probability that it is resolved, (0, 1]
+  double half_cycle_shift_probability = 0.5;  // share of flagged spans off by half a cycle
+  double undetected_slip_rate = 0.0;  // per satellite-epoch in lock
+  double adr_reset_rate = 0.0;        // per satellite-epoch in lock
+  double duty_cycle_off_share = 0.0;  // share of epochs with no phase at all, [0, 1)
+  double clock_jumps_per_hour = 0.0;  // receiver clock discontinuities
+  double clock_jump_max_s = 1e-3;     // their size: uniform in +-this, s
+  bool IsValid(std::string* why) const;
+};
 
 struct StreamSeeds {
   uint64_t base = 1;                          // the scenario seed
@@ -109,6 +161,8 @@ struct EmulatorOptions {
   double weak_cn0_dbhz = 33.0;        // below this the slip rate is 10x
   double min_cn0_dbhz = 25.0;         // below this the receiver loses the signal
 
+  TrackingOptions tracking;           // the profiles' phase tracking model (off: survey)
+
   std::vector<Dropout> dropouts;
   StreamSeeds seeds;
 
@@ -130,12 +184,17 @@ struct SatTruth {
   double mp_code_m = 0.0, mp_phase_m = 0.0;
   double noise_code_m = 0.0, noise_phase_m = 0.0;
   int64_t ambiguity_cyc = 0;
-  bool slip = false;
+  double half_cycle_offset_cyc = 0.0;  // 0.5 while an unresolved half-cycle offset is in the phase
+  bool slip = false;                   // LLI bit 0 set
+  bool phase_valid = true;             // a phase was reported (tracking model: in lock)
+  bool undetected_slip = false;        // an integer jump with no LLI at this epoch
+  double cn0_dbhz = 0.0;
 };
 
 struct EpochTruth {
   GpsTime t_rx_true;           // true reception time (receiver tag minus clock bias)
-  double clock_bias_s = 0.0, clock_drift = 0.0;
+  double clock_bias_s = 0.0, clock_drift = 0.0;  // bias includes clock_jump_s
+  double clock_jump_s = 0.0;   // the sum of the tracking model's clock jumps so far
   Eigen::Vector3d r_antenna_ecef = Eigen::Vector3d::Zero();
   std::vector<SatTruth> sats;
 };

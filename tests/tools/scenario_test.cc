@@ -338,6 +338,7 @@ TEST(Scenario, DocsListEveryKeyTheParserKnows) {
                                    "gnss: {occlusion: {sectors: [{zz_unknown: 1}]}}",
                                    "gnss: {dropouts: [{zz_unknown: 1}]}",
                                    "gnss: {seeds: {zz_unknown: 1}}",
+                                   "gnss: {tracking: {zz_unknown: 1}}",
                                    "world: {terrain: {zz_unknown: 1}}",
                                    "world: {patches: [{min_m: [0, 0], max_m: [1, 1], zz_unknown: 1}]}",
                                    "world: {buildings: [{centre_m: [0, 0], size_m: [1, 1, 1], zz_unknown: 1}]}",
@@ -408,8 +409,8 @@ TEST(ScenarioErrors, UnknownKeysNameTheFileLinePathAndTheExpectedKeys) {
                "cycle_slips"});
   // keys absent from the file are still listed
   ExpectError("gnss:\n  interval: 1\n", "test.yaml:2: gnss.interval: unknown key",
-              {"start, nav_file, tle_file, interval_s, elevation_mask_deg, constellations, errors, occlusion, "
-               "dropouts, seeds"});
+              {"start, nav_file, tle_file, interval_s, elevation_mask_deg, constellations, receiver_profile, errors, "
+               "tracking, occlusion, dropouts, seeds"});
   ExpectError("path:\n  speed: 1\n", "test.yaml:2: path.speed: unknown key",
               {"type, waypoints, speed_mps, accel_mps2, turn_radius_m, start_wait_s, end_wait_s, duration_s, "
                "heading_deg, poses_file"});
@@ -504,6 +505,35 @@ TEST(ScenarioErrors, BadDropouts) {
   ExpectError("gnss:\n  dropouts:\n    - {start_s: -1}\n", "test.yaml:3: gnss.dropouts[0].start_s: value -1 is out of range [0, 86400]");
   ExpectError("gnss:\n  dropouts:\n    - {start: 1}\n", "test.yaml:3: gnss.dropouts[0].start: unknown key", {"start_s, duration_s, keep"});
   ExpectError("gnss: {dropouts: {start_s: 1}}\n", "test.yaml:1: gnss.dropouts: expected a list of dropouts");
+}
+
+TEST(ScenarioErrors, UnknownReceiverProfileNamesTheKeyAndTheChoices) {
+  ExpectError("seed: 3\ngnss:\n  receiver_profile: m8t\n", "test.yaml:3: gnss.receiver_profile: ",
+              {"'m8t' is not one of: survey, ublox, phone"});
+  ExpectError("gnss:\n  tracking: {half_cycle_rate: 0}\n", "test.yaml:2: gnss.tracking.half_cycle_rate: ",
+              {"out of range"});
+}
+
+TEST(Scenario, ReceiverProfilesSetDefaultsThatKeysOverride) {
+  const Scenario d = Parse("gnss: {receiver_profile: survey}\n");
+  EXPECT_EQ(d.receiver_profile, "survey");
+  EXPECT_FALSE(d.emulator.tracking.enabled);
+  EXPECT_EQ(d.emulator.cn0_zenith_dbhz, gnss::EmulatorOptions().cn0_zenith_dbhz);
+  const Scenario u = Parse("gnss: {receiver_profile: ublox, tracking: {half_cycle_rate: 0.3}}\n");
+  EXPECT_EQ(u.receiver_profile, "ublox");
+  EXPECT_TRUE(u.emulator.tracking.enabled);
+  EXPECT_TRUE(u.emulator.tracking.half_cycle);
+  EXPECT_EQ(u.emulator.tracking.half_cycle_rate, 0.3);
+  EXPECT_EQ(u.emulator.cn0_zenith_dbhz, 37.0);  // from the profile
+  const Scenario p = Parse("gnss:\n  receiver_profile: phone\n  errors: {noise: {cn0_zenith_dbhz: 40}}\n"
+                           "  seeds: {clock_jumps: 5}\n");
+  EXPECT_GT(p.emulator.tracking.adr_reset_rate, 0.0);
+  EXPECT_EQ(p.emulator.cn0_zenith_dbhz, 40.0);
+  EXPECT_EQ(p.emulator.seeds.overrides.at("clock_jumps"), 5u);
+  // all_enabled: false gives an exact receiver, tracking model included, unless it is switched back on
+  EXPECT_FALSE(Parse("gnss: {receiver_profile: ublox, errors: {all_enabled: false}}\n").emulator.tracking.enabled);
+  EXPECT_TRUE(Parse("gnss: {receiver_profile: ublox, errors: {all_enabled: false}, tracking: {enabled: true}}\n")
+                  .emulator.tracking.enabled);
 }
 
 TEST(ScenarioErrors, BadSeedOverrides) {

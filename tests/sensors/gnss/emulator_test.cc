@@ -9,6 +9,8 @@
 
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/range_model.h"
+#include "sensors/gnss/receiver_profile.h"
+#include "sensors/gnss/rinex.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
 
@@ -334,6 +336,246 @@ TEST_F(EmulatorTest, WallReflectionAddsABoundedSecondRay) {
   std::printf("wall ray: largest phase error %.2f mm (bound %.2f mm); Doppler vs phase rate mismatch %.4f cycles/s "
               "(no wall %.4f)\n", 1e3 * largest, 1e3 * bound, m_on, m_none);
   EXPECT_LT(m_on, m_none + 0.002);
+}
+
+// ---- the tracking model of the receiver profiles ----
+
+// An exact receiver with only the tracking model on, at a constant C/N0.
+EmulatorOptions ExactTracking(double cn0_dbhz) {
+  EmulatorOptions o;
+  o.DisableAllErrors();
+  o.cn0_zenith_dbhz = o.cn0_horizon_dbhz = cn0_dbhz;
+  o.elevation_mask_deg = 5.0;
+  o.tracking.enabled = true;
+  o.tracking.lock_loss_max_hz = 0.0;
+  return o;
+}
+
+// Phase arcs: runs of valid phases of one satellite, started by LLI bit 0,
+// ended by a missing phase while the code is still there (arcs cut by the
+// satellite leaving or by the end of the run are not counted).
+std::vector<int> ClosedArcs(const EmulatorOutput& out) {
+  std::map<SatId, int> open;
+  std::vector<int> arcs;
+  for (const auto& ep : out.obs.epochs) {
+    std::map<SatId, int> next;
+    for (const auto& so : ep.sats) {
+      const SignalObs& s = L1(so);
+      auto it = open.find(so.sat);
+      const bool valid = std::isfinite(s.phase_cyc);
+      if (!valid) {
+        if (it != open.end() && it->second > 0) arcs.push_back(it->second);
+        next[so.sat] = 0;
+        continue;
+      }
+      if (s.phase_lli & kLliSlip) {
+        if (it != open.end() && it->second > 0) arcs.push_back(it->second);
+        next[so.sat] = 1;
+      } else {
+        next[so.sat] = it != open.end() && it->second > 0 ? it->second + 1 : -1000000;  // no start seen
+      }
+    }
+    open = next;
+  }
+  std::vector<int> closed;
+  for (int a : arcs)
+    if (a > 0) closed.push_back(a);
+  return closed;
+}
+
+double Mean(const std::vector<int>& v) {
+  double s = 0;
+  for (int x : v) s += x;
+  return v.empty() ? 0.0 : s / v.size();
+}
+
+TEST_F(EmulatorTest, LogisticLossOfLockGivesAGeometricArcLength) {
+  // At a constant C/N0 the loss hazard h = max / (1 + exp((C/N0 - c50) / w))
+  // is constant, so an epoch in lock (after the first) loses lock with
+  // p = 1 - exp(-h dt): the arc length is geometric with mean 1 / p.
+  EmulatorOptions o = ExactTracking(30.0);
+  o.tracking.lock_loss_max_hz = 0.6;
+  o.tracking.lock_loss_cn0_dbhz = 31.0;
+  o.tracking.lock_loss_width_db = 2.0;
+  o.tracking.reacquire_min_s = o.tracking.reacquire_mean_s = 1.0;  // back at the next epoch
+  const double h = 0.6 / (1.0 + std::exp((30.0 - 31.0) / 2.0));
+  const double p = 1.0 - std::exp(-h);
+  const EmulatorOutput out = Run(o, 3600.0);
+  const std::vector<int> arcs = ClosedArcs(out);
+  ASSERT_GT(arcs.size(), 3000u);
+  // the standard error of the mean is sqrt(1 - p) / p / sqrt(n), under 1.5 %
+  EXPECT_NEAR(Mean(arcs), 1.0 / p, 0.05 / p) << arcs.size() << " arcs";
+  // code and Doppler stay while the phase is lost; the phase is missing on
+  // exactly one epoch per loss (re-acquisition after 1 s)
+  size_t missing = 0, total = 0;
+  for (const auto& ep : out.obs.epochs)
+    for (const auto& so : ep.sats) {
+      ++total;
+      EXPECT_TRUE(std::isfinite(L1(so).pseudorange_m));
+      EXPECT_TRUE(std::isfinite(L1(so).doppler_hz));
+      if (!std::isfinite(L1(so).phase_cyc)) ++missing;
+    }
+  // share missing = 1 / (mean arc + 1)
+  EXPECT_NEAR(static_cast<double>(missing) / total, p / (1.0 + p), 0.01);
+}
+
+TEST_F(EmulatorTest, ReacquisitionDelayIsTheMinimumPlusAnExponential) {
+  EmulatorOptions o = ExactTracking(20.0);
+  o.tracking.lock_loss_max_hz = 100.0;  // lost at once after every re-acquisition
+  o.tracking.lock_loss_cn0_dbhz = 40.0;
+  o.tracking.reacquire_min_s = 2.0;
+  o.tracking.reacquire_mean_s = 5.0;
+  const EmulatorOutput out = Run(o, 3600.0);
+  // gaps of missing phase: delay d = 2 + Exp(3) s from the loss epoch; the
+  // phase returns at the first epoch at or after it, so a gap lasts ceil(d)
+  // epochs: E = 2 + E[ceil(Exp(3))] = 2 + 1 / (1 - exp(-1/3))
+  std::map<SatId, int> run;
+  std::vector<int> gaps;
+  for (const auto& ep : out.obs.epochs)
+    for (const auto& so : ep.sats) {
+      int& r = run[so.sat];
+      if (!std::isfinite(L1(so).phase_cyc)) {
+        if (r >= 0) ++r;
+      } else {
+        if (r > 0) gaps.push_back(r);
+        r = 0;
+      }
+    }
+  ASSERT_GT(gaps.size(), 2000u);
+  EXPECT_NEAR(Mean(gaps), 2.0 + 1.0 / (1.0 - std::exp(-1.0 / 3.0)), 0.15);
+}
+
+TEST_F(EmulatorTest, HalfCycleFlagAndShiftOfExactlyHalfALambda) {
+  EmulatorOptions o = ExactTracking(40.0);
+  o.tracking.half_cycle = true;
+  o.tracking.half_cycle_rate = 0.25;
+  o.tracking.half_cycle_shift_probability = 1.0;  // every flagged span is off by half a cycle
+  const MovingAntenna ant(t0_, 1.0);
+  const EmulatorOutput out = Run(o, 600.0);
+  std::map<SatId, int> flagged;
+  std::map<SatId, bool> cleared;
+  int shifts = 0;
+  for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
+    const auto& ep = out.obs.epochs[k];
+    for (size_t i = 0; i < ep.sats.size(); ++i) {
+      const SignalObs& s = L1(ep.sats[i]);
+      const SatTruth& tr = out.truth[k].sats[i];
+      const auto* eph = nav_.Find(ep.sats[i].sat, ep.t);
+      const RangeSolution rs = SolveRange(*eph, ant.PositionEcef(ep.t), ep.t);
+      const double expected = rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s;
+      const double offset_m = (s.phase_cyc - tr.ambiguity_cyc) * kLambdaL1_m - expected;
+      const bool flag = (s.phase_lli & kLliHalfCycle) != 0;
+      if (flag) {
+        EXPECT_FALSE(cleared[ep.sats[i].sat]) << "the flag is only set from the (re-)acquisition on";
+        ++flagged[ep.sats[i].sat];
+        EXPECT_NEAR(offset_m, 0.5 * kLambdaL1_m, 1e-5);
+        EXPECT_EQ(tr.half_cycle_offset_cyc, 0.5);
+      } else {
+        if (!cleared[ep.sats[i].sat]) ++shifts;
+        cleared[ep.sats[i].sat] = true;
+        EXPECT_NEAR(offset_m, 0.0, 1e-5);
+      }
+    }
+  }
+  EXPECT_GT(shifts, 4);
+  // flagged epochs per satellite: geometric with mean 1 / rate
+  double sum = 0;
+  for (const auto& [sat, n] : flagged) sum += n;
+  EXPECT_NEAR(sum / flagged.size(), 4.0, 2.5);
+}
+
+TEST_F(EmulatorTest, AdrResetsAndDutyCyclingGiveTheConfiguredArcsAndGaps) {
+  {
+    // resets only: after the first epoch each epoch resets with rate r, mean arc 1 / r
+    EmulatorOptions o = ExactTracking(40.0);
+    o.tracking.adr_reset_rate = 0.4;
+    const std::vector<int> arcs = ClosedArcs(Run(o, 3600.0));
+    ASSERT_GT(arcs.size(), 8000u);
+    EXPECT_NEAR(Mean(arcs), 2.5, 0.08);
+  }
+  {
+    // duty cycling only: phase missing on the share s of the epochs, every
+    // satellite together, and the next phase restarts (LLI bit 0)
+    EmulatorOptions o = ExactTracking(40.0);
+    o.tracking.duty_cycle_off_share = 0.3;
+    const EmulatorOutput out = Run(o, 3600.0);
+    size_t off = 0;
+    std::map<SatId, bool> was_off;
+    for (const auto& ep : out.obs.epochs) {
+      size_t missing = 0;
+      for (const auto& so : ep.sats) {
+        const bool miss = !std::isfinite(L1(so).phase_cyc);
+        missing += miss;
+        if (!miss && was_off[so.sat]) EXPECT_TRUE(L1(so).phase_lli & kLliSlip);
+        was_off[so.sat] = miss;
+      }
+      EXPECT_TRUE(missing == 0 || missing == ep.sats.size());
+      off += missing > 0;
+    }
+    EXPECT_NEAR(static_cast<double>(off) / out.obs.epochs.size(), 0.3, 0.03);
+  }
+}
+
+TEST_F(EmulatorTest, ClockJumpsEnterCodeAndPhaseAlike) {
+  EmulatorOptions o = ExactTracking(40.0);
+  o.tracking.clock_jumps_per_hour = 360.0;  // one every 10 s
+  o.tracking.clock_jump_max_s = 1e-3;
+  const EmulatorOutput out = Run(o, 600.0);
+  int jumps = 0;
+  std::map<SatId, double> cmc0;
+  for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
+    const auto& tr = out.truth[k];
+    EXPECT_EQ(tr.clock_bias_s, tr.clock_jump_s);  // the receiver clock model is off
+    EXPECT_LE(std::fabs(tr.clock_jump_s - (k ? out.truth[k - 1].clock_jump_s : 0.0)), 1e-3);
+    if (k > 0 && tr.clock_jump_s != out.truth[k - 1].clock_jump_s) ++jumps;
+    for (const auto& so : out.obs.epochs[k].sats) {
+      // code minus carrier stays constant across the jumps (no LLI: the phase is continuous)
+      const double cmc = L1(so).pseudorange_m - L1(so).phase_cyc * kLambdaL1_m;
+      auto it = cmc0.find(so.sat);
+      if (it == cmc0.end()) cmc0[so.sat] = cmc;
+      else EXPECT_NEAR(cmc, it->second, 1e-3);
+    }
+  }
+  EXPECT_GT(jumps, 30);
+  EXPECT_LT(jumps, 95);
+}
+
+TEST_F(EmulatorTest, ProfilesAreDeterministicAndTheirStreamsIndependent) {
+  for (const std::string& name : ReceiverProfileNames()) {
+    SCOPED_TRACE(name);
+    EmulatorOptions o;
+    ASSERT_TRUE(ApplyReceiverProfile(name, &o));
+    std::string why;
+    ASSERT_TRUE(o.IsValid(&why)) << why;
+    EXPECT_EQ(FormatRinexObs(Run(o, 300.0).obs), FormatRinexObs(Run(o, 300.0).obs));
+  }
+  // survey is the defaults, byte for byte
+  EmulatorOptions survey;
+  ASSERT_TRUE(ApplyReceiverProfile("survey", &survey));
+  EXPECT_EQ(FormatRinexObs(Run(survey, 120.0).obs), FormatRinexObs(Run(EmulatorOptions(), 120.0).obs));
+  EmulatorOptions bad;
+  EXPECT_FALSE(ApplyReceiverProfile("m8t", &bad));
+  // another half-cycle seed moves only the half-cycle flags and offsets
+  EmulatorOptions a;
+  ApplyReceiverProfile("ublox", &a);
+  EmulatorOptions b = a;
+  b.seeds.overrides["half_cycle"] = 77;
+  const EmulatorOutput x = Run(a, 300.0), y = Run(b, 300.0);
+  ASSERT_EQ(x.obs.epochs.size(), y.obs.epochs.size());
+  bool flags_differ = false;
+  for (size_t k = 0; k < x.obs.epochs.size(); ++k) {
+    ASSERT_EQ(x.obs.epochs[k].sats.size(), y.obs.epochs[k].sats.size());
+    for (size_t i = 0; i < x.obs.epochs[k].sats.size(); ++i) {
+      const SignalObs &p = L1(x.obs.epochs[k].sats[i]), &q = L1(y.obs.epochs[k].sats[i]);
+      EXPECT_EQ(p.pseudorange_m, q.pseudorange_m);
+      EXPECT_EQ(p.cn0_dbhz, q.cn0_dbhz);
+      EXPECT_EQ(std::isfinite(p.phase_cyc), std::isfinite(q.phase_cyc));
+      EXPECT_EQ(p.phase_lli & kLliSlip, q.phase_lli & kLliSlip);
+      EXPECT_EQ(x.truth[k].sats[i].ambiguity_cyc, y.truth[k].sats[i].ambiguity_cyc);
+      flags_differ |= (p.phase_lli & kLliHalfCycle) != (q.phase_lli & kLliHalfCycle);
+    }
+  }
+  EXPECT_TRUE(flags_differ);
 }
 
 TEST(EmulatorOptions, Validation) {
