@@ -3,7 +3,6 @@
 // CLI's exit statuses with no partial output.
 #include "tools/gnss_stats.h"
 
-#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdio>
@@ -20,6 +19,7 @@
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
 #include "tests/testing/scratch.h"
+#include "tests/testing/run_gvo.h"
 
 namespace gvo::tools {
 namespace {
@@ -291,23 +291,9 @@ TEST_F(GnssStatsRealTest, UrbanNavCanyonDrive) {
 
 // ---------------------------------------------------------------- the CLI
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
+using Result = gvo::testing::GvoResult;
 
-Result Gvo(const std::string& args) {
-  const std::string cmd = std::string(GVO_BINARY_DIR) + "/bin/gvo gnss-stats " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+Result Gvo(const std::string& args) { return gvo::testing::RunGvo("gnss-stats " + args); }
 
 class GnssStatsCliTest : public testing::ScratchDirTest {
  protected:

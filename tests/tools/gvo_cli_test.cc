@@ -1,6 +1,5 @@
 // The gvo binary end to end: exit statuses, messages, no partial output and
 // byte-identical datasets from the same scenario and seed.
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -11,29 +10,16 @@
 #include <gtest/gtest.h>
 
 #include "tests/testing/scratch.h"
+#include "tests/testing/run_gvo.h"
 #include "sensors/common/atomic_file.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status = -1;
-  std::string output;
-};
+using Result = gvo::testing::GvoResult;
 
-Result Gvo(const std::string& args) {
-  const std::string cmd = std::string(GVO_BINARY_DIR) + "/bin/gvo " + args + " 2>&1";
-  Result r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.output.append(buf, n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+Result Gvo(const std::string& args) { return gvo::testing::RunGvo(args); }
 
 class CliTest : public gvo::testing::ScratchDirTest {
  protected:
