@@ -19,7 +19,9 @@ endif()
 
 # Evaluation library (`gvo evaluate`) and its PNG plots.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
-target_sources(gvo_tools PRIVATE evaluate.cc plot.cc run.cc gnss_stats.cc)
+target_sources(gvo_tools PRIVATE
+  eval/truth.cc eval/estimate_folder.cc eval/metrics.cc eval/report.cc evaluate.cc
+  plot.cc run.cc gnss_stats.cc)
 target_link_libraries(gvo_tools PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(gvo_tools SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -1,6 +1,8 @@
-// Small text helpers shared by the CSV readers of tools/.
+// Small text helpers shared by the file readers and reports of tools/.
 #pragma once
 
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -10,5 +12,30 @@ namespace gvo::tools {
 std::string Trim(const std::string& s);
 // Splits a line at commas and trims each field ("a, b," gives {"a", "b", ""}).
 std::vector<std::string> SplitComma(const std::string& line);
+// Splits a line at runs of whitespace ("a  b\tc" gives {"a", "b", "c"}).
+std::vector<std::string> SplitSpace(const std::string& line);
+
+// A whole field as a finite number (strtod syntax, nothing left over).
+bool ParseFinite(const std::string& field, double* v);
+// A whole non-negative number of at most `digits` digits.
+bool ParseWhole(const std::string& field, size_t digits, int* v);
+// gps_week and tow_s fields -> GPS seconds since the epoch: a whole week in
+// [0, 10000] and tow in [0, 604800).
+bool ParseWeekTow(const std::string& week_field, const std::string& tow_field, double* t_s);
+
+// The lines of a regular file, each without a trailing '\r'. A folder or a
+// missing file throws InputError "PATH: ...; <expected>".
+std::vector<std::string> ReadLines(const std::string& path, const std::string& expected);
+// True for a trimmed line that the readers skip: empty or a '#' comment.
+bool Skippable(const std::string& trimmed);
+// A CSV file with an exact header line; blank and '#' lines are skipped, and
+// every later line goes to `row` as its trimmed comma-separated fields with its
+// line number (row throws InputError on a bad row). A file without the header
+// throws InputError.
+void ReadHeaderCsv(const std::string& path, const std::string& header,
+                   const std::function<void(const std::vector<std::string>& fields, int line)>& row);
+
+// v with `decimals` decimals ("%.*f").
+std::string FormatFixed(double v, int decimals);
 
 }  // namespace gvo::tools

@@ -17,19 +17,6 @@ namespace gvo::tools {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-
-// A whole field as a finite number (strtod syntax, nothing left over).
-bool ParseFinite(const std::string& field, double* v) {
-  if (field.empty()) return false;
-  char* end = nullptr;
-  *v = std::strtod(field.c_str(), &end);
-  return end == field.c_str() + field.size() && std::isfinite(*v);
-}
-
-}  // namespace
-
 std::string FormatTruthCsv(const std::vector<TruthSample>& samples) {
   std::string out = "gps_week,tow_s,x_m,y_m,z_m,qx,qy,qz,qw\n";
   char buf[256];

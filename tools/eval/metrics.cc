@@ -1,0 +1,270 @@
+#include "tools/eval/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
+namespace gvo::tools {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kCoincident_s = 1e-6;  // an estimate epoch this close to a truth time is that time
+constexpr double kDistanceEps_m = 1e-3;  // "reaches start + L" within 1 mm (the truth resolution)
+
+double Horizontal(const Eigen::Vector3d& v) { return std::hypot(v.x(), v.y()); }
+
+Eigen::Vector3d Lerp(const TimedPoint& a, const TimedPoint& b, double t) {
+  const double u = (t - a.t_s) / (b.t_s - a.t_s);
+  return a.r + u * (b.r - a.r);
+}
+
+// First index in [from, m.size()) whose key is >= value (keys non-decreasing).
+template <typename Key>
+size_t FirstAtLeast(const std::vector<MatchedSample>& m, size_t from, double value, Key key) {
+  size_t lo = from, hi = m.size();
+  while (lo < hi) {
+    const size_t mid = lo + (hi - lo) / 2;
+    if (key(m[mid]) < value)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+Stats ComputeStats(std::vector<double> v) {
+  Stats s;
+  s.count = v.size();
+  if (v.empty()) {
+    s.rmse = s.mean = s.median = s.std = s.min = s.max = kNaN;
+    return s;
+  }
+  std::sort(v.begin(), v.end());
+  const double n = static_cast<double>(v.size());
+  double sum = 0, sq = 0;
+  for (double x : v) sum += x, sq += x * x;
+  s.mean = sum / n;
+  s.rmse = std::sqrt(sq / n);
+  double var = 0;
+  for (double x : v) var += (x - s.mean) * (x - s.mean);
+  s.std = std::sqrt(var / n);
+  s.min = v.front();
+  s.max = v.back();
+  const size_t h = v.size() / 2;
+  s.median = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+  return s;
+}
+
+bool UmeyamaAlignment(const std::vector<Eigen::Vector3d>& src, const std::vector<Eigen::Vector3d>& dst,
+                      bool with_scale, Similarity* out, std::string* why) {
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (src.size() != dst.size()) return fail("the point sets differ in size");
+  if (src.size() < 3) return fail("at least 3 point pairs are needed, got " + std::to_string(src.size()));
+  const double n = static_cast<double>(src.size());
+  // centroids, cross-covariance and the source variance
+  Eigen::Vector3d mu_s = Eigen::Vector3d::Zero(), mu_d = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < src.size(); ++k) mu_s += src[k], mu_d += dst[k];
+  mu_s /= n;
+  mu_d /= n;
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Zero();
+  double var_s = 0;
+  for (size_t k = 0; k < src.size(); ++k) {
+    sigma += (dst[k] - mu_d) * (src[k] - mu_s).transpose();
+    var_s += (src[k] - mu_s).squaredNorm();
+  }
+  sigma /= n;
+  var_s /= n;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::Vector3d d = svd.singularValues();
+  // rank 2 is enough (a planar path): the sign fix settles the third axis
+  if (!(d(0) > 1e-12) || d(1) < 1e-6 * d(0))
+    return fail("the points are (nearly) collinear or coincident, so the rotation is not unique");
+  Eigen::Matrix3d S = Eigen::Matrix3d::Identity();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) S(2, 2) = -1.0;
+  Similarity t;
+  t.C = svd.matrixU() * S * svd.matrixV().transpose();
+  t.scale = with_scale ? (d.asDiagonal() * S).trace() / var_s : 1.0;
+  t.r = mu_d - t.scale * (t.C * mu_s);
+  *out = t;
+  return true;
+}
+
+std::vector<double> TravelledDistance(const std::vector<TimedPoint>& p) {
+  std::vector<double> d(p.size(), 0.0);
+  for (size_t k = 1; k < p.size(); ++k) d[k] = d[k - 1] + (p[k].r - p[k - 1].r).norm();
+  return d;
+}
+
+MatchResult InterpolateToTruth(const std::vector<TimedPoint>& truth, const std::vector<double>& dist,
+                               const std::vector<TimedPoint>& est, double max_gap_s, const Interpolator& between) {
+  if (dist.size() != truth.size()) throw std::invalid_argument("InterpolateToTruth: one distance per truth sample");
+  MatchResult r;
+  for (size_t k = 0; k < truth.size(); ++k) {
+    const double t = truth[k].t_s;
+    if (est.empty() || t < est.front().t_s - kCoincident_s || t > est.back().t_s + kCoincident_s) {
+      ++r.outside_span;
+      continue;
+    }
+    // est[hi] is the first epoch after t, est[hi - 1] the last at or before it
+    const size_t hi = std::upper_bound(est.begin(), est.end(), t,
+                                       [](double v, const TimedPoint& p) { return v < p.t_s; }) -
+                      est.begin();
+    MatchedSample m;
+    m.t_s = t;
+    m.truth_index = k;
+    m.distance_m = dist[k];
+    m.truth = truth[k].r;
+    if (hi > 0 && t - est[hi - 1].t_s <= kCoincident_s) {
+      m.est = est[hi - 1].r;
+    } else if (hi < est.size() && est[hi].t_s - t <= kCoincident_s) {
+      m.est = est[hi].r;
+    } else if (hi > 0 && hi < est.size() && est[hi].t_s - est[hi - 1].t_s <= max_gap_s) {
+      m.est = between ? between(hi - 1, t) : Lerp(est[hi - 1], est[hi], t);
+    } else {
+      ++r.in_gap;
+      continue;
+    }
+    r.samples.push_back(m);
+  }
+  return r;
+}
+
+std::vector<SegmentDrift> ComputeSegments(const std::vector<MatchedSample>& m, const std::vector<double>& lengths,
+                                          double spacing) {
+  std::vector<SegmentDrift> out;
+  if (m.size() < 2 || !(spacing > 0)) return out;
+  const auto dist = [](const MatchedSample& s) { return s.distance_m; };
+  const double d0 = m.front().distance_m;
+  for (double L : lengths) {
+    if (!(L > 0)) continue;
+    size_t from = 0;
+    for (double target = d0;;) {
+      const size_t i0 = FirstAtLeast(m, from, target - kDistanceEps_m, dist);
+      if (i0 >= m.size()) break;
+      from = i0 + 1;  // every start is a new sample
+      const size_t i1 = FirstAtLeast(m, i0 + 1, m[i0].distance_m + L - kDistanceEps_m, dist);
+      if (i1 >= m.size()) break;  // incomplete: this and every later segment
+      SegmentDrift s;
+      s.length_m = L;
+      s.i0 = i0;
+      s.i1 = i1;
+      s.start_t_s = m[i0].t_s;
+      s.end_t_s = m[i1].t_s;
+      s.start_distance_m = m[i0].distance_m - d0;
+      s.travelled_m = m[i1].distance_m - m[i0].distance_m;
+      for (size_t k = i0; k < i1; ++k) s.spans_gap = s.spans_gap || m[k + 1].truth_index != m[k].truth_index + 1;
+      s.error = (m[i1].est - m[i0].est) - (m[i1].truth - m[i0].truth);
+      s.error_m = s.error.norm();
+      s.error_h_m = Horizontal(s.error);
+      s.error_pct = 100.0 * s.error_m / L;
+      s.error_h_pct = 100.0 * s.error_h_m / L;
+      out.push_back(s);
+      // the next start: the next multiple of the spacing beyond this start
+      // (a jump in the truth may skip several)
+      const double k = std::floor((m[i0].distance_m - d0 + kDistanceEps_m) / spacing) + 1.0;
+      target = std::max(target + spacing, d0 + k * spacing);
+    }
+  }
+  return out;
+}
+
+std::vector<DriftSummary> SummariseSegments(const std::vector<SegmentDrift>& segments,
+                                            const std::vector<double>& lengths) {
+  std::vector<DriftSummary> out;
+  for (double L : lengths) {
+    std::vector<double> m, pct, hm, hpct;
+    for (const auto& s : segments) {
+      if (s.length_m != L) continue;
+      m.push_back(s.error_m);
+      pct.push_back(s.error_pct);
+      hm.push_back(s.error_h_m);
+      hpct.push_back(s.error_h_pct);
+    }
+    DriftSummary d;
+    d.length_m = L;
+    d.m = ComputeStats(m);
+    d.pct = ComputeStats(pct);
+    d.h_m = ComputeStats(hm);
+    d.h_pct = ComputeStats(hpct);
+    out.push_back(d);
+  }
+  return out;
+}
+
+namespace {
+double PairError(const MatchedSample& a, const MatchedSample& b) {
+  return ((b.est - a.est) - (b.truth - a.truth)).norm();
+}
+}  // namespace
+
+std::vector<double> RpeByTime(const std::vector<MatchedSample>& m, double delta_s) {
+  std::vector<double> e;
+  if (!(delta_s > 0)) return e;
+  const double tol = 0.01 * delta_s;
+  const auto time = [](const MatchedSample& s) { return s.t_s; };
+  for (size_t i = 0; i + 1 < m.size();) {
+    const double target = m[i].t_s + delta_s;
+    const size_t j = FirstAtLeast(m, i + 1, target - tol, time);
+    if (j >= m.size()) break;
+    if (m[j].t_s - target <= tol) e.push_back(PairError(m[i], m[j]));  // else a gap: restart after it
+    i = j;
+  }
+  return e;
+}
+
+std::vector<double> RpeByDistance(const std::vector<MatchedSample>& m, double delta_m) {
+  std::vector<double> e;
+  if (!(delta_m > 0)) return e;
+  const auto dist = [](const MatchedSample& s) { return s.distance_m; };
+  for (size_t i = 0; i + 1 < m.size();) {
+    const size_t j = FirstAtLeast(m, i + 1, m[i].distance_m + delta_m - kDistanceEps_m, dist);
+    if (j >= m.size()) break;
+    e.push_back(PairError(m[i], m[j]));
+    i = j;
+  }
+  return e;
+}
+
+Stats ComputeApe(const std::vector<MatchedSample>& m, bool horizontal) {
+  std::vector<double> e;
+  for (const auto& s : m) e.push_back(horizontal ? Horizontal(s.est - s.truth) : (s.est - s.truth).norm());
+  return ComputeStats(e);
+}
+
+std::vector<double> DriftFromStart(const std::vector<MatchedSample>& m) {
+  std::vector<double> d;
+  if (m.empty()) return d;
+  const Eigen::Vector3d e0 = m.front().est - m.front().truth;
+  for (const auto& s : m) d.push_back(((s.est - s.truth) - e0).norm());
+  return d;
+}
+
+StaticDisplacement ComputeStaticDisplacement(const std::vector<MatchedSample>& ms) {
+  StaticDisplacement r;
+  double sq = 0, sq_h = 0;
+  for (const auto& m : ms) {
+    const Eigen::Vector3d d = m.est - ms.front().est;
+    r.max_m = std::max(r.max_m, d.norm());
+    r.max_h_m = std::max(r.max_h_m, Horizontal(d));
+    sq += d.squaredNorm();
+    sq_h += d.head<2>().squaredNorm();
+  }
+  const Eigen::Vector3d last = ms.back().est - ms.front().est;
+  r.final_m = last.norm();
+  r.final_h_m = Horizontal(last);
+  r.rms_m = std::sqrt(sq / ms.size());
+  r.rms_h_m = std::sqrt(sq_h / ms.size());
+  return r;
+}
+
+}  // namespace gvo::tools

@@ -1,0 +1,166 @@
+#include "tools/eval/truth.h"
+
+#include <filesystem>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "tools/csv.h"
+#include "tools/dataset.h"
+#include "tools/yaml_util.h"
+
+namespace gvo::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kTruthCsvHeader = "gps_week,tow_s,x_m,y_m,z_m,qx,qy,qz,qw";
+constexpr const char* kTruthForms =
+    "expected a DATASET folder (truth.csv + meta.yaml), a truth.csv, UrbanNav ground truth rows "
+    "'gps_week,tow_s,lat_deg,lon_deg,h_m', or one line 'lat_deg lon_deg h_m' (a static point)";
+
+}  // namespace
+
+const char* TruthFormatName(TruthFormat f) {
+  switch (f) {
+    case TruthFormat::kDataset:
+      return "dataset";
+    case TruthFormat::kUrbanNav:
+      return "urbannav";
+    case TruthFormat::kStaticPoint:
+      return "static_point";
+  }
+  return "?";
+}
+
+namespace {
+
+bool ParseGeodetic(const std::string& lat_f, const std::string& lon_f, const std::string& h_f, gnss::Geodetic* g) {
+  double lat, lon, h;
+  if (!ParseFinite(lat_f, &lat) || !ParseFinite(lon_f, &lon) || !ParseFinite(h_f, &h)) return false;
+  if (lat < -90 || lat > 90 || lon < -180 || lon > 360 || h < -1e4 || h > 1e6) return false;
+  g->lat_rad = gnss::DegToRad(lat);
+  g->lon_rad = gnss::DegToRad(lon);
+  g->h_m = h;
+  return true;
+}
+
+}  // namespace
+
+std::vector<TimedPoint> ReadUrbanNavTruth(const std::string& path) {
+  const std::vector<std::string> lines = ReadLines(path, "expected UrbanNav rows 'gps_week,tow_s,lat_deg,lon_deg,h_m'");
+  std::vector<TimedPoint> out;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const int n = static_cast<int>(i) + 1;
+    const std::string t = Trim(lines[i]);
+    if (Skippable(t)) continue;
+    const std::vector<std::string> f = SplitComma(t);
+    TimedPoint p;
+    gnss::Geodetic g;
+    if (!(f.size() == 5 && ParseWeekTow(f[0], f[1], &p.t_s) && ParseGeodetic(f[2], f[3], f[4], &g)))
+      throw InputError(Where(path, n,
+                             "expected UrbanNav ground truth 'gps_week,tow_s,lat_deg,lon_deg,h_m' (no header; a "
+                             "whole week, tow in [0, 604800), latitude in [-90, 90], longitude in [-180, 360], "
+                             "ellipsoidal height in metres)"));
+    p.r = gnss::GeodeticToEcef(g);
+    if (!out.empty() && !(p.t_s > out.back().t_s)) throw InputError(Where(path, n, "times must increase"));
+    out.push_back(p);
+  }
+  if (out.empty()) throw InputError(path + ": no rows; expected 'gps_week,tow_s,lat_deg,lon_deg,h_m'");
+  return out;
+}
+
+gnss::Geodetic ReadStaticPointTruth(const std::string& path) {
+  const std::vector<std::string> lines = ReadLines(path, "expected one line 'lat_deg lon_deg h_m'");
+  bool have = false;
+  gnss::Geodetic g;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const int n = static_cast<int>(i) + 1;
+    const std::string t = Trim(lines[i]);
+    if (Skippable(t)) continue;
+    if (have) throw InputError(Where(path, n, "expected a single line 'lat_deg lon_deg h_m' (a static point)"));
+    const std::vector<std::string> f = SplitSpace(t);
+    if (!(f.size() == 3 && ParseGeodetic(f[0], f[1], f[2], &g)))
+      throw InputError(Where(path, n,
+                             "expected 'lat_deg lon_deg h_m' (a static point: latitude in [-90, 90], longitude in "
+                             "[-180, 360], ellipsoidal height in metres)"));
+    have = true;
+  }
+  if (!have) throw InputError(path + ": empty file; expected one line 'lat_deg lon_deg h_m'");
+  return g;
+}
+
+Eigen::Vector3d ReadLeverArm(const std::string& meta) {
+  std::error_code ec;
+  if (!fs::is_regular_file(meta, ec))
+    throw InputError(meta + ": no such file; a DATASET needs meta.yaml with lever_arms: r_rv_inv_m: [x, y, z]");
+  const YAML::Node root_node = ParseYaml(ReadFileOrThrow(meta), meta);
+  StrictMap root(root_node, meta, "");
+  if (!root.Has("lever_arms"))
+    throw InputError(root.Error("lever_arms", "missing; expected lever_arms: r_rv_inv_m: [x, y, z] (metres)"));
+  StrictMap arms = root.Map("lever_arms");
+  if (!arms.Has("r_rv_inv_m"))
+    throw InputError(arms.Error("r_rv_inv_m", "missing; expected [x, y, z]: the antenna in the vehicle frame (m)"));
+  std::vector<double> v;
+  arms.ReadVector("r_rv_inv_m", &v, 3, -100.0, 100.0);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+namespace {
+
+Truth LoadDatasetTruth(const fs::path& dir, const std::string& given) {
+  std::error_code ec;
+  const fs::path csv = dir / "truth.csv";
+  if (!fs::exists(csv, ec))
+    throw InputError(given + ": a DATASET folder without truth.csv (a field log may lack it); " + kTruthForms);
+  Truth t;
+  t.format = TruthFormat::kDataset;
+  t.path = given;
+  t.r_rv_inv = ReadLeverArm((dir / "meta.yaml").string());
+  for (const TruthSample& s : ReadTruthCsv(csv.string())) {
+    TimedPoint p;
+    p.t_s = s.t.SecondsSinceEpoch();
+    p.r = s.r_ve_ine + s.q_ev * t.r_rv_inv;
+    t.antenna.push_back(p);
+  }
+  t.note = "antenna = r_ve_ine + C_ev r_rv_inv with the lever arm of meta.yaml";
+  return t;
+}
+
+}  // namespace
+
+Truth LoadTruth(const std::string& path) {
+  std::error_code ec;
+  if (path.empty()) throw InputError("--truth: empty path; " + std::string(kTruthForms));
+  if (fs::is_directory(path, ec)) return LoadDatasetTruth(fs::path(path), path);
+  const std::vector<std::string> lines = ReadLines(path, kTruthForms);
+  // the first line with content decides the format
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string t = Trim(lines[i]);
+    if (Skippable(t)) continue;
+    if (t == kTruthCsvHeader) {
+      const fs::path parent = fs::path(path).parent_path();
+      return LoadDatasetTruth(parent.empty() ? fs::path(".") : parent, path);
+    }
+    Truth truth;
+    truth.path = path;
+    if (t.find(',') != std::string::npos) {
+      truth.format = TruthFormat::kUrbanNav;
+      truth.antenna = ReadUrbanNavTruth(path);
+      truth.note = "lever arm to the antenna unknown: the truth point is taken as the antenna";
+      return truth;
+    }
+    if (SplitSpace(t).size() == 3) {
+      truth.format = TruthFormat::kStaticPoint;
+      TimedPoint p;
+      p.r = gnss::GeodeticToEcef(ReadStaticPointTruth(path));
+      truth.antenna.push_back(p);
+      truth.note = "static point, valid at all times; taken as the antenna";
+      return truth;
+    }
+    throw InputError(Where(path, static_cast<int>(i) + 1, std::string("unrecognised ground truth; ") + kTruthForms));
+  }
+  throw InputError(path + ": empty file; " + kTruthForms);
+}
+
+}  // namespace gvo::tools

@@ -1,0 +1,50 @@
+// Ground truths for `gvo evaluate`: the GPS antenna position over time.
+//
+// Three forms, detected by LoadTruth():
+//   - a DATASET folder (or its truth.csv): the vehicle pose, and the antenna at
+//     r_ve_ine + C_ev r_rv_inv with the lever arm of meta.yaml;
+//   - UrbanNav ground truth rows "gps_week,tow_s,lat_deg,lon_deg,h_m" (no
+//     header); the point is taken as the antenna (the lever arm is unknown);
+//   - a static point, one line "lat_deg lon_deg h_m" (MatRTKLIB
+//     rover_position.txt), valid at all times.
+//
+// Errors: bad input throws gvo::InputError naming the file, the line and the
+// expected form.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sensors/gnss/wgs84.h"
+#include "tools/eval/timed_point.h"
+
+namespace gvo::tools {
+
+enum class TruthFormat {
+  kDataset,      // DATASET/truth.csv (vehicle pose, q = C_ev) + meta.yaml lever arm
+  kUrbanNav,     // "week,tow,lat_deg,lon_deg,h_m" rows, no header (UrbanNav groundTruth_*.csv)
+  kStaticPoint,  // one line "lat_deg lon_deg h_m" (MatRTKLIB rover_position.txt)
+};
+const char* TruthFormatName(TruthFormat f);  // "dataset", "urbannav", "static_point"
+
+struct Truth {
+  TruthFormat format = TruthFormat::kDataset;
+  std::string path;                 // as given
+  std::vector<TimedPoint> antenna;  // ECEF antenna; kStaticPoint: one point, t_s = 0
+  Eigen::Vector3d r_rv_inv = Eigen::Vector3d::Zero();  // kDataset: lever arm used
+  std::string note;                 // e.g. "lever arm unknown: truth point taken as the antenna"
+  bool is_static() const { return format == TruthFormat::kStaticPoint; }
+};
+
+// Detects the format: a folder (or a file with the truth.csv header) is a
+// DATASET; a file whose first line has commas is UrbanNav; a single line of
+// three numbers is a static point. Anything else throws InputError.
+Truth LoadTruth(const std::string& path);
+std::vector<TimedPoint> ReadUrbanNavTruth(const std::string& path);
+gnss::Geodetic ReadStaticPointTruth(const std::string& path);
+// DATASET/meta.yaml lever_arms.r_rv_inv_m.
+Eigen::Vector3d ReadLeverArm(const std::string& meta_yaml_path);
+
+}  // namespace gvo::tools
