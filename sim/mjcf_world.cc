@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -80,6 +81,48 @@ std::vector<GroundPatch> CampusPatches() {
   return {{{15.0, 20.0}, {55.0, 38.0}, "snow_grass"}};  // the lawn inside the main loop
 }
 
+namespace {
+// SplitMix64's finaliser: a fixed, portable hash for the urban lots.
+uint64_t Mix(uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+double Unit(uint64_t key) { return static_cast<double>(Mix(key) >> 11) / 9007199254740992.0; }  // [0, 1)
+}  // namespace
+
+std::vector<Building> UrbanCanyonBuildings(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
+  std::vector<Building> out;
+  const double w = kUrbanStreetWidth_m, px = kUrbanBlockPitchX_m, py = kUrbanBlockPitchY_m;
+  constexpr double kGap = 1.0, kLane = 2.0;
+  const int i0 = static_cast<int>(std::floor(lo.x() / px)), i1 = static_cast<int>(std::ceil(hi.x() / px));
+  const int j0 = static_cast<int>(std::floor(lo.y() / py)), j1 = static_cast<int>(std::ceil(hi.y() / py));
+  for (int j = j0; j < j1; ++j)
+    for (int i = i0; i < i1; ++i) {
+      const double x0 = i * px + 0.5 * w, x1 = (i + 1) * px - 0.5 * w;
+      const double y0 = j * py + 0.5 * w, y1 = (j + 1) * py - 0.5 * w;
+      if (x0 < lo.x() || x1 > hi.x() || y0 < lo.y() || y1 > hi.y()) continue;
+      const double depth = 0.5 * (y1 - y0 - kLane);
+      for (int row = 0; row < 2; ++row) {
+        const double yc = row == 0 ? y0 + 0.5 * depth : y1 - 0.5 * depth;
+        // lots of 16 to 34 m along the street, the last one taking what is left
+        double x = x0;
+        for (int lot = 0; x < x1 - 1e-9; ++lot) {
+          const uint64_t key = (static_cast<uint64_t>(static_cast<uint32_t>(i)) << 40) ^
+                               (static_cast<uint64_t>(static_cast<uint32_t>(j)) << 20) ^
+                               (static_cast<uint64_t>(row) << 16) ^ static_cast<uint64_t>(lot);
+          double len = 16.0 + 18.0 * Unit(2 * key);
+          if (x1 - (x + len + kGap) < 16.0) len = x1 - x;  // no sliver at the block's end
+          const double height = 20.0 + 40.0 * Unit(2 * key + 1);
+          out.push_back({{x + 0.5 * len, yc}, {len, depth, height}, 0.0});
+          x += len + kGap;
+        }
+      }
+    }
+  return out;
+}
+
 std::vector<GroundPatch> WorldOptions::EffectivePatches() const {
   if (patches_given) return patches;
   return layout == "campus" ? CampusPatches() : std::vector<GroundPatch>{};
@@ -87,6 +130,7 @@ std::vector<GroundPatch> WorldOptions::EffectivePatches() const {
 
 std::vector<Building> WorldOptions::EffectiveBuildings() const {
   if (buildings_given) return buildings;
+  if (layout == "urban_canyon") return UrbanCanyonBuildings(min_ing, max_ing);
   return layout == "campus" ? CampusBuildings() : std::vector<Building>{};
 }
 
@@ -95,7 +139,8 @@ bool WorldOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (layout != "campus" && layout != "open") return fail("world.layout must be campus or open");
+  if (layout != "campus" && layout != "open" && layout != "urban_canyon")
+    return fail("world.layout must be campus, urban_canyon or open");
   if (!Finite(min_ing) || !Finite(max_ing) || (max_ing - min_ing).minCoeff() < 10.0 ||
       (max_ing - min_ing).maxCoeff() > 5000.0)
     return fail("world extent: max must exceed min by 10 m to 5 km on both axes");

@@ -56,6 +56,7 @@ struct GroundPatch {
 
 struct WorldOptions {
   // "campus": the buildings of CampusBuildings() unless `buildings` is given;
+  // "urban_canyon": UrbanCanyonBuildings() over the world's extent;
   // "open": no buildings unless given.
   std::string layout = "campus";
   Eigen::Vector2d min_ing{-40.0, -40.0};  // the ground's extent in g (m)
@@ -70,6 +71,13 @@ struct WorldOptions {
   std::vector<Building> buildings;
   bool buildings_given = false;       // `buildings` replaces the layout's set
   std::string include_mjcf;           // optional extra MJCF file (<mujoco> with bodies or geoms)
+  // With vehicle dynamics "kinematic" (no physics), still build the world
+  // and let its buildings block and reflect the sky along the exact path.
+  // The urban_canyon layout defaults to true (kinematic_occlusion_given
+  // false), the others to false.
+  bool kinematic_occlusion = false;
+  bool kinematic_occlusion_given = false;
+  bool KinematicOcclusion() const { return kinematic_occlusion_given ? kinematic_occlusion : layout == "urban_canyon"; }
   bool IsValid(std::string* why) const;
   // The buildings of the run: the layout's or the given ones.
   std::vector<Building> EffectiveBuildings() const;
@@ -84,6 +92,19 @@ struct WorldOptions {
 // loop (the paper drove on pavement and snow-covered grass).
 std::vector<Building> CampusBuildings();
 std::vector<GroundPatch> CampusPatches();
+
+// An urban canyon (a Hong Kong-like street grid, the UrbanNav setting):
+// streets 18 m wide from facade to facade, their centrelines along x at
+// y = 0, 100, 200, ... m and along y at x = 0, 140, 280, ... m; each block
+// between them is built up in two rows of lots 16 to 34 m wide (1 m gaps,
+// a 2 m back lane), 20 to 60 m tall (a fixed hash of the lot, not a random
+// stream: the layout is part of the world). Only blocks that lie wholly
+// inside [min_ing, max_ing] are built, so open ground is left where the
+// extent cuts a block.
+inline constexpr double kUrbanStreetWidth_m = 18.0;
+inline constexpr double kUrbanBlockPitchX_m = 140.0;
+inline constexpr double kUrbanBlockPitchY_m = 100.0;
+std::vector<Building> UrbanCanyonBuildings(const Eigen::Vector2d& min_ing, const Eigen::Vector2d& max_ing);
 
 // A Grizzly-like skid-steer vehicle (Clearpath Grizzly: about 2 m long,
 // 1.4 m wide, 900 kg, 0.33 m wheels).

@@ -237,8 +237,8 @@ MujocoSkyOcclusion::MujocoSkyOcclusion(const mjModel* model, const UgvRecording*
   }
 }
 
-bool MujocoSkyOcclusion::Reflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
-                                    const Eigen::Vector3d& u_los_ecef, double* excess_path_m) const {
+bool MujocoSkyOcclusion::FindReflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
+                                        const Eigen::Vector3d& u_los_ecef, bool nlos, double* excess_path_m) const {
   constexpr double kMaxWallDistance_m = 60.0;
   if (building_geoms_.empty()) return false;
   PoseScene(t - t0_);
@@ -261,12 +261,36 @@ bool MujocoSkyOcclusion::Reflection(const gnss::GpsTime& t, const Eigen::Vector3
         int hit = -1;
         const mjtNum dist = mj_ray(model_, data_, pnt, vec, groups_, 1, -1, &hit);
         if (dist < 0 || hit != g) continue;  // the specular point is off this face, or something is in the way
+        // the ray must meet this face, not a side face of the same box
+        const Eigen::Vector3d q = start + dist * u_mirror;
+        if (std::fabs((q - c).dot(n) - model_->geom_size[3 * g + axis]) > 0.05) continue;
+        if (nlos) {
+          // the second leg: from the specular point towards the satellite
+          const Eigen::Vector3d q2 = q + 0.05 * u;
+          mjtNum pnt2[3] = {q2.x(), q2.y(), q2.z()}, vec2[3] = {u.x(), u.y(), u.z()};
+          int hit2 = -1;
+          ++rays_;
+          if (mj_ray(model_, data_, pnt2, vec2, groups_, 1, -1, &hit2) >= 0) continue;
+        }
         best_d = d;
         *excess_path_m = 2.0 * d * un;
         found = true;
       }
   }
+  return found;
+}
+
+bool MujocoSkyOcclusion::Reflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
+                                    const Eigen::Vector3d& u_los_ecef, double* excess_path_m) const {
+  const bool found = FindReflection(t, r_antenna_ecef, u_los_ecef, false, excess_path_m);
   if (found) ++reflections_;
+  return found;
+}
+
+bool MujocoSkyOcclusion::NlosReflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
+                                        const Eigen::Vector3d& u_los_ecef, double* excess_path_m) const {
+  const bool found = FindReflection(t, r_antenna_ecef, u_los_ecef, true, excess_path_m);
+  if (found) ++nlos_reflections_;
   return found;
 }
 

@@ -118,13 +118,21 @@ class MujocoSkyOcclusion : public gnss::SkyOcclusion {
   // normal n.
   bool Reflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef, const Eigen::Vector3d& u_los_ecef,
                   double* excess_path_m) const override;
+  // Non-line-of-sight reception of a blocked line of sight: the same wall
+  // search, and the leg from the wall's specular point towards the
+  // satellite must be clear too.
+  bool NlosReflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef, const Eigen::Vector3d& u_los_ecef,
+                      double* excess_path_m) const override;
   long reflections() const { return reflections_; }
+  long nlos_reflections() const { return nlos_reflections_; }
   // Rays cast and blocked, and by what ("building", "mast", "vehicle", "terrain", "other").
   long rays() const { return rays_; }
   const std::map<std::string, long>& blocked_by() const { return blocked_by_; }
 
  private:
   void PoseScene(double t_s) const;
+  bool FindReflection(const gnss::GpsTime& t, const Eigen::Vector3d& r_antenna_ecef, const Eigen::Vector3d& u_los_ecef,
+                      bool nlos, double* excess_path_m) const;
   const mjModel* model_;
   const UgvRecording* rec_;
   gnss::LocalFrame frame_;
@@ -132,7 +140,7 @@ class MujocoSkyOcclusion : public gnss::SkyOcclusion {
   mjData* data_;
   int qpos_adr_ = 0;
   mutable double posed_t_ = -1e300;
-  mutable long rays_ = 0, reflections_ = 0;
+  mutable long rays_ = 0, reflections_ = 0, nlos_reflections_ = 0;
   std::vector<int> building_geoms_;
   unsigned char groups_[6] = {};  // mj_ray's geom groups (mjNGROUP): all but kVisualOnlyGroup
   mutable std::map<std::string, long> blocked_by_;

@@ -185,6 +185,12 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     t.Finish();
   }
   {
+    StrictMap n = m.Map("nlos");
+    n.Read("enabled", &o.nlos.enabled);
+    n.Read("reflection_loss_db", &o.nlos.reflection_loss_db, 0.0, 40.0);
+    n.Finish();
+  }
+  {
     StrictMap occ = m.Map("occlusion");
     YAML::Node sectors = occ.Node("sectors");
     if (sectors) {
@@ -290,7 +296,7 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
     s->origin.lon_rad = gnss::DegToRad(lon);
   }
   sim::WorldOptions& o = s->world;
-  w.ReadEnum("layout", &o.layout, {"campus", "open"});
+  w.ReadEnum("layout", &o.layout, {"campus", "urban_canyon", "open"});
   o.min_ing = ReadXy(w, "min_m", o.min_ing);
   o.max_ing = ReadXy(w, "max_m", o.max_ing);
   w.Read("tile_m", &o.tile_m, 2.0, 500.0);
@@ -344,6 +350,8 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
   }
   w.Read("include_mjcf", &o.include_mjcf);
   o.include_mjcf = Resolve(base_dir, o.include_mjcf);
+  o.kinematic_occlusion_given = w.Has("kinematic_occlusion");
+  w.Read("kinematic_occlusion", &o.kinematic_occlusion);
   w.Finish();
   std::string why;
   if (!o.IsValid(&why)) throw InputError(w.file() + ": " + why);

@@ -218,6 +218,9 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
   m << "software_version: \"" << GVO_VERSION << "\"\n";
   m << "seeds:\n  base: " << s.seed << "\n";
   for (const char* name : gnss::kStreamNames) m << "  " << name << ": " << s.emulator.seeds.Seed(name) << "\n";
+  // the tracking model's streams, only when it draws them (a survey run's meta.yaml is unchanged)
+  if (s.emulator.tracking.enabled)
+    for (const char* name : gnss::kTrackingStreamNames) m << "  " << name << ": " << s.emulator.seeds.Seed(name) << "\n";
   m << "enu_origin:\n  lat_deg: " << gnss::RadToDeg(s.origin.lat_rad) << "\n  lon_deg: "
     << gnss::RadToDeg(s.origin.lon_rad) << "\n  h_m: " << s.origin.h_m << "\n";
   m << "lever_arms:\n  r_rv_inv_m: [" << s.vehicle.r_rv_inv.x() << ", " << s.vehicle.r_rv_inv.y() << ", " << s.vehicle.r_rv_inv.z() << "]\n";
@@ -225,6 +228,15 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
     << "\n  start_tow_s: " << s.start.tow_s() << "\n  interval_s: " << s.emulator.interval_s
     << "\n  epochs: " << sim.gnss.obs.epochs.size() << "\n  constellation_source: \"" << sim.constellation_source
     << "\"\n";
+  if (s.emulator.nlos.enabled) {
+    long nlos = 0, total = 0;
+    for (const auto& e : sim.gnss.truth)
+      for (const auto& st : e.sats) {
+        ++total;
+        nlos += st.nlos ? 1 : 0;
+      }
+    m << "  satellite_epochs: " << total << "\n  nlos_satellite_epochs: " << nlos << "\n";
+  }
   m << "truth:\n  rate_hz: " << s.truth_rate_hz << "\n  frame: \"vehicle v in ECEF (q = C_ev)\"\n";
   m << "path:\n  duration_s: " << sim.duration_s << "\n  length_m: " << sim.path_length_m << "\n";
   m << "truth_rtk_noise: " << (s.truth_rtk_noise ? "true" : "false") << "\n";

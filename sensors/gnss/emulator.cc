@@ -31,6 +31,7 @@ void EmulatorOptions::DisableAllErrors() {
                          &multipath, &noise, &cycle_slips})
     s->enabled = false;
   tracking.enabled = false;  // an exact receiver keeps its phase lock
+  nlos.enabled = false;      // and sees only direct rays
 }
 
 namespace {
@@ -65,12 +66,17 @@ bool TrackingOptions::IsValid(std::string* why) const {
          Check(in(clock_jump_max_s, 0, 1e-2), "tracking.clock_jump_max_s must be in [0, 0.01]", why);
 }
 
+bool NlosOptions::IsValid(std::string* why) const {
+  return Check(reflection_loss_db >= 0 && reflection_loss_db <= 40, "nlos.reflection_loss_db must be in [0, 40]", why);
+}
+
 bool EmulatorOptions::IsValid(std::string* why) const {
   for (const ErrorSwitch* s : {&receiver_clock, &orbit, &satellite_clock, &troposphere, &ionosphere,
                                &multipath, &noise, &cycle_slips})
     if (!ScaleOk(*s)) return Check(false, "every error scale must be in [0, 100]", why);
   if (!clock.IsValid(why)) return false;
   if (!tracking.IsValid(why)) return false;
+  if (!nlos.IsValid(why)) return false;
   return Check(interval_s >= 0.05 && interval_s <= 60.0, "interval_s must be in [0.05, 60]", why) &&
          Check(elevation_mask_deg >= -5.0 && elevation_mask_deg <= 60.0,
                "elevation_mask_deg must be in [-5, 60]", why) &&
@@ -253,6 +259,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
     double range_err_orbit;  // true minus broadcast range along the line of sight
     double clock_err_m;
     AzEl azel;
+    bool nlos = false;       // the direct ray is blocked: received by a reflection
+    double nlos_excess_m = 0.0;
   };
   std::vector<Candidate> cands;
 
@@ -327,8 +335,12 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         continue;
       }
       if (occlusion && occlusion->IsBlocked(t, r_rx, cd.rs.u_rx_to_sat)) {
-        ch.tracking = false;
-        continue;
+        // blocked: tracked only on a reflected path (NLOS), if the scene offers one
+        if (!opt.nlos.enabled || !occlusion->NlosReflection(t, r_rx, cd.rs.u_rx_to_sat, &cd.nlos_excess_m)) {
+          ch.tracking = false;
+          continue;
+        }
+        cd.nlos = true;
       }
       // the orbit error seen along the line of sight (first order in its size)
       cd.range_err_orbit = cd.rs.u_rx_to_sat.dot(dr_orbit);
@@ -417,7 +429,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       // follows the geometry (and so the vehicle's motion); its rate by a
       // difference over 10 ms of the same geometry
       double delta = 0.0;
-      if (fm > 0.0 && opt.mp_wall_alpha > 0.0 && occlusion &&
+      if (!cd.nlos && fm > 0.0 && opt.mp_wall_alpha > 0.0 && occlusion &&
           occlusion->Reflection(t, r_rx, rs.u_rx_to_sat, &delta)) {
         double delta2 = delta;
         constexpr double kH = 0.01;
@@ -438,6 +450,18 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         mp_code += alpha * std::min(delta, half_spacing) * cp / (1.0 + alpha * cp);
       }
 
+      // NLOS: the reflected path's excess length and its rate (a difference
+      // over 10 ms of the same geometry, as for the wall multipath)
+      double nlos_m = 0.0, nlos_rate = 0.0;
+      if (cd.nlos) {
+        constexpr double kH = 0.01;
+        nlos_m = cd.nlos_excess_m;
+        const Eigen::Vector3d& u = rs.u_rx_to_sat;
+        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
+        double nlos2 = nlos_m;
+        if (occlusion->NlosReflection(t + kH, r_rx + kH * v_rx, u2, &nlos2)) nlos_rate = (nlos2 - nlos_m) / kH;
+      }
+
       // signal strength and thermal noise
       // survey: the legacy shape, horizon + (zenith - horizon) sqrt(sin el).
       // Tracking model: linear in sin el, the first-order shape of a patch
@@ -452,7 +476,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
                            ch.fading.Value(t_rel)
                      : opt.cn0_horizon_dbhz + (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) *
                                                   std::sqrt(std::max(0.0, std::sin(el)));
-      const double cn0 = cn0_nominal + fn * opt.cn0_sigma_db * ch.noise.Normal();
+      const double cn0 = cn0_nominal - (cd.nlos ? opt.nlos.reflection_loss_db : 0.0) +
+                         fn * opt.cn0_sigma_db * ch.noise.Normal();
       const double cn0_ratio = DbToRatio(cn0);
       const double T_int = opt.integration_time_s, d = opt.correlator_spacing_chips;
       const double sigma_code = kChipCa_m * std::sqrt(opt.dll_bandwidth_hz * d / (2.0 * cn0_ratio) *
@@ -549,11 +574,12 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       so.sat = ch.sat;
       SignalObs s;
       s.code = "1C";
-      s.pseudorange_m = rs.range_m + clock_term + tropo + iono + mp_code + n_code;
-      s.phase_cyc = (rs.range_m + clock_term + tropo - iono + mp_ph + n_phase) / lambda +
+      s.pseudorange_m = rs.range_m + clock_term + tropo + iono + mp_code + nlos_m + n_code;
+      s.phase_cyc = (rs.range_m + clock_term + tropo - iono + mp_ph + nlos_m + n_phase) / lambda +
                     static_cast<double>(ch.ambiguity_cyc);
       if (tk.enabled) s.phase_cyc = phase_valid ? s.phase_cyc + ch.half_offset_cyc : kNaN;
-      const double phase_rate = rho_dot + c * (drift - rs.sat.clock_drift_sps) + tropo_rate - iono_rate + mp_rate;
+      const double phase_rate =
+          rho_dot + c * (drift - rs.sat.clock_drift_sps) + tropo_rate - iono_rate + mp_rate + nlos_rate;
       s.doppler_hz = -phase_rate / lambda + n_dopp;
       s.cn0_dbhz = cn0;
       s.phase_lli = (lli ? kLliSlip : 0) | (phase_valid && half_flag ? kLliHalfCycle : 0);
@@ -578,6 +604,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       st.slip = lli;
       st.phase_valid = phase_valid;
       st.undetected_slip = undetected;
+      st.nlos = cd.nlos;
+      st.nlos_excess_m = nlos_m;
       st.cn0_dbhz = cn0;
       truth.sats.push_back(st);
     }

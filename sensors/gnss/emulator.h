@@ -105,6 +105,25 @@ struct TrackingOptions {
   bool IsValid(std::string* why) const;
 };
 
+// Non-line-of-sight (NLOS) reception: a satellite whose direct ray the scene
+// blocks, but whose signal reaches the antenna by a specular reflection off a
+// building face (SkyOcclusion::NlosReflection), is tracked on the reflected
+// path alone. Code, phase and Doppler all carry the reflected path's excess
+// length and its rate of change (the code in full: there is no direct signal
+// for the correlator to hold on to), and C/N0 is lower by
+// reflection_loss_db. See Groves, "Principles of GNSS, Inertial, and
+// Multisensor Integrated Navigation Systems", 2nd ed., 2013, sec. 10.4, and
+// Groves et al., "How does non-line-of-sight reception differ from multipath
+// interference?", Inside GNSS, Nov/Dec 2013: an NLOS signal is attenuated by
+// the reflection and, as the reflection reverses the circular polarisation,
+// by the antenna's weaker gain for left-hand polarisation (Jiang and Groves,
+// GPS Solutions 18(1), 2014, use that polarisation difference to detect NLOS).
+struct NlosOptions {
+  bool enabled = false;             // off: a blocked line of sight is not tracked (survey)
+  double reflection_loss_db = 8.0;  // C/N0 loss of the reflected signal against a direct one, dB
+  bool IsValid(std::string* why) const;
+};
+
 struct StreamSeeds {
   uint64_t base = 1;                          // the scenario seed
   std::map<std::string, uint64_t> overrides;  // per-stream seeds (stream name -> seed)
@@ -162,6 +181,7 @@ struct EmulatorOptions {
   double min_cn0_dbhz = 25.0;         // below this the receiver loses the signal
 
   TrackingOptions tracking;           // the profiles' phase tracking model (off: survey)
+  NlosOptions nlos;                   // NLOS reception of blocked lines of sight (off: survey)
 
   std::vector<Dropout> dropouts;
   StreamSeeds seeds;
@@ -188,6 +208,8 @@ struct SatTruth {
   bool slip = false;                   // LLI bit 0 set
   bool phase_valid = true;             // a phase was reported (tracking model: in lock)
   bool undetected_slip = false;        // an integer jump with no LLI at this epoch
+  bool nlos = false;                   // received by a reflection only (NlosOptions)
+  double nlos_excess_m = 0.0;          // its excess path, in code and phase alike
   double cn0_dbhz = 0.0;
 };
 

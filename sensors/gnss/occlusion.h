@@ -34,6 +34,14 @@ class SkyOcclusion {
                           double* excess_path_m) const {
     return false;
   }
+  // Non-line-of-sight reception: for a line of sight u that IsBlocked, a
+  // specular reflection off a wall whose two legs (antenna to wall, wall
+  // towards the satellite) are both clear: true, with the reflected path's
+  // excess length over the direct ray (m). The default scene has none.
+  virtual bool NlosReflection(const GpsTime& t, const Eigen::Vector3d& r_antenna_ecef,
+                              const Eigen::Vector3d& u_los_ecef, double* excess_path_m) const {
+    return false;
+  }
 };
 
 // A static antenna (for tests and static scenarios).
@@ -85,6 +93,19 @@ class AnyOcclusion : public SkyOcclusion {
     for (const SkyOcclusion* p : parts_) {
       double d = 0.0;
       if (p->Reflection(t, r_antenna_ecef, u_los_ecef, &d) && (!any || d < *excess_path_m)) {
+        *excess_path_m = d;
+        any = true;
+      }
+    }
+    return any;
+  }
+  // The shortest excess path among the parts' NLOS reflections.
+  bool NlosReflection(const GpsTime& t, const Eigen::Vector3d& r_antenna_ecef, const Eigen::Vector3d& u_los_ecef,
+                      double* excess_path_m) const override {
+    bool any = false;
+    for (const SkyOcclusion* p : parts_) {
+      double d = 0.0;
+      if (p->NlosReflection(t, r_antenna_ecef, u_los_ecef, &d) && (!any || d < *excess_path_m)) {
         *excess_path_m = d;
         any = true;
       }

@@ -39,6 +39,10 @@ void Ublox(EmulatorOptions* o) {
   t.half_cycle_rate = 0.2;
   t.half_cycle_shift_probability = 0.5;
   t.undetected_slip_rate = 5e-3;
+  // NLOS reception off building faces; a right-hand circularly polarised
+  // patch loses the reflection and most of the reversed (left-hand) wave
+  o->nlos.enabled = true;
+  o->nlos.reflection_loss_db = 8.0;
 }
 
 void Phone(EmulatorOptions* o) {
@@ -67,6 +71,10 @@ void Phone(EmulatorOptions* o) {
   t.duty_cycle_off_share = 0.25;
   t.clock_jumps_per_hour = 6.0;
   t.clock_jump_max_s = 1e-3;
+  // NLOS reception; a linearly polarised phone antenna does not reject the
+  // reversed polarisation, so only the reflection itself costs
+  o->nlos.enabled = true;
+  o->nlos.reflection_loss_db = 5.0;
 }
 
 }  // namespace

@@ -534,3 +534,63 @@ TEST(MjcfWorld, WheelServoStabilityLimitIsReal) {
 
 }  // namespace
 }  // namespace gvo::sim
+
+namespace gvo::sim {
+namespace {
+
+// The urban_canyon layout against its description (docs/scenario.md): no
+// building reaches into an 18 m street; each street face of a block is lined
+// by facades over most of its length, 20 to 60 m tall, so a vertical ray cast
+// down next to the facade line hits a roof; blocks cut by the extent are left
+// out; and the layout compiles and its streets are clear for an mj_ray along them.
+TEST(MjcfWorld, UrbanCanyonLinesNarrowStreetsWithTallFacades) {
+  WorldOptions w;
+  w.layout = "urban_canyon";
+  w.terrain_amplitude_m = 0.0;
+  w.min_ing = Eigen::Vector2d(-20.0, -20.0);
+  w.max_ing = Eigen::Vector2d(300.0, 220.0);
+  const auto b = w.EffectiveBuildings();
+  ASSERT_FALSE(b.empty());
+  double hmin = 1e9, hmax = 0.0;
+  for (const auto& x : b) {
+    hmin = std::min(hmin, x.size_m.z());
+    hmax = std::max(hmax, x.size_m.z());
+    const double x0 = x.centre_ing.x() - 0.5 * x.size_m.x(), x1 = x.centre_ing.x() + 0.5 * x.size_m.x();
+    const double y0 = x.centre_ing.y() - 0.5 * x.size_m.y(), y1 = x.centre_ing.y() + 0.5 * x.size_m.y();
+    EXPECT_GE(x0, -20.0);
+    EXPECT_LE(x1, 300.0);
+    for (int i = 0; i <= 2; ++i) EXPECT_TRUE(x1 <= 140.0 * i - 9.0 + 1e-9 || x0 >= 140.0 * i + 9.0 - 1e-9);
+    for (int j = 0; j <= 2; ++j) EXPECT_TRUE(y1 <= 100.0 * j - 9.0 + 1e-9 || y0 >= 100.0 * j + 9.0 - 1e-9);
+  }
+  EXPECT_GE(hmin, 20.0);
+  EXPECT_LE(hmax, 60.0);
+  EXPECT_GT(hmax - hmin, 25.0);
+  // the blocks inside the extent: x 9..131 and 149..271, y 9..91 and 109..191 (the third row is cut)
+  const ModelPtr m = CompileMjcf(BuildMjcf(w, VehicleOptions{}, {-10.0, 0.0}, 0.0, 0.002), "urban");
+  mjData* d = mj_makeData(m.get());
+  mj_forward(m.get(), d);
+  const mjtByte groups[6] = {1, 1, 1, 0, 1, 1};
+  auto down_hits_roof = [&](double x, double y) {
+    mjtNum p[3] = {x, y, 100.0}, v[3] = {0, 0, -1};
+    int g = -1;
+    const mjtNum dist = mj_ray(m.get(), d, p, v, groups, 1, -1, &g);
+    const char* name = g >= 0 ? mj_id2name(m.get(), mjOBJ_GEOM, g) : nullptr;
+    return dist > 0 && name && std::string(name).rfind("building_", 0) == 0 && 100.0 - dist >= 19.0;
+  };
+  // just inside each street face of the first block column
+  for (double y_in : {9.5, 90.5, 109.5, 190.5}) {
+    int lined = 0, n = 0;
+    for (double x = 10.0; x < 131.0; x += 1.0, ++n) lined += down_hits_roof(x, y_in);
+    EXPECT_GT(lined, 0.85 * n) << "the face next to y = " << y_in;
+  }
+  EXPECT_FALSE(down_hits_roof(60.0, 215.0)) << "the block cut by the extent is not built";
+  // along the street y = 100 at 2 m height, nothing in the way for 250 m
+  mjtNum p[3] = {5.0, 100.0, 2.0}, v[3] = {1, 0, 0};
+  int g = -1;
+  const mjtNum dist = mj_ray(m.get(), d, p, v, groups, 1, -1, &g);
+  EXPECT_TRUE(dist < 0 || dist > 250.0) << dist;
+  mj_deleteData(d);
+}
+
+}  // namespace
+}  // namespace gvo::sim

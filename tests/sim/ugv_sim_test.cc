@@ -446,6 +446,51 @@ TEST(UgvSim, MujocoSkyOcclusionFindsTheReflectingWall) {
                                      frame.C_ge().transpose() * u_west, &delta));
 }
 
+// NLOS geometry in a street canyon: a building south of the antenna (north
+// face at y = -8 m, 15 m tall) blocks a satellite in the south at 35 degrees;
+// the building north of it (south face at y = +d) reflects it with excess
+// path 2 d (u . n), n = south, the image-antenna construction. A third
+// building south of the first, tall enough to cut the leg from the specular
+// point towards the satellite, takes that path away; so does a satellite
+// high enough that the mirrored ray passes over the north roof.
+TEST(UgvSim, MujocoSkyOcclusionFindsTheNlosPathOfABlockedSatellite) {
+  WorldOptions world;
+  world.layout = "open";
+  world.terrain_amplitude_m = 0.0;
+  world.buildings_given = true;
+  world.buildings = {Building{{0.0, -18.0}, {80.0, 20.0, 15.0}, 0.0},   // south: north face at y = -8
+                     Building{{0.0, 20.0}, {80.0, 20.0, 40.0}, 0.0}};   // north: south face at y = 10
+  VehicleOptions v;
+  v.r_rv_inv = Eigen::Vector3d(0.15, 0.0, 1.7);  // a car-roof antenna over the mast
+  const ModelPtr model = CompileMjcf(BuildMjcf(world, v, {0.0, 0.0}, 0.0, 0.002), "canyon");
+  const UgvRecording rec(1.0, {RestingAt(0.0, v), RestingAt(0.0, v)});
+  const gnss::LocalFrame frame(gnss::Geodetic{gnss::DegToRad(45.5), gnss::DegToRad(-73.6), 50.0});
+  const gnss::GpsTime t0(2200, 345600.0);
+  const MujocoSkyOcclusion sky(model.get(), &rec, frame, t0);
+  const Eigen::Vector3d p = rec.PointIng(0.0, v.r_rv_inv);
+  const Eigen::Vector3d r_ant = frame.EcefFromEnu(p);
+  auto ecef = [&](const Eigen::Vector3d& u_enu) { return Eigen::Vector3d(frame.C_ge().transpose() * u_enu); };
+  const Eigen::Vector3d u_south = EnuDir(-90.0, 35.0);
+  ASSERT_TRUE(sky.IsBlocked(t0, r_ant, ecef(u_south)));
+  double delta = 0.0;
+  ASSERT_TRUE(sky.NlosReflection(t0, r_ant, ecef(u_south), &delta));
+  const double d = 10.0 - p.y();
+  EXPECT_NEAR(delta, 2.0 * d * u_south.dot(-Eigen::Vector3d::UnitY()), 1e-9);
+  // the image antenna: mirrored in the face y = 10 it stands at y' = 20 - y; its range towards
+  // the satellite is shorter by (y' - y) u_y along u, so the excess is (y' - y)(-u_y)
+  EXPECT_NEAR(delta, (20.0 - 2.0 * p.y()) * -u_south.y(), 1e-9);
+  EXPECT_EQ(sky.nlos_reflections(), 1);
+  // at 80 degrees the mirrored ray meets the plane of the north face 57 m up, over its 40 m roof
+  EXPECT_FALSE(sky.NlosReflection(t0, r_ant, ecef(EnuDir(-90.0, 80.0)), &delta));
+  // a tall block further south cuts the second leg
+  world.buildings.push_back(Building{{0.0, -60.0}, {80.0, 20.0, 200.0}, 0.0});
+  const ModelPtr model3 = CompileMjcf(BuildMjcf(world, v, {0.0, 0.0}, 0.0, 0.002), "canyon3");
+  const MujocoSkyOcclusion sky3(model3.get(), &rec, frame, t0);
+  EXPECT_FALSE(sky3.NlosReflection(t0, r_ant, ecef(u_south), &delta));
+  // and the wall multipath query (no second-leg test) still sees the face
+  EXPECT_TRUE(sky3.Reflection(t0, r_ant, ecef(u_south), &delta));
+}
+
 // (7) AntennaOnRecording: at the recorded steps the antenna is the recorded
 // pose applied to r_rv_inv, between them it is interpolated; its velocity is
 // the central difference of those positions over 20 ms (a tracking loop's

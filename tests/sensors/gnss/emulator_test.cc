@@ -338,6 +338,90 @@ TEST_F(EmulatorTest, WallReflectionAddsABoundedSecondRay) {
   EXPECT_LT(m_on, m_none + 0.002);
 }
 
+// An east-west street: a building blocks every satellite in the eastern half
+// of the sky, and a wall west of the receiver, its face normal pointing east,
+// at distance 20 m + the distance driven (the antenna drives east, away from
+// it), reflects each of them with excess path 2 d (u . n), n = east.
+class WestWallEastBlock : public SkyOcclusion {
+ public:
+  explicit WestWallEastBlock(const LocalFrame& frame, const Eigen::Vector3d& r0) : frame_(frame), r0_(r0) {}
+  bool IsBlocked(const GpsTime&, const Eigen::Vector3d&, const Eigen::Vector3d& u_ecef) const override {
+    return (frame_.C_ge() * u_ecef).x() > 0.0;
+  }
+  bool NlosReflection(const GpsTime&, const Eigen::Vector3d& r_ecef, const Eigen::Vector3d& u_ecef,
+                      double* excess_path_m) const override {
+    const double un = (frame_.C_ge() * u_ecef).x();
+    if (un <= 0.0) return false;
+    *excess_path_m = 2.0 * Distance(r_ecef) * un;
+    return true;
+  }
+  double Distance(const Eigen::Vector3d& r_ecef) const { return 20.0 + (frame_.C_ge() * (r_ecef - r0_)).x(); }
+
+ private:
+  LocalFrame frame_;
+  Eigen::Vector3d r0_;
+};
+
+// NLOS reception (an exact receiver): off, the blocked eastern satellites are
+// not tracked; on, they are, and their code and phase both exceed the direct
+// geometry by exactly the reflected path's excess 2 d (u . n), computed here
+// from the test's own geometry; the Doppler carries its rate (the mean of two
+// Dopplers matches the 1 s phase difference, which the excess path changes
+// by some 2 u_e x 1 m/s); C/N0 is lower by the reflection loss.
+TEST_F(EmulatorTest, NlosSatellitesCarryTheReflectedPathInCodePhaseAndDoppler) {
+  EmulatorOptions o;
+  o.DisableAllErrors();
+  const MovingAntenna ant(t0_, 1.0);
+  const WestWallEastBlock scene(ant.frame(), ant.PositionEcef(t0_));
+  const EmulatorOutput open = Run(o, 20.0);
+  const EmulatorOutput off = Run(o, 20.0, &scene);
+  o.nlos.enabled = true;
+  o.nlos.reflection_loss_db = 9.0;
+  const EmulatorOutput on = Run(o, 20.0, &scene);
+  ASSERT_EQ(on.obs.epochs.size(), open.obs.epochs.size());
+  int n_nlos = 0;
+  double worst_code = 0, worst_phase = 0, worst_rate = 0, largest_rate_hz = 0;
+  for (size_t k = 0; k < on.obs.epochs.size(); ++k) {
+    const auto& ep = on.obs.epochs[k];
+    EXPECT_EQ(ep.sats.size(), open.obs.epochs[k].sats.size()) << "every blocked satellite is seen by reflection";
+    size_t n_los = 0;
+    for (const auto& st : off.truth[k].sats) n_los += std::sin(st.az_rad) < 0.0 ? 1 : 0;
+    EXPECT_EQ(off.truth[k].sats.size(), n_los) << "off: only the western satellites";
+    const Eigen::Vector3d r = ant.PositionEcef(ep.t);
+    for (size_t i = 0; i < ep.sats.size(); ++i) {
+      const SatTruth& st = on.truth[k].sats[i];
+      const RangeSolution rs = SolveRange(*nav_.Find(ep.sats[i].sat, ep.t), r, ep.t);
+      const double u_e = (ant.frame().C_ge() * rs.u_rx_to_sat).x();
+      EXPECT_EQ(st.nlos, u_e > 0.0);
+      const double excess = u_e > 0.0 ? 2.0 * scene.Distance(r) * u_e : 0.0;
+      const double geometry = rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s;
+      worst_code = std::max(worst_code, std::fabs(L1(ep.sats[i]).pseudorange_m - geometry - excess));
+      worst_phase = std::max(worst_phase, std::fabs((L1(ep.sats[i]).phase_cyc - st.ambiguity_cyc) * kLambdaL1_m -
+                                                    geometry - excess));
+      // C/N0 against the same satellite in the open sky
+      for (const auto& so : open.obs.epochs[k].sats)
+        if (so.sat == ep.sats[i].sat) EXPECT_NEAR(L1(so).cn0_dbhz - L1(ep.sats[i]).cn0_dbhz, st.nlos ? 9.0 : 0.0, 1e-9);
+      if (!st.nlos) continue;
+      ++n_nlos;
+      if (k == 0) continue;
+      for (const auto& sa : on.obs.epochs[k - 1].sats)
+        if (sa.sat == ep.sats[i].sat) {
+          const double dphi = L1(ep.sats[i]).phase_cyc - L1(sa).phase_cyc;
+          worst_rate = std::max(worst_rate, std::fabs(0.5 * (L1(sa).doppler_hz + L1(ep.sats[i]).doppler_hz) + dphi));
+          largest_rate_hz = std::max(largest_rate_hz, 2.0 * u_e / kLambdaL1_m);
+        }
+    }
+  }
+  std::printf("NLOS: %d satellite-epochs; code %.2e m, phase %.2e m off the reflected path; Doppler vs 1 s phase "
+              "difference %.4f cycles/s (the excess path's rate reaches %.1f Hz)\n",
+              n_nlos, worst_code, worst_phase, worst_rate, largest_rate_hz);
+  EXPECT_GT(n_nlos, 50);
+  EXPECT_LT(worst_code, 1e-6);
+  EXPECT_LT(worst_phase, 1e-5);
+  EXPECT_GT(largest_rate_hz, 3.0);
+  EXPECT_LT(worst_rate, 0.01);
+}
+
 // ---- the tracking model of the receiver profiles ----
 
 // An exact receiver with only the tracking model on, at a constant C/N0.
