@@ -68,6 +68,9 @@ Trajectory RunDopplerTrajectory(const std::vector<EpochMeasurements>& epochs, co
     if (s.valid) {
       SolveVelocity(m, opt, &s);
       guess = s.r_ecef_m;
+    } else if (have) {
+      // no fix: the velocity from the integrated position
+      SolveVelocityAt(m, nav, opt, traj.frame.EcefFromEnu(pos_g), &s);
     }
     if (!have) {
       if (!s.valid) continue;
@@ -94,7 +97,7 @@ Trajectory RunDopplerTrajectory(const std::vector<EpochMeasurements>& epochs, co
     e.t = t;
     e.r_antenna_ecef = traj.frame.EcefFromEnu(pos_g);
     e.T_vg = PoseFromAntenna(pos_g, yaw, r_rv_inv);
-    e.satellites = s.valid_velocity ? s.used : 0;
+    e.satellites = s.valid_velocity ? s.velocity_used : 0;
     e.update_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     traj.epochs.push_back(e);
   }

@@ -26,6 +26,7 @@ bool SppOptions::IsValid(std::string* why) const {
   if (!(outlier_probability > 0.5 && outlier_probability < 1.0)) return fail("spp.outlier_probability must be in (0.5, 1)");
   if (!(max_iterations >= 2 && max_iterations <= 100)) return fail("spp.max_iterations must be in [2, 100]");
   if (!(max_pdop > 1 && max_pdop <= 1000)) return fail("spp.max_pdop must be in (1, 1000]");
+  if (!(cn0_ref_dbhz >= 0 && cn0_ref_dbhz <= 60)) return fail("spp.cn0_ref_dbhz must be in [0, 60]");
   return true;
 }
 
@@ -239,9 +240,13 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
   return sol;
 }
 
-void SolveVelocity(const EpochMeasurements& m, const SppOptions& opt, SppSolution* sol) {
+namespace {
+
+// Weighted least squares of the Doppler range rates of the satellites in geos for the antenna
+// velocity and one clock drift, with chi-square outlier exclusion (as the position).
+void FitDopplerVelocity(const EpochMeasurements& m, const std::vector<const SatGeometry*>& geos,
+                        const SppOptions& opt, SppSolution* sol) {
   sol->valid_velocity = false;
-  if (!sol->valid) return;
   std::map<gnss::SatId, const SatMeasurement*> meas;
   for (const auto& s : m.sats) meas[s.sat] = &s;
   struct Row {
@@ -249,25 +254,29 @@ void SolveVelocity(const EpochMeasurements& m, const SppOptions& opt, SppSolutio
     double y, w;
   };
   std::vector<Row> rows;
-  for (const auto& g : sol->sats) {
-    if (!g.used) continue;
-    const SatMeasurement* s = meas[g.sat];
-    if (!s || !std::isfinite(s->doppler_hz)) continue;
+  for (const SatGeometry* g : geos) {
+    const auto it = meas.find(g->sat);
+    if (it == meas.end() || !std::isfinite(it->second->doppler_hz)) continue;
+    const SatMeasurement* s = it->second;
     // -lambda D = rho_dot + c dtr_dot - c dts_dot, with the light-time
     // derivative in rho_dot = (A - u.v_r) / k, A = u.v_s, k = 1 + (A - B) / c
     // and B the Earth-rotation term (as gnss::RangeSolution::RangeRate). The
     // factor k (up to 3e-6 at 800 m/s, i.e. 2 mm/s) is applied to the
     // observation; on the receiver clock drift it is below 1e-5 m/s.
-    const Eigen::Vector3d& r_s = g.sat_state.r_ecef_m;
-    const double a = g.u_rx_to_sat.dot(g.sat_state.v_ecef_mps);
-    const double b = gnss::kOmegaEarth_radps * (g.u_rx_to_sat.x() * r_s.y() - g.u_rx_to_sat.y() * r_s.x());
+    const Eigen::Vector3d& r_s = g->sat_state.r_ecef_m;
+    const double a = g->u_rx_to_sat.dot(g->sat_state.v_ecef_mps);
+    const double b = gnss::kOmegaEarth_radps * (g->u_rx_to_sat.x() * r_s.y() - g->u_rx_to_sat.y() * r_s.x());
     const double k = 1.0 + (a - b) / kSpeedOfLight_mps;
-    const double y = k * (-s->wavelength_m * s->doppler_hz + kSpeedOfLight_mps * g.sat_state.clock_drift_sps) - a;
+    const double y = k * (-s->wavelength_m * s->doppler_hz + kSpeedOfLight_mps * g->sat_state.clock_drift_sps) - a;
     Row r;
-    r.h << -g.u_rx_to_sat, 1.0;
+    r.h << -g->u_rx_to_sat, 1.0;
     r.y = y;
-    const double se = std::max(std::sin(g.azel.el_rad), 0.05);
-    r.w = se * se / (opt.doppler_sigma_mps * opt.doppler_sigma_mps);
+    const double se = std::max(std::sin(g->azel.el_rad), 0.05);
+    // C/N0 weighting below cn0_ref_dbhz (the SIGMA-epsilon form, as the TDCP phases)
+    double f = 1.0;
+    if (opt.cn0_ref_dbhz > 0.0 && std::isfinite(s->cn0_dbhz))
+      f = std::max(1.0, std::pow(10.0, (opt.cn0_ref_dbhz - s->cn0_dbhz) / 20.0));
+    r.w = se * se / (opt.doppler_sigma_mps * opt.doppler_sigma_mps * f * f);
     rows.push_back(r);
   }
   while (rows.size() >= 4) {
@@ -300,9 +309,56 @@ void SolveVelocity(const EpochMeasurements& m, const SppOptions& opt, SppSolutio
     }
     sol->v_ecef_mps = x.head<3>();
     sol->clock_drift_mps = x[3];
+    sol->velocity_used = static_cast<int>(rows.size());
     sol->valid_velocity = true;
     return;
   }
+}
+
+}  // namespace
+
+void SolveVelocity(const EpochMeasurements& m, const SppOptions& opt, SppSolution* sol) {
+  sol->valid_velocity = false;
+  if (!sol->valid) return;
+  // every satellite above the mask: one whose pseudorange failed the position's test
+  // (code multipath) can still have a good Doppler, and the velocity's own test judges it
+  const double mask = gnss::DegToRad(opt.elevation_mask_deg);
+  std::vector<const SatGeometry*> geos;
+  for (const auto& g : sol->sats)
+    if (g.azel.el_rad >= mask) geos.push_back(&g);
+  FitDopplerVelocity(m, geos, opt, sol);
+}
+
+void SolveVelocityAt(const EpochMeasurements& m, const gnss::NavData& nav, const SppOptions& opt,
+                     const Eigen::Vector3d& r_ecef_m, SppSolution* sol) {
+  sol->valid_velocity = false;
+  const double mask = gnss::DegToRad(opt.elevation_mask_deg);
+  std::vector<SatGeometry> all;
+  all.reserve(m.sats.size());
+  for (const auto& s : m.sats) {
+    const gnss::KeplerEphemeris* eph = nav.Find(s.sat, m.t_rx);
+    if (!eph || !std::isfinite(s.doppler_hz) || !std::isfinite(s.pseudorange_m)) continue;
+    SatGeometry g;
+    g.sat = s.sat;
+    g.eph = eph;
+    gnss::GpsTime t_tx = m.t_rx - s.pseudorange_m / kSpeedOfLight_mps;
+    t_tx = t_tx - gnss::EvaluateEphemeris(*eph, t_tx).clock_s;
+    g.t_tx = t_tx;
+    const gnss::SatState at_tx = gnss::EvaluateEphemeris(*eph, t_tx);
+    const double tau = (at_tx.r_ecef_m - r_ecef_m).norm() / kSpeedOfLight_mps;
+    g.sat_state = at_tx;
+    g.sat_state.r_ecef_m = gnss::RotateEarth(at_tx.r_ecef_m, tau);
+    g.sat_state.v_ecef_mps = gnss::RotateEarth(at_tx.v_ecef_mps, tau);
+    const Eigen::Vector3d d = g.sat_state.r_ecef_m - r_ecef_m;
+    g.range_m = d.norm();
+    g.u_rx_to_sat = d / g.range_m;
+    g.azel = gnss::AzimuthElevation(r_ecef_m, g.sat_state.r_ecef_m);
+    if (g.azel.el_rad < mask) continue;
+    all.push_back(g);
+  }
+  std::vector<const SatGeometry*> geos;
+  for (const auto& g : all) geos.push_back(&g);
+  FitDopplerVelocity(m, geos, opt, sol);
 }
 
 }  // namespace gvo::est

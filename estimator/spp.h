@@ -39,6 +39,9 @@ struct SppOptions {
   double outlier_probability = 0.999; // chi-square acceptance of the residuals
   int max_iterations = 20;
   double max_pdop = 30.0;             // solutions with a worse PDOP are invalid
+  // Doppler weights: below this C/N0 a range rate's sigma grows as 10^((ref - C/N0)/20)
+  // (0 = elevation weighting only)
+  double cn0_ref_dbhz = 40.0;
   bool IsValid(std::string* why) const;
 };
 
@@ -69,6 +72,7 @@ struct SppSolution {
   bool valid_velocity = false;
   Eigen::Vector3d v_ecef_mps = Eigen::Vector3d::Zero();
   double clock_drift_mps = 0.0;       // c * receiver clock drift
+  int velocity_used = 0;              // Dopplers in the velocity solution
   // the true reception time according to the estimated clock of the first system
   gnss::GpsTime ReceptionTime() const;
 };
@@ -77,8 +81,14 @@ struct SppSolution {
 SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const SppOptions& opt,
                      const Eigen::Vector3d* r_guess);
 
-// Adds the Doppler velocity to a valid SPP solution.
+// Adds the Doppler velocity to a valid SPP solution, from every satellite above the mask.
 void SolveVelocity(const EpochMeasurements& m, const SppOptions& opt, SppSolution* sol);
+// The Doppler velocity at a given antenna position, for an epoch without a position fix (too
+// few or inconsistent pseudoranges). A predicted position serves: each 100 m of position error
+// turns the lines of sight by 5 microradians, which projects the satellites' 3.9 km/s onto the
+// range rates as about 2 cm/s. Sets only the velocity fields of *sol.
+void SolveVelocityAt(const EpochMeasurements& m, const gnss::NavData& nav, const SppOptions& opt,
+                     const Eigen::Vector3d& r_ecef_m, SppSolution* sol);
 
 // Quantile of the chi-square distribution with k degrees of freedom: exact
 // for k = 1 and 2, Wilson-Hilferty above (within 2 % of the exact value for

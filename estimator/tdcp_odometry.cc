@@ -174,6 +174,9 @@ class Filter {
         SolveVelocity(m, opt_.spp, &spp);
         guess = spp.r_ecef_m;
         have_guess = true;
+      } else if (initialized_) {
+        // no fix: the Doppler velocity at the filter's antenna
+        SolveVelocityAt(m, nav_, opt_.spp, AntennaEcef(PoseFromBlock(states_.back().pose)) + anchor_offset_, &spp);
       }
       EpochData cur = Prepare(m, nav_);
       int used = 0;

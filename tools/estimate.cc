@@ -43,6 +43,7 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.Read("outlier_probability", &o.outlier_probability, 0.5, 0.999999);
     s.Read("max_iterations", &o.max_iterations, 2, 100);
     s.Read("max_pdop", &o.max_pdop, 1.01, 1000);
+    s.Read("cn0_ref_dbhz", &o.cn0_ref_dbhz, 0, 60);
     s.Finish();
   }
   {
@@ -203,7 +204,8 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
        {{"elevation_mask_deg", t.spp.elevation_mask_deg}, {"ionosphere", t.spp.ionosphere},
         {"troposphere", t.spp.troposphere}, {"sigma_a_m", t.spp.sigma_a_m}, {"sigma_b_m", t.spp.sigma_b_m},
         {"doppler_sigma_mps", t.spp.doppler_sigma_mps}, {"outlier_probability", t.spp.outlier_probability},
-        {"max_iterations", t.spp.max_iterations}, {"max_pdop", t.spp.max_pdop}}},
+        {"max_iterations", t.spp.max_iterations}, {"max_pdop", t.spp.max_pdop},
+        {"cn0_ref_dbhz", t.spp.cn0_ref_dbhz}}},
       {"tdcp",
        {{"window_s", t.window_s}, {"tdcp_sigma_m", t.tdcp_sigma_m}, {"robust", t.robust}, {"robust_k", t.robust_k},
         {"elevation_mask_deg", t.elevation_mask_deg}, {"slip_threshold_cyc", t.slip_threshold_cyc},

@@ -591,5 +591,59 @@ TEST(SolveVelocity, NeedsAValidPositionAndFourDopplers) {
   EXPECT_LT(s.v_ecef_mps.norm(), 1e-2);
 }
 
+TEST(SolveVelocityAt, WithoutAFixFromAPositionThirtyMetresOff) {
+  // the emulator's true antenna velocity against the Doppler velocity solved at a position
+  // 30 m from the truth, with no pseudorange solution: within the noise of the fixed case
+  // (the position error turns the lines of sight by 1.5 microradians, which projects the
+  // satellites' 3.9 km/s onto the range rates as about 6 mm/s)
+  const SimData& d = Simulated(kNoiseDrive);
+  const sim::PathTrajectory path(d.sim.scenario.path);
+  const sim::AntennaOnPath antenna(&path, d.sim.frame, d.sim.scenario.start, d.sim.scenario.vehicle.r_rv_inv);
+  const SppOptions opt = NoAtmosphere();
+  double v2 = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < d.epochs.size(); ++k) {
+    const auto& truth = d.sim.gnss.truth[k];
+    SppSolution s;
+    SolveVelocityAt(d.epochs[k], d.sim.nav, opt, truth.r_antenna_ecef + Eigen::Vector3d(20.0, -15.0, 15.0), &s);
+    ASSERT_TRUE(s.valid_velocity) << k;
+    EXPECT_FALSE(s.valid);
+    const double ev = (s.v_ecef_mps - antenna.VelocityEcef(truth.t_rx_true)).norm();
+    EXPECT_LT(ev, 0.2) << k;
+    EXPECT_NEAR(s.clock_drift_mps, kSpeedOfLight_mps * truth.clock_drift, 0.2) << k;
+    EXPECT_GE(s.velocity_used, 4);
+    v2 += ev * ev;
+    ++n;
+  }
+  const double v_rms = std::sqrt(v2 / n);
+  std::printf("Doppler velocity 30 m off the truth, no fix: RMS %.4f m/s over %d epochs\n", v_rms, n);
+  EXPECT_LT(v_rms, 0.05);
+}
+
+TEST(SolveVelocity, LowCn0DopplersWeighLess) {
+  // a 1.5 m/s Doppler error on one satellite: reported at 20 dB-Hz it moves the velocity
+  // less than at 45 dB-Hz (the SIGMA-epsilon weight: 10x the sigma at 20 below the reference)
+  const SimData& d = Simulated(kExactStatic);
+  SppOptions opt = NoAtmosphere();
+  opt.outlier_probability = 0.999999;
+  EpochMeasurements m = d.epochs[0];
+  for (auto& sat : m.sats) sat.cn0_dbhz = 45.0;
+  m.sats[1].doppler_hz += 1.5 / m.sats[1].wavelength_m;
+  SppSolution s = SolveSpp(m, d.sim.nav, opt, nullptr);
+  ASSERT_TRUE(s.valid);
+  opt.outlier_probability = 1.0 - 1e-12;  // keep the bad Doppler in: compare the weights, not the test
+  SolveVelocity(m, opt, &s);
+  ASSERT_TRUE(s.valid_velocity);
+  const double err_strong = s.v_ecef_mps.norm();
+  m.sats[1].cn0_dbhz = 20.0;
+  SolveVelocity(m, opt, &s);
+  ASSERT_TRUE(s.valid_velocity);
+  const double err_weak = s.v_ecef_mps.norm();
+  std::printf("velocity error from a 1.5 m/s Doppler error: %.3f m/s at 45 dB-Hz, %.3f m/s at 20 dB-Hz\n", err_strong,
+              err_weak);
+  EXPECT_GT(err_strong, 0.05);
+  EXPECT_LT(err_weak, 0.2 * err_strong);
+}
+
 }  // namespace
 }  // namespace gvo::est
