@@ -24,6 +24,13 @@ bool PathOptions::IsValid(std::string* why) const {
   if (!(static_duration_s > 0.0 && static_duration_s <= 86400.0))
     return fail("path.duration_s must be in (0, 86400]");
   if (type == Type::kPosesFile && poses_file.empty()) return fail("path.poses_file must name a file");
+  if (!(max_lateral_accel_mps2 >= 0.0 && max_lateral_accel_mps2 <= 20.0))
+    return fail("path.max_lateral_accel_mps2 must be in [0, 20]");
+  for (const auto& st : stops) {
+    if (st.waypoint < 1 || st.waypoint + 1 >= static_cast<int>(waypoints.size()))
+      return fail("path.stops[].waypoint must be an interior waypoint (1 to the number of waypoints - 2)");
+    if (!(st.wait_s >= 0.0 && st.wait_s <= 3600.0)) return fail("path.stops[].wait_s must be in [0, 3600]");
+  }
   return true;
 }
 
@@ -91,6 +98,8 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
   }
   auto grade = [&](size_t i) { return (w[i].z() - w[i - 1].z()) / (w[i] - w[i - 1]).head<2>().norm(); };
   Eigen::Vector3d cursor = w[0];  // where the next line starts
+  std::vector<double> waypoint_s(w.size(), 0.0);  // arc length at each waypoint (a fillet's middle)
+  double s_acc = 0.0;
   for (size_t i = 1; i < w.size(); ++i) {
     Eigen::Vector3d line_end = w[i], next_cursor = w[i];
     Piece arc;
@@ -131,8 +140,15 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
     const Eigen::Vector3d d = line_end - line.p0;
     line.length = d.norm();
     line.dir = line.length > 0 ? Eigen::Vector3d(d / line.length) : Eigen::Vector3d::UnitX();
-    if (line.length > 1e-9) pieces_.push_back(line);
-    if (have_arc) pieces_.push_back(arc);
+    if (line.length > 1e-9) {
+      pieces_.push_back(line);
+      s_acc += line.length;
+    }
+    waypoint_s[i] = have_arc ? s_acc + 0.5 * arc.length : s_acc;
+    if (have_arc) {
+      pieces_.push_back(arc);
+      s_acc += arc.length;
+    }
     cursor = next_cursor;
   }
   double s = 0.0;
@@ -153,12 +169,61 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
     t_cruise_ = 0.0;
   }
   duration_s_ = opt.start_wait_s + 2.0 * t_ramp_ + t_cruise_ + opt.end_wait_s;
+  if (opt.UsesSpeedProfile()) BuildSpeedProfile(waypoint_s);
+}
+
+void PathTrajectory::BuildSpeedProfile(const std::vector<double>& waypoint_s) {
+  // the speed limit on a grid of about 0.1 m: cruise, sqrt(a_lat r) on arcs,
+  // 0 at the stops and the ends; then the largest profile under it whose
+  // acceleration stays within +-accel (a forward and a backward pass)
+  const double a = opt_.accel_mps2;
+  const int n = std::max(2, static_cast<int>(std::ceil(length_m_ / 0.1)));
+  const double ds = length_m_ / n;
+  std::vector<double> v(n + 1, opt_.speed_mps);
+  if (opt_.max_lateral_accel_mps2 > 0.0)
+    for (const auto& p : pieces_)
+      if (p.arc) {
+        const double vmax = std::sqrt(opt_.max_lateral_accel_mps2 * p.radius);
+        const int k0 = static_cast<int>(std::floor(p.s0 / ds)), k1 = static_cast<int>(std::ceil((p.s0 + p.length) / ds));
+        for (int k = std::max(0, k0); k <= std::min(n, k1); ++k) v[k] = std::min(v[k], vmax);
+      }
+  std::vector<double> wait(n + 1, 0.0);
+  for (const auto& st : opt_.stops) {
+    const int k = std::clamp(static_cast<int>(std::lround(waypoint_s[st.waypoint] / ds)), 0, n);
+    v[k] = 0.0;
+    wait[k] += st.wait_s;
+  }
+  v[0] = v[n] = 0.0;
+  for (int k = 1; k <= n; ++k) v[k] = std::min(v[k], std::sqrt(v[k - 1] * v[k - 1] + 2.0 * a * ds));
+  for (int k = n - 1; k >= 0; --k) v[k] = std::min(v[k], std::sqrt(v[k + 1] * v[k + 1] + 2.0 * a * ds));
+  knots_.clear();
+  double t = 0.0;
+  for (int k = 0; k < n; ++k) {
+    if (wait[k] > 0.0) {
+      knots_.push_back({t, k * ds, 0.0, 0.0});
+      t += wait[k];
+    }
+    const double vs = v[k] + v[k + 1];
+    const double dt = vs > 1e-9 ? 2.0 * ds / vs : 2.0 * std::sqrt(ds / a);
+    const double acc = vs > 1e-9 ? (v[k + 1] * v[k + 1] - v[k] * v[k]) / (2.0 * ds) : 0.0;
+    knots_.push_back({t, k * ds, vs > 1e-9 ? v[k] : ds / dt, acc});
+    t += dt;
+  }
+  knots_.push_back({t, length_m_, 0.0, 0.0});
+  duration_s_ = opt_.start_wait_s + t + opt_.end_wait_s;
 }
 
 double PathTrajectory::ArcLengthAt(double t) const {
   const double a = opt_.accel_mps2;
   t -= opt_.start_wait_s;
   if (t <= 0.0) return 0.0;
+  if (!knots_.empty()) {
+    auto it = std::upper_bound(knots_.begin(), knots_.end(), t, [](double x, const Knot& k) { return x < k.t; });
+    if (it == knots_.end()) return length_m_;
+    const Knot& k = *(it - 1);
+    const double tau = t - k.t;
+    return std::min(it->s, k.s + k.v * tau + 0.5 * k.a * tau * tau);
+  }
   if (t < t_ramp_) return 0.5 * a * t * t;
   const double s_ramp = 0.5 * a * t_ramp_ * t_ramp_;
   if (t < t_ramp_ + t_cruise_) return s_ramp + v_peak_ * (t - t_ramp_);

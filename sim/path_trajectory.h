@@ -28,6 +28,14 @@
 
 namespace gvo::sim {
 
+// A stop on a waypoint path (kinematic dynamics): the vehicle brakes to rest
+// at waypoint `waypoint` (an interior one; at a filleted corner, the middle of
+// its arc) and stands for wait_s before it drives on.
+struct PathStop {
+  int waypoint = 1;
+  double wait_s = 0.0;
+};
+
 struct PathOptions {
   enum class Type { kWaypoints, kStatic, kPosesFile };
   Type type = Type::kWaypoints;
@@ -41,6 +49,12 @@ struct PathOptions {
   double static_duration_s = 300.0;  // for Type::kStatic
   double static_heading_deg = 0.0;   // for Type::kStatic, from east towards north
   std::string poses_file;        // for Type::kPosesFile: t_s,x_m,y_m,z_m,yaw_deg rows
+  // A car-like speed profile (waypoints, kinematic dynamics only): stops at
+  // waypoints, and on each fillet a speed limit sqrt(max_lateral_accel r).
+  // With neither, the trapezoidal profile above (unchanged).
+  std::vector<PathStop> stops;
+  double max_lateral_accel_mps2 = 0.0;  // 0: no limit
+  bool UsesSpeedProfile() const { return !stops.empty() || max_lateral_accel_mps2 > 0.0; }
   bool IsValid(std::string* why) const;
 };
 
@@ -71,6 +85,13 @@ class PathTrajectory {
     double length = 0, s0 = 0;
   };
   double ArcLengthAt(double t_s) const;
+  void BuildSpeedProfile(const std::vector<double>& waypoint_s);
+  // the speed profile with stops and curve limits: segments of constant
+  // acceleration from (t, s, v) at their start (time from the end of the start wait)
+  struct Knot {
+    double t = 0, s = 0, v = 0, a = 0;
+  };
+  std::vector<Knot> knots_;
 
   PathOptions opt_;
   std::vector<Piece> pieces_;

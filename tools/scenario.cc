@@ -271,6 +271,20 @@ void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
   m.Read("heading_deg", &p->static_heading_deg, -360.0, 360.0);
   m.Read("poses_file", &p->poses_file);
   p->poses_file = Resolve(base_dir, p->poses_file);
+  m.Read("max_lateral_accel_mps2", &p->max_lateral_accel_mps2, 0.0, 20.0);
+  if (YAML::Node n = m.Node("stops")) {
+    if (!n.IsSequence()) throw InputError(m.Error("stops", "expected a list of {waypoint, wait_s}"));
+    int i = 0;
+    for (const auto& sn : n) {
+      StrictMap sm(sn, m.file(), m.Path("stops") + "[" + std::to_string(i++) + "]");
+      sim::PathStop st;
+      if (!sm.Has("waypoint")) throw InputError(sm.Error("waypoint", "expected the index of an interior waypoint"));
+      sm.Read("waypoint", &st.waypoint, 1, 100000);
+      sm.Read("wait_s", &st.wait_s, 0.0, 3600.0);
+      sm.Finish();
+      p->stops.push_back(st);
+    }
+  }
   m.Finish();
   if (p->type == sim::PathOptions::Type::kPosesFile && p->poses_file.empty())
     throw InputError(m.Error("poses_file", "expected a file of timed poses when path.type is poses_file"));

@@ -111,6 +111,10 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   if (physics && s.path.type == sim::PathOptions::Type::kPosesFile)
     throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
                      ": path.type poses_file replays poses and needs vehicle.dynamics: kinematic");
+  if (physics && s.path.UsesSpeedProfile())
+    throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
+                     ": path.stops and path.max_lateral_accel_mps2 shape the kinematic path's speed and need "
+                     "vehicle.dynamics: kinematic (the MuJoCo follower keeps its own speed)");
   const sim::PathTrajectory path(s.path);
   sim::UgvRecording rec;
   sim::ModelPtr model;
@@ -137,6 +141,26 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   } else {
     sim.duration_s = path.duration_s();
     sim.path_length_m = path.path_length_m();
+    if (s.world.KinematicOcclusion()) {
+      // the world without physics: the vehicle posed along the exact path (every 10 ms) for the sky rays
+      CheckPathInWorld(s, path);
+      const sim::VehiclePose p0 = path.PoseAt(0.0);
+      const Eigen::Vector3d x0 = p0.C_gv.col(0);
+      sim.model = sim::BuildMjcf(s.world, s.vehicle, p0.r_vg_ing.head<2>(), std::atan2(x0.y(), x0.x()),
+                                 s.ugv.physics_dt_s);
+      model = sim::CompileMjcf(sim.model, s.world.include_mjcf.empty()
+                                              ? (s.file.empty() ? "scenario" : s.file) + ": world"
+                                              : "world.include_mjcf (" + s.world.include_mjcf + ")");
+      constexpr double kPoseDt = 0.01;
+      std::vector<sim::UgvSample> samples;
+      const long n = static_cast<long>(std::ceil(sim.duration_s / kPoseDt)) + 1;
+      samples.reserve(n);
+      for (long k = 0; k < n; ++k) {
+        const sim::VehiclePose p = path.PoseAt(k * kPoseDt);
+        samples.push_back({p.r_vg_ing, Eigen::Quaterniond(p.C_gv).normalized()});
+      }
+      rec = sim::UgvRecording(kPoseDt, std::move(samples));
+    }
   }
   const gnss::GpsTime end = s.start + sim.duration_s;
   if (progress) progress("gnss", 0.0);
@@ -151,7 +175,7 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   std::unique_ptr<sim::MujocoSkyOcclusion> rays;
   std::vector<const gnss::SkyOcclusion*> blockers;
   if (!s.sky_sectors.empty()) blockers.push_back(&sectors);
-  if (physics) {
+  if (model) {
     rays = std::make_unique<sim::MujocoSkyOcclusion>(model.get(), &rec, sim.frame, s.start);
     blockers.push_back(rays.get());
   }
@@ -207,7 +231,7 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
   gnss::WriteRinexObs(stage.PathOf("gnss/obs.rnx"), sim.gnss.obs, ro);
   gnss::WriteRinexNav(stage.PathOf("gnss/nav.rnx"), sim.nav, ro);
   WriteFileAtomically(stage.PathOf("truth.csv"), FormatTruthCsv(sim.truth));
-  if (sim.physics()) sim::WriteMjcf(sim.model, stage.PathOf("sim"));
+  if (!sim.model.xml.empty()) sim::WriteMjcf(sim.model, stage.PathOf("sim"));
 
   std::ostringstream m;
   m.precision(12);
@@ -241,6 +265,9 @@ void WriteDataset(const std::string& dir, const Simulation& sim) {
   m << "path:\n  duration_s: " << sim.duration_s << "\n  length_m: " << sim.path_length_m << "\n";
   m << "truth_rtk_noise: " << (s.truth_rtk_noise ? "true" : "false") << "\n";
   m << "dynamics: \"" << s.dynamics << "\"\n";
+  if (!sim.physics() && !sim.model.xml.empty())
+    m << "kinematic_occlusion:\n  model: \"sim/world.xml\"\n  occlusion_rays: " << sim.occlusion_rays
+      << "\n  wall_reflection_queries_with_a_wall: " << sim.wall_reflections << "\n";
   if (sim.physics()) {
     const sim::UgvDiagnostics& u = sim.ugv;
     m << "physics:\n  model: \"sim/world.xml\"\n  dt_s: " << s.ugv.physics_dt_s << "\n  steps: " << u.steps

@@ -140,6 +140,8 @@ struct SatChannel {
   bool half_pending = false;     // the half-cycle ambiguity is not resolved yet (LLI bit 1)
   double half_offset_cyc = 0.0;  // 0 or 0.5 while pending
   bool phase_gap = false;        // the phase was missing (duty cycling): the next one restarts
+  bool nlos = false;             // NLOS at the last tracked epoch, and its excess path
+  double nlos_excess_m = 0.0;
 };
 
 // A non-zero random integer number of cycles (an ambiguity jump).
@@ -494,6 +496,15 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         continue;
       }
 
+      // NLOS: a switch between the direct and a reflected path, or from one
+      // wall to another (the excess path jumps by more than 10 cm beyond its
+      // rate), costs the carrier lock: the phase restarts as a new lock
+      if (opt.nlos.enabled && ch.tracking &&
+          (cd.nlos != ch.nlos ||
+           (cd.nlos && std::fabs(nlos_m - ch.nlos_excess_m - nlos_rate * opt.interval_s) > 0.1)))
+        ch.tracking = false;
+      ch.nlos = cd.nlos;
+      ch.nlos_excess_m = nlos_m;
       // lock: a new lock draws a fresh ambiguity; a slip adds a whole number of cycles
       bool lli = false;
       const bool new_lock = !ch.tracking;

@@ -111,7 +111,9 @@ struct TrackingOptions {
 // path alone. Code, phase and Doppler all carry the reflected path's excess
 // length and its rate of change (the code in full: there is no direct signal
 // for the correlator to hold on to), and C/N0 is lower by
-// reflection_loss_db. See Groves, "Principles of GNSS, Inertial, and
+// reflection_loss_db. A switch between the direct and a reflected path (or
+// from one wall to another) costs the carrier lock: the phase restarts with
+// LLI bit 0 and a new ambiguity, as after any new lock. See Groves, "Principles of GNSS, Inertial, and
 // Multisensor Integrated Navigation Systems", 2nd ed., 2013, sec. 10.4, and
 // Groves et al., "How does non-line-of-sight reception differ from multipath
 // interference?", Inside GNSS, Nov/Dec 2013: an NLOS signal is attenuated by

@@ -380,3 +380,64 @@ TEST(AntennaOnPath, PositionIsVehiclePosePlusRotatedLeverArmAndVelocityIsItsRate
 
 }  // namespace
 }  // namespace gvo::sim
+
+namespace gvo::sim {
+namespace {
+
+// The car-like speed profile, measured on the trajectory itself by finite
+// differences of its poses (not from the profile's knots): the vehicle stands
+// still at each stop for its wait, never exceeds the cruise speed, its
+// along-track acceleration stays within accel_mps2 and its lateral
+// acceleration v * yaw rate within max_lateral_accel_mps2; without stops and
+// limit the trapezoidal profile is untouched.
+TEST(PathTrajectory, StopsAndCurveSpeedLimitsShapeTheSpeedProfile) {
+  PathOptions o;
+  o.waypoints = {{0, 0, 0}, {100, 0, 0}, {100, 80, 0}, {150, 80, 0}, {150, 200, 0}};
+  o.speed_mps = 12.0;
+  o.accel_mps2 = 2.0;
+  o.turn_radius_m = 8.0;
+  o.start_wait_s = 2.0;
+  o.end_wait_s = 2.0;
+  const PathTrajectory plain(o);
+  o.max_lateral_accel_mps2 = 2.5;
+  o.stops = {{1, 6.0}};
+  const PathTrajectory car(o);
+  EXPECT_NEAR(car.path_length_m(), plain.path_length_m(), 1e-9);
+  const double h = 0.01;
+  double vmax = 0, amax = 0, latmax = 0, still = 0;
+  auto speed = [&](double t) { return car.VelocityIng(t).head<2>().norm(); };
+  for (double t = 2.0 + h; t < car.duration_s() - 2.0 - h; t += 0.05) {
+    const double v = speed(t);
+    vmax = std::max(vmax, v);
+    amax = std::max(amax, std::fabs(speed(t + h) - speed(t - h)) / (2 * h));
+    const Eigen::Vector3d x1 = car.PoseAt(t + h).C_gv.col(0), x0 = car.PoseAt(t - h).C_gv.col(0);
+    const double yaw_rate = std::remainder(std::atan2(x1.y(), x1.x()) - std::atan2(x0.y(), x0.x()), 2 * M_PI) / (2 * h);
+    latmax = std::max(latmax, v * std::fabs(yaw_rate));
+    if (v < 1e-6) still += 0.05;
+  }
+  EXPECT_LE(vmax, 12.0 + 1e-6);
+  EXPECT_GT(vmax, 11.5);
+  EXPECT_LE(amax, 2.0 + 0.05);
+  EXPECT_LE(latmax, 2.5 + 0.05);
+  EXPECT_GT(latmax, 2.0);  // the limit binds in the corners
+  EXPECT_NEAR(still, 6.0, 0.15);
+  // where it stands: at waypoint 1, a corner, in the middle of its fillet (45 deg round it)
+  double t_stop = 0;
+  for (double t = 3.0; t < car.duration_s(); t += 0.05)
+    if (speed(t) < 1e-6) {
+      t_stop = t;
+      break;
+    }
+  const Eigen::Vector3d p = car.PoseAt(t_stop + 3.0).r_vg_ing;
+  const double r = 8.0, c = 100.0 - r;  // the arc's centre (92, 8)
+  EXPECT_NEAR(p.x(), c + r * std::sin(M_PI / 4), 0.05);
+  EXPECT_NEAR(p.y(), r - r * std::cos(M_PI / 4), 0.05);
+  // the plain profile: cruise at 12 m/s through the corners
+  double vplain = 0;
+  for (double t = 2.0; t < plain.duration_s() - 2.0; t += 0.05) vplain = std::max(vplain, plain.VelocityIng(t).norm());
+  EXPECT_NEAR(vplain, 12.0, 1e-3);
+  EXPECT_LT(plain.duration_s(), car.duration_s() - 6.0);
+}
+
+}  // namespace
+}  // namespace gvo::sim

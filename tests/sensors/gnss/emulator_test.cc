@@ -344,9 +344,11 @@ TEST_F(EmulatorTest, WallReflectionAddsABoundedSecondRay) {
 // it), reflects each of them with excess path 2 d (u . n), n = east.
 class WestWallEastBlock : public SkyOcclusion {
  public:
-  explicit WestWallEastBlock(const LocalFrame& frame, const Eigen::Vector3d& r0) : frame_(frame), r0_(r0) {}
-  bool IsBlocked(const GpsTime&, const Eigen::Vector3d&, const Eigen::Vector3d& u_ecef) const override {
-    return (frame_.C_ge() * u_ecef).x() > 0.0;
+  WestWallEastBlock(const LocalFrame& frame, const Eigen::Vector3d& r0, const GpsTime& t_block)
+      : frame_(frame), r0_(r0), t_block_(t_block) {}
+  // blocked from t_block on
+  bool IsBlocked(const GpsTime& t, const Eigen::Vector3d&, const Eigen::Vector3d& u_ecef) const override {
+    return t - t_block_ >= 0.0 && (frame_.C_ge() * u_ecef).x() > 0.0;
   }
   bool NlosReflection(const GpsTime&, const Eigen::Vector3d& r_ecef, const Eigen::Vector3d& u_ecef,
                       double* excess_path_m) const override {
@@ -360,6 +362,7 @@ class WestWallEastBlock : public SkyOcclusion {
  private:
   LocalFrame frame_;
   Eigen::Vector3d r0_;
+  GpsTime t_block_;
 };
 
 // NLOS reception (an exact receiver): off, the blocked eastern satellites are
@@ -372,7 +375,7 @@ TEST_F(EmulatorTest, NlosSatellitesCarryTheReflectedPathInCodePhaseAndDoppler) {
   EmulatorOptions o;
   o.DisableAllErrors();
   const MovingAntenna ant(t0_, 1.0);
-  const WestWallEastBlock scene(ant.frame(), ant.PositionEcef(t0_));
+  const WestWallEastBlock scene(ant.frame(), ant.PositionEcef(t0_), t0_ - 1.0);
   const EmulatorOutput open = Run(o, 20.0);
   const EmulatorOutput off = Run(o, 20.0, &scene);
   o.nlos.enabled = true;
@@ -401,6 +404,7 @@ TEST_F(EmulatorTest, NlosSatellitesCarryTheReflectedPathInCodePhaseAndDoppler) {
       // C/N0 against the same satellite in the open sky
       for (const auto& so : open.obs.epochs[k].sats)
         if (so.sat == ep.sats[i].sat) EXPECT_NEAR(L1(so).cn0_dbhz - L1(ep.sats[i]).cn0_dbhz, st.nlos ? 9.0 : 0.0, 1e-9);
+      EXPECT_EQ(L1(ep.sats[i]).phase_lli != 0, k == 0) << "an NLOS path held is tracked without a break";
       if (!st.nlos) continue;
       ++n_nlos;
       if (k == 0) continue;
@@ -420,6 +424,18 @@ TEST_F(EmulatorTest, NlosSatellitesCarryTheReflectedPathInCodePhaseAndDoppler) {
   EXPECT_LT(worst_phase, 1e-5);
   EXPECT_GT(largest_rate_hz, 3.0);
   EXPECT_LT(worst_rate, 0.01);
+  // the building appears at 10 s: the eastern satellites switch from the direct to the
+  // reflected path there, and only there do they restart (LLI bit 0)
+  const WestWallEastBlock later(ant.frame(), ant.PositionEcef(t0_), t0_ + 9.5);
+  const EmulatorOutput sw = Run(o, 20.0, &later);
+  int restarts = 0;
+  for (size_t k = 1; k < sw.obs.epochs.size(); ++k)
+    for (size_t i = 0; i < sw.obs.epochs[k].sats.size(); ++i) {
+      const bool lli = L1(sw.obs.epochs[k].sats[i]).phase_lli & kLliSlip;
+      EXPECT_EQ(lli, k == 10 && sw.truth[k].sats[i].nlos) << k;
+      restarts += lli ? 1 : 0;
+    }
+  EXPECT_GT(restarts, 2);
 }
 
 // ---- the tracking model of the receiver profiles ----

@@ -1,0 +1,40 @@
+# A car drive through the urban_canyon world (docs/scenario.md, world.layout): 18 m streets
+# between 20-60 m buildings, at up to 12 m/s with stops before intersections, a 30 s standstill,
+# a U-turn and curve speeds under 2.5 m/s^2 of lateral acceleration (path.stops,
+# path.max_lateral_accel_mps2; kinematic dynamics, the world's buildings still block and reflect
+# the sky: world.kinematic_occlusion). Receiver profile 'ublox' (gnss.receiver_profile).
+# Hong Kong, the UrbanNav setting; gnss-stats scores GPS L1 (the default --system).
+name: urban-ublox
+seed: 1
+world:
+  origin: {lat_deg: 22.30, lon_deg: 114.18, h_m: 10.0}
+  layout: urban_canyon
+  min_m: [-160, -120]
+  max_m: [440, 320]
+  terrain: {amplitude_m: 0}
+vehicle:
+  dynamics: kinematic
+  lever_arm_m: [0.15, 0.0, 1.7]   # a roof antenna, over the mast
+path:
+  type: waypoints
+  waypoints: [[-100, 0], [-12, 0], [140, 0], [140, 88], [140, 200], [230, 200], [370, 195],
+              [390, 195], [390, 205], [370, 205], [280, 205], [280, 112], [280, 100], [-100, 100]]
+  speed_mps: 12.0
+  accel_mps2: 2.0
+  max_lateral_accel_mps2: 2.5
+  turn_radius_m: 8.0
+  start_wait_s: 10
+  end_wait_s: 10
+  stops:
+    - {waypoint: 1, wait_s: 6}
+    - {waypoint: 3, wait_s: 8}
+    - {waypoint: 5, wait_s: 30}
+    - {waypoint: 11, wait_s: 5}
+gnss:
+  receiver_profile: ublox
+  start: "2020-12-01 14:00:00"
+  interval_s: 1.0
+  constellations: [gps, galileo]
+  elevation_mask_deg: 10
+truth:
+  rate_hz: 4
