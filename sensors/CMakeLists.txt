@@ -8,5 +8,5 @@ gvo_add_library(gvo_gnss
     gnss/ionosphere.cc gnss/troposphere.cc
     gnss/rinex_fields.cc gnss/rinex_obs.cc gnss/rinex_nav.cc gnss/rinex_writer.cc
     gnss/constellation.cc gnss/range_model.cc gnss/error_process.cc
-    gnss/occlusion.cc gnss/emulator.cc gnss/receiver_profile.cc
+    gnss/occlusion.cc gnss/emulator.cc gnss/receiver_profile.cc gnss/phase_windup.cc
   DEPS gvo_common Eigen3::Eigen)

@@ -309,4 +309,9 @@ Eigen::Vector3d AntennaOnPath::VelocityEcef(const gnss::GpsTime& t) const {
   return frame_.C_ge().transpose() * (PositionIng(ts + h) - PositionIng(ts - h)) / (2.0 * h);
 }
 
+bool AntennaOnPath::AttitudeEcef(const gnss::GpsTime& t, Eigen::Matrix3d* C_ea) const {
+  *C_ea = frame_.C_ge().transpose() * path_->PoseAt(t - t0_).C_gv;
+  return true;
+}
+
 }  // namespace gvo::sim

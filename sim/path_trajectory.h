@@ -107,6 +107,8 @@ class AntennaOnPath : public gnss::AntennaTrajectory {
       : path_(path), frame_(frame), t0_(t0), r_rv_inv_(r_rv_inv) {}
   Eigen::Vector3d PositionEcef(const gnss::GpsTime& t) const override;
   Eigen::Vector3d VelocityEcef(const gnss::GpsTime& t) const override;
+  // the vehicle frame (x forward, y left, z up) as the antenna frame
+  bool AttitudeEcef(const gnss::GpsTime& t, Eigen::Matrix3d* C_ea) const override;
 
  private:
   Eigen::Vector3d PositionIng(double t_s) const;

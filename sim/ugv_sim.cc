@@ -222,6 +222,11 @@ Eigen::Vector3d AntennaOnRecording::VelocityEcef(const gnss::GpsTime& t) const {
          (2.0 * h);
 }
 
+bool AntennaOnRecording::AttitudeEcef(const gnss::GpsTime& t, Eigen::Matrix3d* C_ea) const {
+  *C_ea = frame_.C_ge().transpose() * rec_->PoseAt(t - t0_).q_gv.toRotationMatrix();
+  return true;
+}
+
 MujocoSkyOcclusion::MujocoSkyOcclusion(const mjModel* model, const UgvRecording* rec, const gnss::LocalFrame& frame,
                                        const gnss::GpsTime& t0)
     : model_(model), rec_(rec), frame_(frame), t0_(t0), data_(mj_makeData(model)) {

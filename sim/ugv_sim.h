@@ -94,6 +94,8 @@ class AntennaOnRecording : public gnss::AntennaTrajectory {
       : rec_(rec), frame_(frame), t0_(t0), r_rv_inv_(r_rv_inv) {}
   Eigen::Vector3d PositionEcef(const gnss::GpsTime& t) const override;
   Eigen::Vector3d VelocityEcef(const gnss::GpsTime& t) const override;
+  // the vehicle body frame (x forward, y left, z up) as the antenna frame
+  bool AttitudeEcef(const gnss::GpsTime& t, Eigen::Matrix3d* C_ea) const override;
 
  private:
   const UgvRecording* rec_;

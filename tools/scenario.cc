@@ -184,6 +184,7 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     t.Read("clock_jump_max_s", &k.clock_jump_max_s, 0.0, 0.01);
     t.Finish();
   }
+  m.Read("phase_windup", &o.phase_windup);
   {
     StrictMap n = m.Map("nlos");
     n.Read("enabled", &o.nlos.enabled);

@@ -8,6 +8,7 @@
 
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ionosphere.h"
+#include "sensors/gnss/phase_windup.h"
 #include "sensors/gnss/range_model.h"
 #include "sensors/gnss/troposphere.h"
 #include "sensors/gnss/wgs84.h"
@@ -32,6 +33,7 @@ void EmulatorOptions::DisableAllErrors() {
     s->enabled = false;
   tracking.enabled = false;  // an exact receiver keeps its phase lock
   nlos.enabled = false;      // and sees only direct rays
+  phase_windup = false;
 }
 
 namespace {
@@ -142,6 +144,7 @@ struct SatChannel {
   bool phase_gap = false;        // the phase was missing (duty cycling): the next one restarts
   bool nlos = false;             // NLOS at the last tracked epoch, and its excess path
   double nlos_excess_m = 0.0;
+  double windup_cyc = 0.0;       // the phase wind-up, continued from epoch to epoch
 };
 
 // A non-zero random integer number of cycles (an ambiguity jump).
@@ -464,6 +467,22 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         if (occlusion->NlosReflection(t + kH, r_rx + kH * v_rx, u2, &nlos2)) nlos_rate = (nlos2 - nlos_m) / kH;
       }
 
+      // phase wind-up: the receiver's attitude against a nominal satellite
+      // antenna frame, continued in whole cycles; its rate by a difference over 10 ms
+      double windup = 0.0, windup_rate = 0.0;
+      Eigen::Matrix3d C_ea, C_ea2;
+      if (opt.phase_windup && antenna.AttitudeEcef(t, &C_ea) && antenna.AttitudeEcef(t + 0.01, &C_ea2)) {
+        constexpr double kH = 0.01;
+        Eigen::Vector3d xs, ys;
+        NominalSatelliteDipoles(rs.sat.r_ecef_m, rs.sat.v_ecef_mps, &xs, &ys);
+        const Eigen::Vector3d& u = rs.u_rx_to_sat;
+        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
+        windup = ContinueWindup(PhaseWindupCycles(-u, xs, ys, C_ea.col(0), C_ea.col(1)), ch.windup_cyc);
+        const double windup2 = ContinueWindup(PhaseWindupCycles(-u2, xs, ys, C_ea2.col(0), C_ea2.col(1)), windup);
+        windup_rate = (windup2 - windup) / kH;
+        ch.windup_cyc = windup;
+      }
+
       // signal strength and thermal noise
       // survey: the legacy shape, horizon + (zenith - horizon) sqrt(sin el).
       // Tracking model: linear in sin el, the first-order shape of a patch
@@ -588,10 +607,12 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       s.pseudorange_m = rs.range_m + clock_term + tropo + iono + mp_code + nlos_m + n_code;
       s.phase_cyc = (rs.range_m + clock_term + tropo - iono + mp_ph + nlos_m + n_phase) / lambda +
                     static_cast<double>(ch.ambiguity_cyc);
+      if (opt.phase_windup) s.phase_cyc += windup;
       if (tk.enabled) s.phase_cyc = phase_valid ? s.phase_cyc + ch.half_offset_cyc : kNaN;
       const double phase_rate =
           rho_dot + c * (drift - rs.sat.clock_drift_sps) + tropo_rate - iono_rate + mp_rate + nlos_rate;
       s.doppler_hz = -phase_rate / lambda + n_dopp;
+      if (opt.phase_windup) s.doppler_hz -= windup_rate;
       s.cn0_dbhz = cn0;
       s.phase_lli = (lli ? kLliSlip : 0) | (phase_valid && half_flag ? kLliHalfCycle : 0);
       so.signals.push_back(s);
@@ -617,6 +638,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       st.undetected_slip = undetected;
       st.nlos = cd.nlos;
       st.nlos_excess_m = nlos_m;
+      st.windup_cyc = windup;
       st.cn0_dbhz = cn0;
       truth.sats.push_back(st);
     }

@@ -184,6 +184,10 @@ struct EmulatorOptions {
 
   TrackingOptions tracking;           // the profiles' phase tracking model (off: survey)
   NlosOptions nlos;                   // NLOS reception of blocked lines of sight (off: survey)
+  // Carrier phase wind-up (phase_windup.h, Wu et al. 1993) from the antenna's
+  // attitude (AntennaTrajectory::AttitudeEcef) and a nominal satellite
+  // antenna frame, in the phase and, as its rate, in the Doppler. Off: survey.
+  bool phase_windup = false;
 
   std::vector<Dropout> dropouts;
   StreamSeeds seeds;
@@ -212,6 +216,7 @@ struct SatTruth {
   bool undetected_slip = false;        // an integer jump with no LLI at this epoch
   bool nlos = false;                   // received by a reflection only (NlosOptions)
   double nlos_excess_m = 0.0;          // its excess path, in code and phase alike
+  double windup_cyc = 0.0;             // the phase wind-up in the phase (continued over the arc), cycles
   double cn0_dbhz = 0.0;
 };
 

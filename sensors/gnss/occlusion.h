@@ -19,6 +19,10 @@ class AntennaTrajectory {
   // Antenna phase centre in ECEF at true GPS time t.
   virtual Eigen::Vector3d PositionEcef(const GpsTime& t) const = 0;
   virtual Eigen::Vector3d VelocityEcef(const GpsTime& t) const = 0;
+  // The antenna frame a in ECEF at time t (columns: its x and y dipole axes
+  // and its boresight z, right-handed), for the phase wind-up; false if the
+  // trajectory has no attitude.
+  virtual bool AttitudeEcef(const GpsTime& t, Eigen::Matrix3d* C_ea) const { return false; }
 };
 
 class SkyOcclusion {

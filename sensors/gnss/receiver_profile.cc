@@ -43,6 +43,7 @@ void Ublox(EmulatorOptions* o) {
   // patch loses the reflection and most of the reversed (left-hand) wave
   o->nlos.enabled = true;
   o->nlos.reflection_loss_db = 8.0;
+  o->phase_windup = true;  // the vehicle's turns wind the patch antenna's phase
 }
 
 void Phone(EmulatorOptions* o) {
@@ -75,6 +76,7 @@ void Phone(EmulatorOptions* o) {
   // reversed polarisation, so only the reflection itself costs
   o->nlos.enabled = true;
   o->nlos.reflection_loss_db = 5.0;
+  o->phase_windup = true;
 }
 
 }  // namespace

@@ -410,7 +410,7 @@ TEST(ScenarioErrors, UnknownKeysNameTheFileLinePathAndTheExpectedKeys) {
   // keys absent from the file are still listed
   ExpectError("gnss:\n  interval: 1\n", "test.yaml:2: gnss.interval: unknown key",
               {"start, nav_file, tle_file, interval_s, elevation_mask_deg, constellations, receiver_profile, errors, "
-               "tracking, nlos, occlusion, dropouts, seeds"});
+               "tracking, phase_windup, nlos, occlusion, dropouts, seeds"});
   ExpectError("path:\n  speed: 1\n", "test.yaml:2: path.speed: unknown key",
               {"type, waypoints, speed_mps, accel_mps2, turn_radius_m, start_wait_s, end_wait_s, duration_s, "
                "heading_deg, poses_file"});
