@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "tests/testing/expect_input_error.h"
+#include "tests/testing/scratch.h"
 
 namespace gvo::tools {
 namespace {
@@ -69,6 +71,55 @@ TEST(Simulate, StaticVehicleStaysPutInMujoco) {
 TEST(Simulate, PosesFileNeedsTheKinematicPath) {
   ExpectInputError([] { RunSimulation(ParseScenario("path: {type: poses_file, poses_file: p.csv}\n", "p.yaml", "")); },
                    {"p.yaml", "poses_file", "vehicle.dynamics: kinematic"});
+}
+
+// A car on the kinematic path down an urban_canyon street: the world's
+// buildings block the sky although there is no physics (fewer satellites
+// than with world.kinematic_occlusion off); with the ublox profile blocked
+// satellites come back by reflection (NLOS), never without a world; meta.yaml
+// then lists the tracking streams' seeds and the NLOS count. Stops need the
+// kinematic path.
+class SimulateScratch : public gvo::testing::ScratchDirTest {};
+
+TEST_F(SimulateScratch, KinematicCarInTheUrbanCanyonSeesNlos) {
+  auto car = [](bool rays, const std::string& profile) {
+    return std::string("world: {layout: urban_canyon, min_m: [-160, -120], max_m: [300, 220], terrain: {amplitude_m: 0}") +
+           (rays ? "" : ", kinematic_occlusion: false") +
+           "}\nvehicle: {dynamics: kinematic, lever_arm_m: [0.15, 0, 1.7]}\n"
+           "path: {waypoints: [[-100, 0], [-12, 0], [130, 0]], speed_mps: 10, accel_mps2: 2, start_wait_s: 2,"
+           " end_wait_s: 2, stops: [{waypoint: 1, wait_s: 5}]}\ngnss: {receiver_profile: " + profile + "}\n";
+  };
+  auto count = [](const Simulation& s, long* nlos) {
+    long n = 0;
+    *nlos = 0;
+    for (const auto& e : s.gnss.truth)
+      for (const auto& st : e.sats) {
+        ++n;
+        *nlos += st.nlos ? 1 : 0;
+      }
+    return n;
+  };
+  long nlos = 0;
+  const long open = count(RunSimulation(ParseScenario(car(false, "survey"), "o.yaml", "")), &nlos);
+  EXPECT_EQ(nlos, 0);
+  const long survey = count(RunSimulation(ParseScenario(car(true, "survey"), "s.yaml", "")), &nlos);
+  EXPECT_EQ(nlos, 0);
+  EXPECT_LT(survey, open * 3 / 4);
+  const Simulation ub = RunSimulation(ParseScenario(car(true, "ublox"), "u.yaml", ""));
+  const long ublox = count(ub, &nlos);
+  EXPECT_GT(nlos, 20);
+  EXPECT_GT(ublox, survey);
+  const long ub_open = count(RunSimulation(ParseScenario(car(false, "ublox"), "uo.yaml", "")), &nlos);
+  EXPECT_GT(ub_open, 0);
+  EXPECT_EQ(nlos, 0);
+  const std::string dir = Path("d");
+  WriteDataset(dir, ub);
+  const std::string meta = ReadFileOrThrow(dir + "/meta.yaml");
+  for (const char* key : {"  fading: ", "  loss_of_lock: ", "  half_cycle: ", "  undetected_slips: ", "  adr_resets: ",
+                          "  duty_cycle: ", "  clock_jumps: ", "  nlos_satellite_epochs: "})
+    EXPECT_NE(meta.find(key), std::string::npos) << key;
+  ExpectInputError([] { RunSimulation(ParseScenario("path: {stops: [{waypoint: 1, wait_s: 3}]}\n", "m.yaml", "")); },
+                   {"m.yaml", "path.stops", "vehicle.dynamics: kinematic"});
 }
 
 }  // namespace
