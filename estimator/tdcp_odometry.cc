@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include "estimator/chain_solver.h"
 #include "estimator/factors.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/constants.h"
@@ -46,6 +47,8 @@ bool TdcpOptions::IsValid(std::string* why) const {
     if (!(qc[i] > 0.0 && qc[i] <= 1e4)) return fail("tdcp.qc entries must be in (0, 1e4]");
   if (!(max_iterations >= 1 && max_iterations <= 100)) return fail("tdcp.max_iterations must be in [1, 100]");
   if (!(gnc_steps >= 0 && gnc_steps <= 10)) return fail("tdcp.gnc_steps must be in [0, 10]");
+  if (solver != "native" && solver != "ceres") return fail("tdcp.solver must be one of: native, ceres");
+  if (!(function_tolerance > 0.0 && function_tolerance < 1.0)) return fail("tdcp.function_tolerance must be in (0, 1)");
   if (!(reverse_reinit_s >= 0.0 && reverse_reinit_s <= 1e4)) return fail("tdcp.reverse_reinit_s must be in [0, 1e4]");
   if (!(reinit_sigma_pos_m > 0.0 && reinit_sigma_pos_m <= 100.0)) return fail("tdcp.reinit_sigma_pos_m must be in (0, 100]");
   if (!(cn0_ref_dbhz >= 0.0 && cn0_ref_dbhz <= 60.0)) return fail("tdcp.cn0_ref_dbhz must be in [0, 60]");
@@ -155,7 +158,8 @@ class Filter {
     if (opt_.robust != "none") loss_.reset(new ceres::LossFunctionWrapper(MakeLoss(opt_.robust_k), ceres::TAKE_OWNERSHIP));
     // one problem for the life of the filter: states and factors come and go
     // with the window instead of being rebuilt every epoch
-    problem_ = std::make_unique<ceres::Problem>(ProblemOptions(true));
+    use_ceres_ = opt_.solver == "ceres";
+    if (use_ceres_) problem_ = std::make_unique<ceres::Problem>(ProblemOptions(true));
   }
 
   Trajectory Run(const std::vector<EpochMeasurements>& epochs, TdcpStats* stats) {
@@ -212,6 +216,8 @@ class Filter {
     if (opt_.batch) Smooth(&traj);
     if (stats) {
       stats->median_update_us = Percentile(update_us, 0.5);
+      stats->window_solves = solves_;
+      stats->solver_iterations = solver_iterations_;
       stats->p95_update_us = Percentile(update_us, 0.95);
     }
     return traj;
@@ -254,12 +260,13 @@ class Filter {
     if (prior_rid_) problem_->RemoveResidualBlock(prior_rid_);
     prior_ = std::move(prior);
     prior_id_ = id;
-    prior_rid_ = AddResidual(problem_.get(), states_, {prior_, {{id, true}, {id, false}}, false});
+    if (use_ceres_) prior_rid_ = AddResidual(problem_.get(), states_, {prior_, {{id, true}, {id, false}}, false});
   }
 
   // Appends a state to the window and its blocks to the problem.
   void PushState(const State& s) {
     states_.push_back(s);
+    if (!use_ceres_) return;
     problem_->AddParameterBlock(states_.back().pose, kPoseSize, &manifold_);
     problem_->AddParameterBlock(states_.back().vel, kVelocitySize);
   }
@@ -303,7 +310,7 @@ class Filter {
 
   void AddFactor(std::shared_ptr<const Factor> f, std::vector<std::pair<long, bool>> blocks, bool robust) {
     factors_.push_back({std::move(f), std::move(blocks), robust});
-    factors_.back().rid = AddResidual(problem_.get(), states_, factors_.back());
+    if (use_ceres_) factors_.back().rid = AddResidual(problem_.get(), states_, factors_.back());
   }
 
   int AddEpoch(const EpochData& a, const EpochData& b, const SppSolution& spp, double dt, TdcpStats* stats) {
@@ -406,7 +413,7 @@ class Filter {
         f.f->Evaluate(ptrs.data(), &r, nullptr);
         if (std::fabs(r) > opt_.reject_sigma) {
           removed = true;
-          problem_->RemoveResidualBlock(f.rid);
+          if (use_ceres_) problem_->RemoveResidualBlock(f.rid);
           if (stats) ++stats->rejected;
           continue;
         }
@@ -655,11 +662,39 @@ class Filter {
     if (loss_ && opt_.gnc_steps > 0) {
       for (int n = opt_.gnc_steps; n >= 1; --n) {
         loss_->Reset(MakeLoss(opt_.robust_k * std::ldexp(1.0, n)), ceres::TAKE_OWNERSHIP);
-        Solve(opt_.max_iterations, problem_.get());
+        SolveWindowOnce();
       }
       loss_->Reset(MakeLoss(opt_.robust_k), ceres::TAKE_OWNERSHIP);
     }
-    Solve(opt_.max_iterations, problem_.get());
+    SolveWindowOnce();
+  }
+
+  void SolveWindowOnce() {
+    if (use_ceres_) {
+      Solve(opt_.max_iterations, problem_.get());
+      return;
+    }
+    // the window as a chain: state i is states_[i], factors by state index
+    chain_states_.clear();
+    for (auto& st : states_) chain_states_.push_back({st.pose, st.vel});
+    const long id0 = states_.front().id;
+    chain_factors_.resize(factors_.size() + (prior_ ? 1 : 0));
+    size_t k = 0;
+    auto add = [&](const Factor* f, const std::vector<std::pair<long, bool>>& blocks, bool robust) {
+      ChainFactor& cf = chain_factors_[k++];
+      cf.factor = f;
+      cf.blocks.clear();
+      for (const auto& b : blocks) cf.blocks.push_back({static_cast<int>(b.first - id0), b.second});
+      cf.loss = robust ? loss_.get() : nullptr;
+    };
+    if (prior_) add(prior_.get(), {{prior_id_, true}, {prior_id_, false}}, false);
+    for (const auto& f : factors_) add(f.f.get(), f.blocks, f.robust);
+    ChainSolverOptions co;
+    co.max_iterations = opt_.max_iterations;
+    co.function_tolerance = opt_.function_tolerance;
+    const ChainSolverSummary sum = SolveChain(chain_states_, chain_factors_, co);
+    solver_iterations_ += sum.iterations;
+    ++solves_;
   }
 
   // A problem of its own for the given states and factors (the smoother).
@@ -717,7 +752,7 @@ class Filter {
       for (const auto& b : f.blocks) touches |= b.first == id0;
       if (touches) {
         accumulate(f);
-        problem_->RemoveResidualBlock(f.rid);
+        if (use_ceres_) problem_->RemoveResidualBlock(f.rid);
         if (opt_.batch) batch_factors_.push_back(f);  // the smoother keeps what the filter folds away
       } else {
         keep.push_back(f);
@@ -737,8 +772,10 @@ class Filter {
     if (opt_.batch) batch_states_.push_back(states_.front());
     if (prior_rid_) problem_->RemoveResidualBlock(prior_rid_);
     prior_rid_ = nullptr;
-    problem_->RemoveParameterBlock(states_.front().pose);
-    problem_->RemoveParameterBlock(states_.front().vel);
+    if (use_ceres_) {
+      problem_->RemoveParameterBlock(states_.front().pose);
+      problem_->RemoveParameterBlock(states_.front().vel);
+    }
     states_.pop_front();
     ReplacePrior(prior, id1);
   }
@@ -784,7 +821,11 @@ class Filter {
   std::vector<WindowFactor> factors_;
   std::shared_ptr<const Factor> prior_;
   long prior_id_ = 0;
-  std::unique_ptr<ceres::Problem> problem_;  // the window: states_, factors_ and prior_
+  std::unique_ptr<ceres::Problem> problem_;  // the window: states_, factors_ and prior_ (solver: ceres)
+  bool use_ceres_ = false;
+  long solver_iterations_ = 0, solves_ = 0;  // chain solver, for the statistics
+  std::vector<ChainState> chain_states_;     // the window for the chain solver (solver: native)
+  std::vector<ChainFactor> chain_factors_;
   ceres::ResidualBlockId prior_rid_ = nullptr;
   // batch mode: everything, kept
   std::vector<State> batch_states_;

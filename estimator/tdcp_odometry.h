@@ -70,7 +70,13 @@ struct TdcpOptions {
   // width at robust_k * 2^n for n = gnc_steps .. 1 (0 = one solve at robust_k), so that a poor
   // initial guess cannot leave every phase in the kernel's flat tail
   int gnc_steps = 0;
-  std::string linear_solver = "sparse_normal_cholesky";  // or dense_normal_cholesky, dense_qr
+  // The window's solver: native (Dogleg on the block-tridiagonal chain, estimator/chain_solver.h)
+  // or ceres (Ceres' Dogleg with linear_solver); the batch smoother always uses Ceres
+  std::string solver = "native";
+  // native solver: stop when the cost changes by less than this fraction (the 50 m drift on
+  // the UrbanNav drive moved by 4 mm from 1e-6, with 43 % fewer iterations)
+  double function_tolerance = 1e-4;
+  std::string linear_solver = "sparse_normal_cholesky";  // or dense_normal_cholesky, dense_qr (solver: ceres)
   double start_speed_mps = 0.3;      // Doppler speed that marks the start of motion
   // Heading re-initialisation: after this long driving backwards faster than start_speed_mps,
   // the window is turned half a turn and driven forwards (0 = reversing is allowed)
@@ -101,6 +107,7 @@ struct TdcpStats {
   long prescreen_rejected = 0;       // by the epoch's screening fit
   long half_cycle_skipped = 0;       // half-cycle flag changed between the epochs
   long heading_reinit = 0;           // heading turned by reverse_reinit_s
+  long window_solves = 0, solver_iterations = 0;  // chain solver (solver: native)
   long zupt_epochs = 0;              // epochs held by the zero-velocity factor
   double median_update_us = 0.0, p95_update_us = 0.0;
 };

@@ -65,6 +65,8 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.ReadVector("qc", &qc, 6, 1e-9, 1e4);
     for (size_t i = 0; i < qc.size(); ++i) o.qc[static_cast<int>(i)] = qc[i];
     s.Read("max_iterations", &o.max_iterations, 1, 100);
+    s.ReadEnum("solver", &o.solver, {"native", "ceres"});
+    s.Read("function_tolerance", &o.function_tolerance, 1e-12, 0.5);
     s.ReadEnum("linear_solver", &o.linear_solver, {"dense_normal_cholesky", "sparse_normal_cholesky", "dense_qr"});
     s.Read("start_speed_mps", &o.start_speed_mps, 1e-3, 10);
     s.Read("zupt_speed_mps", &o.zupt_speed_mps, 0, 1);
@@ -213,7 +215,7 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
         {"nhc_sigma_z_mps", t.nhc_sigma_z_mps}, {"nhc_sigma_roll_radps", t.nhc_sigma_roll_radps},
         {"nhc_sigma_pitch_radps", t.nhc_sigma_pitch_radps},
         {"qc", {t.qc[0], t.qc[1], t.qc[2], t.qc[3], t.qc[4], t.qc[5]}}, {"max_iterations", t.max_iterations},
-        {"linear_solver", t.linear_solver}, {"start_speed_mps", t.start_speed_mps},
+        {"solver", t.solver}, {"function_tolerance", t.function_tolerance}, {"linear_solver", t.linear_solver}, {"start_speed_mps", t.start_speed_mps},
         {"zupt_speed_mps", t.zupt_speed_mps}, {"doppler_sigma_mps", t.doppler_sigma_mps}, {"zupt_sigma_mps", t.zupt_sigma_mps},
         {"zupt_sigma_radps", t.zupt_sigma_radps}, {"reject_sigma", t.reject_sigma},
         {"anchor_time_constant_s", t.anchor_time_constant_s}, {"cn0_ref_dbhz", t.cn0_ref_dbhz},
@@ -234,6 +236,8 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
                        {"rejected_by_prescreen", stats.prescreen_rejected},
                        {"half_cycle_skipped", stats.half_cycle_skipped},
                        {"heading_reinit", stats.heading_reinit},
+                       {"window_solves", stats.window_solves},
+                       {"solver_iterations", stats.solver_iterations},
                        {"zupt_epochs", stats.zupt_epochs}};
   WriteFileAtomically(stage.PathOf("solution.json"), j.dump(2) + "\n");
   stage.Commit();

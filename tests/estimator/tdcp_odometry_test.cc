@@ -229,6 +229,25 @@ TEST(TdcpOdometry, ResidualTestRejectsOutliersAfterTheWindowFills) {
   EXPECT_LT(with_screen.mean_50m, 0.05);
 }
 
+TEST(TdcpOdometry, ChainSolverAndCeresGiveTheSameTrajectory) {
+  // the window solved by the native chain solver and by Ceres' Dogleg (sparse Cholesky):
+  // the same filter, two independent solvers
+  const auto sim = Simulate("");
+  TdcpOptions native, ceres_opt;
+  ceres_opt.solver = "ceres";
+  native.function_tolerance = 1e-8;
+  const Trajectory a = Estimate(sim, native), b = Estimate(sim, ceres_opt);
+  ASSERT_EQ(a.epochs.size(), b.epochs.size());
+  double worst = 0.0;
+  for (size_t k = 0; k < a.epochs.size(); ++k)
+    worst = std::max(worst, (a.epochs[k].r_antenna_ecef - b.epochs[k].r_antenna_ecef).norm());
+  const Drift da = Score(sim, a), db = Score(sim, b);
+  std::printf("native %.4f m, ceres %.4f m mean 50 m drift; largest antenna difference %.4f m\n", da.mean_50m,
+              db.mean_50m, worst);
+  EXPECT_LT(worst, 0.005);
+  EXPECT_NEAR(da.mean_50m, db.mean_50m, 0.002);
+}
+
 TEST(TdcpOdometry, HeadingComesFromTheDataAndLateralVelocityIsSmall) {
   const auto sim = Simulate("gnss: {errors: {all_enabled: false, noise: {enabled: true}}}\n");
   TdcpOptions opt;

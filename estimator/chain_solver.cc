@@ -1,0 +1,295 @@
+#include "estimator/chain_solver.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+namespace gvo::est {
+
+namespace {
+
+constexpr int kDof = 12;  // pose tangent (6) and velocity (6) of one state
+using Block = Eigen::Matrix<double, kDof, kDof>;
+using Vec = Eigen::Matrix<double, kDof, 1>;
+constexpr int kMaxRows = 12;      // no factor has more rows
+constexpr int kMaxBlocks = 4;
+
+// The first state a factor touches and whether it spans two.
+struct Span {
+  int lo = 0;
+  bool two = false;
+};
+
+Span SpanOf(const ChainFactor& f, int n_states) {
+  int lo = n_states, hi = -1;
+  for (const auto& b : f.blocks) {
+    if (b.first < 0 || b.first >= n_states) throw std::logic_error("SolveChain: a factor block outside the chain");
+    lo = std::min(lo, b.first);
+    hi = std::max(hi, b.first);
+  }
+  if (hi - lo > 1) throw std::logic_error("SolveChain: a factor joins states that are not neighbours");
+  if (f.blocks.empty() || f.blocks.size() > kMaxBlocks || f.factor->ResidualSize() > kMaxRows)
+    throw std::logic_error("SolveChain: a factor beyond the solver's block buffers");
+  return {lo, hi > lo};
+}
+
+class Chain {
+ public:
+  Chain(const std::vector<ChainState>& states, const std::vector<ChainFactor>& factors)
+      : states_(states), factors_(factors), n_(static_cast<int>(states.size())) {
+    spans_.reserve(factors.size());
+    for (const auto& f : factors) spans_.push_back(SpanOf(f, n_));
+    D_.resize(n_);
+    O_.resize(n_);
+    g_.resize(n_);
+    Dc_.resize(n_);
+    Oc_.resize(n_);
+    gc_.resize(n_);
+    L_.resize(n_);
+    B_.resize(n_);
+  }
+
+  double* Ptr(const std::pair<int, bool>& b) const { return b.second ? states_[b.first].pose : states_[b.first].vel; }
+
+  // The cost and the reweighted normal equations H = J^T W J, g = J^T W r at the current
+  // states, into the candidate buffers (Accept() makes them the current ones): a trial step
+  // is evaluated once, with its Jacobians, instead of once for the cost and again if accepted.
+  double Linearise() {
+    auto& D_ = Dc_;
+    auto& O_ = Oc_;
+    auto& g_ = gc_;
+    for (int i = 0; i < n_; ++i) {
+      D_[i].setZero();
+      O_[i].setZero();
+      g_[i].setZero();
+    }
+    double cost = 0.0;
+    std::array<const double*, kMaxBlocks> ptrs{};
+    std::array<Eigen::Matrix<double, kMaxRows, 6, Eigen::RowMajor>, kMaxBlocks> J;
+    std::array<double*, kMaxBlocks> jp{};
+    Eigen::Matrix<double, kMaxRows, 1> r;
+    for (size_t k = 0; k < factors_.size(); ++k) {
+      const ChainFactor& f = factors_[k];
+      const int m = f.factor->ResidualSize();
+      for (size_t i = 0; i < f.blocks.size(); ++i) {
+        ptrs[i] = Ptr(f.blocks[i]);
+        jp[i] = J[i].data();
+      }
+      // the factor writes an m x 6 row-major block: keep the buffers' leading dimension 6
+      f.factor->Evaluate(ptrs.data(), r.data(), jp.data());
+      const double s = r.head(m).squaredNorm();
+      double w = 1.0;
+      if (f.loss) {
+        double rho[3];
+        f.loss->Evaluate(s, rho);
+        cost += 0.5 * rho[0];
+        w = std::sqrt(std::max(rho[1], 0.0));
+      } else {
+        cost += 0.5 * s;
+      }
+      // block by block: H(a, b) += w^2 J_a^T J_b and g(a) += w^2 J_a^T r, into the diagonal
+      // block of a state or the (i, i-1) coupling block (the symmetric one is implied)
+      const double w2 = w * w;
+      const size_t nb = f.blocks.size();
+      for (size_t a = 0; a < nb; ++a) {
+        const int sa = f.blocks[a].first, oa = f.blocks[a].second ? 0 : 6;
+        const auto Ja = J[a].topRows(m);
+        g_[sa].segment<6>(oa).noalias() += w2 * Ja.transpose().lazyProduct(r.head(m));
+        for (size_t b = 0; b < nb; ++b) {
+          const int sb = f.blocks[b].first, ob = f.blocks[b].second ? 0 : 6;
+          if (sa == sb)
+            D_[sa].block<6, 6>(oa, ob).noalias() += w2 * Ja.transpose().lazyProduct(J[b].topRows(m));
+          else if (sa == sb + 1)
+            O_[sa].block<6, 6>(oa, ob).noalias() += w2 * Ja.transpose().lazyProduct(J[b].topRows(m));
+        }
+      }
+    }
+    return cost;
+  }
+
+  // Block Cholesky of H (with a small diagonal regularisation, as a solver's minimum
+  // diagonal), then h = -H^-1 g. Returns false when a block is not positive definite.
+  bool GaussNewton(std::vector<Vec>* h) {
+    for (int i = 0; i < n_; ++i) {
+      Block S = D_[i];
+      for (int d = 0; d < kDof; ++d) S(d, d) += 1e-10 + 1e-9 * S(d, d);
+      if (i > 0) {
+        // B_i = O_i L_{i-1}^-T, S = D_i - B_i B_i^T
+        B_[i] = L_[i - 1].triangularView<Eigen::Lower>().solve(O_[i].transpose()).transpose();
+        S.noalias() -= B_[i] * B_[i].transpose();
+      }
+      const Eigen::LLT<Block> llt(S);
+      if (llt.info() != Eigen::Success) return false;
+      L_[i] = llt.matrixL();
+    }
+    std::vector<Vec> y(n_);
+    for (int i = 0; i < n_; ++i) {
+      Vec b = -g_[i];
+      if (i > 0) b.noalias() -= B_[i] * y[i - 1];
+      y[i] = L_[i].triangularView<Eigen::Lower>().solve(b);
+    }
+    h->resize(n_);
+    for (int i = n_ - 1; i >= 0; --i) {
+      Vec b = y[i];
+      if (i + 1 < n_) b.noalias() -= B_[i + 1].transpose() * (*h)[i + 1];
+      (*h)[i] = L_[i].transpose().triangularView<Eigen::Upper>().solve(b);
+    }
+    for (const auto& v : *h)
+      if (!v.allFinite()) return false;
+    return true;
+  }
+
+  // v^T H v
+  double Quadratic(const std::vector<Vec>& v) const {
+    double q = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      q += v[i].dot(D_[i] * v[i]);
+      if (i > 0) q += 2.0 * v[i].dot(O_[i] * v[i - 1]);
+    }
+    return q;
+  }
+
+  const std::vector<Vec>& gradient() const { return g_; }
+
+  void Accept() {
+    D_.swap(Dc_);
+    O_.swap(Oc_);
+    g_.swap(gc_);
+  }
+
+  // x <- x [+] h: left perturbation of the poses, addition for the velocities
+  void Apply(const std::vector<Vec>& h) const {
+    const PoseManifold manifold;
+    double out[kPoseSize];
+    for (int i = 0; i < n_; ++i) {
+      manifold.Plus(states_[i].pose, h[i].data(), out);
+      std::copy(out, out + kPoseSize, states_[i].pose);
+      for (int d = 0; d < 6; ++d) states_[i].vel[d] += h[i][6 + d];
+    }
+  }
+
+  void Save(std::vector<double>* buf) const {
+    buf->resize(static_cast<size_t>(n_) * (kPoseSize + kVelocitySize));
+    double* p = buf->data();
+    for (const auto& s : states_) {
+      p = std::copy(s.pose, s.pose + kPoseSize, p);
+      p = std::copy(s.vel, s.vel + kVelocitySize, p);
+    }
+  }
+
+  void Restore(const std::vector<double>& buf) const {
+    const double* p = buf.data();
+    for (const auto& s : states_) {
+      std::copy(p, p + kPoseSize, s.pose);
+      p += kPoseSize;
+      std::copy(p, p + kVelocitySize, s.vel);
+      p += kVelocitySize;
+    }
+  }
+
+  double StateNorm() const {
+    double s = 0.0;
+    for (const auto& st : states_) {
+      for (int d = 4; d < kPoseSize; ++d) s += st.pose[d] * st.pose[d];
+      for (int d = 0; d < kVelocitySize; ++d) s += st.vel[d] * st.vel[d];
+    }
+    return std::sqrt(s);
+  }
+
+ private:
+  const std::vector<ChainState>& states_;
+  const std::vector<ChainFactor>& factors_;
+  int n_;
+  std::vector<Span> spans_;
+  std::vector<Block> D_, O_, L_, B_;  // diagonal, (i, i-1) blocks; factor and its coupling
+  std::vector<Vec> g_;
+  std::vector<Block> Dc_, Oc_;        // the candidate's
+  std::vector<Vec> gc_;
+};
+
+double Norm(const std::vector<Vec>& v) {
+  double s = 0.0;
+  for (const auto& x : v) s += x.squaredNorm();
+  return std::sqrt(s);
+}
+
+double Dot(const std::vector<Vec>& a, const std::vector<Vec>& b) {
+  double s = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) s += a[i].dot(b[i]);
+  return s;
+}
+
+}  // namespace
+
+ChainSolverSummary SolveChain(const std::vector<ChainState>& states, const std::vector<ChainFactor>& factors,
+                              const ChainSolverOptions& opt) {
+  ChainSolverSummary sum;
+  if (states.empty()) return sum;
+  Chain chain(states, factors);
+  double radius = opt.initial_radius;
+  double cost = chain.Linearise();
+  chain.Accept();
+  sum.initial_cost = sum.final_cost = cost;
+  std::vector<Vec> h_gn, step;
+  std::vector<double> saved;
+  const int n = static_cast<int>(states.size());
+  for (int it = 0; it < opt.max_iterations; ++it) {
+    ++sum.iterations;
+    const std::vector<Vec>& g = chain.gradient();
+    double g_max = 0.0;
+    for (const auto& v : g) g_max = std::max(g_max, v.cwiseAbs().maxCoeff());
+    if (g_max < opt.gradient_tolerance) break;
+    if (!chain.GaussNewton(&h_gn)) break;
+    // the dogleg step: Gauss-Newton if it fits, else towards the Cauchy point
+    const double gn_norm = Norm(h_gn);
+    step.resize(n);
+    if (gn_norm <= radius) {
+      step = h_gn;
+    } else {
+      const double gg = Dot(g, g), gHg = chain.Quadratic(g);
+      const double alpha = gHg > 0.0 ? gg / gHg : radius / std::sqrt(gg);
+      const double sd_norm = alpha * std::sqrt(gg);
+      if (sd_norm >= radius) {
+        for (int i = 0; i < n; ++i) step[i] = -(radius / std::sqrt(gg)) * g[i];
+      } else {
+        // p = a + beta (b - a) with a = -alpha g, b = h_gn, |p| = radius
+        std::vector<Vec> a(n), d(n);
+        for (int i = 0; i < n; ++i) {
+          a[i] = -alpha * g[i];
+          d[i] = h_gn[i] - a[i];
+        }
+        const double dd = Dot(d, d), ad = Dot(a, d), aa = Dot(a, a);
+        const double beta = (-ad + std::sqrt(std::max(0.0, ad * ad + dd * (radius * radius - aa)))) / dd;
+        for (int i = 0; i < n; ++i) step[i] = a[i] + beta * d[i];
+      }
+    }
+    const double step_norm = Norm(step);
+    if (step_norm < opt.parameter_tolerance * (chain.StateNorm() + opt.parameter_tolerance)) break;
+    // the model's decrease: -(g^T h + 0.5 h^T H h)
+    const double model_decrease = -(Dot(g, step) + 0.5 * chain.Quadratic(step));
+    chain.Save(&saved);
+    chain.Apply(step);
+    const double new_cost = chain.Linearise();
+    const double rho = model_decrease > 0.0 ? (cost - new_cost) / model_decrease : -1.0;
+    if (std::isfinite(new_cost) && new_cost < cost && rho > 1e-3) {
+      ++sum.accepted;
+      const double rel = (cost - new_cost) / std::max(cost, 1e-300);
+      if (rho > 0.75) radius = std::max(radius, 3.0 * step_norm);
+      else if (rho < 0.25) radius *= 0.5;
+      chain.Accept();
+      cost = new_cost;
+      sum.final_cost = cost;
+      if (rel < opt.function_tolerance) break;
+    } else {
+      chain.Restore(saved);
+      radius *= 0.25;
+      if (radius < 1e-12) break;
+    }
+  }
+  return sum;
+}
+
+}  // namespace gvo::est
