@@ -2,6 +2,7 @@
 // stability, dropouts, injected slips and outliers, heading initialisation.
 #include "estimator/tdcp_odometry.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -11,6 +12,7 @@
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
 #include "sensors/gnss/constants.h"
+#include "sensors/gnss/ephemeris.h"
 #include "tools/scenario.h"
 #include "tools/simulate.h"
 
@@ -246,6 +248,69 @@ TEST(TdcpOdometry, ChainSolverAndCeresGiveTheSameTrajectory) {
               db.mean_50m, worst);
   EXPECT_LT(worst, 0.005);
   EXPECT_NEAR(da.mean_50m, db.mean_50m, 0.002);
+}
+
+TEST(TdcpOdometry, HeadingHalfATurnOutIsReinitialised) {
+  // the Dopplers of the first 3 s of motion are changed so that they give the receiver
+  // velocity reversed (range rate u.(v_s - v_r) becomes u.(v_s + v_r)): the heading starts
+  // half a turn out and the filter drives backwards until reverse_reinit_s turns the window
+  // round. Here, with 8 satellites and exact phases, the filter also recovers without the
+  // re-initialisation (the lever arm and the corners tell the two headings apart), so this
+  // test checks the trigger and its outcome; the benefit was measured on the UrbanNav drive,
+  // where too few phases left the filter reversed after stops (docs/architecture.md).
+  const auto sim = Simulate("gnss: {errors: {all_enabled: false, noise: {enabled: true}}}\n");
+  gnss::ObsData obs = sim.gnss.obs;
+  auto antenna = [&](const gnss::GpsTime& t) { return TruthAntenna(sim, t); };
+  int changed = 0;
+  for (auto& e : obs.epochs) {
+    const Eigen::Vector3d v_r = (antenna(e.t + 0.1) - antenna(e.t - 0.1)) / 0.2;
+    if (v_r.norm() < 0.5) continue;  // the standstill before the start
+    if (changed >= 3 * 4) break;
+    for (auto& sat : e.sats) {
+      const gnss::KeplerEphemeris* eph = sim.nav.Find(sat.sat, e.t);
+      if (!eph) continue;
+      const Eigen::Vector3d u = (gnss::EvaluateEphemeris(*eph, e.t).r_ecef_m - antenna(e.t)).normalized();
+      auto& sig = sat.signals.at(0);
+      sig.doppler_hz -= 2.0 * u.dot(v_r) / gnss::kLambdaL1_m;
+    }
+    ++changed;
+    if (changed == 3) break;
+  }
+  ASSERT_EQ(changed, 3);
+  TdcpOptions opt;
+  opt.troposphere = opt.ionosphere = false;
+  opt.spp.troposphere = opt.spp.ionosphere = false;
+  // the vehicle's x axis in g at the last epoch, estimated against the truth
+  auto heading_error_deg = [&](const EstimatedEpoch& e) {
+    const Eigen::Vector3d x_est = Se3Inverse(e.T_vg).topLeftCorner<3, 3>().col(0);
+    // the truth sample nearest in time (4 Hz)
+    const auto& tr = *std::min_element(sim.truth.begin(), sim.truth.end(), [&](const auto& a, const auto& b) {
+      return std::fabs(a.t - e.t) < std::fabs(b.t - e.t);
+    });
+    const Eigen::Vector3d x_true = sim.frame.C_ge() * (tr.q_ev.toRotationMatrix().col(0));
+    return std::acos(std::clamp(x_est.head<2>().normalized().dot(x_true.head<2>().normalized()), -1.0, 1.0)) * 180.0 /
+           M_PI;
+  };
+  // epochs driven with the heading more than 90 degrees out
+  auto reversed_epochs = [&](const Trajectory& traj) {
+    int n = 0;
+    for (const auto& e : traj.epochs)
+      if (e.has_orientation && heading_error_deg(e) > 90.0) ++n;
+    return n;
+  };
+  TdcpStats with_stats, without_stats;
+  const Trajectory with = Estimate(sim, opt, &with_stats, &obs);
+  opt.reverse_reinit_s = 0.0;
+  const Trajectory without = Estimate(sim, opt, &without_stats, &obs);
+  const Drift dw = Score(sim, with), dwo = Score(sim, without);
+  std::printf("epochs with the heading half a turn out: %d with re-initialisation (%ld turns, 50 m drift %.3f m), "
+              "%d without (50 m drift %.3f m); final heading error %.1f deg\n",
+              reversed_epochs(with), with_stats.heading_reinit, dw.mean_50m, reversed_epochs(without), dwo.mean_50m,
+              heading_error_deg(with.epochs.back()));
+  EXPECT_GE(with_stats.heading_reinit, 1);
+  EXPECT_LT(heading_error_deg(with.epochs.back()), 10.0);
+  EXPECT_LE(reversed_epochs(with), 3);
+  EXPECT_LT(dw.mean_50m, 0.5);
 }
 
 TEST(TdcpOdometry, HeadingComesFromTheDataAndLateralVelocityIsSmall) {

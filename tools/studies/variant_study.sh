@@ -24,6 +24,8 @@ for d in 0 0.5 2; do variants+=("doppler_sigma=$d|tdcp: {doppler_sigma_mps: $d}"
 variants+=("defaults|tdcp: {}")
 variants+=("5 iterations|tdcp: {max_iterations: 5}")
 variants+=("no screening|tdcp: {prescreen_sigma: 0}")
+# the defaults of 2026-12-14 (33ce4ef), except the WNOA sign, which is fixed in the code
+variants+=("old defaults|tdcp: {robust: dcs, robust_k: 2, max_iterations: 5, qc: [0.5, 0.01, 0.1, 0.01, 0.01, 1.0], prescreen_sigma: 0, cn0_ref_dbhz: 0, reverse_reinit_s: 0, solver: ceres}\nspp: {cn0_ref_dbhz: 0}")
 
 # the simulated drives, once
 for s in "$folder"/*.yaml; do
@@ -46,7 +48,7 @@ echo "variant,sim_50m_m,urbannav_50m_m,nagoya_max_m" > "$out/variants.csv"
 i=0
 for v in "${variants[@]}"; do
   name=${v%%|*}; yaml=${v#*|}; i=$((i + 1))
-  p="$out/params/v$i.yaml"; echo "$yaml" > "$p"
+  p="$out/params/v$i.yaml"; printf '%b\n' "$yaml" > "$p"
   sum=0; cnt=0
   for d in "$out"/sim/*/; do
     e="$out/v$i.sim.$(basename "$d")"
