@@ -63,11 +63,6 @@ gnss::GpsTime SppSolution::ReceptionTime() const {
 
 namespace {
 
-// The L1 Klobuchar delay scaled to the signal's frequency: (lambda / lambda_L1)^2.
-double IonoScale(const SatMeasurement& m) {
-  const double r = m.wavelength_m / gnss::kLambdaL1_m;
-  return r * r;
-}
 
 }  // namespace
 
@@ -92,9 +87,7 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     r.meas = &s;
     r.geo.sat = s.sat;
     r.geo.eph = eph;
-    gnss::GpsTime t_tx = m.t_rx - s.pseudorange_m / kSpeedOfLight_mps;
-    const double dts = gnss::EvaluateEphemeris(*eph, t_tx).clock_s;
-    t_tx = t_tx - dts;
+    const gnss::GpsTime t_tx = gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
     r.geo.t_tx = t_tx;
     r.at_tx = gnss::EvaluateEphemeris(*eph, t_tx);
     if (!clock_index.count(s.sat.sys)) {
@@ -133,24 +126,19 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
         Row& row = rows[i];
         if (!row.active) continue;
         SatGeometry& g = row.geo;
-        const double tau = (row.at_tx.r_ecef_m - r).norm() / kSpeedOfLight_mps;
-        g.sat_state = row.at_tx;
-        g.sat_state.r_ecef_m = gnss::RotateEarth(row.at_tx.r_ecef_m, tau);
-        g.sat_state.v_ecef_mps = gnss::RotateEarth(row.at_tx.v_ecef_mps, tau);
+        g.sat_state = gnss::AtReception(row.at_tx, r);
         const Eigen::Vector3d d = g.sat_state.r_ecef_m - r;
         g.range_m = d.norm();
         g.u_rx_to_sat = d / g.range_m;
         double el = M_PI / 2;
         g.iono_m = g.tropo_m = 0.0;
         if (near_surface) {
-          const Eigen::Vector3d e = local.C_ge() * g.u_rx_to_sat;
-          g.azel.el_rad = el = std::asin(std::clamp(e.z(), -1.0, 1.0));
-          g.azel.az_rad = std::atan2(e.x(), e.y());
-          if (g.azel.az_rad < 0) g.azel.az_rad += 2 * M_PI;
+          g.azel = gnss::AzimuthElevationEnu(local.C_ge() * g.u_rx_to_sat);
+          el = g.azel.el_rad;
           if (el < mask) continue;
           if (have_iono)
             g.iono_m = kSpeedOfLight_mps * gnss::KlobucharDelay(nav.gps_iono, geo, g.azel, m.t_rx.tow_s()).delay_s *
-                       IonoScale(*row.meas);
+                       gnss::IonoScaleFromL1(row.meas->wavelength_m);
           if (opt.troposphere) g.tropo_m = gnss::SlantTroposphereDelay(el, geo.lat_rad, geo.h_m, doy);
         }
         const double model = g.range_m + x[3 + row.clock_index] - kSpeedOfLight_mps * g.sat_state.clock_s +
@@ -341,14 +329,8 @@ void SolveVelocityAt(const EpochMeasurements& m, const gnss::NavData& nav, const
     SatGeometry g;
     g.sat = s.sat;
     g.eph = eph;
-    gnss::GpsTime t_tx = m.t_rx - s.pseudorange_m / kSpeedOfLight_mps;
-    t_tx = t_tx - gnss::EvaluateEphemeris(*eph, t_tx).clock_s;
-    g.t_tx = t_tx;
-    const gnss::SatState at_tx = gnss::EvaluateEphemeris(*eph, t_tx);
-    const double tau = (at_tx.r_ecef_m - r_ecef_m).norm() / kSpeedOfLight_mps;
-    g.sat_state = at_tx;
-    g.sat_state.r_ecef_m = gnss::RotateEarth(at_tx.r_ecef_m, tau);
-    g.sat_state.v_ecef_mps = gnss::RotateEarth(at_tx.v_ecef_mps, tau);
+    g.t_tx = gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
+    g.sat_state = gnss::AtReception(gnss::EvaluateEphemeris(*eph, g.t_tx), r_ecef_m);
     const Eigen::Vector3d d = g.sat_state.r_ecef_m - r_ecef_m;
     g.range_m = d.norm();
     g.u_rx_to_sat = d / g.range_m;

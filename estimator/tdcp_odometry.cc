@@ -17,6 +17,7 @@
 #include "sensors/common/error.h"
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ionosphere.h"
+#include "sensors/gnss/range_model.h"
 #include "sensors/gnss/troposphere.h"
 
 namespace gvo::est {
@@ -102,9 +103,7 @@ EpochData Prepare(const EpochMeasurements& m, const gnss::NavData& nav) {
     p.half_cycle = s.half_cycle;
     p.cn0_dbhz = s.cn0_dbhz;
     p.eph = eph;
-    // transmit time from the pseudorange: t_rx - P/c - dts, no receiver clock needed
-    gnss::GpsTime t = m.t_rx - s.pseudorange_m / kSpeedOfLight_mps;
-    p.t_tx = t - gnss::EvaluateEphemeris(*eph, t).clock_s;
+    p.t_tx = gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
     d.sats.push_back(p);
   }
   return d;
@@ -115,7 +114,7 @@ Vector3d SatAtReception(const gnss::KeplerEphemeris& eph, const gnss::GpsTime& t
                         double* clock_s) {
   const gnss::SatState s = gnss::EvaluateEphemeris(eph, t_tx);
   *clock_s = s.clock_s;
-  return gnss::RotateEarth(s.r_ecef_m, (s.r_ecef_m - r_rx).norm() / kSpeedOfLight_mps);
+  return gnss::AtReception(s, r_rx).r_ecef_m;
 }
 
 struct State {
@@ -549,7 +548,7 @@ class Filter {
                   gnss::SlantTroposphereDelay(azel_a.el_rad, geo_b.lat_rad, geo_b.h_m, doy);
       if (opt_.ionosphere && nav_.gps_iono.valid)
         // the ICD form jumps where its day term ends: a step no phase difference has
-        c.sd_m += (pb.lambda_m / gnss::kLambdaL1_m) * (pb.lambda_m / gnss::kLambdaL1_m) * kSpeedOfLight_mps *
+        c.sd_m += gnss::IonoScaleFromL1(pb.lambda_m) * kSpeedOfLight_mps *
                   (gnss::KlobucharDelay(nav_.gps_iono, geo_b, azel_b, b.t_rx.tow_s(), true).delay_s -
                    gnss::KlobucharDelay(nav_.gps_iono, geo_b, azel_a, a.t_rx.tow_s(), true).delay_s);
       c.sigma_m = SatSigma(std::fmin(pa->cn0_dbhz, pb.cn0_dbhz));

@@ -331,10 +331,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         return s;
       };
       Candidate cd{&ch, SolveRange(truth_fn, r_rx, t), 0.0, dclock_m, {}};
-      const Eigen::Vector3d u_enu = local.C_ge() * cd.rs.u_rx_to_sat;
-      cd.azel.el_rad = std::asin(std::clamp(u_enu.z(), -1.0, 1.0));
-      cd.azel.az_rad = std::atan2(u_enu.x(), u_enu.y());
-      if (cd.azel.az_rad < 0.0) cd.azel.az_rad += 2.0 * M_PI;
+      cd.azel = AzimuthElevationEnu(local.C_ge() * cd.rs.u_rx_to_sat);
       if (cd.azel.el_rad < mask_rad) {
         ch.tracking = false;
         continue;

@@ -47,4 +47,9 @@ KlobucharResult KlobucharDelay(const KlobucharParams& p, const Geodetic& rx, con
   return out;
 }
 
+double IonoScaleFromL1(double wavelength_m) {
+  const double r = wavelength_m / kLambdaL1_m;
+  return r * r;
+}
+
 }  // namespace gvo::gnss

@@ -19,6 +19,10 @@ struct KlobucharResult {
 // 2 % of AMP where it switches to the night floor. With `smooth` the day term
 // is AMP max(0, cos x), which has no jump: the emulator's "true" ionosphere
 // uses it, since the real ionosphere does not jump; estimators use the ICD form.
+// The factor that scales an L1 ionospheric group delay to a signal of this wavelength:
+// (lambda / lambda_L1)^2, the 1/f^2 dispersion (BeiDou B1I, 1561.098 MHz, gets 1.0306).
+double IonoScaleFromL1(double wavelength_m);
+
 KlobucharResult KlobucharDelay(const KlobucharParams& p, const Geodetic& rx, const AzEl& azel,
                                double tow_s, bool smooth = false);
 

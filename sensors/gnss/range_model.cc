@@ -12,6 +12,19 @@ Eigen::Vector3d RotateEarth(const Eigen::Vector3d& r, double tau_s) {
   return {c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z()};
 }
 
+GpsTime TransmitTimeFromPseudorange(const KeplerEphemeris& eph, const GpsTime& t_rx, double pseudorange_m) {
+  const GpsTime t = t_rx - pseudorange_m / kSpeedOfLight_mps;
+  return t - EvaluateEphemeris(eph, t).clock_s;
+}
+
+SatState AtReception(const SatState& at_tx, const Eigen::Vector3d& r_rx) {
+  const double tau = (at_tx.r_ecef_m - r_rx).norm() / kSpeedOfLight_mps;
+  SatState s = at_tx;
+  s.r_ecef_m = RotateEarth(at_tx.r_ecef_m, tau);
+  s.v_ecef_mps = RotateEarth(at_tx.v_ecef_mps, tau);
+  return s;
+}
+
 double RangeSolution::RangeRate(const Eigen::Vector3d& v_rx) const {
   // rho = |R(tau) r_s(t - tau) - r_r(t)| with tau = rho / c. Differentiating,
   // rho_dot = A - C + tau_dot (B - A) with A = u.(R v_s), C = u.v_r and

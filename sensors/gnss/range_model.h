@@ -32,6 +32,17 @@ struct RangeSolution {
 // (the Earth's rotation during a signal's transit).
 Eigen::Vector3d RotateEarth(const Eigen::Vector3d& r, double tau_s);
 
+// The transmit time of a signal from its pseudorange, with no receiver clock needed:
+// t_rx - P/c - dts, the satellite clock taken at t_rx - P/c (its change over the difference
+// is below a nanosecond).
+GpsTime TransmitTimeFromPseudorange(const KeplerEphemeris& eph, const GpsTime& t_rx, double pseudorange_m);
+
+// A satellite state at its transmit time, turned into the ECEF frame of reception at a
+// receiver: position and velocity rotated by the Earth's rotation over the light time
+// |r_sat - r_rx| / c (the light time from the position itself, which a receiver position
+// within kilometres makes exact to well under a millimetre).
+SatState AtReception(const SatState& at_tx, const Eigen::Vector3d& r_rx_ecef_m);
+
 // Iterates the light-time equation to 1e-12 s (3 iterations from a 0.075 s start).
 RangeSolution SolveRange(const SatStateFn& sat_at, const Eigen::Vector3d& r_rx_ecef_m,
                          const GpsTime& t_rx);

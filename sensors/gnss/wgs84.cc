@@ -43,7 +43,10 @@ LocalFrame::LocalFrame(const Geodetic& origin)
 
 AzEl AzimuthElevation(const Eigen::Vector3d& r_rx, const Eigen::Vector3d& r_target) {
   const Geodetic g = EcefToGeodetic(r_rx);
-  const Eigen::Vector3d e = RotationEnuFromEcef(g) * (r_target - r_rx);
+  return AzimuthElevationEnu(RotationEnuFromEcef(g) * (r_target - r_rx));
+}
+
+AzEl AzimuthElevationEnu(const Eigen::Vector3d& e) {
   AzEl out;
   out.az_rad = std::atan2(e.x(), e.y());
   if (out.az_rad < 0.0) out.az_rad += 2.0 * M_PI;

@@ -45,6 +45,9 @@ struct AzEl {
 };
 // Azimuth and elevation of a target seen from a receiver (both ECEF).
 AzEl AzimuthElevation(const Eigen::Vector3d& r_rx_ecef, const Eigen::Vector3d& r_target_ecef);
+// Azimuth and elevation of a line of sight given in ENU (any length): the one conversion that
+// the emulator, SPP and TDCP share.
+AzEl AzimuthElevationEnu(const Eigen::Vector3d& los_enu);
 // Unit ENU line-of-sight vector of an azimuth/elevation.
 Eigen::Vector3d EnuUnitVector(const AzEl& azel);
 
