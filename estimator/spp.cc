@@ -295,6 +295,13 @@ void FitDopplerVelocity(const EpochMeasurements& m, const std::vector<const SatG
       }
       return;  // inconsistent Dopplers and nothing left to remove: no velocity
     }
+    // the geometry's dilution, as the position's PDOP test: a poor one amplifies every
+    // Doppler error into the velocity
+    Eigen::Matrix4d N0 = Eigen::Matrix4d::Zero();
+    for (const auto& r : rows) N0 += r.h * r.h.transpose();
+    const Eigen::Matrix4d Q = N0.inverse();
+    const double dop = std::sqrt(std::max(0.0, Q(0, 0) + Q(1, 1) + Q(2, 2)));
+    if (!(dop <= opt.max_pdop)) return;
     sol->v_ecef_mps = x.head<3>();
     sol->clock_drift_mps = x[3];
     sol->velocity_used = static_cast<int>(rows.size());
