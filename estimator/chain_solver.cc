@@ -17,13 +17,8 @@ using Vec = Eigen::Matrix<double, kDof, 1>;
 constexpr int kMaxRows = 12;      // no factor has more rows
 constexpr int kMaxBlocks = 4;
 
-// The first state a factor touches and whether it spans two.
-struct Span {
-  int lo = 0;
-  bool two = false;
-};
-
-Span SpanOf(const ChainFactor& f, int n_states) {
+// Checks that a factor's blocks lie on one state or two neighbours, within the buffers.
+void CheckChainFactor(const ChainFactor& f, int n_states) {
   int lo = n_states, hi = -1;
   for (const auto& b : f.blocks) {
     if (b.first < 0 || b.first >= n_states) throw std::logic_error("SolveChain: a factor block outside the chain");
@@ -33,15 +28,13 @@ Span SpanOf(const ChainFactor& f, int n_states) {
   if (hi - lo > 1) throw std::logic_error("SolveChain: a factor joins states that are not neighbours");
   if (f.blocks.empty() || f.blocks.size() > kMaxBlocks || f.factor->ResidualSize() > kMaxRows)
     throw std::logic_error("SolveChain: a factor beyond the solver's block buffers");
-  return {lo, hi > lo};
 }
 
 class Chain {
  public:
   Chain(const std::vector<ChainState>& states, const std::vector<ChainFactor>& factors)
       : states_(states), factors_(factors), n_(static_cast<int>(states.size())) {
-    spans_.reserve(factors.size());
-    for (const auto& f : factors) spans_.push_back(SpanOf(f, n_));
+    for (const auto& f : factors) CheckChainFactor(f, n_);
     D_.resize(n_);
     O_.resize(n_);
     g_.resize(n_);
@@ -203,7 +196,6 @@ class Chain {
   const std::vector<ChainState>& states_;
   const std::vector<ChainFactor>& factors_;
   int n_;
-  std::vector<Span> spans_;
   std::vector<Block> D_, O_, L_, B_;  // diagonal, (i, i-1) blocks; factor and its coupling
   std::vector<Vec> g_;
   std::vector<Block> Dc_, Oc_;        // the candidate's

@@ -347,18 +347,29 @@ Eigen::Vector3d EnuDir(double az_from_east_deg, double el_deg) {
 // backwards (towards the mast, behind the antenna) is blocked by the mast,
 // down is the vehicle or the terrain. The scene follows the recorded pose:
 // turned round, the same world direction is no longer behind the antenna.
-TEST(UgvSim, MujocoSkyOcclusionSeesBuildingMastVehicleAndTerrain) {
+// The sky tests' world: open and flat, with only the given buildings; and their site and time.
+WorldOptions FlatWorldWith(std::vector<Building> buildings) {
   WorldOptions world;
   world.layout = "open";
   world.terrain_amplitude_m = 0.0;
   world.buildings_given = true;
-  world.buildings = {Building{{25.0, 0.0}, {10.0, 10.0, 20.0}, 0.0}};  // east, 20 m tall
+  world.buildings = std::move(buildings);
+  return world;
+}
+gnss::LocalFrame SkyTestFrame() {
+  return gnss::LocalFrame(gnss::Geodetic{gnss::DegToRad(45.5), gnss::DegToRad(-73.6), 50.0});
+}
+const gnss::GpsTime kSkyTestT0(2200, 345600.0);
+
+TEST(UgvSim, MujocoSkyOcclusionSeesBuildingMastVehicleAndTerrain) {
+  // east, 20 m tall
+  const WorldOptions world = FlatWorldWith({Building{{25.0, 0.0}, {10.0, 10.0, 20.0}, 0.0}});
   const VehicleOptions v;
   const ModelPtr model = CompileMjcf(BuildMjcf(world, v, {0.0, 0.0}, 0.0, 0.002), "sky");
   // facing east at t = 0, facing west at t = 1 s
   const UgvRecording rec(1.0, {RestingAt(0.0, v), RestingAt(kPi, v)});
-  const gnss::LocalFrame frame(gnss::Geodetic{gnss::DegToRad(45.5), gnss::DegToRad(-73.6), 50.0});
-  const gnss::GpsTime t0(2200, 345600.0);
+  const gnss::LocalFrame frame = SkyTestFrame();
+  const gnss::GpsTime t0 = kSkyTestT0;
   const MujocoSkyOcclusion sky(model.get(), &rec, frame, t0);
   long calls = 0;
   auto blocked = [&](double t, const Eigen::Vector3d& u_enu) {
@@ -407,17 +418,14 @@ TEST(UgvSim, MujocoSkyOcclusionSeesBuildingMastVehicleAndTerrain) {
 // with excess path 2 d (u . n); a satellite in the east (behind the face's
 // normal) or one whose mirrored ray passes over the roof has no reflection.
 TEST(UgvSim, MujocoSkyOcclusionFindsTheReflectingWall) {
-  WorldOptions world;
-  world.layout = "open";
-  world.terrain_amplitude_m = 0.0;
-  world.buildings_given = true;
-  world.buildings = {Building{{25.0, 0.0}, {10.0, 40.0, 20.0}, 0.0}};  // west face at x = 20
+  // west face at x = 20
+  const WorldOptions world = FlatWorldWith({Building{{25.0, 0.0}, {10.0, 40.0, 20.0}, 0.0}});
   const VehicleOptions v;
   const ModelPtr model = CompileMjcf(BuildMjcf(world, v, {0.0, 0.0}, 0.0, 0.002), "wall");
   // facing the wall: the mast stands west of the antenna, out of the reflected ray's way
   const UgvRecording rec(1.0, {RestingAt(0.0, v), RestingAt(0.0, v)});
-  const gnss::LocalFrame frame(gnss::Geodetic{gnss::DegToRad(45.5), gnss::DegToRad(-73.6), 50.0});
-  const gnss::GpsTime t0(2200, 345600.0);
+  const gnss::LocalFrame frame = SkyTestFrame();
+  const gnss::GpsTime t0 = kSkyTestT0;
   const MujocoSkyOcclusion sky(model.get(), &rec, frame, t0);
   const Eigen::Vector3d p = rec.PointIng(0.0, v.r_rv_inv);
   const Eigen::Vector3d r_ant = frame.EcefFromEnu(p);
@@ -454,18 +462,15 @@ TEST(UgvSim, MujocoSkyOcclusionFindsTheReflectingWall) {
 // point towards the satellite, takes that path away; so does a satellite
 // high enough that the mirrored ray passes over the north roof.
 TEST(UgvSim, MujocoSkyOcclusionFindsTheNlosPathOfABlockedSatellite) {
-  WorldOptions world;
-  world.layout = "open";
-  world.terrain_amplitude_m = 0.0;
-  world.buildings_given = true;
-  world.buildings = {Building{{0.0, -18.0}, {80.0, 20.0, 15.0}, 0.0},   // south: north face at y = -8
-                     Building{{0.0, 20.0}, {80.0, 20.0, 40.0}, 0.0}};   // north: south face at y = 10
+  WorldOptions world =
+      FlatWorldWith({Building{{0.0, -18.0}, {80.0, 20.0, 15.0}, 0.0},  // south: north face at y = -8
+                     Building{{0.0, 20.0}, {80.0, 20.0, 40.0}, 0.0}}); // north: south face at y = 10
   VehicleOptions v;
   v.r_rv_inv = Eigen::Vector3d(0.15, 0.0, 1.7);  // a car-roof antenna over the mast
   const ModelPtr model = CompileMjcf(BuildMjcf(world, v, {0.0, 0.0}, 0.0, 0.002), "canyon");
   const UgvRecording rec(1.0, {RestingAt(0.0, v), RestingAt(0.0, v)});
-  const gnss::LocalFrame frame(gnss::Geodetic{gnss::DegToRad(45.5), gnss::DegToRad(-73.6), 50.0});
-  const gnss::GpsTime t0(2200, 345600.0);
+  const gnss::LocalFrame frame = SkyTestFrame();
+  const gnss::GpsTime t0 = kSkyTestT0;
   const MujocoSkyOcclusion sky(model.get(), &rec, frame, t0);
   const Eigen::Vector3d p = rec.PointIng(0.0, v.r_rv_inv);
   const Eigen::Vector3d r_ant = frame.EcefFromEnu(p);
@@ -502,8 +507,8 @@ TEST(UgvSim, AntennaOnRecordingFollowsThePose) {
   run.popt = Waypoints({{0, 0, 0}, {6, 0, 0}, {6, 6, 0}});  // a turn, on the campus's gentle hills
   Drive(&run);
   ASSERT_TRUE(run.diag.warnings.empty()) << Warnings(run.diag);
-  const gnss::LocalFrame frame(gnss::Geodetic{gnss::DegToRad(45.5), gnss::DegToRad(-73.6), 50.0});
-  const gnss::GpsTime t0(2200, 345600.0);
+  const gnss::LocalFrame frame = SkyTestFrame();
+  const gnss::GpsTime t0 = kSkyTestT0;
   const Eigen::Vector3d r_rv_inv = run.vehicle.r_rv_inv;
   const AntennaOnRecording ant(&run.rec, frame, t0, r_rv_inv);
   const auto& s = run.rec.samples();
