@@ -6,6 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include "sensors/gnss/range_model.h"
+
 namespace gvo::est {
 
 using Eigen::Matrix3d;
@@ -236,14 +238,6 @@ Vector3d TdcpFactor::Antenna(const Matrix4d& T, Eigen::Matrix<double, 3, 6>* J) 
   return geo_.r_origin_ecef + geo_.C_eg * p_g;
 }
 
-namespace {
-// |s_b - p_b| - |s_a - p_a| without the cancellation of two 2e7 m ranges:
-// (|d_b|^2 - |d_a|^2) / (|d_b| + |d_a|), with d_b - d_a = ds - dp from small differences.
-double RangeChange(const Vector3d& d_a, const Vector3d& d_b, const Vector3d& ds, const Vector3d& dp) {
-  return (ds - dp).dot(d_a + d_b) / (d_a.norm() + d_b.norm());
-}
-}  // namespace
-
 bool TdcpFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
   const Matrix4d Ta = PoseFromBlock(b[0]), Tb = PoseFromBlock(b[1]);
   // the antenna displacement, from the small g-frame coordinates
@@ -252,7 +246,8 @@ bool TdcpFactor::Evaluate(const double* const* b, double* residual, double** jac
   };
   const Vector3d dp = geo_.C_eg * (in_g(Tb) - in_g(Ta));
   const Vector3d dka = s_ka_ - anchor_, dkb = s_kb_ - anchor_ - dp, dra = s_ra_ - anchor_, drb = s_rb_ - anchor_ - dp;
-  const double rho_dd = RangeChange(dka, dkb, s_kb_ - s_ka_, dp) - RangeChange(dra, drb, s_rb_ - s_ra_, dp);
+  const double rho_dd =
+      gnss::RangeChange(dka, dkb, s_kb_ - s_ka_, dp) - gnss::RangeChange(dra, drb, s_rb_ - s_ra_, dp);
   residual[0] = inv_sigma_ * (dd_ - rho_dd);
   if (!jac || (!jac[0] && !jac[1])) return true;
   // d e / d dp = g^T C_eg^T, and dp = p_b - p_a with d p / d xi = -C_eg C_vg^T [I, -r^]

@@ -137,12 +137,6 @@ Matrix4d TvgFromVehicle(const Matrix3d& C_gv, const Vector3d& r_vg_ing) {
 
 Matrix3d Yaw(double yaw) { return So3Exp(Vector3d(0, 0, yaw)); }
 
-// |s_b - p_b| - |s_a - p_a| from d_a = s_a - p_a, d_b = s_b - p_b, ds = s_b - s_a and
-// dp = p_b - p_a, without the cancellation of two 2e7 m ranges (as TdcpFactor)
-double RangeChange(const Vector3d& d_a, const Vector3d& d_b, const Vector3d& ds, const Vector3d& dp) {
-  return (ds - dp).dot(d_a + d_b) / (d_a.norm() + d_b.norm());
-}
-
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -579,7 +573,7 @@ class Filter {
         const Vector3d d_a = c.s_a - ra, d_b = c.s_b - rb;
         ScreenRow r;
         r.u_b = d_b / d_b.norm();
-        r.y_m = c.sd_m - RangeChange(d_a, d_b, c.s_b - c.s_a, rb - ra);
+        r.y_m = c.sd_m - gnss::RangeChange(d_a, d_b, c.s_b - c.s_a, rb - ra);
         r.sigma_m = c.sigma_m;
         rows.push_back(r);
       }

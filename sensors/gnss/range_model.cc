@@ -25,6 +25,11 @@ SatState AtReception(const SatState& at_tx, const Eigen::Vector3d& r_rx) {
   return s;
 }
 
+double RangeChange(const Eigen::Vector3d& d_a, const Eigen::Vector3d& d_b, const Eigen::Vector3d& ds,
+                   const Eigen::Vector3d& dp) {
+  return (ds - dp).dot(d_a + d_b) / (d_a.norm() + d_b.norm());
+}
+
 double RangeSolution::RangeRate(const Eigen::Vector3d& v_rx) const {
   // rho = |R(tau) r_s(t - tau) - r_r(t)| with tau = rho / c. Differentiating,
   // rho_dot = A - C + tau_dot (B - A) with A = u.(R v_s), C = u.v_r and

@@ -43,6 +43,13 @@ GpsTime TransmitTimeFromPseudorange(const KeplerEphemeris& eph, const GpsTime& t
 // within kilometres makes exact to well under a millimetre).
 SatState AtReception(const SatState& at_tx, const Eigen::Vector3d& r_rx_ecef_m);
 
+// The change of a range between two epochs, |s_b - p_b| - |s_a - p_a|, from d_a = s_a - p_a,
+// d_b = s_b - p_b and the small differences ds = s_b - s_a, dp = p_b - p_a:
+// (|d_b|^2 - |d_a|^2) / (|d_b| + |d_a|) = (ds - dp).(d_a + d_b) / (|d_a| + |d_b|), without the
+// cancellation of two 2e7 m ranges (the time-differenced phase's geometry).
+double RangeChange(const Eigen::Vector3d& d_a, const Eigen::Vector3d& d_b, const Eigen::Vector3d& ds,
+                   const Eigen::Vector3d& dp);
+
 // Iterates the light-time equation to 1e-12 s (3 iterations from a 0.075 s start).
 RangeSolution SolveRange(const SatStateFn& sat_at, const Eigen::Vector3d& r_rx_ecef_m,
                          const GpsTime& t_rx);

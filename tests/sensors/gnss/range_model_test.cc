@@ -1,5 +1,7 @@
 #include "sensors/gnss/range_model.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "sensors/gnss/constants.h"
@@ -58,6 +60,23 @@ TEST_F(RangeModelTest, RangeRateIsTheDerivativeOfTheRange) {
     Eigen::MatrixXd a(1, 1);
     a(0, 0) = SolveRange(e, rx_, t_).RangeRate(v_rx);
     EXPECT_TRUE(testing::JacobianNear(a, J, 2e-4)) << e.sat.ToString();
+  }
+}
+
+TEST(RangeChange, EqualsTheDifferenceOfTheRangesInExtendedPrecision) {
+  // a GPS satellite 2.2e7 m away moving 3.9 km in 1 s, a receiver moving 10 m: the two ranges
+  // subtracted in long double (64-bit mantissa, 1e-12 m at this size) against the form
+  // without cancellation
+  const Eigen::Vector3d p_a(-2419238.3, 5385491.0, 2405343.9), s_a(-1.2e7, 1.8e7, 0.9e7);
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Vector3d ds(3900.0 * std::cos(0.3 * k), 400.0 * k - 3000.0, 1200.0), dp(7.0, -6.0 + k, 0.4 * k);
+    const Eigen::Vector3d s_b = s_a + ds, p_b = p_a + dp;
+    auto norm_ld = [](const Eigen::Vector3d& v) {
+      const long double x = v.x(), y = v.y(), z = v.z();
+      return std::sqrt(x * x + y * y + z * z);
+    };
+    const long double direct = norm_ld(s_b - p_b) - norm_ld(s_a - p_a);
+    EXPECT_NEAR(RangeChange(s_a - p_a, s_b - p_b, ds, dp), static_cast<double>(direct), 1e-6) << k;
   }
 }
 
