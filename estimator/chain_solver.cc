@@ -208,34 +208,89 @@ class Chain {
 
   // Block Cholesky of H (with a small diagonal regularisation, as a solver's minimum
   // diagonal), then h = -H^-1 g. Returns false when a block is not positive definite.
+  // The 12x12 kernels are written out (fixed bounds the compiler unrolls): Eigen's LLT and
+  // triangular solves take their general, blocked paths for a fixed 12x12 and cost several
+  // times more here.
   bool GaussNewton(std::vector<Vec>* h) {
     for (int i = 0; i < n_; ++i) {
-      Block S = D_[i];
+      Block& S = L_[i];  // factorised in place: L_i in its lower triangle
+      S = D_[i];
       for (int d = 0; d < kDof; ++d) S(d, d) += 1e-10 + 1e-9 * S(d, d);
       if (i > 0) {
-        // B_i = O_i L_{i-1}^-T, S = D_i - B_i B_i^T
-        B_[i] = L_[i - 1].triangularView<Eigen::Lower>().solve(O_[i].transpose()).transpose();
-        S.noalias() -= B_[i].lazyProduct(B_[i].transpose());
+        // B_i = O_i L_{i-1}^-T, column by column (B L^T = O), then S -= B_i B_i^T in its
+        // lower half (the matrices are column-major: the inner loops run down a column)
+        const Block& Lp = L_[i - 1];
+        Block& B = B_[i];
+        for (int c = 0; c < kDof; ++c) {
+          Vec col = O_[i].col(c);
+          for (int k = 0; k < c; ++k) col -= Lp(c, k) * B.col(k);
+          B.col(c) = col / Lp(c, c);
+        }
+        for (int k = 0; k < kDof; ++k)
+          for (int c = 0; c < kDof; ++c) {
+            const double bck = B(c, k);
+            for (int r = c; r < kDof; ++r) S(r, c) -= B(r, k) * bck;
+          }
       }
-      const Eigen::LLT<Block> llt(S);
-      if (llt.info() != Eigen::Success) return false;
-      L_[i] = llt.matrixL();
+      if (!CholeskyLower(&S)) return false;
     }
-    std::vector<Vec> y(n_);
+    std::vector<Vec>& y = y_;
+    y.resize(n_);
     for (int i = 0; i < n_; ++i) {
       Vec b = -g_[i];
       if (i > 0) b.noalias() -= B_[i] * y[i - 1];
-      y[i] = L_[i].triangularView<Eigen::Lower>().solve(b);
+      ForwardSolve(L_[i], &b);
+      y[i] = b;
     }
     h->resize(n_);
     for (int i = n_ - 1; i >= 0; --i) {
       Vec b = y[i];
       if (i + 1 < n_) b.noalias() -= B_[i + 1].transpose() * (*h)[i + 1];
-      (*h)[i] = L_[i].transpose().triangularView<Eigen::Upper>().solve(b);
+      BackSolveTransposed(L_[i], &b);
+      (*h)[i] = b;
     }
     for (const auto& v : *h)
       if (!v.allFinite()) return false;
     return true;
+  }
+
+  // A = L L^T for a symmetric A given by its lower triangle; L replaces it (the upper
+  // triangle is left as it was). False unless positive definite.
+  static bool CholeskyLower(Block* A) {
+    Block& a = *A;
+    // right-looking: column j is scaled, then taken off the trailing lower triangle
+    for (int j = 0; j < kDof; ++j) {
+      const double d = a(j, j);
+      if (!(d > 0.0)) return false;
+      const double ljj = std::sqrt(d);
+      a(j, j) = ljj;
+      for (int i = j + 1; i < kDof; ++i) a(i, j) /= ljj;
+      for (int c = j + 1; c < kDof; ++c) {
+        const double acj = a(c, j);
+        for (int r = c; r < kDof; ++r) a(r, c) -= a(r, j) * acj;
+      }
+    }
+    return true;
+  }
+
+  // b <- L^-1 b, L lower triangular
+  static void ForwardSolve(const Block& L, Vec* b) {
+    Vec& x = *b;
+    for (int k = 0; k < kDof; ++k) {
+      x[k] /= L(k, k);
+      for (int i = k + 1; i < kDof; ++i) x[i] -= L(i, k) * x[k];
+    }
+  }
+
+  // b <- L^-T b
+  static void BackSolveTransposed(const Block& L, Vec* b) {
+    Vec& x = *b;
+    for (int i = kDof - 1; i >= 0; --i) {
+      // row i of L^T is column i of L
+      double v = x[i];
+      for (int k = i + 1; k < kDof; ++k) v -= L(k, i) * x[k];
+      x[i] = v / L(i, i);
+    }
   }
 
   // v^T H v
@@ -300,7 +355,7 @@ class Chain {
   const std::vector<ChainFactor>& factors_;
   int n_;
   std::vector<Block> D_, O_, L_, B_;  // diagonal, (i, i-1) blocks; factor and its coupling
-  std::vector<Vec> g_;
+  std::vector<Vec> g_, y_;
   std::vector<Block> Dc_, Oc_;        // the candidate's
   std::vector<Vec> gc_;
 };
@@ -365,6 +420,11 @@ ChainSolverSummary SolveChain(const std::vector<ChainState>& states, const std::
     if (step_norm < opt.parameter_tolerance * (chain.StateNorm() + opt.parameter_tolerance)) break;
     // the model's decrease: -(g^T h + 0.5 h^T H h)
     const double model_decrease = -(Dot(g, step) + 0.5 * chain.Quadratic(step));
+    // a step that the model says cannot lower the cost by function_tolerance is not worth
+    // evaluating: near the minimum the Gauss-Newton model is exact to second order, so
+    // this is the actual-decrease test below one evaluation early (the states, and the
+    // factors' cached products, stay at the last accepted point)
+    if (gn_norm <= radius && model_decrease >= 0.0 && model_decrease < opt.function_tolerance * cost) break;
     chain.Save(&saved);
     chain.Apply(step);
     const double new_cost = chain.Linearise();

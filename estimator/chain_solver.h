@@ -57,7 +57,7 @@ struct ChainFactor {
 
 struct ChainSolverOptions {
   int max_iterations = 20;              // Gauss-Newton / dogleg iterations at the most
-  double function_tolerance = 1e-6;     // stop when |cost change| / cost is below this
+  double function_tolerance = 1e-6;     // stop when the cost change / cost, actual or predicted by the GN model, is below this
   double gradient_tolerance = 1e-10;    // stop when the gradient's max norm is below this
   double parameter_tolerance = 1e-8;    // stop when |step| < tol (|x| + tol)
   double initial_radius = 1e4;          // trust region radius at the start (Ceres' default)

@@ -93,7 +93,14 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     gnss::SatState at_tx;  // not yet rotated
     int clock_index;
     bool active = true;
+    // where the elevation and the atmosphere were last computed: a position that moved less
+    // than kAtmosphereReuse_m since changes them by micrometres (an elevation change of
+    // 1 m / 20,000 km), so the iterations and outlier attempts that end near it reuse them
+    Eigen::Vector3d r_atmo = Eigen::Vector3d::Constant(gnss::kNaN);
+    double iono_m = 0.0, tropo_m = 0.0;
+    gnss::AzEl azel;
   };
+  constexpr double kAtmosphereReuse_m = 1.0;
   std::vector<Row> rows;
   std::map<gnss::System, int> clock_index;
   for (const auto& s : m.sats) {
@@ -126,6 +133,10 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
   ws.reserve(rows.size());
   rs.reserve(rows.size());
 
+  // the last step's size: the mask and the atmosphere wait until the iteration is within a
+  // few km (a guess may be anywhere); an outlier attempt starts from the converged position
+  // of the one before, near the surface already
+  double last_step = 1e9;
   for (int attempt = 0; attempt < 8; ++attempt) {
     bool converged = false;
     Eigen::MatrixXd H;
@@ -133,7 +144,6 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     std::vector<int> used_rows;
     std::vector<bool> observed;
     int n_unknowns = nx;
-    double last_step = 1e9;
     for (int it = 0; it < opt.max_iterations; ++it) {
       const Eigen::Vector3d r = x.head<3>();
       // the mask and the atmosphere only once the position is within a few km
@@ -154,13 +164,23 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
         double el = M_PI / 2;
         g.iono_m = g.tropo_m = 0.0;
         if (near_surface) {
-          g.azel = gnss::AzimuthElevationEnu(local.C_ge() * g.u_rx_to_sat);
+          if (!((r - row.r_atmo).norm() < kAtmosphereReuse_m)) {
+            row.r_atmo = r;
+            row.azel = gnss::AzimuthElevationEnu(local.C_ge() * g.u_rx_to_sat);
+            row.iono_m = row.tropo_m = 0.0;
+            if (row.azel.el_rad >= mask) {
+              if (have_iono)
+                row.iono_m = kSpeedOfLight_mps *
+                             gnss::KlobucharDelay(nav.gps_iono, geo, row.azel, m.t_rx.tow_s()).delay_s *
+                             gnss::IonoScaleFromL1(row.meas->wavelength_m);
+              if (opt.troposphere) row.tropo_m = gnss::SlantTroposphereDelay(row.azel.el_rad, geo.lat_rad, geo.h_m, doy);
+            }
+          }
+          g.azel = row.azel;
           el = g.azel.el_rad;
           if (el < mask) continue;
-          if (have_iono)
-            g.iono_m = kSpeedOfLight_mps * gnss::KlobucharDelay(nav.gps_iono, geo, g.azel, m.t_rx.tow_s()).delay_s *
-                       gnss::IonoScaleFromL1(row.meas->wavelength_m);
-          if (opt.troposphere) g.tropo_m = gnss::SlantTroposphereDelay(el, geo.lat_rad, geo.h_m, doy);
+          g.iono_m = row.iono_m;
+          g.tropo_m = row.tropo_m;
         }
         const double model = g.range_m + x[3 + row.clock_index] - kSpeedOfLight_mps * g.sat_state.clock_s +
                              g.iono_m + g.tropo_m;

@@ -113,14 +113,10 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
   const gnss::ObsData obs = gnss::ReadRinexObs(obs_path);
   // several navigation files (one per constellation, as stations publish them) are
   // given as a comma-separated list and merged
-  gnss::NavData nav;
-  for (const std::string& path : SplitComma(nav_path)) {
-    if (path.empty()) continue;
-    gnss::NavData part = gnss::ReadRinexNav(path);
-    nav.ephemerides.insert(nav.ephemerides.end(), part.ephemerides.begin(), part.ephemerides.end());
-    if (!nav.gps_iono.valid && part.gps_iono.valid) nav.gps_iono = part.gps_iono;
-    if (nav.leap_seconds < 0) nav.leap_seconds = part.leap_seconds;
-  }
+  std::vector<std::string> nav_paths;
+  for (const std::string& path : SplitComma(nav_path))
+    if (!path.empty()) nav_paths.push_back(path);
+  const gnss::NavData nav = gnss::ReadRinexNavFiles(nav_paths);
   const auto epochs = est::SelectL1(obs, params.systems);
   // the inputs must be able to serve the method
   size_t with_code = 0, with_phase = 0, with_eph = 0;

@@ -1123,14 +1123,10 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
   }
 
   const gnss::ObsData obs = gnss::ReadRinexObs(obs_path);
-  gnss::NavData nav;
-  for (const std::string& path : SplitComma(nav_arg)) {
-    if (path.empty()) continue;
-    gnss::NavData part = gnss::ReadRinexNav(path);
-    nav.ephemerides.insert(nav.ephemerides.end(), part.ephemerides.begin(), part.ephemerides.end());
-    if (!nav.gps_iono.valid && part.gps_iono.valid) nav.gps_iono = part.gps_iono;
-    if (nav.leap_seconds < 0) nav.leap_seconds = part.leap_seconds;
-  }
+  std::vector<std::string> nav_paths;
+  for (const std::string& path : SplitComma(nav_arg))
+    if (!path.empty()) nav_paths.push_back(path);
+  const gnss::NavData nav = gnss::ReadRinexNavFiles(nav_paths);
   // every system for the positions; only opt.systems are scored
   const std::vector<est::EpochMeasurements> epochs = est::SelectL1(obs, est::SystemsOptions{});
   size_t scored = 0, with_eph = 0;

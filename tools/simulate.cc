@@ -171,6 +171,7 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
   const gnss::GpsTime end = s.start + sim.duration_s;
   if (progress) progress("gnss", 0.0);
   sim.nav = LoadNavigation(s, end, &sim.constellation_source);
+  sim.nav.BuildIndex();
 
   // gnss
   const sim::AntennaOnPath antenna_path(&path, sim.frame, s.start, s.vehicle.r_rv_inv);

@@ -238,18 +238,32 @@ Matrix6d Se3LeftJacobianInverseDerivative(const Vector6d& xi, const Vector6d& w)
   if (angle > 0.0) N += static_cast<int>(std::ceil(std::log(1e-18) / std::log(angle / (2.0 * M_PI))));
   N = std::min(std::max(N, 2), kBernoulliTerms - 1);
   const auto& c = BernoulliOverFactorial();
-  const Matrix6d A = CurlyHat(xi);
+  // A, every v^curlywedge and so every sum of their products has the block form
+  // [X Y; 0 X] (3x3 blocks): kept as the pair (X, Y), a product costs three 3x3 products
+  // instead of one 6x6: [a b; 0 a] [x y; 0 x] = [ax, ay + bx; 0, ax].
+  const Matrix3d a_rot = Hat(xi.tail<3>()), a_tr = Hat(xi.head<3>());
   std::array<Vector6d, kBernoulliTerms> u;  // u_m = A^m w
   u[0] = w;
-  for (int m = 1; m < N; ++m) u[m] = A * u[m - 1];
-  Matrix6d M = Matrix6d::Zero();
+  for (int m = 1; m < N; ++m) {
+    u[m].head<3>() = a_rot * u[m - 1].head<3>() + a_tr * u[m - 1].tail<3>();
+    u[m].tail<3>() = a_rot * u[m - 1].tail<3>();
+  }
+  Matrix3d mx = Matrix3d::Zero(), my = Matrix3d::Zero();
   for (int k = N - 1; k >= 0; --k) {
     Vector6d v = Vector6d::Zero();
     for (int m = 0; m + k + 1 <= N; ++m)
       if (c[m + k + 1] != 0.0) v += c[m + k + 1] * u[m];
-    M = CurlyHat(v) + A * M;
+    // M = v^curlywedge + A M
+    const Matrix3d nx = Hat(v.tail<3>()) + a_rot * mx;
+    my = Hat(v.head<3>()) + a_rot * my + a_tr * mx;
+    mx = nx;
   }
-  return -M;
+  Matrix6d D;
+  D.topLeftCorner<3, 3>() = -mx;
+  D.topRightCorner<3, 3>() = -my;
+  D.bottomLeftCorner<3, 3>().setZero();
+  D.bottomRightCorner<3, 3>() = -mx;
+  return D;
 }
 
 }  // namespace gvo

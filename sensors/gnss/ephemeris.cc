@@ -131,19 +131,36 @@ SatState BlendedBroadcastState(const std::vector<const KeplerEphemeris*>& sets, 
   return out;
 }
 
+void NavData::BuildIndex() {
+  by_sat_.resize(ephemerides.size());
+  for (size_t i = 0; i < by_sat_.size(); ++i) by_sat_[i] = static_cast<uint32_t>(i);
+  std::stable_sort(by_sat_.begin(), by_sat_.end(),
+                   [this](uint32_t a, uint32_t b) { return ephemerides[a].sat < ephemerides[b].sat; });
+  indexed_data_ = ephemerides.data();
+  indexed_size_ = ephemerides.size();
+}
+
 const KeplerEphemeris* NavData::Find(const SatId& sat, const GpsTime& t) const {
   const double max_dt = sat.sys == System::kGalileo ? 10800.0 : sat.sys == System::kBeidou ? 3600.0 + 1.0 : 7200.0 + 1.0;
   const KeplerEphemeris* best = nullptr;
   double best_dt = 0.0;
-  for (const auto& eph : ephemerides) {
-    if (eph.sat != sat || eph.health != 0) continue;
+  // the nearest toe; on a tie the first in the list (the index keeps the list's order)
+  auto consider = [&](const KeplerEphemeris& eph) {
+    if (eph.sat != sat || eph.health != 0) return;
     const double dt = std::fabs(t - eph.toe);
-    if (dt > max_dt) continue;
+    if (dt > max_dt) return;
     if (!best || dt < best_dt) {
       best = &eph;
       best_dt = dt;
     }
+  };
+  if (indexed_size_ == ephemerides.size() && indexed_data_ == ephemerides.data() && indexed_size_ > 0) {
+    auto lo = std::lower_bound(by_sat_.begin(), by_sat_.end(), sat,
+                               [this](uint32_t i, const SatId& s) { return ephemerides[i].sat < s; });
+    for (; lo != by_sat_.end() && ephemerides[*lo].sat == sat; ++lo) consider(ephemerides[*lo]);
+    return best;
   }
+  for (const auto& eph : ephemerides) consider(eph);
   return best;
 }
 

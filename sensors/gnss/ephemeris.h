@@ -10,8 +10,9 @@
 // L1/E1 users, the group delay (TGD for GPS, BGD E1/E5b for Galileo).
 #pragma once
 
-#include <optional>
 #include <array>
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,16 @@ struct NavData {
   std::optional<KeplerEphemeris> Select(const SatId& sat, const GpsTime& t) const;
   // Pointer form of Select (valid while the NavData lives).
   const KeplerEphemeris* Find(const SatId& sat, const GpsTime& t) const;
+  // Indexes the ephemerides by satellite, so that Find looks at that satellite's only
+  // (the same result as the full scan). Call it again after changing `ephemerides`: an
+  // index made for another list (another size or buffer, as after a copy) is ignored and
+  // Find scans the whole list.
+  void BuildIndex();
+
+ private:
+  std::vector<uint32_t> by_sat_;              // positions in ephemerides, by satellite then position
+  const KeplerEphemeris* indexed_data_ = nullptr;
+  size_t indexed_size_ = 0;
 };
 
 }  // namespace gvo::gnss

@@ -248,4 +248,16 @@ NavData ParseRinexNav(const std::string& text, const std::string& name_for_error
 
 NavData ReadRinexNav(const std::string& path) { return ParseRinexNav(ReadFileOrThrow(path), path); }
 
+NavData ReadRinexNavFiles(const std::vector<std::string>& paths) {
+  NavData nav;
+  for (const std::string& path : paths) {
+    NavData part = ReadRinexNav(path);
+    nav.ephemerides.insert(nav.ephemerides.end(), part.ephemerides.begin(), part.ephemerides.end());
+    if (!nav.gps_iono.valid && part.gps_iono.valid) nav.gps_iono = part.gps_iono;
+    if (nav.leap_seconds < 0) nav.leap_seconds = part.leap_seconds;
+  }
+  nav.BuildIndex();
+  return nav;
+}
+
 }  // namespace gvo::gnss

@@ -1,7 +1,7 @@
 // RINEX navigation files: the reader, version 2.xx GPS ("N") and 3.00-3.05
-// (GPS, Galileo or mixed). Only GPS and Galileo records are stored; GLONASS,
-// SBAS, BeiDou, QZSS and IRNSS records are read past and dropped (BeiDou and
-// GLONASS use their own time scales, which KeplerEphemeris does not carry).
+// (GPS, Galileo, BeiDou or mixed). GPS, Galileo and (RINEX 3) BeiDou records are
+// stored, BeiDou's BDT toe and toc moved to GPS time; GLONASS, SBAS, QZSS and IRNSS
+// records are read past and dropped (GLONASS's state vectors are not Keplerian).
 //
 // Contract:
 //   - malformed input throws gvo::InputError "FILE:LINE: what is wrong;
@@ -21,6 +21,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "sensors/gnss/ephemeris.h"
 
@@ -30,5 +31,9 @@ namespace gvo::gnss {
 NavData ParseRinexNav(const std::string& text, const std::string& name_for_errors);
 // Reads and parses a file; throws InputError if it cannot be read.
 NavData ReadRinexNav(const std::string& path);
+// Reads several files (one per constellation, as stations publish them) into one,
+// indexed (NavData::BuildIndex): the ephemerides in the files' order, the first file's
+// ionosphere parameters and leap seconds that has them.
+NavData ReadRinexNavFiles(const std::vector<std::string>& paths);
 
 }  // namespace gvo::gnss

@@ -170,12 +170,16 @@ TEST_F(EmulatorTest, LossOfLockIsFlaggedOnEveryNewLockAndEverySlip) {
       const int64_t amb = out.truth[k].sats[i].ambiguity_cyc;
       const bool lli = L1(ep.sats[i]).phase_lli & kLliSlip;
       const bool continuous = last_epoch.count(id) && last_epoch[id] + 1 == k;
-      if (!continuous) EXPECT_TRUE(lli) << "new lock of " << id.ToString() << " without LLI";
+      if (!continuous) {
+        EXPECT_TRUE(lli) << "new lock of " << id.ToString() << " without LLI";
+      }
       if (continuous && amb != last_amb[id]) {
         EXPECT_TRUE(lli) << "slip of " << id.ToString() << " without LLI";
         ++slips;
       }
-      if (continuous && lli) EXPECT_NE(amb, last_amb[id]);
+      if (continuous && lli) {
+        EXPECT_NE(amb, last_amb[id]);
+      }
       last_amb[id] = amb;
       last_epoch[id] = k;
     }
@@ -192,8 +196,12 @@ TEST_F(EmulatorTest, MaskOcclusionAndDropouts) {
   for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
     const double t = out.obs.epochs[k].t - t0_;
     const size_t n = out.obs.epochs[k].sats.size();
-    if (t >= 30 && t < 45) EXPECT_EQ(n, 0u) << t;
-    if (t >= 70 && t < 85) EXPECT_EQ(n, 2u) << t;
+    if (t >= 30 && t < 45) {
+      EXPECT_EQ(n, 0u) << t;
+    }
+    if (t >= 70 && t < 85) {
+      EXPECT_EQ(n, 2u) << t;
+    }
     if (t < 30) EXPECT_GE(n, 4u);
     for (const auto& s : out.truth[k].sats) {
       EXPECT_GE(RadToDeg(s.el_rad), 15.0);

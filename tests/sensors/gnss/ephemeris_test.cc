@@ -131,6 +131,47 @@ TEST(Ephemeris, SelectPicksNearestHealthyWithinValidity) {
   EXPECT_FALSE(nav.Select({System::kGps, 3}, a.toe).has_value());
 }
 
+// The index (BuildIndex) must give the full scan's answer: the same nearest healthy set, the
+// first of two equally near ones, and none outside the validity; an index made for another
+// list (changed since, or copied) is not used.
+TEST(Ephemeris, IndexedFindMatchesTheScan) {
+  NavData nav;
+  for (int k = 0; k < 6; ++k)
+    for (int prn : {7, 3, 12}) {
+      KeplerEphemeris e = CaseG1();
+      e.sat = {System::kGps, prn};
+      e.toe = CaseG1().toe + 7200.0 * k;
+      e.health = (prn == 12 && k == 2) ? 1 : 0;
+      nav.ephemerides.push_back(e);
+    }
+  KeplerEphemeris twin = nav.ephemerides[4];  // PRN 3 at the second toe, listed again
+  twin.iode = 99;
+  nav.ephemerides.push_back(twin);
+  NavData scan = nav;  // never indexed
+  nav.BuildIndex();
+  const GpsTime t0 = CaseG1().toe;
+  for (int prn : {7, 3, 12, 5})
+    for (double dt = -9000.0; dt < 7200.0 * 7; dt += 450.0) {
+      const SatId sat{System::kGps, prn};
+      // the position in the list, -1 for none
+      auto at = [&](const NavData& n) {
+        const KeplerEphemeris* e = n.Find(sat, t0 + dt);
+        return e ? e - n.ephemerides.data() : -1;
+      };
+      EXPECT_EQ(at(nav), at(scan)) << prn << " " << dt;
+      if (prn == 5) EXPECT_EQ(at(nav), -1);
+    }
+  EXPECT_EQ(nav.Find({System::kGps, 3}, t0 + 7200.0)->iode, CaseG1().iode);  // the first of the two
+  // a list changed after indexing: the scan sees the new set
+  KeplerEphemeris late = CaseG1();
+  late.sat = {System::kGps, 5};
+  nav.ephemerides.push_back(late);
+  ASSERT_NE(nav.Find({System::kGps, 5}, t0), nullptr);
+  const NavData copy = nav;
+  ASSERT_NE(copy.Find({System::kGps, 5}, t0), nullptr);
+  EXPECT_EQ(copy.Find({System::kGps, 5}, t0)->sat.prn, 5);
+}
+
 }  // namespace
 }  // namespace gvo::gnss
 
