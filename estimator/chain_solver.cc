@@ -217,8 +217,8 @@ class Chain {
       S = D_[i];
       for (int d = 0; d < kDof; ++d) S(d, d) += 1e-10 + 1e-9 * S(d, d);
       if (i > 0) {
-        // B_i = O_i L_{i-1}^-T, column by column (B L^T = O), then S -= B_i B_i^T in its
-        // lower half (the matrices are column-major: the inner loops run down a column)
+        // B_i = O_i L_{i-1}^-T, column by column (B L^T = O; the matrices are column-major,
+        // so each step is a whole-column operation), then S -= B_i B_i^T
         const Block& Lp = L_[i - 1];
         Block& B = B_[i];
         for (int c = 0; c < kDof; ++c) {
@@ -226,11 +226,7 @@ class Chain {
           for (int k = 0; k < c; ++k) col -= Lp(c, k) * B.col(k);
           B.col(c) = col / Lp(c, c);
         }
-        for (int k = 0; k < kDof; ++k)
-          for (int c = 0; c < kDof; ++c) {
-            const double bck = B(c, k);
-            for (int r = c; r < kDof; ++r) S(r, c) -= B(r, k) * bck;
-          }
+        S.noalias() -= B.lazyProduct(B.transpose());
       }
       if (!CholeskyLower(&S)) return false;
     }
@@ -238,14 +234,14 @@ class Chain {
     y.resize(n_);
     for (int i = 0; i < n_; ++i) {
       Vec b = -g_[i];
-      if (i > 0) b.noalias() -= B_[i] * y[i - 1];
+      if (i > 0) b.noalias() -= B_[i].lazyProduct(y[i - 1]);
       ForwardSolve(L_[i], &b);
       y[i] = b;
     }
     h->resize(n_);
     for (int i = n_ - 1; i >= 0; --i) {
       Vec b = y[i];
-      if (i + 1 < n_) b.noalias() -= B_[i + 1].transpose() * (*h)[i + 1];
+      if (i + 1 < n_) b.noalias() -= B_[i + 1].transpose().lazyProduct((*h)[i + 1]);
       BackSolveTransposed(L_[i], &b);
       (*h)[i] = b;
     }
@@ -254,21 +250,20 @@ class Chain {
     return true;
   }
 
-  // A = L L^T for a symmetric A given by its lower triangle; L replaces it (the upper
-  // triangle is left as it was). False unless positive definite.
+  // A = L L^T for a symmetric A (its lower triangle is read); L replaces it, zero above the
+  // diagonal. Left-looking by whole columns: column j is A's minus L(j, k) times column k
+  // for k < j (their entries above j are not needed and are cleared). False unless
+  // positive definite.
   static bool CholeskyLower(Block* A) {
     Block& a = *A;
-    // right-looking: column j is scaled, then taken off the trailing lower triangle
     for (int j = 0; j < kDof; ++j) {
-      const double d = a(j, j);
+      Vec v = a.col(j);
+      for (int k = 0; k < j; ++k) v -= a(j, k) * a.col(k);
+      const double d = v[j];
       if (!(d > 0.0)) return false;
-      const double ljj = std::sqrt(d);
-      a(j, j) = ljj;
-      for (int i = j + 1; i < kDof; ++i) a(i, j) /= ljj;
-      for (int c = j + 1; c < kDof; ++c) {
-        const double acj = a(c, j);
-        for (int r = c; r < kDof; ++r) a(r, c) -= a(r, j) * acj;
-      }
+      v /= std::sqrt(d);
+      for (int r = 0; r < j; ++r) v[r] = 0.0;
+      a.col(j) = v;
     }
     return true;
   }
@@ -297,8 +292,8 @@ class Chain {
   double Quadratic(const std::vector<Vec>& v) const {
     double q = 0.0;
     for (int i = 0; i < n_; ++i) {
-      q += v[i].dot(D_[i] * v[i]);
-      if (i > 0) q += 2.0 * v[i].dot(O_[i] * v[i - 1]);
+      q += v[i].dot(D_[i].lazyProduct(v[i]));  // (lazy: inline, not Eigen's gemv kernel)
+      if (i > 0) q += 2.0 * v[i].dot(O_[i].lazyProduct(v[i - 1]));
     }
     return q;
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
@@ -82,6 +83,26 @@ namespace {
 
 }  // namespace
 
+namespace {
+
+// N += w h h^T and b += w r h for a design row h = (g, e_c): the geometry g and a 1 for the
+// receiver clock c (the only nonzero entries), written out.
+template <typename Matrix, typename Vector>
+void AddNormalRow(const Eigen::Vector3d& g, int c, double w, double r, Matrix* N, Vector* b) {
+  const int ic = 3 + c;
+  N->template topLeftCorner<3, 3>().noalias() += (w * g) * g.transpose();
+  const Eigen::Vector3d wg = w * g;
+  for (int i = 0; i < 3; ++i) {
+    (*N)(i, ic) += wg[i];
+    (*N)(ic, i) += wg[i];
+    (*b)[i] += r * wg[i];
+  }
+  (*N)(ic, ic) += w;
+  (*b)[ic] += w * r;
+}
+
+}  // namespace
+
 SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const SppOptions& opt,
                      const Eigen::Vector3d* r_guess) {
   SppSolution sol;
@@ -101,6 +122,7 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     gnss::AzEl azel;
   };
   constexpr double kAtmosphereReuse_m = 1.0;
+  constexpr double kConvergedStep_m = 1.0;
   std::vector<Row> rows;
   std::map<gnss::System, int> clock_index;
   for (const auto& s : m.sats) {
@@ -122,6 +144,11 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
   }
   const int nclk = static_cast<int>(clock_index.size());
   const int nx = 3 + nclk;
+  // a position and one clock per system (SatId has 7 systems)
+  constexpr int kMaxUnknowns = 10;
+  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUnknowns, kMaxUnknowns>;
+  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxUnknowns, 1>;
+  if (nx > kMaxUnknowns) throw std::logic_error("SolveSpp: more receiver clocks than systems");
   Eigen::VectorXd x = Eigen::VectorXd::Zero(nx);
   if (r_guess) x.head<3>() = *r_guess;
   const double mask = gnss::DegToRad(opt.elevation_mask_deg);
@@ -137,10 +164,10 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
   // few km (a guess may be anywhere); an outlier attempt starts from the converged position
   // of the one before, near the surface already
   double last_step = 1e9;
+  Eigen::MatrixXd H;  // the last iteration's design rows, weights and residuals
+  Eigen::VectorXd w, res;
   for (int attempt = 0; attempt < 8; ++attempt) {
     bool converged = false;
-    Eigen::MatrixXd H;
-    Eigen::VectorXd w, res;
     std::vector<int> used_rows;
     std::vector<bool> observed;
     int n_unknowns = nx;
@@ -207,21 +234,28 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
         w[k] = ws[k];
         res[k] = rs[k];
       }
-      // clocks of systems with no used satellite: pin them
-      Eigen::MatrixXd N = H.transpose() * w.asDiagonal() * H;
+      // the normal equations, row by row into matrices of the unknowns' size at most (no
+      // allocation); clocks of systems with no used satellite: pinned
+      SmallMatrix N = SmallMatrix::Zero(nx, nx);
+      SmallVector b = SmallVector::Zero(nx);
+      for (int k = 0; k < n; ++k) AddNormalRow(H.row(k).head<3>().transpose(), rows[used_rows[k]].clock_index, w[k], res[k], &N, &b);
       for (int c = 0; c < nclk; ++c)
         if (!observed[c]) N(3 + c, 3 + c) = 1.0;
-      const Eigen::VectorXd dx = N.ldlt().solve(H.transpose() * (w.asDiagonal() * res));
+      const SmallVector dx = N.ldlt().solve(b);
       if (!dx.allFinite()) return sol;
       x += dx;
       last_step = dx.head<3>().norm();
-      if (near_surface && dx.head<3>().norm() < 1e-4) {
+      // converged: the range's curvature leaves a step d in error by about d^2 / (2 * 20,000 km)
+      // (2.5e-8 m for 1 m) and the elevation and atmosphere are reused within 1 m anyway, so a
+      // step below kConvergedStep_m needs no further iteration to check it
+      if (near_surface && last_step < kConvergedStep_m) {
+        // the residuals at the solution: the model is linear to within that error
+        res.noalias() -= H * dx;
         converged = true;
         break;
       }
     }
     if (!converged) return sol;
-    // residuals at the solution (the last iteration's model is within 0.1 mm of it)
     const int n = static_cast<int>(res.size());
     const int dof = n - n_unknowns;
     double chi2 = 0.0;
@@ -244,10 +278,12 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     }
     // accept
     // PDOP from the unweighted normal matrix (an unobserved clock pinned, as above)
-    Eigen::MatrixXd N0 = H.transpose() * H;
+    SmallMatrix N0 = SmallMatrix::Zero(nx, nx);
+    SmallVector unused = SmallVector::Zero(nx);
+    for (int k = 0; k < n; ++k) AddNormalRow(H.row(k).head<3>().transpose(), rows[used_rows[k]].clock_index, 1.0, 0.0, &N0, &unused);
     for (int c = 0; c < nclk; ++c)
       if (!observed[c]) N0(3 + c, 3 + c) = 1.0;
-    const Eigen::MatrixXd Q = N0.inverse();
+    const SmallMatrix Q = N0.inverse();
     sol.pdop = std::sqrt(std::max(0.0, Q(0, 0) + Q(1, 1) + Q(2, 2)));
     sol.valid = std::isfinite(sol.pdop) && sol.pdop <= opt.max_pdop;
     sol.r_ecef_m = x.head<3>();

@@ -800,7 +800,6 @@ class Filter {
     // fixed-capacity buffers: no factor has more than 12 rows or 4 blocks
     constexpr int kMaxRows = 12;
     using Rows6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor, kMaxRows, 6>;
-    using Rows24 = Eigen::Matrix<double, Eigen::Dynamic, 24, Eigen::RowMajor, kMaxRows, 24>;
     auto accumulate = [&](const WindowFactor& f) {
       const int m = f.f->ResidualSize();
       const size_t n = f.blocks.size();
@@ -821,10 +820,14 @@ class Filter {
         loss_->Evaluate(r.squaredNorm(), rho);
         w = std::sqrt(std::max(rho[1], 0.0));
       }
-      Rows24 A = Rows24::Zero(m, 24);
-      for (size_t i = 0; i < n; ++i) A.middleCols(col(f.blocks[i]), 6) += w * J[i];
-      H.noalias() += A.transpose().lazyProduct(A);
-      g.noalias() += A.transpose() * (w * r);
+      // block by block (a factor's blocks are distinct): H(a, b) += w^2 J_a^T J_b, g(a) += w^2 J_a^T r
+      const double w2 = w * w;
+      for (size_t i = 0; i < n; ++i) {
+        const int ci = col(f.blocks[i]);
+        g.segment<6>(ci).noalias() += w2 * J[i].transpose().lazyProduct(r);
+        for (size_t k = 0; k < n; ++k)
+          H.block<6, 6>(ci, col(f.blocks[k])).noalias() += w2 * J[i].transpose().lazyProduct(J[k]);
+      }
     };
     if (prior_ && prior_id_ == id0) accumulate({prior_, {{id0, true}, {id0, false}}, false});
     std::vector<WindowFactor> keep;

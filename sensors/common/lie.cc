@@ -232,10 +232,10 @@ Matrix6d Se3LeftJacobianInverseDerivative(const Vector6d& xi, const Vector6d& w)
   // Collected by powers of A: D = -sum_k A^k v_k^curlywedge with
   // v_k = sum_m c_(m+k+1) A^m w, evaluated by Horner's rule.
   // The terms of order n fall as (angle / 2 pi)^n (at angle 0, A^2 = 0): keep
-  // n <= N with (angle / 2 pi)^N < 1e-18, plus two for the factor n of the
+  // n <= N with (angle / 2 pi)^N < 1e-16 (a double's rounding), plus two for the factor n of the
   // translation rows.
   int N = 2;
-  if (angle > 0.0) N += static_cast<int>(std::ceil(std::log(1e-18) / std::log(angle / (2.0 * M_PI))));
+  if (angle > 0.0) N += static_cast<int>(std::ceil(std::log(1e-16) / std::log(angle / (2.0 * M_PI))));
   N = std::min(std::max(N, 2), kBernoulliTerms - 1);
   const auto& c = BernoulliOverFactorial();
   // A, every v^curlywedge and so every sum of their products has the block form
