@@ -88,6 +88,26 @@ double PerFrameUs(const VoRun& run, double p) {
   return us[std::min(us.size() - 1, static_cast<size_t>(p * (us.size() - 1) + 0.5))];
 }
 
+nlohmann::ordered_json VoParamsJson(const est::VoOptions& o) {
+  const auto& fo = o.frontend;
+  return {{"frontend",
+           {{"max_features", fo.max_features}, {"gftt_quality", fo.gftt_quality},
+            {"min_distance_px", fo.min_distance_px}, {"klt_window_px", fo.klt_window_px},
+            {"klt_levels", fo.klt_levels}, {"fb_max_px", fo.fb_max_px}, {"ncc_half_px", fo.ncc_half_px},
+            {"ncc_min", fo.ncc_min}, {"ncc_unique", fo.ncc_unique}, {"min_depth_m", fo.min_depth_m},
+            {"predicted_band_px", fo.predicted_band_px}, {"border_px", fo.border_px}}},
+          {"sigma_px", o.sigma_px}, {"dcs_k", o.dcs_k}, {"outlier_sigma", o.outlier_sigma},
+          {"ransac_iterations", o.ransac_iterations}, {"ransac_threshold_px", o.ransac_threshold_px},
+          {"min_inliers", o.min_inliers}, {"min_features", o.min_features}, {"min_disparity_px", o.min_disparity_px},
+          {"max_depth_m", o.max_depth_m}, {"pose_iterations", o.pose_iterations},
+          {"window_keyframes", o.window_keyframes}, {"ba_iterations", o.ba_iterations},
+          {"keyframe_distance_m", o.keyframe_distance_m}, {"keyframe_angle_deg", o.keyframe_angle_deg},
+          {"keyframe_tracked_fraction", o.keyframe_tracked_fraction},
+          {"keyframe_max_interval_s", o.keyframe_max_interval_s},
+          {"qc", {o.qc[0], o.qc[1], o.qc[2], o.qc[3], o.qc[4], o.qc[5]}}, {"max_speed_mps", o.max_speed_mps},
+          {"max_rate_radps", o.max_rate_radps}};
+}
+
 void WriteVoEstimate(const std::string& dir, const StereoFolder& folder, const VoRun& run,
                      const est::VoOptions& o, const Eigen::Vector3d& r_rv_inv) {
   DatasetStaging stage(dir, {"solution.json"});
@@ -126,25 +146,7 @@ void WriteVoEstimate(const std::string& dir, const StereoFolder& folder, const V
   j["rig"] = {{"fx_px", folder.rig.fx}, {"fy_px", folder.rig.fy}, {"cx_px", folder.rig.cx}, {"cy_px", folder.rig.cy},
               {"baseline_m", folder.rig.baseline_m}, {"width_px", folder.rig.width_px},
               {"height_px", folder.rig.height_px}};
-  const auto& fo = o.frontend;
-  j["parameters"] = {
-      {"vo",
-       {{"frontend",
-         {{"max_features", fo.max_features}, {"gftt_quality", fo.gftt_quality},
-          {"min_distance_px", fo.min_distance_px}, {"klt_window_px", fo.klt_window_px},
-          {"klt_levels", fo.klt_levels}, {"fb_max_px", fo.fb_max_px}, {"ncc_half_px", fo.ncc_half_px},
-          {"ncc_min", fo.ncc_min}, {"ncc_unique", fo.ncc_unique}, {"min_depth_m", fo.min_depth_m},
-          {"predicted_band_px", fo.predicted_band_px}, {"border_px", fo.border_px}}},
-        {"sigma_px", o.sigma_px}, {"dcs_k", o.dcs_k}, {"outlier_sigma", o.outlier_sigma},
-        {"ransac_iterations", o.ransac_iterations}, {"ransac_threshold_px", o.ransac_threshold_px},
-        {"min_inliers", o.min_inliers}, {"min_features", o.min_features}, {"min_disparity_px", o.min_disparity_px},
-        {"max_depth_m", o.max_depth_m}, {"pose_iterations", o.pose_iterations},
-        {"window_keyframes", o.window_keyframes}, {"ba_iterations", o.ba_iterations},
-        {"keyframe_distance_m", o.keyframe_distance_m}, {"keyframe_angle_deg", o.keyframe_angle_deg},
-        {"keyframe_tracked_fraction", o.keyframe_tracked_fraction},
-        {"keyframe_max_interval_s", o.keyframe_max_interval_s},
-        {"qc", {o.qc[0], o.qc[1], o.qc[2], o.qc[3], o.qc[4], o.qc[5]}}, {"max_speed_mps", o.max_speed_mps},
-        {"max_rate_radps", o.max_rate_radps}}}};
+  j["parameters"] = {{"vo", VoParamsJson(o)}};
   j["timing"] = {{"read_s", run.read_s},
                  {"estimate_s", run.estimate_s},
                  {"per_frame_median_us", PerFrameUs(run, 0.5)},

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "estimator/stereo_vo.h"
 #include "tools/stereo_folder.h"
 #include "tools/yaml_util.h"
@@ -34,6 +36,10 @@ VoRun RunVo(const StereoFolder& folder, const est::VoOptions& options, bool prog
 // in solution.json so that `gvo evaluate` scores VO at the antenna as the GNSS methods.
 void WriteVoEstimate(const std::string& dir, const StereoFolder& folder, const VoRun& run,
                      const est::VoOptions& options, const Eigen::Vector3d& r_rv_inv = Eigen::Vector3d::Zero());
+
+// The `vo:` parameters as the params file names them (vo.frontend.max_features, ..., vo.qc):
+// solution.json's "parameters.vo" and the base values of `gvo tune`'s vo keys.
+nlohmann::ordered_json VoParamsJson(const est::VoOptions& options);
 
 // Parses the `vo:` section of a parameters file into `o` (keys as VoOptions' fields;
 // frontend keys under vo.frontend). Throws InputError naming file and key.

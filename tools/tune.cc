@@ -21,8 +21,10 @@
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/rng.h"
 #include "tools/csv.h"
 #include "tools/dataset.h"
+#include "tools/estimate_vo.h"
 #include "tools/plot.h"
 #include "tools/run.h"
 #include "tools/scenario.h"
@@ -37,20 +39,39 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The methods that run VO on the dataset's stereo images (as tools/run.cc and tools/jobs.cc name them).
+bool IsStereoMethod(const std::string& method) {
+  return method == "vo" || method == "tdcp+vo" || method == "tdcp+vo_tight";
+}
+
 std::string Where(const std::string& file, const YAML::Node& n) {
   return file + ":" + std::to_string(n.Mark().line + 1);
 }
 
-// "section.key" or "section.key[i]"
+// "section.key", "section.sub.key" (vo.frontend.max_features) or "section.key[i]"
 struct KeyPath {
-  std::string section, key;
+  std::vector<std::string> sections;  // the maps, outermost first
+  std::string key;
   int index = -1;
 };
+bool IsIdentifier(const std::string& w) {
+  return !w.empty() && w.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
+}
 bool SplitKey(const std::string& dotted, KeyPath* k) {
-  const size_t dot = dotted.find('.');
-  if (dot == std::string::npos || dot == 0 || dot + 1 >= dotted.size()) return false;
-  k->section = dotted.substr(0, dot);
-  std::string rest = dotted.substr(dot + 1);
+  std::vector<std::string> parts;
+  size_t from = 0;
+  while (true) {
+    const size_t dot = dotted.find('.', from);
+    parts.push_back(dotted.substr(from, dot == std::string::npos ? std::string::npos : dot - from));
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  if (parts.size() < 2 || parts.size() > 4) return false;
+  std::string rest = parts.back();
+  parts.pop_back();
+  for (const auto& p : parts)
+    if (!IsIdentifier(p)) return false;
+  k->sections = parts;
   k->index = -1;
   const size_t br = rest.find('[');
   if (br != std::string::npos) {
@@ -60,10 +81,14 @@ bool SplitKey(const std::string& dotted, KeyPath* k) {
     k->index = std::stoi(idx);
     rest = rest.substr(0, br);
   }
-  if (rest.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos || rest.empty())
-    return false;
+  if (!IsIdentifier(rest)) return false;
   k->key = rest;
   return true;
+}
+std::string KeyName(const KeyPath& k) {
+  std::string s;
+  for (const auto& p : k.sections) s += p + ".";
+  return s + k.key;
 }
 
 std::string FormatNumber(double x, bool integer) {
@@ -101,11 +126,24 @@ YAML::Node LoadBase(const TuneSpace& space) {
   return base;
 }
 
+// Every parameter of the params file as JSON: the systems, spp and tdcp sections of
+// solution.json (ParamsJson) and the vo section (VoParamsJson).
+nlohmann::ordered_json AllParamsJson(const EstimatorParams& base) {
+  nlohmann::ordered_json j = ParamsJson(base);
+  j["vo"] = VoParamsJson(base.vo);
+  return j;
+}
+
 // The base params' value of a key, as JSON (null when the key is not listed).
 nlohmann::ordered_json BaseValueJson(const EstimatorParams& base, const KeyPath& k) {
-  const nlohmann::ordered_json j = ParamsJson(base);
-  if (!j.contains(k.section) || !j[k.section].contains(k.key)) return nullptr;
-  const auto& v = j[k.section][k.key];
+  const nlohmann::ordered_json all = AllParamsJson(base);
+  const nlohmann::ordered_json* j = &all;
+  for (const auto& sec : k.sections) {
+    if (!j->is_object() || !j->contains(sec)) return nullptr;
+    j = &(*j)[sec];
+  }
+  if (!j->is_object() || !j->contains(k.key)) return nullptr;
+  const auto& v = (*j)[k.key];
   if (k.index >= 0) {
     if (!v.is_array() || k.index >= static_cast<int>(v.size())) return nullptr;
     return v[static_cast<size_t>(k.index)];
@@ -115,10 +153,14 @@ nlohmann::ordered_json BaseValueJson(const EstimatorParams& base, const KeyPath&
 
 // Writes one override into the params YAML tree.
 void SetKey(YAML::Node* root, const EstimatorParams& base, const KeyPath& k, const std::string& value) {
-  YAML::Node sec = (*root)[k.section];
-  if (!sec.IsMap()) {
-    (*root)[k.section] = YAML::Node(YAML::NodeType::Map);
-    sec = (*root)[k.section];
+  // Node::reset rebinds a handle; operator= would overwrite the node it refers to
+  YAML::Node sec;
+  sec.reset(*root);
+  for (const auto& name : k.sections) {
+    if (!sec[name].IsMap()) sec[name] = YAML::Node(YAML::NodeType::Map);
+    YAML::Node next;
+    next.reset(sec[name]);
+    sec.reset(next);
   }
   if (k.index < 0) {
     sec[k.key] = value;
@@ -126,16 +168,18 @@ void SetKey(YAML::Node* root, const EstimatorParams& base, const KeyPath& k, con
   }
   YAML::Node vec = sec[k.key];
   if (!vec.IsSequence()) {
-    const nlohmann::ordered_json j = ParamsJson(base);
+    KeyPath whole = k;
+    whole.index = -1;
+    const nlohmann::ordered_json v = BaseValueJson(base, whole);
     YAML::Node fresh(YAML::NodeType::Sequence);
-    if (j.contains(k.section) && j[k.section].contains(k.key) && j[k.section][k.key].is_array())
-      for (const auto& x : j[k.section][k.key]) fresh.push_back(x.dump());
+    if (v.is_array())
+      for (const auto& x : v) fresh.push_back(x.dump());
     sec[k.key] = fresh;
-    vec = sec[k.key];
+    vec.reset(sec[k.key]);
   }
   if (k.index >= static_cast<int>(vec.size()))
-    throw InputError(k.section + "." + k.key + "[" + std::to_string(k.index) + "]: the list has " +
-                     std::to_string(vec.size()) + " entries");
+    throw InputError(KeyName(k) + "[" + std::to_string(k.index) + "]: the list has " + std::to_string(vec.size()) +
+                     " entries");
   vec[k.index] = value;
 }
 
@@ -209,8 +253,8 @@ bool TuneSearch::IsValid(std::string* why) const {
       return *why = "search.methods: '" + m + "' is not one of: grid, random, coordinate", false;
   if (budget < 1 || budget > 100000) return *why = "search.budget must be in [1, 100000]", false;
   if (threads < 0 || threads > 256) return *why = "search.threads must be in [0, 256]", false;
-  if (sensitivity_points < 2 || sensitivity_points > 100)
-    return *why = "search.sensitivity_points must be in [2, 100]", false;
+  if (sensitivity_points != 0 && (sensitivity_points < 2 || sensitivity_points > 100))
+    return *why = "search.sensitivity_points must be 0 (no sensitivity curves) or in [2, 100]", false;
   return true;
 }
 
@@ -251,7 +295,13 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     if (std::find(sp.train_seeds.begin(), sp.train_seeds.end(), s) != sp.train_seeds.end())
       throw InputError(root.Error("heldout_seeds", "seed " + std::to_string(s) +
                                                         " is also a train seed; held-out seeds must be unseen"));
-  root.ReadEnum("method", &sp.method, {"spp", "doppler", "tdcp", "tdcp_batch"});
+  root.ReadEnum("method", &sp.method, {"spp", "doppler", "tdcp", "tdcp_batch", "vo", "tdcp+vo", "tdcp+vo_tight"});
+  if (IsStereoMethod(sp.method))
+    // the stereo methods score on rendered images: the scenario's camera, as `gvo run` renders it
+    for (const auto& f : sp.scenario_files)
+      if (!LoadScenario(f).camera.enabled)
+        throw InputError(root.Error("method", "method " + sp.method + " needs stereo images, but the scenario " + f +
+                                                  " has no camera; expected camera: {enabled: true} in it"));
   {
     std::string base;
     root.Read("base_params", &base);
@@ -282,7 +332,9 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     s.Read("budget", &sp.search.budget, 1, 100000);
     s.Read("seed", &sp.search.seed);
     s.Read("threads", &sp.search.threads, 0, 256);
-    s.Read("sensitivity_points", &sp.search.sensitivity_points, 2, 100);
+    s.Read("sensitivity_points", &sp.search.sensitivity_points, 0, 100);
+    if (sp.search.sensitivity_points == 1)
+      throw InputError(s.Error("sensitivity_points", "expected 0 (no sensitivity curves) or 2..100 levels, got 1"));
     s.Finish();
   }
   const EstimatorParams base = BaseParams(sp);
@@ -309,7 +361,7 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
         if (!SplitKey(k, &kp))
           throw InputError(p.where + ": " + path + ": '" + k +
                            "' is not a dotted params key; expected section.key or section.key[i], e.g. tdcp.robust_k, "
-                           "tdcp.qc[0]");
+                           "tdcp.qc[0], vo.frontend.max_features");
         if (!keys.insert(k).second)
           throw InputError(p.where + ": " + path + ": key '" + k + "' is searched by another parameter too");
       }
@@ -437,7 +489,16 @@ std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vect
       // the seed the scenario's noise streams derive from (ParseScenario copied it into the emulator's)
       s.seed = seed;
       s.emulator.seeds.base = seed;
-      s.camera.enabled = false;
+      const bool camera = IsStereoMethod(space.method);
+      if (camera) {
+        // the scenario's camera, PNGs on disk (VO reads them as `gvo estimate --dataset D --method vo`);
+        // the world's textures follow the seed, as ParseScenario and `gvo job` derive them
+        if (!s.camera.enabled) throw InputError(file + ": method " + space.method + " needs camera: {enabled: true}");
+        s.camera.in_memory = false;
+        s.world.texture_seed = DeriveSeed(seed, "world_textures");
+      } else {
+        s.camera.enabled = false;
+      }
       TuneDataset d;
       d.scenario = fs::absolute(file).lexically_normal().string();
       d.name = fs::path(file).stem().string() + "_seed" + std::to_string(seed);
@@ -448,8 +509,9 @@ std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vect
       auto& L = d.evaluation.segment_lengths_m;
       if (std::find(L.begin(), L.end(), space.objective.length_m) == L.end()) L.push_back(space.objective.length_m);
       char key[128];
-      std::snprintf(key, sizeof(key), "scenario_fnv1a64 %016llx seed %llu camera off\n",
-                    static_cast<unsigned long long>(s.hash), static_cast<unsigned long long>(seed));
+      std::snprintf(key, sizeof(key), "scenario_fnv1a64 %016llx seed %llu camera %s\n",
+                    static_cast<unsigned long long>(s.hash), static_cast<unsigned long long>(seed),
+                    camera ? "on" : "off");
       const std::string key_file = d.dir + "/tune_source.txt";
       std::error_code ec;
       const bool cached = fs::exists(d.dir + "/meta.yaml", ec) && fs::exists(key_file, ec) &&
@@ -484,13 +546,35 @@ TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int
         const size_t c = task / data.size(), k = task % data.size();
         DatasetScore& sc = scores[c][k];
         try {
-          const std::string obs = data[k].dir + "/gnss/obs.rnx", nav = data[k].dir + "/gnss/nav.rnx";
-          EstimateTiming timing;
-          est::TdcpStats stats;
-          const est::Trajectory traj = Estimate(method, obs, nav, data[k].r_rv_inv, cands[c].params, &timing, &stats);
+          const EstimatorParams& params = cands[c].params;
           std::error_code ec;
-          fs::remove_all(dir, ec);
-          WriteEstimate(dir, traj, cands[c].params, timing, stats, obs, nav);
+          if (method == "vo") {
+            // as `gvo estimate --dataset D --method vo`: VO on the dataset's stereo/ PNGs
+            const StereoFolder folder = OpenStereoFolder(data[k].dir);
+            const VoRun run = RunVo(folder, params.vo, false);
+            fs::remove_all(dir, ec);
+            WriteVoEstimate(dir, folder, run, params.vo, data[k].r_rv_inv);
+          } else {
+            const std::string obs = data[k].dir + "/gnss/obs.rnx", nav = data[k].dir + "/gnss/nav.rnx";
+            // the fusions: VO over the images first, as `gvo estimate --dataset D --method tdcp+vo`
+            VoRun vo_run;
+            est::VoFusion fusion;
+            const bool fused = IsStereoMethod(method);
+            if (fused) {
+              const StereoFolder folder = OpenStereoFolder(data[k].dir);
+              est::VoOptions vo = params.vo;
+              vo.keep_observations = method == "tdcp+vo_tight";
+              vo_run = RunVo(folder, vo, false);
+              fusion.frames = &vo_run.frames;
+              fusion.rig = folder.rig;
+            }
+            EstimateTiming timing;
+            est::TdcpStats stats;
+            const est::Trajectory traj =
+                Estimate(method, obs, nav, data[k].r_rv_inv, params, &timing, &stats, fused ? &fusion : nullptr);
+            fs::remove_all(dir, ec);
+            WriteEstimate(dir, traj, params, timing, stats, obs, nav);
+          }
           const Evaluation ev = Evaluate(truths[k], {ReadEstimateFolder(dir)}, data[k].evaluation);
           for (const auto& s : ev.methods.front().segments)
             if (s.length_m == length_m) {
@@ -834,12 +918,6 @@ int RunTuneCommand(const std::vector<std::string>& args) {
     while (o.size() > 1 && o.back() == '/') o.pop_back();
     if (cache.empty()) cache = o + ".cache";
   }
-  DatasetStaging stage(out, {"report.md"});
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<TuneDataset> train = PrepareDatasets(space, space.train_seeds, cache, quiet);
-  const std::vector<TuneDataset> held = PrepareDatasets(space, space.heldout_seeds, cache, quiet);
-  const double simulate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::string work = fs::path(stage.PathOf("work/.keep")).parent_path().string();
   if (runner_given) {
     std::string why;
     if (runner.emit_only)
@@ -848,19 +926,47 @@ int RunTuneCommand(const std::vector<std::string>& args) {
     runner.quiet = runner.quiet || quiet;
     if (!runner.IsValid(&why)) throw InputError("gvo tune: " + why);
   }
+  if (runner_given && IsStereoMethod(space.method))
+    // a job runs the scenario's estimators of that method (tools/jobs.h JobScenario)
+    for (const auto& f : space.scenario_files) {
+      bool listed = false;
+      for (const auto& e : LoadScenario(f).estimators) listed = listed || e.method == space.method;
+      if (!listed)
+        throw InputError("gvo tune: --runner: a job runs the estimators its scenario lists, and " + f +
+                         " lists no " + space.method + "; expected " + space.method +
+                         " in its estimators (or no --runner: the in-process evaluator)");
+    }
+  DatasetStaging stage(out, {"report.md"});
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<TuneDataset> train = PrepareDatasets(space, space.train_seeds, cache, quiet);
+  const std::vector<TuneDataset> held = PrepareDatasets(space, space.heldout_seeds, cache, quiet);
+  const double simulate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string work = fs::path(stage.PathOf("work/.keep")).parent_path().string();
   const TuneEvaluator evaluator =
       runner_given ? JobRunnerEvaluator(space.method, space.objective.length_m, runner, work)
                    : InProcessEvaluator(space.method, space.objective.length_m, space.search.threads, work);
 
-  // every point scored once on the train datasets (shared by the searches)
+  // every point scored once on the train datasets (shared by the searches), and once on the
+  // held-out ones: the scores of a (point, dataset set) are kept and never computed again
   std::map<std::string, TuneFigures> memo;
+  std::map<std::string, std::vector<DatasetScore>> raw_memo;  // "train|" or "held|" + PointKey
   long estimates = 0;
   auto score_on = [&](const std::vector<TunePoint>& pts, const std::vector<TuneDataset>& data,
                       std::vector<std::vector<DatasetScore>>* raw) {
-    std::vector<Candidate> cands;
-    for (const auto& p : pts) cands.push_back({CandidateParamsYaml(space, p), CandidateParams(space, p)});
-    *raw = evaluator(cands, data);
-    estimates += static_cast<long>(pts.size() * data.size());
+    const std::string set = &data == &train ? "train|" : "held|";
+    std::vector<TunePoint> todo;
+    std::set<std::string> queued;
+    for (const auto& p : pts)
+      if (!raw_memo.count(set + PointKey(p)) && queued.insert(PointKey(p)).second) todo.push_back(p);
+    if (!todo.empty()) {
+      std::vector<Candidate> cands;
+      for (const auto& p : todo) cands.push_back({CandidateParamsYaml(space, p), CandidateParams(space, p)});
+      const std::vector<std::vector<DatasetScore>> fresh = evaluator(cands, data);
+      estimates += static_cast<long>(todo.size() * data.size());
+      for (size_t i = 0; i < todo.size(); ++i) raw_memo[set + PointKey(todo[i])] = fresh[i];
+    }
+    raw->clear();
+    for (const auto& p : pts) raw->push_back(raw_memo.at(set + PointKey(p)));
     std::vector<TuneFigures> figs;
     for (const auto& r : *raw) figs.push_back(Summarise(r, space.objective));
     return figs;
@@ -918,7 +1024,8 @@ int RunTuneCommand(const std::vector<std::string>& args) {
     std::vector<std::string> labels;
   };
   std::vector<Curve> curves(space.parameters.size());
-  for (size_t i = 0; i < space.parameters.size(); ++i) {
+  const bool sensitivity = space.search.sensitivity_points > 0;  // 0: none (each point costs a scoring)
+  for (size_t i = 0; sensitivity && i < space.parameters.size(); ++i) {
     const auto& p = space.parameters[i];
     std::vector<std::string> vals = p.grid;
     if (p.is_range()) {
@@ -1091,7 +1198,8 @@ int RunTuneCommand(const std::vector<std::string>& args) {
       md << "\n";
     }
     md << "## Sensitivity (train seeds; one parameter moved, the others at the best)\n\n";
-    for (size_t i = 0; i < space.parameters.size(); ++i) {
+    if (!sensitivity) md << "Not computed (search.sensitivity_points: 0).\n";
+    for (size_t i = 0; sensitivity && i < space.parameters.size(); ++i) {
       const std::string f = "sensitivity_" + SafeName(space.parameters[i].name) + ".png";
       md << "- " << space.parameters[i].name << ":";
       for (size_t k = 0; k < curves[i].labels.size(); ++k)

@@ -5,14 +5,16 @@
 //   scenarios      scenario files or folders (relative to the sweep file)
 //   train_seeds    the seeds the search scores candidates on
 //   heldout_seeds  seeds it never sees, scored only for the report
-//   method         the estimator (spp, doppler, tdcp, tdcp_batch)
+//   method         the estimator (spp, doppler, tdcp, tdcp_batch; vo, tdcp+vo, tdcp+vo_tight on the
+//                  scenario's rendered stereo images)
 //   base_params    an optional params file the candidates override (default: the in-code defaults)
 //   objective      mean drift over length_m segments in % of L, plus worst_weight times the worst one
 //   search         methods (grid, random, coordinate), budget (evaluations), seed, threads
-//   parameters     dotted params keys (tdcp.robust_k, tdcp.qc[0], ...; `keys:` ties several to
+//   parameters     dotted params keys (tdcp.robust_k, tdcp.qc[0], vo.frontend.max_features, ...; `keys:` ties several to
 //                  one value) with `grid: [..]` or `range: [lo, hi]` (+ `log: true`, `integer: true`)
 //
-// Each (scenario, seed) is simulated once into a cache folder (a DATASET, camera off). A
+// Each (scenario, seed) is simulated once into a cache folder (a DATASET; camera off, or for
+// the stereo methods the scenario's camera with the PNGs on disk). A
 // candidate is a set of key = value overrides of the base params; its params are built by
 // writing those overrides into the base params YAML and parsing the result with the params
 // parser of `gvo estimate` (tools/estimate.h), so an unknown key or a value out of range is an
@@ -68,7 +70,7 @@ struct TuneSearch {
   int budget = 30;          // distinct candidates per search
   uint64_t seed = 1;        // random search
   int threads = 0;          // 0: one per core
-  int sensitivity_points = 7;  // per range parameter
+  int sensitivity_points = 7;  // per range parameter; 0: no sensitivity curves
   bool IsValid(std::string* why) const;
 };
 
@@ -110,7 +112,9 @@ struct TuneDataset {
   EvaluateOptions evaluation;  // the scenario's, with the objective's length
 };
 // Simulates each (scenario, seed) into cache_dir unless already there (same
-// scenario bytes and seed). Camera off.
+// scenario bytes, seed and camera). Camera off, except for the stereo methods (vo, tdcp+vo,
+// tdcp+vo_tight): then the scenario's camera renders stereo/ (PNGs), with the world's textures
+// derived from the seed as `gvo job` derives them.
 std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vector<uint64_t>& seeds,
                                          const std::string& cache_dir, bool quiet);
 
@@ -128,12 +132,17 @@ struct DatasetScore {
 using TuneEvaluator = std::function<std::vector<std::vector<DatasetScore>>(
     const std::vector<Candidate>& candidates, const std::vector<TuneDataset>& datasets)>;
 // Estimate + evaluate in this process, `threads` threads (0: one per core) over
-// the (candidate, dataset) pairs; scratch folders under work_dir.
+// the (candidate, dataset) pairs; scratch folders under work_dir. vo runs as `gvo estimate
+// --dataset D --method vo` (RunVo on the stereo folder, WriteVoEstimate) and the fusions as
+// `gvo estimate --method tdcp+vo`; every estimate is scored by Evaluate with the scenario's
+// evaluation options, as `gvo run` scores it (VO: aligned over evaluation.vo_align_m before
+// each section, sections from evaluation.segment_offset_m).
 TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int threads,
                                  const std::string& work_dir);
 // The same scores through a job runner (tools/jobs.h: a local process pool, GNU parallel or
 // a Slurm array): one `gvo job` per (candidate, dataset), each simulating its scenario at the
-// dataset's seed (so a cluster needs no shared cache), its params file under work_dir. Each
+// dataset's seed (so a cluster needs no shared cache), its params file under work_dir (a
+// stereo method must be among the scenario's estimators: the job runs those). Each
 // batch the search asks for is one job list. The scores equal InProcessEvaluator's when the
 // scenario's evaluation already holds length_m (tune_test).
 TuneEvaluator JobRunnerEvaluator(const std::string& method, double length_m, const RunnerOptions& runner,

@@ -283,7 +283,12 @@ TEST_F(ParsersFuzz, ParseTuneSpace) {
       "  - {key: 'tdcp.qc[0]', grid: [0.1, 1, 10]}\n  - {key: tdcp.window_s, range: [3, 30], integer: true}\n"
       "  - {key: tdcp.robust, grid: [dcs, cauchy]}\n",
       "scenarios: scenarios/default.yaml\ntrain_seeds: [7]\nbase_params: " + base +
-          "\nparameters:\n  - key: tdcp.tdcp_sigma_m\n    grid: [0.01, 0.03]\n"};
+          "\nparameters:\n  - key: tdcp.tdcp_sigma_m\n    grid: [0.01, 0.03]\n",
+      "scenarios: [scenarios/paper/comparison/comparison_1.yaml]\ntrain_seeds: [1]\nmethod: vo\n"
+      "search: {methods: [coordinate], budget: 21, sensitivity_points: 0}\nparameters:\n"
+      "  - {key: vo.frontend.max_features, range: [100, 500], integer: true}\n"
+      "  - {name: qc_rp, keys: ['vo.qc[3]', 'vo.qc[4]'], range: [0.005, 0.5], log: true}\n"
+      "  - {key: vo.window_keyframes, grid: [4, 8]}\n"};
   const Outcome o = Fuzz("ParseTuneSpace", corpus, 3000, 20261216, [](const std::string& text) {
     const tools::TuneSpace s = tools::ParseTuneSpace(text, "fuzz_space.yaml", GVO_SOURCE_DIR);
     std::string why;

@@ -97,6 +97,8 @@ TEST_F(TuneTest, BadSweepFilesNameTheFileLineKeyAndWhatWasExpected) {
                    {"space.yaml:4", "search.methods", "simplex", "grid, random, coordinate"});
   ExpectInputError([&] { LoadTuneSpace(Space("search: {methods: [grid], budget: 1}\n" + p)); },
                    {"search.budget", "2 points"});
+  ExpectInputError([&] { LoadTuneSpace(Space("search: {sensitivity_points: 1}\n" + p)); },
+                   {"space.yaml:4", "search.sensitivity_points", "0 (no sensitivity curves)"});
   Space("");
   ExpectInputError([&] { LoadTuneSpace(Write("s1.yaml", "scenarios: scen\ntrain_seeds: [1, 2]\nheldout_seeds: [2]\n" + p)); },
                    {"s1.yaml:3", "heldout_seeds", "also a train seed"});
@@ -224,6 +226,126 @@ TEST_F(TuneTest, JobRunnersScoreAsTheInProcessEvaluator) {
   ExpectInputError([&] { RunTuneCommand({space, "--out", Path("e"), "--runner", "parallel", "--emit-only"}); },
                    {"--emit-only", "gvo sweep --emit-only"});
   EXPECT_FALSE(fs::exists(Path("e")));
+}
+
+// A short straight drive with a small stereo camera (as tests/tools/run_test.cc's stereo run, on
+// the kinematic path, 256x192 at 8 Hz: seconds to render): VO scored over 5 m sections after 3 m
+// of alignment.
+const char* kTinyCam =
+    "name: tinycam\nseed: 6\nvehicle: {dynamics: kinematic}\n"
+    "path: {waypoints: [[0, 0], [14, 0]], start_wait_s: 2}\n"
+    "gnss: {constellations: [gps]}\n"
+    "evaluation: {segment_lengths_m: [5], segment_spacing_m: 2, vo_align_m: 3}\n"
+    "camera: {enabled: true, width_px: 256, height_px: 192, rate_hz: 8}\n"
+    "estimators: [tdcp, vo]\n";
+
+TEST_F(TuneTest, VoKeysAreTheParamsFilesVoSectionAndBadOnesNameTheFileAndLine) {
+  Write("cam/tinycam.yaml", kTinyCam);
+  auto space = [&](const std::string& name, const std::string& body) {
+    return Write(name, "scenarios: [cam]\ntrain_seeds: [1]\nmethod: vo\n" + body);
+  };
+  const TuneSpace sp = LoadTuneSpace(space(
+      "s.yaml", "parameters:\n  - {key: vo.frontend.max_features, range: [50, 600], integer: true}\n"
+                "  - {key: vo.sigma_px, range: [0.2, 3], log: true}\n"
+                "  - {key: 'vo.qc[5]', range: [0.01, 2], log: true}\n"
+                "  - {key: vo.window_keyframes, grid: [4, 8, 12]}\n"));
+  EXPECT_EQ(sp.method, "vo");
+  // the base point is the in-code VoOptions
+  const est::VoOptions d;
+  EXPECT_EQ(BasePoint(sp), (TunePoint{std::to_string(d.frontend.max_features), "0.7", "0.2",
+                                      std::to_string(d.window_keyframes)}));
+  const EstimatorParams p = CandidateParams(sp, {"120", "1.5", "0.5", "12"});
+  EXPECT_EQ(p.vo.frontend.max_features, 120);
+  EXPECT_EQ(p.vo.sigma_px, 1.5);
+  EXPECT_EQ(p.vo.qc[5], 0.5);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(p.vo.qc[i], d.qc[i]) << i;
+  EXPECT_EQ(p.vo.window_keyframes, 12);
+  EXPECT_EQ(p.vo.frontend.gftt_quality, d.frontend.gftt_quality);  // not searched: untouched
+  EXPECT_EQ(p.tdcp.tdcp_sigma_m, est::TdcpOptions{}.tdcp_sigma_m);
+  EXPECT_EQ(ParseEstimatorParams(CandidateParamsYaml(sp, {"120", "1.5", "0.5", "12"}), "x.yaml").vo.frontend.max_features,
+            120);
+  // unknown keys and values out of range: FILE:LINE, the key, what was expected
+  ExpectInputError([&] { LoadTuneSpace(space("b1.yaml", "parameters:\n  - {key: vo.frontend.max_featurez, grid: [9]}\n")); },
+                   {"b1.yaml:5", "vo.frontend.max_featurez", "rejected by the params parser", "max_featurez"});
+  ExpectInputError([&] { LoadTuneSpace(space("b2.yaml", "parameters:\n  - {key: vo.window_keyframes, range: [1, 8]}\n")); },
+                   {"b2.yaml:5", "vo.window_keyframes", "out of range"});
+  ExpectInputError([&] { LoadTuneSpace(space("b3.yaml", "parameters:\n  - {key: vo.sigma_pix, grid: [1]}\n")); },
+                   {"b3.yaml:5", "vo.sigma_pix", "rejected by the params parser"});
+  ExpectInputError([&] { LoadTuneSpace(space("b4.yaml", "parameters:\n  - {key: 'vo.qc[6]', grid: [1]}\n")); },
+                   {"b4.yaml:5", "vo.qc[6]", "6 entries"});
+  ExpectInputError([&] { LoadTuneSpace(space("b5.yaml", "parameters:\n  - {key: vo.frontend, grid: [1]}\n")); },
+                   {"b5.yaml:5", "vo.frontend", "rejected by the params parser"});
+  // a stereo method needs the scenario's camera
+  Write("nocam/tiny.yaml", kTiny);
+  ExpectInputError(
+      [&] {
+        LoadTuneSpace(Write("b6.yaml", "scenarios: [nocam]\ntrain_seeds: [1]\nmethod: tdcp+vo\n"
+                                       "parameters:\n  - {key: vo.sigma_px, grid: [1]}\n"));
+      },
+      {"b6.yaml:3", "method", "tdcp+vo needs stereo images", "tiny.yaml", "camera: {enabled: true}"});
+  // through a job runner, a job runs the scenario's estimators: the method must be one of them
+  const std::string notlisted = space("b7.yaml", "parameters:\n  - {key: vo.sigma_px, grid: [1]}\n");
+  std::string text = kTinyCam;
+  text.replace(text.find("estimators: [tdcp, vo]"), 22, "estimators: [tdcp]");
+  Write("cam/tinycam.yaml", text);
+  ExpectInputError([&] { RunTuneCommand({notlisted, "--out", Path("e"), "--quiet", "--runner", "pool"}); },
+                   {"--runner", "tinycam.yaml", "lists no vo"});
+  EXPECT_FALSE(fs::exists(Path("e")));
+  EXPECT_FALSE(fs::exists(Path("e.cache")));  // refused before anything is rendered
+}
+
+// method: vo renders the scenario's stereo images into the cache (camera on: a camera-off
+// dataset of the same scenario and seed is not reused), runs VO on them and scores it as
+// `gvo run` does: through a job runner (a `gvo job` per candidate, which runs `gvo run`'s
+// scenario path with VO beside the renderer) the evaluations are byte-identical.
+TEST_F(TuneTest, VoTuningRendersTheStereoImagesAndScoresVoAsGvoRun) {
+  Write("cam/tinycam.yaml", kTinyCam);
+  const std::string gnss = Write("gnss.yaml", "scenarios: [cam]\ntrain_seeds: [1]\nmethod: tdcp\n"
+                                              "objective: {length_m: 5}\nsearch: {methods: [grid], budget: 1}\n"
+                                              "parameters:\n  - {key: tdcp.tdcp_sigma_m, grid: [0.03]}\n");
+  ASSERT_EQ(RunTuneCommand({gnss, "--out", Path("g"), "--cache", Path("cache"), "--quiet"}), 0);
+  EXPECT_FALSE(fs::exists(Path("cache/tinycam_seed1/stereo")));
+  EXPECT_NE(ReadFileOrThrow(Path("cache/tinycam_seed1/tune_source.txt")).find("camera off"), std::string::npos);
+  // 60 corners against the default 300: fewer landmarks, another drift
+  const std::string space = Write("vo.yaml", "scenarios: [cam]\ntrain_seeds: [1]\nheldout_seeds: [2]\nmethod: vo\n"
+                                             "objective: {length_m: 5, worst_weight: 0.1}\n"
+                                             "search: {methods: [grid], budget: 2}\n"
+                                             "parameters:\n  - {key: vo.frontend.max_features, grid: [60, 300]}\n");
+  ASSERT_EQ(RunTuneCommand({space, "--out", Path("in"), "--cache", Path("cache"), "--quiet"}), 0);
+  EXPECT_TRUE(fs::exists(Path("cache/tinycam_seed1/stereo/left/000000.png")));
+  EXPECT_TRUE(fs::exists(Path("cache/tinycam_seed2/stereo/calib.yaml")));
+  EXPECT_NE(ReadFileOrThrow(Path("cache/tinycam_seed1/tune_source.txt")).find("camera on"), std::string::npos);
+  const std::string csv = ReadFileOrThrow(Path("in/evaluations.csv"));
+  std::istringstream lines(csv);
+  std::string line;
+  double obj60 = -1, obj300 = -1;
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    if (rows++ == 0) continue;
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    ASSERT_EQ(c.size(), 10u) << line;
+    EXPECT_EQ(c[3], "1") << line;  // ok: VO scored on every section
+    EXPECT_GE(std::stoi(c[4]), 2) << line;  // 5 m sections every 2 m, 3 m of alignment before each
+    if (c[0] == "grid" && c[2] == "60") obj60 = std::stod(c[9]);
+    if (c[0] == "grid" && c[2] == "300") obj300 = std::stod(c[9]);
+  }
+  EXPECT_EQ(rows, 1 + 1 + 2);
+  ASSERT_GT(obj60, 0.0);
+  ASSERT_GT(obj300, 0.0);
+  EXPECT_NE(obj60, obj300);  // the VO key moves the objective
+  const EstimatorParams best = LoadEstimatorParams(Path("in/best_params.yaml"));
+  EXPECT_EQ(best.vo.frontend.max_features, obj60 < obj300 ? 60 : 300);
+  const std::string report = ReadFileOrThrow(Path("in/report.md"));
+  for (const char* s : {"Method `vo`", "Held-out seeds", "tinycam_seed2"}) EXPECT_NE(report.find(s), std::string::npos) << s;
+  // the same scores through `gvo job`s (each renders its own images and runs VO as gvo run does)
+  const std::string gvo = std::string(GVO_BINARY_DIR) + "/bin/gvo";
+  ASSERT_EQ(RunTuneCommand({space, "--out", Path("pool"), "--cache", Path("cache"), "--quiet", "--runner", "pool",
+                            "-j", "2", "--gvo", gvo}),
+            0);
+  EXPECT_EQ(ReadFileOrThrow(Path("pool/evaluations.csv")), csv);
+  EXPECT_EQ(ReadFileOrThrow(Path("pool/best_params.yaml")), ReadFileOrThrow(Path("in/best_params.yaml")));
 }
 
 TEST_F(TuneTest, TheCliExitsTwoOnABadSweepAndWritesNothing) {
