@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include "sensors/gnss/range_model.h"
@@ -186,23 +187,33 @@ bool ZeroVelocityFactor::Evaluate(const double* const* b, double* residual, doub
 }
 
 DopplerVelocityFactor::DopplerVelocityFactor(const Vector3d& v_g, const Vector3d& r_rv_inv, double sigma)
-    : v_g_(v_g), r_rv_inv_(r_rv_inv), inv_sigma_(1.0 / sigma) {}
+    : v_g_(v_g), r_rv_inv_(r_rv_inv), W_(Matrix3d::Identity() / sigma) {}
+
+DopplerVelocityFactor::DopplerVelocityFactor(const Vector3d& v_g, const Vector3d& r_rv_inv, const Matrix3d& Sigma_g)
+    : v_g_(v_g), r_rv_inv_(r_rv_inv) {
+  const Eigen::LLT<Matrix3d> llt(Sigma_g);
+  if (llt.info() != Eigen::Success) throw std::invalid_argument("DopplerVelocityFactor: covariance not positive definite");
+  W_ = llt.matrixL().solve(Matrix3d::Identity());
+}
 
 bool DopplerVelocityFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
-  const Matrix3d C_vg = PoseFromBlock(b[0]).topLeftCorner<3, 3>();
+  // C_gv u with u = nu + omega x r the antenna velocity in v; under the pose's left perturbation
+  // C_vg <- (I + phi^) C_vg, C_gv u <- C_gv u + C_gv u^ phi
+  const Matrix3d C_gv = PoseFromBlock(b[0]).topLeftCorner<3, 3>().transpose();
   const Eigen::Map<const Vector3d> nu(b[1]), omega(b[1] + 3);
-  const Vector3d v_v = C_vg * v_g_;
-  Eigen::Map<Vector3d>{residual} = inv_sigma_ * (v_v - (nu + omega.cross(r_rv_inv_)));
+  const Vector3d u = nu + omega.cross(r_rv_inv_);
+  Eigen::Map<Vector3d>{residual} = W_ * (v_g_ - C_gv * u);
   if (!jac) return true;
+  const Matrix3d WC = W_ * C_gv;
   if (jac[0]) {
     Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J(jac[0]);
     J.leftCols<3>().setZero();
-    J.rightCols<3>() = -inv_sigma_ * Hat(v_v);
+    J.rightCols<3>() = -WC * Hat(u);
   }
   if (jac[1]) {
     Eigen::Map<Eigen::Matrix<double, 3, 6, Eigen::RowMajor>> J(jac[1]);
-    J.leftCols<3>() = -inv_sigma_ * Matrix3d::Identity();
-    J.rightCols<3>() = inv_sigma_ * Hat(r_rv_inv_);
+    J.leftCols<3>() = -WC;
+    J.rightCols<3>() = WC * Hat(r_rv_inv_);
   }
   return true;
 }

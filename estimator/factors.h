@@ -130,18 +130,22 @@ class ZeroVelocityFactor : public Factor {
 };
 
 // The antenna velocity from Doppler (v_g: the single-epoch least-squares
-// velocity, in g) against the state: e = C_vg v_g - (nu + omega x r_rv_inv),
-// whitened by sigma. Blocks: T (rotation only), w.
+// velocity, in g) against the state, in g: e = W (v_g - C_gv (nu + omega x r_rv_inv)), with W
+// the inverse of a Cholesky factor of the velocity's covariance in g (Sigma = L L^T, W = L^-1),
+// or I / sigma. Blocks: T (rotation only), w.
 class DopplerVelocityFactor : public Factor {
  public:
   DopplerVelocityFactor(const Eigen::Vector3d& v_antenna_g, const Eigen::Vector3d& r_rv_inv, double sigma_mps);
+  // Sigma_g: the covariance of v_antenna_g (m^2/s^2), symmetric positive definite
+  DopplerVelocityFactor(const Eigen::Vector3d& v_antenna_g, const Eigen::Vector3d& r_rv_inv,
+                        const Eigen::Matrix3d& Sigma_g);
   int ResidualSize() const override { return 3; }
   std::vector<bool> BlockIsPose() const override { return {true, false}; }
   bool Evaluate(const double* const* blocks, double* residual, double** jacobians) const override;
 
  private:
   Eigen::Vector3d v_g_, r_rv_inv_;
-  double inv_sigma_;
+  Eigen::Matrix3d W_;  // whitening, in g
 };
 
 // No motion between two standstill epochs: ln(T_b T_a^-1) = 0, with sigmas on

@@ -379,6 +379,8 @@ void FitDopplerVelocity(const EpochMeasurements& m, const std::vector<const SatG
     const double dop = std::sqrt(std::max(0.0, Q(0, 0) + Q(1, 1) + Q(2, 2)));
     if (!(dop <= opt.max_pdop)) return;
     sol->v_ecef_mps = x.head<3>();
+    // N = sum sin^2(el) / (sigma^2 f^2) h h^T = N_unit / sigma^2: the cofactor is N_unit^-1 = N^-1 / sigma^2
+    sol->velocity_cofactor_ecef = N.inverse().topLeftCorner<3, 3>() / (opt.doppler_sigma_mps * opt.doppler_sigma_mps);
     sol->clock_drift_mps = x[3];
     sol->velocity_used = static_cast<int>(rows.size());
     sol->valid_velocity = true;

@@ -73,6 +73,10 @@ struct SppSolution {
   Eigen::Vector3d v_ecef_mps = Eigen::Vector3d::Zero();
   double clock_drift_mps = 0.0;       // c * receiver clock drift
   int velocity_used = 0;              // Dopplers in the velocity solution
+  // the velocity's cofactor matrix (its covariance per unit variance of a zenith range rate
+  // above cn0_ref_dbhz): the ECEF block of (H^T W H)^-1 with the solution's weights
+  // sin^2(el) / f_cn0^2; it grows with a poor geometry and weak signals
+  Eigen::Matrix3d velocity_cofactor_ecef = Eigen::Matrix3d::Identity();
   // the true reception time according to the estimated clock of the first system
   gnss::GpsTime ReceptionTime() const;
 };

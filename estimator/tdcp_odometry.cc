@@ -374,7 +374,13 @@ class Filter {
       if (stats) ++stats->zupt_epochs;
     }
     if (opt_.doppler_sigma_mps > 0.0 && spp.valid_velocity && yaw_initialized_)
-      AddFactor(std::make_shared<DopplerVelocityFactor>(frame_.C_ge() * spp.v_ecef_mps, r_rv_inv_, opt_.doppler_sigma_mps),
+      AddFactor(opt_.doppler_geometry
+                    ? std::make_shared<DopplerVelocityFactor>(
+                          frame_.C_ge() * spp.v_ecef_mps, r_rv_inv_,
+                          Eigen::Matrix3d(opt_.doppler_sigma_mps * opt_.doppler_sigma_mps * frame_.C_ge() *
+                                          spp.velocity_cofactor_ecef * frame_.C_ge().transpose()))
+                    : std::make_shared<DopplerVelocityFactor>(frame_.C_ge() * spp.v_ecef_mps, r_rv_inv_,
+                                                              opt_.doppler_sigma_mps),
                 {{ib, true}, {ib, false}}, true);
     if (vo_) AddVo(a, b, ia, ib, have_vo ? &T_ba_vo : nullptr, stats);
     const size_t first_new = factors_.size();

@@ -65,8 +65,11 @@ struct TdcpOptions {
   // nonholonomic sigmas: lateral, vertical (m/s), roll and pitch rates (rad/s)
   double nhc_sigma_y_mps = 0.1, nhc_sigma_z_mps = 0.1;
   double nhc_sigma_roll_radps = 0.1, nhc_sigma_pitch_radps = 0.1;
-  // WNOA power spectral densities, linear (x, y, z) and angular (x, y, z)
-  Vector6d qc = (Vector6d() << 0.5, 0.01, 0.1, 0.01, 0.01, 0.1).finished();
+  // WNOA power spectral densities, linear (x, y, z) and angular (x, y, z). The forward 2
+  // m^2/s^3 (the paper's UGV config ships 0.5, its authors' code default is 1.0) admits a
+  // car's braking and starts: at 0.5 the prior lags them and TDCP ends worse than plain
+  // Doppler integration on the car-like ublox and phone drives (docs/field.md).
+  Vector6d qc = (Vector6d() << 2.0, 0.01, 0.1, 0.01, 0.01, 0.1).finished();
   int max_iterations = 20;           // Dogleg iterations per epoch (at most; converged solves stop early)
   // Graduated robust kernel: before the final solve, the window is solved with the kernel
   // width at robust_k * 2^n for n = gnc_steps .. 1 (0 = one solve at robust_k), so that a poor
@@ -90,9 +93,16 @@ struct TdcpOptions {
   // vehicle.
   double zupt_speed_mps = 0.05;
   // Doppler velocity factors (beyond the paper; 0 = off, as the paper): the epoch's least-squares antenna
-  // velocity with this sigma, under the robust loss. They carry the state through epochs
-  // with too few phase-locked satellites.
-  double doppler_sigma_mps = 1.0;
+  // velocity, under the robust loss. They carry the state through epochs with too few
+  // phase-locked satellites. doppler_sigma_mps is the sigma of one zenith range rate at or
+  // above spp.cn0_ref_dbhz as the filter weighs it (with doppler_geometry; 0.3: docs/field.md),
+  // or of each velocity axis (without).
+  double doppler_sigma_mps = 0.3;
+  // true: the factor's covariance is doppler_sigma_mps^2 times the velocity solution's cofactor
+  // matrix (SppSolution::velocity_cofactor_ecef: geometry, elevation and C/N0), so that an
+  // epoch of four satellites in a street canyon weighs less than one of ten in the open;
+  // false: doppler_sigma_mps on each axis
+  bool doppler_geometry = true;
   double zupt_sigma_mps = 0.002, zupt_sigma_radps = 0.002;
   // Fusion with stereo VO (when RunTdcpOdometry is given VO frames). Loose: the VO motion
   // between consecutive epochs as a RelativePoseFactor, with a translation sigma of

@@ -72,6 +72,7 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.Read("start_speed_mps", &o.start_speed_mps, 1e-3, 10);
     s.Read("zupt_speed_mps", &o.zupt_speed_mps, 0, 1);
     s.Read("doppler_sigma_mps", &o.doppler_sigma_mps, 0, 100);
+    s.Read("doppler_geometry", &o.doppler_geometry);
     s.Read("zupt_sigma_mps", &o.zupt_sigma_mps, 1e-6, 10);
     s.Read("zupt_sigma_radps", &o.zupt_sigma_radps, 1e-6, 10);
     s.Read("batch_iterations", &o.batch_iterations, 1, 1000);
@@ -188,7 +189,8 @@ nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
         {"nhc_sigma_pitch_radps", t.nhc_sigma_pitch_radps},
         {"qc", {t.qc[0], t.qc[1], t.qc[2], t.qc[3], t.qc[4], t.qc[5]}}, {"max_iterations", t.max_iterations},
         {"solver", t.solver}, {"function_tolerance", t.function_tolerance}, {"linear_solver", t.linear_solver}, {"start_speed_mps", t.start_speed_mps},
-        {"zupt_speed_mps", t.zupt_speed_mps}, {"doppler_sigma_mps", t.doppler_sigma_mps}, {"zupt_sigma_mps", t.zupt_sigma_mps},
+        {"zupt_speed_mps", t.zupt_speed_mps}, {"doppler_sigma_mps", t.doppler_sigma_mps},
+        {"doppler_geometry", t.doppler_geometry}, {"zupt_sigma_mps", t.zupt_sigma_mps},
         {"zupt_sigma_radps", t.zupt_sigma_radps}, {"reject_sigma", t.reject_sigma},
         {"anchor_time_constant_s", t.anchor_time_constant_s}, {"cn0_ref_dbhz", t.cn0_ref_dbhz},
         {"prescreen_sigma", t.prescreen_sigma}, {"prescreen_along_m", t.prescreen_along_m},

@@ -36,5 +36,5 @@ evaluation:
   segment_lengths_m: [50]
 estimators: [doppler, tdcp]
 gates:
-  tdcp: {drift_50m_mean_m: 1.8, drift_50m_max_m: 4.2}
+  tdcp: {drift_50m_mean_m: 1.1, drift_50m_max_m: 3.8}
   doppler: {drift_50m_mean_m: 2.0}

@@ -267,6 +267,31 @@ TEST(Factors, DopplerVelocityJacobiansAndValue) {
   for (int i = 0; i < 5; ++i) {
     const DopplerVelocityFactor f(Eigen::Vector3d(rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(-0.2, 0.2)), arm, 0.1);
     CheckFactor(f, {Block(RandomPose(&rng, 20, 2)), Block(RandomVector6(&rng, 1))}, 1e-7, 1e-7);
+    // with a full covariance in g (a velocity solution's, elongated and tilted)
+    Eigen::Matrix3d A;
+    for (int k = 0; k < 9; ++k) A(k / 3, k % 3) = rng.Uniform(-0.3, 0.3);
+    const Eigen::Matrix3d Sigma = A * A.transpose() + 0.01 * Eigen::Matrix3d::Identity();
+    const DopplerVelocityFactor fc(Eigen::Vector3d(rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(-0.2, 0.2)), arm,
+                                   Sigma);
+    CheckFactor(fc, {Block(RandomPose(&rng, 20, 2)), Block(RandomVector6(&rng, 1))}, 1e-7, 1e-7);
+  }
+  // the whitened squared residual is the Mahalanobis distance e^T Sigma^-1 e of the velocity
+  // error in g, whatever the vehicle's attitude
+  {
+    const Eigen::Matrix3d Sigma = (Eigen::Matrix3d() << 0.09, 0.02, 0.0, 0.02, 0.04, 0.01, 0.0, 0.01, 0.25).finished();
+    const Eigen::Vector3d v_g(1.0, -0.5, 0.2);
+    const DopplerVelocityFactor f(v_g, arm, Sigma);
+    const Eigen::Matrix4d T = Se3Exp((Vector6d() << 3, -1, 0.5, 0.1, -0.2, 1.3).finished());
+    Vector6d w;
+    w << 1.2, 0.1, 0.0, 0.0, 0.0, 0.3;
+    const Eigen::Vector3d v_model_g = T.topLeftCorner<3, 3>().transpose() * (w.head<3>() + w.tail<3>().cross(arm));
+    const auto bt = Block(T), bw = Block(w);
+    const double* b[] = {bt.data(), bw.data()};
+    double r[3];
+    f.Evaluate(b, r, nullptr);
+    const Eigen::Vector3d e = v_g - v_model_g;
+    EXPECT_NEAR(Eigen::Map<Eigen::Vector3d>(r).squaredNorm(), e.dot(Sigma.ldlt().solve(e)), 1e-12);
+    EXPECT_THROW(DopplerVelocityFactor(v_g, arm, Eigen::Matrix3d::Zero()), std::invalid_argument);
   }
   // a vehicle driving forward at 2 m/s while turning: the antenna also moves sideways
   Vector6d w;

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "sensors/common/rng.h"
 #include "sensors/gnss/constants.h"
 #include "sim/path_trajectory.h"
 #include "tests/testing/simulated.h"
@@ -643,6 +644,62 @@ TEST(SolveVelocity, LowCn0DopplersWeighLess) {
               err_weak);
   EXPECT_GT(err_strong, 0.05);
   EXPECT_LT(err_weak, 0.2 * err_strong);
+}
+
+TEST(SolveVelocity, CofactorIsTheCovarianceOfTheSolutionUnderItsNoiseModel) {
+  // A second derivation of velocity_cofactor_ecef, by Monte Carlo: on an exact static epoch,
+  // Dopplers with independent Gaussian errors of sigma_0 f / sin(el) m/s (f the C/N0 factor of
+  // the weights) give solutions whose sample covariance is sigma_0^2 times the cofactor
+  // (2000 draws: a variance's sampling error is sqrt(2 / 2000) = 3 %).
+  const SimData& d = Simulated(kExactStatic);
+  SppOptions opt = NoAtmosphere();
+  opt.outlier_probability = 1.0 - 1e-12;  // no draw is rejected
+  EpochMeasurements m0 = d.epochs[0];
+  for (size_t i = 0; i < m0.sats.size(); ++i) m0.sats[i].cn0_dbhz = i % 2 ? 45.0 : 30.0;  // f = 1 and 3.16
+  SppSolution s0 = SolveSpp(m0, d.sim.nav, opt, nullptr);
+  ASSERT_TRUE(s0.valid);
+  SolveVelocity(m0, opt, &s0);
+  ASSERT_TRUE(s0.valid_velocity);
+  const Eigen::Matrix3d cofactor = s0.velocity_cofactor_ecef;
+  const double sigma0_mps = 0.05;
+  Rng rng(42);
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  const int n = 2000;
+  for (int k = 0; k < n; ++k) {
+    EpochMeasurements m = m0;
+    for (auto& sat : m.sats) {
+      const SatGeometry* g = FindGeo(s0, sat.sat);
+      if (!g) continue;
+      const double f = std::max(1.0, std::pow(10.0, (opt.cn0_ref_dbhz - sat.cn0_dbhz) / 20.0));
+      const double sigma_mps = sigma0_mps * f / std::max(std::sin(g->azel.el_rad), 0.05);
+      sat.doppler_hz += rng.Normal(0.0, sigma_mps) / sat.wavelength_m;
+    }
+    SppSolution s = s0;
+    SolveVelocity(m, opt, &s);
+    ASSERT_TRUE(s.valid_velocity);
+    mean += s.v_ecef_mps;
+    S += s.v_ecef_mps * s.v_ecef_mps.transpose();
+  }
+  mean /= n;
+  const Eigen::Matrix3d cov = (S - n * mean * mean.transpose()) / (n - 1);
+  const Eigen::Matrix3d expected = sigma0_mps * sigma0_mps * cofactor;
+  std::printf("velocity covariance diagonal: sample %.3e %.3e %.3e, sigma_0^2 cofactor %.3e %.3e %.3e (m^2/s^2)\n",
+              cov(0, 0), cov(1, 1), cov(2, 2), expected(0, 0), expected(1, 1), expected(2, 2));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(cov(i, i) / expected(i, i), 1.0, 0.12) << i;
+    for (int j = 0; j < i; ++j)  // the correlations too
+      EXPECT_NEAR(cov(i, j) / std::sqrt(cov(i, i) * cov(j, j)),
+                  expected(i, j) / std::sqrt(expected(i, i) * expected(j, j)), 0.08)
+          << i << j;
+  }
+  // four satellites: a poorer geometry, a larger cofactor
+  EpochMeasurements m4 = m0;
+  for (size_t i = 4; i < m4.sats.size(); ++i) m4.sats[i].doppler_hz = gnss::kNaN;
+  SppSolution s4 = s0;
+  SolveVelocity(m4, opt, &s4);
+  ASSERT_TRUE(s4.valid_velocity);
+  EXPECT_GT(s4.velocity_cofactor_ecef.trace(), 2.0 * cofactor.trace());
 }
 
 }  // namespace

@@ -26,9 +26,10 @@ using gvo::testing::RealDataDir;
 // after the WNOA sign fix, the epoch screening, C/N0 weighting, heading re-initialisation
 // and 20 iterations.
 double UrbanNavThreshold(const std::string& method) {
-  // TDCP measured 3.17 m with C/N0-weighted Doppler velocities, also without a fix (4.69 m
-  // before them, 6.66 m with DCS(2), 13.1 m on 2026-12-14, 23.6 m with the WNOA sign fix alone)
-  if (method == "tdcp") return 3.5;
+  // TDCP measured 2.76 m with the Doppler factors weighted by their solution's geometry and the
+  // car-capable prior (WNOA Qc forward 2; 3.17 m before, 4.69 m before C/N0-weighted Doppler
+  // velocities, 6.66 m with DCS(2), 13.1 m on 2026-12-14, 23.6 m with the WNOA sign fix alone)
+  if (method == "tdcp") return 3.1;
   if (method == "doppler") return 9.1;   // measured 8.26 m (19.2 m before the same change)
   return 52.0;                           // spp: measured 47.4 m (rnx2rtkp GPS+BDS: 18.7 m on 140 of 485 epochs)
 }

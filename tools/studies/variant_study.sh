@@ -24,8 +24,11 @@ for d in 0 0.5 2; do variants+=("doppler_sigma=$d|tdcp: {doppler_sigma_mps: $d}"
 variants+=("defaults|tdcp: {}")
 variants+=("5 iterations|tdcp: {max_iterations: 5}")
 variants+=("no screening|tdcp: {prescreen_sigma: 0}")
-# the defaults of 2026-12-14 (33ce4ef), except the WNOA sign, which is fixed in the code
-variants+=("old defaults|tdcp: {robust: dcs, robust_k: 2, max_iterations: 5, qc: [0.5, 0.01, 0.1, 0.01, 0.01, 1.0], prescreen_sigma: 0, cn0_ref_dbhz: 0, reverse_reinit_s: 0, solver: ceres}\nspp: {cn0_ref_dbhz: 0}")
+# the defaults before 2026-12-20: the UGV prior and isotropic Doppler velocity factors
+variants+=("UGV prior + isotropic Doppler|tdcp: {qc: [0.5, 0.01, 0.1, 0.01, 0.01, 0.1], doppler_sigma_mps: 1.0, doppler_geometry: false}")
+# the defaults of 2026-12-14 (33ce4ef), except the WNOA sign, which is fixed in the code (the
+# old build itself: docs/field.md)
+variants+=("old defaults|tdcp: {robust: dcs, robust_k: 2, max_iterations: 5, qc: [0.5, 0.01, 0.1, 0.01, 0.01, 1.0], doppler_sigma_mps: 1.0, doppler_geometry: false, prescreen_sigma: 0, cn0_ref_dbhz: 0, reverse_reinit_s: 0, solver: ceres}\nspp: {cn0_ref_dbhz: 0}")
 
 # the simulated drives, once
 for s in "$folder"/*.yaml; do
