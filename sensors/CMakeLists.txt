@@ -1,6 +1,8 @@
+# libpng for PNG files (sensors/common/png_io.h says why not OpenCV's imgcodecs)
+find_package(PNG REQUIRED)
 gvo_add_library(gvo_common
-  SOURCES common/atomic_file.cc common/lie.cc common/rng.cc
-  DEPS Eigen3::Eigen)
+  SOURCES common/atomic_file.cc common/lie.cc common/png_io.cc common/rng.cc
+  DEPS Eigen3::Eigen PNG::PNG)
 
 gvo_add_library(gvo_gnss
   SOURCES
@@ -16,7 +18,7 @@ gvo_add_library(gvo_gnss
 find_library(MUJOCO_LIBRARY NAMES mujoco REQUIRED)
 find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_path(EGL_INCLUDE_DIR EGL/egl.h REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 gvo_add_library(gvo_camera
   SOURCES camera/gl_context.cc camera/stereo_renderer.cc camera/stereo_calib.cc camera/image_effects.cc
   DEPS gvo_common Eigen3::Eigen ${MUJOCO_LIBRARY} ${OpenCV_LIBS} ${CMAKE_DL_LIBS})

@@ -5,9 +5,9 @@
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sensors/common/png_io.h"
 #include "sensors/common/rng.h"
 
 namespace gvo::sim {
@@ -46,9 +46,7 @@ int R(double r) { return std::max(1, cvRound(r * 16.0)); }
 std::string EncodeRgb(const cv::Mat& bgr_float) {
   cv::Mat u8;
   bgr_float.convertTo(u8, CV_8U, 255.0);
-  std::vector<unsigned char> buf;
-  if (!cv::imencode(".png", u8, buf, {cv::IMWRITE_PNG_COMPRESSION, 6}))
-    throw std::runtime_error("world textures: PNG encoding failed");
+  const std::vector<uint8_t> buf = EncodePng(u8.data, u8.cols, u8.rows, u8.channels(), u8.step, 6);
   return std::string(buf.begin(), buf.end());
 }
 

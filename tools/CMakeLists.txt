@@ -18,7 +18,7 @@ if(GVO_BUILD_BENCHMARKS)
 endif()
 
 # Evaluation library (`gvo evaluate`) and its PNG plots.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc video calib3d)
 target_sources(gvo_tools PRIVATE
   eval/truth.cc eval/estimate_folder.cc eval/metrics.cc eval/report.cc evaluate.cc
   plot.cc run.cc mc_stats.cc jobs.cc sweep.cc compare.cc gnss_stats.cc stereo_folder.cc estimate_vo.cc

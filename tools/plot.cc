@@ -7,10 +7,10 @@
 #include <stdexcept>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sensors/common/atomic_file.h"
+#include "sensors/common/png_io.h"
 
 namespace gvo::tools::plot {
 
@@ -323,9 +323,7 @@ std::string RenderLinePlotPng(const std::string& title, const std::string& xlabe
     if (x + r.cols <= img.cols && y + r.rows <= img.rows) r.copyTo(img(cv::Rect(x, y, r.cols, r.rows)));
   }
 
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png, {cv::IMWRITE_PNG_COMPRESSION, 6}))
-    throw std::runtime_error("plot '" + title + "': PNG encoding failed");
+  const std::vector<uint8_t> png = EncodePng(img.data, img.cols, img.rows, img.channels(), img.step, 6);
   return std::string(png.begin(), png.end());
 }
 

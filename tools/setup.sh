@@ -8,7 +8,7 @@ case "$mode" in run|test) ;; *) echo "usage: bash tools/setup.sh run|test" >&2; 
 cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ pkg-config
-  libeigen3-dev libceres-dev libopencv-dev libmujoco-dev libosmesa6-dev libegl-dev libegl-mesa0
+  libeigen3-dev libceres-dev libopencv-dev libpng-dev libmujoco-dev libosmesa6-dev libegl-dev libegl-mesa0
   libyaml-cpp-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev rtklib libmujoco-samples jq
   parallel slurm-wlm)
 missing=()

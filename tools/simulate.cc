@@ -5,16 +5,17 @@
 #include <cmath>
 #include <memory>
 #include <cstdio>
+#include <fstream>
 #include <set>
 #include <sstream>
 
 #include <mujoco/mujoco.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "sensors/camera/stereo_calib.h"
 #include "sensors/camera/stereo_renderer.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/png_io.h"
 #include "sensors/common/rng.h"
 #include "sensors/gnss/constellation.h"
 #include "sensors/gnss/rinex.h"
@@ -307,7 +308,12 @@ camera::StereoCalibration WriteStereo(DatasetStaging* stage, const Simulation& s
     return T;
   };
   // zlib level 1: 3.9 ms a frame against 5.6 ms at level 3, for 6 % more bytes (the pixels are the same)
-  const std::vector<int> png = {cv::IMWRITE_PNG_COMPRESSION, 1};
+  auto save_png = [](const std::string& path, const cv::Mat& img) {
+    const std::vector<uint8_t> bytes = EncodePng(img.data, img.cols, img.rows, img.channels(), img.step, 1);
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    return static_cast<bool>(out.flush());
+  };
   std::string left_dir, right_dir;
   std::unique_ptr<StereoWorker> writer;
   if (write_png) left_dir = stage->PathOf("stereo/left/"), right_dir = stage->PathOf("stereo/right/");
@@ -315,7 +321,7 @@ camera::StereoCalibration WriteStereo(DatasetStaging* stage, const Simulation& s
     writer = std::make_unique<StereoWorker>([&](size_t k, const cv::Mat& left, const cv::Mat& right) {
       char name[32];
       std::snprintf(name, sizeof(name), "%06zu.png", k);
-      if (!cv::imwrite(left_dir + name, left, png) || !cv::imwrite(right_dir + name, right, png))
+      if (!save_png(left_dir + name, left) || !save_png(right_dir + name, right))
         throw std::runtime_error("could not write stereo frame " + std::string(name));
     });
   for (size_t k = 0; k < sim.camera_poses.size(); ++k) {

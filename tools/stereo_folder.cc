@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <sstream>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/png_io.h"
 #include "sensors/camera/stereo_calib.h"
 #include "tools/csv.h"
 
@@ -17,6 +17,13 @@ namespace gvo::tools {
 namespace fs = std::filesystem;
 
 namespace {
+
+// A PNG file as a cv::Mat of 1 to 4 8-bit channels (B, G, R order), or empty with *why
+cv::Mat ReadPngMat(const std::string& path, std::string* why) {
+  PngImage png;
+  if (!ReadPngFile(path, &png, why)) return cv::Mat();
+  return cv::Mat(png.height, png.width, CV_8UC(png.channels), png.pixels.data()).clone();
+}
 
 // The PNG files of a folder, sorted; their names must be consecutive integers.
 std::vector<std::string> ListFrames(const std::string& dir) {
@@ -229,15 +236,15 @@ StereoFolder OpenStereoFolder(const std::string& dir_in, double kitti_rate_hz) {
     for (size_t i = 0; i < f.left.size(); ++i) f.t_s.push_back(static_cast<double>(i) / kitti_rate_hz);
   }
   // the image size, from frame 0
-  const cv::Mat first = cv::imread(f.left[0], cv::IMREAD_UNCHANGED);
-  if (first.empty()) throw InputError(f.left[0] + ": frame 0: not a readable PNG");
+  std::string why;
+  const cv::Mat first = ReadPngMat(f.left[0], &why);
+  if (first.empty()) throw InputError(f.left[0] + ": frame 0: not a readable PNG (" + why + ")");
   f.rig.width_px = first.cols;
   f.rig.height_px = first.rows;
   Eigen::Matrix3d C_cv;
   C_cv << 0, -1, 0, 0, 0, -1, 1, 0, 0;
   f.rig.T_cv.setIdentity();
   f.rig.T_cv.topLeftCorner<3, 3>() = C_cv;
-  std::string why;
   if (!f.rig.IsValid(&why)) throw InputError(dir + "/calib.txt: " + why);
   return f;
 }
@@ -246,8 +253,9 @@ cv::Mat LoadStereoImage(const StereoFolder& f, size_t i, bool right) {
   const std::string& path = right ? f.right.at(i) : f.left.at(i);
   const std::string where = path + ": frame " + std::to_string(i) + ": ";
   if (!fs::exists(path)) throw InputError(where + "missing");
-  const cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (img.empty()) throw InputError(where + "not a readable PNG (corrupt or truncated)");
+  std::string why;
+  const cv::Mat img = ReadPngMat(path, &why);
+  if (img.empty()) throw InputError(where + "not a readable PNG (" + why + ")");
   if (img.type() != CV_8UC1) throw InputError(where + "expected 8-bit grayscale, got " + std::to_string(img.channels()) +
                                               " channel(s) of depth code " + std::to_string(img.depth()));
   if (img.cols != f.rig.width_px || img.rows != f.rig.height_px)

@@ -25,10 +25,12 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <zlib.h>
 
 #include "sensors/camera/stereo_calib.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/png_io.h"
 #include "sensors/common/rng.h"
 #include "sensors/gnss/constellation.h"
 #include "sim/path_trajectory.h"
@@ -106,9 +108,10 @@ struct Outcome {
   int parsed = 0, rejected = 0, failures = 0;
 };
 
-// Feeds `iterations` mutants of the corpus to `parse`.
+// Feeds `iterations` mutants of the corpus to `parse`. min_parsed: how many must still parse
+// (default 1 in 50; formats with checksums keep fewer).
 Outcome Fuzz(const char* name, const std::vector<std::string>& corpus, int iterations, uint64_t seed,
-             const std::function<void(const std::string&)>& parse) {
+             const std::function<void(const std::string&)>& parse, int min_parsed = -1) {
   // every seed input parses as it is
   for (const auto& c : corpus) {
     try {
@@ -148,7 +151,7 @@ Outcome Fuzz(const char* name, const std::vector<std::string>& corpus, int itera
   }
   std::printf("%s: %d parsed, %d rejected with InputError\n", name, out.parsed, out.rejected);
   // the mutants exercise both sides: some still parse, many are rejected
-  EXPECT_GT(out.parsed, iterations / 50) << name;
+  EXPECT_GT(out.parsed, min_parsed >= 0 ? min_parsed : iterations / 50) << name;
   EXPECT_GT(out.rejected, iterations / 5) << name;
   return out;
 }
@@ -455,6 +458,56 @@ TEST_F(ParsersFuzz, KittiCalibAndPoses) {
     for (const auto& T : poses) Require(T.allFinite(), "a pose is not finite");
   });
   EXPECT_EQ(op.failures, 0);
+}
+
+TEST_F(ParsersFuzz, StereoFramePng) {
+  // the frames of a stereo folder as LoadStereoImage reads them (sensors/common/png_io): grey
+  // PNGs at two zlib levels (0 keeps the pixels visible to the mutator) and a colour one, which
+  // is refused for its channels; damaged files are InputErrors that name the frame
+  const std::string dir = (dir_ / "frames").string();
+  fs::create_directories(dir + "/image_0");
+  Rng rng(5);
+  cv::Mat grey(24, 32, CV_8UC1), colour(24, 32, CV_8UC3, cv::Scalar(10, 20, 30));
+  for (int r = 0; r < grey.rows; ++r)
+    for (int c = 0; c < grey.cols; ++c) grey.at<uint8_t>(r, c) = static_cast<uint8_t>(rng.UniformInt(0, 255));
+  auto encode = [](const cv::Mat& m, int level) {
+    const std::vector<uint8_t> b = EncodePng(m.data, m.cols, m.rows, m.channels(), m.step, level);
+    return std::string(b.begin(), b.end());
+  };
+  const std::vector<std::string> corpus = {encode(grey, 0), encode(grey, 6)};
+  tools::StereoFolder f;
+  f.left = {dir + "/image_0/000000.png"};
+  f.right = f.left;
+  f.rig.width_px = 32;
+  f.rig.height_px = 24;
+  // each chunk's CRC is recomputed after the mutation (where its length still fits), so that
+  // the mutants reach the header checks and the zlib stream instead of stopping at a CRC
+  auto fix_crcs = [](std::string b) {
+    size_t pos = 8;
+    while (pos + 12 <= b.size()) {
+      const auto u = [&](size_t i) { return static_cast<uint32_t>(static_cast<uint8_t>(b[i])); };
+      const uint32_t len = u(pos) << 24 | u(pos + 1) << 16 | u(pos + 2) << 8 | u(pos + 3);
+      if (len > b.size() - pos - 12) break;
+      const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(b.data() + pos + 4), len + 4);
+      for (int i = 0; i < 4; ++i) b[pos + 8 + len + i] = static_cast<char>(crc >> (24 - 8 * i));
+      pos += 12 + len;
+    }
+    return b;
+  };
+  const Outcome o = Fuzz("stereo frame PNG", corpus, 3000, 29, [&](const std::string& bytes) {
+    WriteFile("frames/image_0/000000.png", fix_crcs(bytes));
+    const cv::Mat img = tools::LoadStereoImage(f, 0, false);
+    Require(img.type() == CV_8UC1 && img.cols == 32 && img.rows == 24, "an accepted frame of the wrong shape");
+  }, /*min_parsed=*/10);  // zlib's Adler-32 still refuses most mutants of the image data
+  EXPECT_EQ(o.failures, 0);
+  WriteFile("frames/image_0/000000.png", encode(colour, 6));
+  try {
+    tools::LoadStereoImage(f, 0, false);
+    ADD_FAILURE() << "a colour frame was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 0: expected 8-bit grayscale, got 3 channel(s)"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST_F(ParsersFuzz, PathPosesFile) {

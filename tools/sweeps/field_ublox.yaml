@@ -18,3 +18,4 @@ parameters:
   - {name: nhc_sigma_mps, keys: [tdcp.nhc_sigma_y_mps, tdcp.nhc_sigma_z_mps], range: [0.005, 1], log: true}
   - {name: qc_along, key: 'tdcp.qc[0]', range: [0.01, 10], log: true}
   - {name: qc_yaw, key: 'tdcp.qc[5]', range: [0.001, 1], log: true}
+  - {key: tdcp.doppler_sigma_mps, range: [0.05, 2], log: true}
