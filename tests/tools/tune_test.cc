@@ -21,6 +21,21 @@
 namespace gvo::tools {
 namespace {
 
+// The rows of evaluations.csv after its header, split at commas.
+std::vector<std::vector<std::string>> CsvRows(const std::string& csv) {
+  std::istringstream lines(csv);
+  std::string line;
+  std::vector<std::vector<std::string>> rows;
+  for (bool header = true; std::getline(lines, line); header = false) {
+    if (header) continue;
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
+    rows.push_back(c);
+  }
+  return rows;
+}
+
 namespace fs = std::filesystem;
 using gvo::testing::ExpectInputError;
 
@@ -171,21 +186,15 @@ TEST_F(TuneTest, ATuningRunScoresRealEstimatesAndWritesLoadableBestParams) {
   for (const char* d : {"tiny_seed1/meta.yaml", "tiny_seed2/meta.yaml"}) EXPECT_TRUE(fs::exists(Path("cache/") + d)) << d;
   const std::string csv = ReadFileOrThrow(Path("out/evaluations.csv"));
   // base, 2 grid points, and coordinate's start (the base) and its one neighbour
-  std::istringstream lines(csv);
-  std::string line;
   double sigma3 = -1, sigma003 = -1;
-  int rows = 0;
-  while (std::getline(lines, line)) {
-    if (rows++ == 0) continue;
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
-    ASSERT_EQ(c.size(), 10u) << line;
-    EXPECT_EQ(c[3], "1") << line;  // ok
+  const auto rows = CsvRows(csv);
+  for (const auto& c : rows) {
+    ASSERT_EQ(c.size(), 10u);
+    EXPECT_EQ(c[3], "1") << c[0];  // ok
     if (c[0] == "grid" && c[2] == "3.0") sigma3 = std::stod(c[9]);
     if (c[0] == "grid" && c[2] == "0.03") sigma003 = std::stod(c[9]);
   }
-  EXPECT_EQ(rows, 1 + 1 + 2 + 2);
+  EXPECT_EQ(rows.size(), 1u + 2 + 2);
   ASSERT_GT(sigma3, 0.0);
   ASSERT_GT(sigma003, 0.0);
   EXPECT_LT(sigma003, sigma3);
@@ -316,22 +325,16 @@ TEST_F(TuneTest, VoTuningRendersTheStereoImagesAndScoresVoAsGvoRun) {
   EXPECT_TRUE(fs::exists(Path("cache/tinycam_seed2/stereo/calib.yaml")));
   EXPECT_NE(ReadFileOrThrow(Path("cache/tinycam_seed1/tune_source.txt")).find("camera on"), std::string::npos);
   const std::string csv = ReadFileOrThrow(Path("in/evaluations.csv"));
-  std::istringstream lines(csv);
-  std::string line;
   double obj60 = -1, obj300 = -1;
-  int rows = 0;
-  while (std::getline(lines, line)) {
-    if (rows++ == 0) continue;
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    for (std::string x; std::getline(ss, x, ',');) c.push_back(x);
-    ASSERT_EQ(c.size(), 10u) << line;
-    EXPECT_EQ(c[3], "1") << line;  // ok: VO scored on every section
-    EXPECT_GE(std::stoi(c[4]), 2) << line;  // 5 m sections every 2 m, 3 m of alignment before each
+  const auto rows = CsvRows(csv);
+  for (const auto& c : rows) {
+    ASSERT_EQ(c.size(), 10u);
+    EXPECT_EQ(c[3], "1") << c[0];  // ok: VO scored on every section
+    EXPECT_GE(std::stoi(c[4]), 2) << c[0];  // 5 m sections every 2 m, 3 m of alignment before each
     if (c[0] == "grid" && c[2] == "60") obj60 = std::stod(c[9]);
     if (c[0] == "grid" && c[2] == "300") obj300 = std::stod(c[9]);
   }
-  EXPECT_EQ(rows, 1 + 1 + 2);
+  EXPECT_EQ(rows.size(), 1u + 2);
   ASSERT_GT(obj60, 0.0);
   ASSERT_GT(obj300, 0.0);
   EXPECT_NE(obj60, obj300);  // the VO key moves the objective
