@@ -837,7 +837,8 @@ class Filter {
     };
     if (prior_ && prior_id_ == id0) accumulate({prior_, {{id0, true}, {id0, false}}, false});
     std::vector<WindowFactor> keep;
-    for (const auto& f : factors_) {
+    keep.reserve(factors_.size());
+    for (auto& f : factors_) {
       bool touches = false;
       for (const auto& b : f.blocks) touches |= b.first == id0;
       if (touches) {
@@ -848,7 +849,7 @@ class Filter {
           batch_factors_.back().cache.reset();  // (it solves with Ceres: the chain solver's products go)
         }
       } else {
-        keep.push_back(f);
+        keep.push_back(std::move(f));  // factors_ is replaced by keep below
       }
     }
     const Matrix12d H00 = H.topLeftCorner<12, 12>() + 1e-9 * Matrix12d::Identity();
