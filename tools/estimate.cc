@@ -25,6 +25,11 @@ namespace fs = std::filesystem;
 EstimatorParams ParseEstimatorParams(const std::string& text, const std::string& file) {
   EstimatorParams p;
   StrictMap root(ParseYaml(text, file), file, "");
+  if (root.Has("lever_arm_m")) {
+    std::vector<double> arm;
+    root.ReadVector("lever_arm_m", &arm, 3, -10.0, 10.0);
+    p.lever_arm_m = Eigen::Vector3d(arm[0], arm[1], arm[2]);
+  }
   {
     StrictMap s = root.Map("systems");
     s.Read("gps", &p.systems.gps);
@@ -111,6 +116,7 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
                          const Eigen::Vector3d& r_rv_inv, const EstimatorParams& params, EstimateTiming* timing,
                          est::TdcpStats* stats, const est::VoFusion* vo) {
   const auto t0 = std::chrono::steady_clock::now();
+  const Eigen::Vector3d arm = LeverArmOf(params, r_rv_inv);
   const gnss::ObsData obs = gnss::ReadRinexObs(obs_path);
   // several navigation files (one per constellation, as stations publish them) are
   // given as a comma-separated list and merged
@@ -139,18 +145,18 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
   const auto t1 = std::chrono::steady_clock::now();
   est::Trajectory traj;
   if (method == "spp") {
-    traj = est::RunSppTrajectory(epochs, nav, r_rv_inv, params.tdcp.spp);
+    traj = est::RunSppTrajectory(epochs, nav, arm, params.tdcp.spp);
   } else if (method == "doppler") {
-    traj = est::RunDopplerTrajectory(epochs, nav, r_rv_inv, params.tdcp.spp);
+    traj = est::RunDopplerTrajectory(epochs, nav, arm, params.tdcp.spp);
   } else if (method == "tdcp" || method == "tdcp_batch") {
     est::TdcpOptions o = params.tdcp;
     o.batch = method == "tdcp_batch";
-    traj = est::RunTdcpOdometry(epochs, nav, r_rv_inv, o, stats);
+    traj = est::RunTdcpOdometry(epochs, nav, arm, o, stats);
   } else if (fused) {
     if (!vo || !vo->frames) throw InputError("--method " + method + ": expected stereo images (a DATASET with stereo/)");
     est::VoFusion f = *vo;
     f.tight = method == "tdcp+vo_tight";
-    traj = est::RunTdcpOdometry(epochs, nav, r_rv_inv, params.tdcp, stats, &f);
+    traj = est::RunTdcpOdometry(epochs, nav, arm, params.tdcp, stats, &f);
   } else {
     throw InputError("--method: '" + method +
                      "' is not one of: spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight");
@@ -173,7 +179,7 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
 
 nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
   const auto& t = params.tdcp;
-  return {
+  nlohmann::ordered_json j = {
       {"systems", {{"gps", params.systems.gps}, {"galileo", params.systems.galileo}, {"beidou", params.systems.beidou}}},
       {"spp",
        {{"elevation_mask_deg", t.spp.elevation_mask_deg}, {"ionosphere", t.spp.ionosphere},
@@ -199,6 +205,8 @@ nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
         {"vo_sigma_frac", t.vo_sigma_frac}, {"vo_sigma_min_m", t.vo_sigma_min_m}, {"vo_sigma_rad", t.vo_sigma_rad},
         {"vo_pixel_sigma", t.vo_pixel_sigma}, {"vo_max_landmarks", t.vo_max_landmarks},
         {"batch_iterations", t.batch_iterations}}}};
+  if (params.lever_arm_m) j["lever_arm_m"] = {params.lever_arm_m->x(), params.lever_arm_m->y(), params.lever_arm_m->z()};
+  return j;
 }
 
 void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const EstimatorParams& params,
@@ -338,7 +346,7 @@ int RunEstimateCommand(const std::vector<std::string>& args) {
           break;
         }
     const VoRun run = RunVo(folder, params.vo, !quiet);
-    WriteVoEstimate(out, folder, run, params.vo, arm_vo);
+    WriteVoEstimate(out, folder, run, params.vo, LeverArmOf(params, arm_vo));
     if (!quiet)
       std::fprintf(stderr, "gvo estimate: vo: %zu frames in %.3f s (read %.3f s, vo %.3f s: %.1f frames/s) -> %s\n",
                    run.frames.size(), run.read_s + run.estimate_s, run.read_s, run.estimate_s,

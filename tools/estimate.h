@@ -13,6 +13,7 @@
 // tdcp and vo; a file states only what differs from the in-code defaults.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,9 +29,18 @@ namespace gvo::tools {
 
 struct EstimatorParams {
   est::SystemsOptions systems;
+  // `lever_arm_m: [x, y, z]`: the antenna in the vehicle frame (m) that the estimators assume,
+  // in place of the DATASET's meta.yaml or --lever-arm (so that a parameter set can state it,
+  // or get it wrong on purpose for the regression gate)
+  std::optional<Eigen::Vector3d> lever_arm_m;
   est::TdcpOptions tdcp;  // tdcp.spp holds the SPP options of every method
   est::VoOptions vo;      // stereo visual odometry (vo, tdcp+vo)
 };
+
+// The lever arm the estimators use: the parameters' lever_arm_m when given, else the dataset's.
+inline Eigen::Vector3d LeverArmOf(const EstimatorParams& p, const Eigen::Vector3d& dataset_r_rv_inv) {
+  return p.lever_arm_m ? *p.lever_arm_m : dataset_r_rv_inv;
+}
 
 // Reads a parameters file over the defaults. Throws InputError.
 EstimatorParams LoadEstimatorParams(const std::string& path);

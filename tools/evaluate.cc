@@ -16,6 +16,9 @@ namespace gvo::tools {
 
 namespace fs = std::filesystem;
 
+// The travel after which the vehicle drift is scored (MethodResult::vehicle_drift).
+constexpr double kVehicleSettle_m = 5.0;
+
 bool EvaluateOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& w) {
     if (why) *why = w;
@@ -48,6 +51,7 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
   ev.truth = truth;
   ev.frame = gnss::LocalFrame(gnss::EcefToGeodetic(truth.antenna.front().r));
   for (const auto& p : truth.antenna) ev.truth_enu.push_back({p.t_s, ev.frame.EnuFromEcef(p.r)});
+  for (const auto& p : truth.vehicle) ev.truth_vehicle_enu.push_back({p.t_s, ev.frame.EnuFromEcef(p.r)});
   ev.truth_distance_m = TravelledDistance(ev.truth_enu);
   if (truth.is_static())
     ev.notes.push_back("static truth: every estimate epoch is compared with the point; drift segments and "
@@ -156,6 +160,25 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
       r.rpe_distance = ComputeStats({});
     }
     r.drift = SummariseSegments(r.segments, opt.segment_lengths_m);
+    if (e.has_states && !e.local_frame && !opt.align && ev.truth_vehicle_enu.size() == ev.truth_enu.size() &&
+        !truth.is_static()) {
+      // the vehicle origin: the translation of T_gv, at the states and between them
+      auto vehicle_enu = [&](const Eigen::Matrix4d& T_vg) {
+        return ev.frame.EnuFromEcef(e.frame.EcefFromEnu(Se3Inverse(T_vg).topRightCorner<3, 1>()));
+      };
+      std::vector<TimedPoint> est_vehicle;
+      for (size_t k = 0; k < e.states.size() && k < r.est_enu.size(); ++k)
+        est_vehicle.push_back({r.est_enu[k].t_s, vehicle_enu(e.states[k].T_vg)});
+      const Interpolator between = [&](size_t k, double t) {
+        return vehicle_enu(est::InterpolateWnoa(e.states[k], e.states[k + 1], t).T_vg);
+      };
+      const MatchResult mv =
+          InterpolateToTruth(ev.truth_vehicle_enu, ev.truth_distance_m, est_vehicle, opt.max_gap_s, between);
+      // a vehicle at rest has no observable heading: its segments start once it has moved
+      r.vehicle_drift = SummariseSegments(ComputeSegments(mv.samples, opt.segment_lengths_m, opt.segment_spacing_m,
+                                                          std::max(opt.segment_offset_m, kVehicleSettle_m)),
+                                          opt.segment_lengths_m);
+    }
 
     // drift from the start
     r.drift_from_start_m = DriftFromStart(ms);

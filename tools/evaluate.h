@@ -83,6 +83,10 @@ struct MethodResult {
   Stats rpe_time, rpe_distance;
   std::vector<SegmentDrift> segments;
   std::vector<DriftSummary> drift;
+  // The same segments scored at the vehicle origin instead of the antenna (DATASET truth, an
+  // estimate with states.csv, no alignment): the antenna is what GNSS observes, so an estimator
+  // that puts the antenna right and the vehicle wrong (a lever-arm error) shows here only.
+  std::vector<DriftSummary> vehicle_drift;
   std::vector<double> drift_from_start_m;  // per matched sample
   double drift_from_start_final_m = 0.0, drift_from_start_max_m = 0.0;
   double truth_distance_m = 0.0;           // truth distance over the matched span
@@ -98,6 +102,7 @@ struct Evaluation {
   Truth truth;
   gnss::LocalFrame frame;                 // g: ENU at the first truth sample
   std::vector<TimedPoint> truth_enu;      // truth antenna in g
+  std::vector<TimedPoint> truth_vehicle_enu;  // truth vehicle origin in g (DATASET truths)
   std::vector<double> truth_distance_m;   // travelled distance per truth sample
   std::vector<MethodResult> methods;
   std::vector<std::string> notes;

@@ -66,6 +66,11 @@ MethodMetrics MetricsOf(const MethodFigures& m) {
     r.metrics[std::string(key) + "_max_m"] = d.count ? d.max_m : nan;
     r.segments_m[key] = d.errors_m;
   }
+  for (const auto& d : m.vehicle_drift) {
+    char key[64];
+    std::snprintf(key, sizeof(key), "vehicle_drift_%gm_mean_m", d.length_m);
+    r.metrics[key] = d.count ? d.mean_m : nan;
+  }
   r.metrics["ape_rmse_m"] = m.ape_rmse_m;
   r.metrics["final_drift_m"] = m.final_drift_m;
   return r;

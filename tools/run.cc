@@ -368,7 +368,7 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     m.label = e.label;
     m.method = e.method;
     if (e.method == "vo") {
-      WriteVoEstimate(dir, stereo, vo_run, params[i].vo, s.vehicle.r_rv_inv);
+      WriteVoEstimate(dir, stereo, vo_run, params[i].vo, LeverArmOf(params[i], s.vehicle.r_rv_inv));
       m.epochs = vo_run.frames.size();
       m.estimate_s = vo_run.estimate_s;
       m.median_update_us = PerFrameUs(vo_run, 0.5);
@@ -397,7 +397,7 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     MethodFigures& m = f.methods[i];
     m.ape_rmse_m = mr.ape.rmse;
     m.final_drift_m = mr.drift_from_start_final_m;
-    for (const auto& ds : mr.drift) {
+    auto figures_of = [](const DriftSummary& ds) {
       MethodFigures::Drift d;
       d.length_m = ds.length_m;
       d.count = ds.m.count;
@@ -405,10 +405,15 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
       d.median_m = ds.m.median;
       d.max_m = ds.m.max;
       d.mean_pct = ds.pct.mean;
+      return d;
+    };
+    for (const auto& ds : mr.drift) {
+      MethodFigures::Drift d = figures_of(ds);
       for (const auto& seg : mr.segments)
         if (seg.length_m == ds.length_m) d.errors_m.push_back(seg.error_m);
       m.drift.push_back(d);
     }
+    for (const auto& ds : mr.vehicle_drift) m.vehicle_drift.push_back(figures_of(ds));
   }
   const std::string eval_dir = fs::path(stage.PathOf("evaluation/metrics.json")).parent_path().string();
   WriteEvaluation(eval_dir, ev);

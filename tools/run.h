@@ -36,6 +36,7 @@ struct MethodFigures {
     std::vector<double> errors_m;  // per segment
   };
   std::vector<Drift> drift;
+  std::vector<Drift> vehicle_drift;  // at the vehicle origin (evaluate.h MethodResult::vehicle_drift)
 };
 
 struct RunFigures {

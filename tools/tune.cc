@@ -553,7 +553,7 @@ TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int
             const StereoFolder folder = OpenStereoFolder(data[k].dir);
             const VoRun run = RunVo(folder, params.vo, false);
             fs::remove_all(dir, ec);
-            WriteVoEstimate(dir, folder, run, params.vo, data[k].r_rv_inv);
+            WriteVoEstimate(dir, folder, run, params.vo, LeverArmOf(params, data[k].r_rv_inv));
           } else {
             const std::string obs = data[k].dir + "/gnss/obs.rnx", nav = data[k].dir + "/gnss/nav.rnx";
             // the fusions: VO over the images first, as `gvo estimate --dataset D --method tdcp+vo`

@@ -127,6 +127,24 @@ TEST_F(CompareTest, GateFlagsAnEstimatorWithoutSlipDefencesAndPassesTheUnchanged
   EXPECT_EQ(same.output.find("**REGRESSION**"), std::string::npos) << same.output;
 }
 
+// (2) of issue 10, the other degradation: a wrong sign on one lever-arm component. Invisible
+// at the antenna, flagged by the drift of the vehicle origin.
+TEST_F(CompareTest, GateFlagsALeverArmWithTheWrongSign) {
+  const std::string turns = kCi + "/campus_turns.yaml", params = std::string(GVO_SOURCE_DIR) + "/tests/data/gate/";
+  const auto bad = testing::RunGvo("compare --baseline " + params + "defaults.yaml --candidate " + params +
+                                   "lever_arm_x_sign.yaml " + turns + " --seeds 3 --methods tdcp -j 2 --quiet --out " +
+                                   Path("lever"));
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  const size_t row = bad.output.find("| tdcp | vehicle_drift_50m_mean_m | 3 |");
+  ASSERT_NE(row, std::string::npos) << bad.output;
+  const std::string line = bad.output.substr(row, bad.output.find('\n', row) - row);
+  EXPECT_NE(line.find("**REGRESSION**"), std::string::npos) << line;
+  // the antenna's own drift does not regress
+  const size_t arow = bad.output.find("| tdcp | drift_50m_mean_m | 3 |");
+  ASSERT_NE(arow, std::string::npos) << bad.output;
+  EXPECT_EQ(bad.output.substr(arow, bad.output.find('\n', arow) - arow).find("REGRESSION"), std::string::npos);
+}
+
 // A stored baseline of metrics stands in for A; only --update-baseline writes it.
 TEST_F(CompareTest, StoredBaseline) {
   const std::string slips = kCi + "/campus_slips.yaml", params = std::string(GVO_SOURCE_DIR) + "/tests/data/gate/";

@@ -102,13 +102,14 @@ class EvaluateTest : public gvo::testing::ScratchDirTest {
   // with enu_origin and the lever arm.
   std::string WriteStatesEstimate(const std::string& name, const std::vector<double>& times,
                                   const std::function<Eigen::Matrix4d(double)>& T_gv,
-                                  const std::function<Eigen::Matrix<double, 6, 1>(double)>& w) {
+                                  const std::function<Eigen::Matrix<double, 6, 1>(double)>& w,
+                                  const Vector3d& lever = kLever) {
     std::string csv = "gps_week,tow_s,x_m,y_m,z_m\n", tum = "# t tx ty tz qx qy qz qw\n",
                 states = "gps_week,tow_s,nu_x,nu_y,nu_z,omega_x,omega_y,omega_z\n";
     char buf[256];
     for (double s : times) {
       const Eigen::Matrix4d T = T_gv(s);
-      const Vector3d antenna = kFrame.EcefFromEnu(T.topLeftCorner<3, 3>() * kLever + T.topRightCorner<3, 1>());
+      const Vector3d antenna = kFrame.EcefFromEnu(T.topLeftCorner<3, 3>() * lever + T.topRightCorner<3, 1>());
       std::snprintf(buf, sizeof(buf), "%d,%.6f,%.5f,%.5f,%.5f\n", kWeek, kTow0 + s, antenna.x(), antenna.y(),
                     antenna.z());
       csv += buf;
@@ -124,9 +125,11 @@ class EvaluateTest : public gvo::testing::ScratchDirTest {
     Write(name + "/antenna_ecef.csv", csv);
     Write(name + "/trajectory.tum", tum);
     Write(name + "/states.csv", states);
+    char arm[128];
+    std::snprintf(arm, sizeof(arm), "[%.6f, %.6f, %.6f]", lever.x(), lever.y(), lever.z());
     Write(name + "/solution.json",
           "{\"method\": \"tdcp\", \"enu_origin\": {\"lat_deg\": 43.782, \"lon_deg\": -79.466, \"h_m\": 150.0},\n"
-          " \"lever_arm_r_rv_inv_m\": [0.6, 0.0, 0.52]}\n");
+          " \"lever_arm_r_rv_inv_m\": " + std::string(arm) + "}\n");
     return Path(name);
   }
 
@@ -353,6 +356,43 @@ TEST_F(EvaluateTest, StatesCsvInterpolatesAlongTheContinuousTimeTrajectory) {
   EXPECT_EQ(j["methods"][0]["interpolation"], "wnoa");
   EXPECT_EQ(j["methods"][1]["interpolation"], "linear");
   EXPECT_NE(j["parameters"]["interpolation"].get<std::string>().find("wnoa"), std::string::npos);
+}
+
+TEST_F(EvaluateTest, VehicleDriftSeesALeverArmErrorThatTheAntennaDoesNot) {
+  // An estimator that believes the antenna at (-0.6, 0, 0.52) instead of (0.6, 0, 0.52) and puts
+  // the antenna exactly on the truth: its vehicle origin sits C_gv (1.2, 0, 0) off. On the
+  // circle (vehicle radius R, antenna radius r_a = sqrt(R^2 + 0.6^2)) a segment of antenna
+  // length L turns the heading by L / r_a, so by hand its vehicle drift is
+  // |C(end) d - C(start) d| = 2 |d| sin(L / (2 r_a)), while the antenna drift is zero.
+  const std::string ds = WriteDataset("ds", CircleAntenna, [](double s) { return kCircleV / kCircleR * s; }, 60.0);
+  const Vector3d wrong(-0.6, 0.0, 0.52), d = kLever - wrong;
+  const auto shifted = [&](double s) {
+    Eigen::Matrix4d T = CircleTgv(s);
+    T.topRightCorner<3, 1>() += T.topLeftCorner<3, 3>() * d;
+    return T;
+  };
+  // the shifted origin's body velocity: nu + omega x d
+  const auto shifted_w = [&](double s) {
+    Eigen::Matrix<double, 6, 1> w = CircleVelocity(s);
+    w.head<3>() += w.tail<3>().cross(d);
+    return w;
+  };
+  const std::string exact = WriteStatesEstimate("exact", Seconds(0, 60), CircleTgv, CircleVelocity);
+  const std::string bug = WriteStatesEstimate("bug", Seconds(0, 60), shifted, shifted_w, wrong);
+  const Evaluation ev = Evaluate(LoadTruth(ds), {ReadEstimateFolder(exact), ReadEstimateFolder(bug)}, EvaluateOptions());
+  const MethodResult &e = ev.methods.at(0), &b = ev.methods.at(1);
+  const double r_a = std::hypot(kCircleR, kLever.x());
+  ASSERT_FALSE(b.drift.empty());
+  ASSERT_EQ(b.vehicle_drift.size(), b.drift.size());
+  for (size_t i = 0; i < b.drift.size(); ++i) {
+    const double L = b.drift[i].length_m;
+    EXPECT_LT(e.drift[i].m.max, 2e-3) << L;          // the exact estimate, at the antenna
+    EXPECT_LT(e.vehicle_drift[i].m.max, 2e-3) << L;  // and at the vehicle
+    EXPECT_LT(b.drift[i].m.max, 2e-3) << L;          // the lever-arm bug is invisible at the antenna
+    EXPECT_NEAR(b.vehicle_drift[i].m.mean, 2.0 * d.norm() * std::sin(L / (2.0 * r_a)), 0.02) << L;
+  }
+  const nlohmann::json j = nlohmann::json::parse(MetricsJson(ev, {}, {}));
+  EXPECT_TRUE(j["methods"][1].contains("vehicle_drift"));
 }
 
 TEST_F(EvaluateTest, StatesCsvMustMatchTheOtherFiles) {

@@ -248,15 +248,21 @@ Json MethodJson(const Evaluation& ev, const MethodResult& m) {
   if (ev.truth.is_static()) rpe_d["note"] = "not applicable: static truth";
   j["rpe_m"] = Json{{"by_time", rpe_t}, {"by_distance", rpe_d}};
 
-  Json per_length = Json::array(), segs = Json::array();
-  for (const auto& d : m.drift) {
-    Json x, h;
-    x["length_m"] = d.length_m;
-    AddDriftStats(d.m, d.pct, &x);
-    AddDriftStats(d.h_m, d.h_pct, &h);
-    x["horizontal"] = h;
-    per_length.push_back(x);
-  }
+  // per segment length: the 3-D and horizontal statistics
+  auto per_length_json = [](const std::vector<DriftSummary>& drift) {
+    Json out = Json::array();
+    for (const auto& d : drift) {
+      Json x, h;
+      x["length_m"] = d.length_m;
+      AddDriftStats(d.m, d.pct, &x);
+      AddDriftStats(d.h_m, d.h_pct, &h);
+      x["horizontal"] = h;
+      out.push_back(x);
+    }
+    return out;
+  };
+  const Json per_length = per_length_json(m.drift);
+  Json segs = Json::array();
   for (const auto& s : m.segments)
     segs.push_back(Json{{"length_m", s.length_m},
                         {"start_t_s", s.start_t_s},
@@ -273,6 +279,11 @@ Json MethodJson(const Evaluation& ev, const MethodResult& m) {
   Json drift{{"per_length", per_length}, {"segments", segs}};
   if (ev.truth.is_static()) drift["note"] = "not applicable: static truth";
   j["drift"] = drift;
+  if (!m.vehicle_drift.empty()) {
+    j["vehicle_drift"] = Json{{"per_length", per_length_json(m.vehicle_drift)},
+                              {"note", "the same segments at the vehicle origin (T_gv's translation) against the "
+                                       "truth's vehicle frame: a lever-arm error shows here, not at the antenna"}};
+  }
   j["drift_from_start_m"] = Json{{"final", m.drift_from_start_final_m},
                                  {"max", m.drift_from_start_max_m},
                                  {"final_pct_of_distance", m.truth_distance_m > 0

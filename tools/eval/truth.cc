@@ -122,6 +122,7 @@ Truth LoadDatasetTruth(const fs::path& dir, const std::string& given) {
     p.t_s = s.t.SecondsSinceEpoch();
     p.r = s.r_ve_ine + s.q_ev * t.r_rv_inv;
     t.antenna.push_back(p);
+    t.vehicle.push_back({p.t_s, s.r_ve_ine});
   }
   t.note = "antenna = r_ve_ine + C_ev r_rv_inv with the lever arm of meta.yaml";
   return t;

@@ -33,6 +33,7 @@ struct Truth {
   TruthFormat format = TruthFormat::kDataset;
   std::string path;                 // as given
   std::vector<TimedPoint> antenna;  // ECEF antenna; kStaticPoint: one point, t_s = 0
+  std::vector<TimedPoint> vehicle;  // kDataset: the vehicle origin in ECEF, at the antenna's times
   Eigen::Vector3d r_rv_inv = Eigen::Vector3d::Zero();  // kDataset: lever arm used
   std::string note;                 // e.g. "lever arm unknown: truth point taken as the antenna"
   bool is_static() const { return format == TruthFormat::kStaticPoint; }
