@@ -110,8 +110,7 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
   // satellite states at the transmit time t_rx - P/c - dts (no receiver clock needed)
   struct Row {
     const SatMeasurement* meas;
-    SatGeometry geo;
-    gnss::SatState at_tx;  // not yet rotated
+    SatGeometry geo;  // geo.at_tx: the satellite not yet rotated
     int clock_index;
     bool active = true;
     // where the elevation and the atmosphere were last computed: a position that moved less
@@ -134,7 +133,7 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     r.geo.eph = eph;
     const gnss::GpsTime t_tx = gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
     r.geo.t_tx = t_tx;
-    r.at_tx = gnss::EvaluateEphemeris(*eph, t_tx);
+    r.geo.at_tx = gnss::EvaluateEphemeris(*eph, t_tx);
     if (!clock_index.count(s.sat.sys)) {
       const int idx = static_cast<int>(clock_index.size());
       clock_index[s.sat.sys] = idx;
@@ -184,7 +183,7 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
         Row& row = rows[i];
         if (!row.active) continue;
         SatGeometry& g = row.geo;
-        g.sat_state = gnss::AtReception(row.at_tx, r);
+        g.sat_state = gnss::AtReception(g.at_tx, r);
         const Eigen::Vector3d d = g.sat_state.r_ecef_m - r;
         g.range_m = d.norm();
         g.u_rx_to_sat = d / g.range_m;
@@ -415,7 +414,8 @@ void SolveVelocityAt(const EpochMeasurements& m, const gnss::NavData& nav, const
     g.sat = s.sat;
     g.eph = eph;
     g.t_tx = gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
-    g.sat_state = gnss::AtReception(gnss::EvaluateEphemeris(*eph, g.t_tx), r_ecef_m);
+    g.at_tx = gnss::EvaluateEphemeris(*eph, g.t_tx);
+    g.sat_state = gnss::AtReception(g.at_tx, r_ecef_m);
     const Eigen::Vector3d d = g.sat_state.r_ecef_m - r_ecef_m;
     g.range_m = d.norm();
     g.u_rx_to_sat = d / g.range_m;

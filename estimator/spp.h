@@ -50,6 +50,7 @@ struct SatGeometry {
   gnss::SatId sat;
   const gnss::KeplerEphemeris* eph = nullptr;
   gnss::SatState sat_state;           // at transmit time, rotated into ECEF of reception
+  gnss::SatState at_tx;               // at transmit time, in ECEF of transmission (not rotated)
   gnss::GpsTime t_tx;
   double range_m = 0.0;
   Eigen::Vector3d u_rx_to_sat = Eigen::Vector3d::Zero();

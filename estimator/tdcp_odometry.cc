@@ -80,6 +80,7 @@ struct PhaseSat {
   bool lli = false, half_cycle = false;
   const gnss::KeplerEphemeris* eph = nullptr;
   gnss::GpsTime t_tx;
+  gnss::SatState at_tx;  // eph at t_tx, not rotated (the SPP's when it has one)
 };
 
 struct EpochData {
@@ -115,15 +116,16 @@ EpochData Prepare(const EpochMeasurements& m, const gnss::NavData& nav, const Sp
     p.cn0_dbhz = s.cn0_dbhz;
     p.eph = eph;
     p.t_tx = g ? g->t_tx : gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
+    p.at_tx = g ? g->at_tx : gnss::EvaluateEphemeris(*eph, p.t_tx);
     d.sats.push_back(p);
   }
   return d;
 }
 
-// A satellite at transmit time in the ECEF frame of reception, and its clock.
-Vector3d SatAtReception(const gnss::KeplerEphemeris& eph, const gnss::GpsTime& t_tx, const Vector3d& r_rx,
-                        double* clock_s) {
-  const gnss::SatState s = gnss::EvaluateEphemeris(eph, t_tx);
+// A satellite of an epoch at its transmit time, from ephemeris eph, in the ECEF frame of
+// reception, and its clock: the epoch's own state when it came from the same ephemeris.
+Vector3d SatAtReception(const gnss::KeplerEphemeris& eph, const PhaseSat& p, const Vector3d& r_rx, double* clock_s) {
+  const gnss::SatState s = p.eph == &eph ? p.at_tx : gnss::EvaluateEphemeris(eph, p.t_tx);
   *clock_s = s.clock_s;
   return gnss::AtReception(s, r_rx).r_ecef_m;
 }
@@ -616,8 +618,8 @@ class Filter {
       Cand c;
       c.sat = pb.sat;
       double clk_a, clk_b;
-      c.s_a = SatAtReception(*eph, pa->t_tx, ra, &clk_a);
-      c.s_b = SatAtReception(*eph, pb.t_tx, rb, &clk_b);
+      c.s_a = SatAtReception(*eph, *pa, ra, &clk_a);
+      c.s_b = SatAtReception(*eph, pb, rb, &clk_b);
       const gnss::AzEl azel_a = gnss::AzimuthElevation(ra, c.s_a);
       const gnss::AzEl azel_b = gnss::AzimuthElevation(rb, c.s_b);
       c.el = azel_b.el_rad;

@@ -30,15 +30,38 @@ double SolveKepler(double m, double e) {
   return E;
 }
 
-SatState EvaluateEphemeris(const KeplerEphemeris& eph, const GpsTime& t) {
+namespace {
+
+// The eccentric anomaly at t, and what it is made from (IS-GPS-200 Table 20-IV)
+struct Anomaly {
+  double a, tk, n, e, E;
+};
+Anomaly EccentricAnomaly(const KeplerEphemeris& eph, const GpsTime& t) {
   const double mu = GravitationalConstant(eph.sat.sys);
   const double a = eph.sqrt_a * eph.sqrt_a;
   const double n0 = std::sqrt(mu / (a * a * a));
   const double tk = t - eph.toe;
   const double n = n0 + eph.delta_n_radps;
   const double m = eph.m0_rad + n * tk;
-  const double e = eph.e;
-  const double E = SolveKepler(m, e);
+  return {a, tk, n, eph.e, SolveKepler(m, eph.e)};
+}
+
+// clock: polynomial + relativistic term - group delay
+double ClockOffset(const KeplerEphemeris& eph, const GpsTime& t, double sinE) {
+  const double tc = t - eph.toc;
+  const double rel = kRelativityF * eph.e * eph.sqrt_a * sinE;
+  return eph.af0_s + eph.af1_sps * tc + eph.af2_sps2 * tc * tc + rel - eph.tgd_s;
+}
+
+}  // namespace
+
+double SatelliteClockOffset(const KeplerEphemeris& eph, const GpsTime& t) {
+  return ClockOffset(eph, t, std::sin(EccentricAnomaly(eph, t).E));
+}
+
+SatState EvaluateEphemeris(const KeplerEphemeris& eph, const GpsTime& t) {
+  const Anomaly an = EccentricAnomaly(eph, t);
+  const double a = an.a, tk = an.tk, n = an.n, e = an.e, E = an.E;
   const double sinE = std::sin(E), cosE = std::cos(E);
   const double one_m_ecosE = 1.0 - e * cosE;
   const double sq1me2 = std::sqrt(1.0 - e * e);
@@ -91,10 +114,8 @@ SatState EvaluateEphemeris(const KeplerEphemeris& eph, const GpsTime& t) {
     const double h = 1e-3;
     s.v_ecef_mps = (to_ecef(h, r_gk + h * v_gk) - to_ecef(-h, r_gk - h * v_gk)) / (2.0 * h);
   }
-  // clock: polynomial + relativistic term - group delay
+  s.clock_s = ClockOffset(eph, t, sinE);
   const double tc = t - eph.toc;
-  const double rel = kRelativityF * e * eph.sqrt_a * sinE;
-  s.clock_s = eph.af0_s + eph.af1_sps * tc + eph.af2_sps2 * tc * tc + rel - eph.tgd_s;
   s.clock_drift_sps = eph.af1_sps + 2.0 * eph.af2_sps2 * tc + kRelativityF * e * eph.sqrt_a * cosE * E_dot;
   return s;
 }

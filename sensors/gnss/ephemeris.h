@@ -63,6 +63,9 @@ struct SatState {
 double GravitationalConstant(System sys);
 // Evaluates the ephemeris at GPS time t (no validity check).
 SatState EvaluateEphemeris(const KeplerEphemeris& eph, const GpsTime& t);
+// EvaluateEphemeris(eph, t).clock_s alone (the same arithmetic, without the orbit): what the
+// transmit time from a pseudorange needs.
+double SatelliteClockOffset(const KeplerEphemeris& eph, const GpsTime& t);
 // Solves Kepler's equation M = E - e sin E (Newton, |dE| < 1e-15).
 double SolveKepler(double mean_anomaly_rad, double e);
 

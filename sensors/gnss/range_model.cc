@@ -14,7 +14,7 @@ Eigen::Vector3d RotateEarth(const Eigen::Vector3d& r, double tau_s) {
 
 GpsTime TransmitTimeFromPseudorange(const KeplerEphemeris& eph, const GpsTime& t_rx, double pseudorange_m) {
   const GpsTime t = t_rx - pseudorange_m / kSpeedOfLight_mps;
-  return t - EvaluateEphemeris(eph, t).clock_s;
+  return t - SatelliteClockOffset(eph, t);
 }
 
 SatState AtReception(const SatState& at_tx, const Eigen::Vector3d& r_rx) {

@@ -109,6 +109,16 @@ TEST(Ephemeris, VelocityAndClockDriftAreDerivatives) {
   EXPECT_TRUE(testing::JacobianNear(analytic, J, 1e-5));
 }
 
+TEST(Ephemeris, ClockOffsetAloneIsTheFullEvaluationsClock) {
+  // SatelliteClockOffset is EvaluateEphemeris' clock without the orbit (TransmitTimeFromPseudorange
+  // uses it): the same number, bit for bit, over a day around toe
+  const KeplerEphemeris e = CaseG1();
+  for (double dt = -43200.0; dt <= 43200.0; dt += 997.0) {
+    const GpsTime t = e.toe + dt;
+    EXPECT_EQ(SatelliteClockOffset(e, t), EvaluateEphemeris(e, t).clock_s) << dt;
+  }
+}
+
 TEST(Ephemeris, KeplerSolverConverges) {
   for (double e : {0.0, 0.01, 0.2, 0.7}) {
     for (double m = -6.0; m < 6.0; m += 0.37) {
