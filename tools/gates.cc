@@ -12,13 +12,15 @@ namespace gvo::tools {
 
 namespace {
 
-// drift_<L>m_<stat>: L and stat ("mean_m", "max_m", "mean_pct"); false if not that form.
-bool ParseDriftMetric(const std::string& metric, double* length_m, std::string* stat) {
-  static const std::regex re("drift_([0-9]+(\\.[0-9]+)?)m_(mean_m|max_m|mean_pct)");
+// [vehicle_]drift_<L>m_<stat>: L, stat ("mean_m", "max_m", "mean_pct") and whether it is the
+// vehicle origin's drift (MethodFigures::vehicle_drift); false if not that form.
+bool ParseDriftMetric(const std::string& metric, double* length_m, std::string* stat, bool* vehicle) {
+  static const std::regex re("(vehicle_)?drift_([0-9]+(\\.[0-9]+)?)m_(mean_m|max_m|mean_pct)");
   std::smatch m;
   if (!std::regex_match(metric, m, re)) return false;
-  *length_m = std::strtod(m[1].str().c_str(), nullptr);
-  *stat = m[3].str();
+  *vehicle = m[1].matched;
+  *length_m = std::strtod(m[2].str().c_str(), nullptr);
+  *stat = m[4].str();
   return true;
 }
 
@@ -49,13 +51,15 @@ std::vector<Gate> ParseGates(StrictMap* sm, const std::vector<std::string>& labe
       gate.where = gate.where.substr(0, gate.where.size() - 2);  // "FILE:LINE: KEY"
       double L = 0.0;
       std::string stat;
-      if (ParseDriftMetric(gate.metric, &L, &stat)) {
+      bool vehicle = false;
+      if (ParseDriftMetric(gate.metric, &L, &stat, &vehicle)) {
         if (std::none_of(lengths_m.begin(), lengths_m.end(), [&](double x) { return std::fabs(x - L) < 1e-9; }))
           throw InputError(sm->ErrorAt(g.first, key, "no segment of that length: add it to evaluation.segment_lengths_m"));
       } else if (gate.metric != "final_drift_m" && gate.metric != "ape_rmse_m") {
         throw InputError(sm->ErrorAt(g.first, key,
                                      "unknown metric; expected drift_<L>m_mean_m, drift_<L>m_max_m, "
-                                     "drift_<L>m_mean_pct, final_drift_m or ape_rmse_m"));
+                                     "drift_<L>m_mean_pct (each also as vehicle_drift_...), final_drift_m or "
+                                     "ape_rmse_m"));
       }
       const std::string v = g.second.IsScalar() ? g.second.Scalar() : "";
       char* end = nullptr;
@@ -78,10 +82,11 @@ std::vector<GateResult> CheckGates(const std::vector<Gate>& gates, const RunFigu
       if (m.label != g.label) continue;
       double L = 0.0;
       std::string stat;
+      bool vehicle = false;
       if (g.metric == "final_drift_m") r.value = m.final_drift_m;
       else if (g.metric == "ape_rmse_m") r.value = m.ape_rmse_m;
-      else if (ParseDriftMetric(g.metric, &L, &stat))
-        for (const auto& d : m.drift)
+      else if (ParseDriftMetric(g.metric, &L, &stat, &vehicle))
+        for (const auto& d : vehicle ? m.vehicle_drift : m.drift)
           if (std::fabs(d.length_m - L) < 1e-9 && d.count > 0)
             r.value = stat == "mean_m" ? d.mean_m : stat == "max_m" ? d.max_m : d.mean_pct;
     }

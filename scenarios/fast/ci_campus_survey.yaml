@@ -14,6 +14,6 @@ evaluation:
   segment_lengths_m: [25, 50]
 estimators: [spp, doppler, tdcp]
 gates:
-  tdcp: {drift_25m_mean_m: 0.036, drift_50m_mean_m: 0.06, final_drift_m: 0.11}
+  tdcp: {drift_25m_mean_m: 0.036, drift_50m_mean_m: 0.06, final_drift_m: 0.11, vehicle_drift_50m_mean_m: 0.07}
   doppler: {drift_50m_mean_m: 0.64}
   spp: {ape_rmse_m: 2.1}

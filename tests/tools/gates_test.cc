@@ -78,6 +78,30 @@ TEST(GatesTest, ChecksTheRunsFigures) {
   EXPECT_TRUE(std::isnan(r[3].value));
 }
 
+TEST(GatesTest, VehicleDriftGatesReadTheVehicleFigures) {
+  const Scenario s = Parse("gates:\n  tdcp: {vehicle_drift_50m_mean_m: 0.3, drift_50m_mean_m: 0.3}\n");
+  ASSERT_EQ(s.gates.size(), 2u);
+  ExpectInputError([] { Parse("gates:\n  tdcp: {vehicle_drift_10m_mean_m: 1}\n"); },
+                   {"gates.tdcp.vehicle_drift_10m_mean_m", "evaluation.segment_lengths_m"});
+  RunFigures f;
+  MethodFigures t;
+  t.label = "tdcp";
+  MethodFigures::Drift antenna, vehicle;
+  antenna.length_m = vehicle.length_m = 50;
+  antenna.count = vehicle.count = 2;
+  antenna.mean_m = 0.05;  // the antenna right
+  vehicle.mean_m = 2.4;   // the vehicle not (a lever-arm error)
+  t.drift = {antenna};
+  t.vehicle_drift = {vehicle};
+  f.methods = {t};
+  const std::vector<GateResult> r = CheckGates(s.gates, f);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_FALSE(r[0].pass);
+  EXPECT_DOUBLE_EQ(r[0].value, 2.4);
+  EXPECT_TRUE(r[1].pass);
+  EXPECT_DOUBLE_EQ(r[1].value, 0.05);
+}
+
 class GatesRunTest : public testing::ScratchDirTest {};
 
 TEST_F(GatesRunTest, AFailedGateExitsOneWithTheOutputsComplete) {
