@@ -80,13 +80,8 @@ gnss::GpsTime SppSolution::ReceptionTime() const {
 
 namespace {
 
-
-}  // namespace
-
-namespace {
-
-// N += w h h^T and b += w r h for a design row h = (g, e_c): the geometry g and a 1 for the
-// receiver clock c (the only nonzero entries), written out.
+// N += w h h^T and (b given) b += w r h for a design row h = (g, e_c): the geometry g and a 1
+// for the receiver clock c (the only nonzero entries), written out.
 template <typename Matrix, typename Vector>
 void AddNormalRow(const Eigen::Vector3d& g, int c, double w, double r, Matrix* N, Vector* b) {
   const int ic = 3 + c;
@@ -95,10 +90,12 @@ void AddNormalRow(const Eigen::Vector3d& g, int c, double w, double r, Matrix* N
   for (int i = 0; i < 3; ++i) {
     (*N)(i, ic) += wg[i];
     (*N)(ic, i) += wg[i];
-    (*b)[i] += r * wg[i];
   }
   (*N)(ic, ic) += w;
-  (*b)[ic] += w * r;
+  if (b) {
+    b->template head<3>() += r * wg;
+    (*b)[ic] += w * r;
+  }
 }
 
 }  // namespace
@@ -278,8 +275,9 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     // accept
     // PDOP from the unweighted normal matrix (an unobserved clock pinned, as above)
     SmallMatrix N0 = SmallMatrix::Zero(nx, nx);
-    SmallVector unused = SmallVector::Zero(nx);
-    for (int k = 0; k < n; ++k) AddNormalRow(H.row(k).head<3>().transpose(), rows[used_rows[k]].clock_index, 1.0, 0.0, &N0, &unused);
+    for (int k = 0; k < n; ++k)
+      AddNormalRow(H.row(k).head<3>().transpose(), rows[used_rows[k]].clock_index, 1.0, 0.0, &N0,
+                   static_cast<SmallVector*>(nullptr));
     for (int c = 0; c < nclk; ++c)
       if (!observed[c]) N0(3 + c, 3 + c) = 1.0;
     const SmallMatrix Q = N0.inverse();

@@ -120,10 +120,7 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
   const gnss::ObsData obs = gnss::ReadRinexObs(obs_path);
   // several navigation files (one per constellation, as stations publish them) are
   // given as a comma-separated list and merged
-  std::vector<std::string> nav_paths;
-  for (const std::string& path : SplitComma(nav_path))
-    if (!path.empty()) nav_paths.push_back(path);
-  const gnss::NavData nav = gnss::ReadRinexNavFiles(nav_paths);
+  const gnss::NavData nav = gnss::ReadRinexNavFiles(SplitComma(nav_path));
   const auto epochs = est::SelectL1(obs, params.systems);
   // the inputs must be able to serve the method
   size_t with_code = 0, with_phase = 0, with_eph = 0;

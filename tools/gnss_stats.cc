@@ -1123,10 +1123,7 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
   }
 
   const gnss::ObsData obs = gnss::ReadRinexObs(obs_path);
-  std::vector<std::string> nav_paths;
-  for (const std::string& path : SplitComma(nav_arg))
-    if (!path.empty()) nav_paths.push_back(path);
-  const gnss::NavData nav = gnss::ReadRinexNavFiles(nav_paths);
+  const gnss::NavData nav = gnss::ReadRinexNavFiles(SplitComma(nav_arg));
   // every system for the positions; only opt.systems are scored
   const std::vector<est::EpochMeasurements> epochs = est::SelectL1(obs, est::SystemsOptions{});
   size_t scored = 0, with_eph = 0;

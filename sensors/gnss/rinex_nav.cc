@@ -251,6 +251,7 @@ NavData ReadRinexNav(const std::string& path) { return ParseRinexNav(ReadFileOrT
 NavData ReadRinexNavFiles(const std::vector<std::string>& paths) {
   NavData nav;
   for (const std::string& path : paths) {
+    if (path.empty()) continue;  // e.g. a trailing comma in a list
     NavData part = ReadRinexNav(path);
     nav.ephemerides.insert(nav.ephemerides.end(), part.ephemerides.begin(), part.ephemerides.end());
     if (!nav.gps_iono.valid && part.gps_iono.valid) nav.gps_iono = part.gps_iono;

@@ -33,7 +33,7 @@ NavData ParseRinexNav(const std::string& text, const std::string& name_for_error
 NavData ReadRinexNav(const std::string& path);
 // Reads several files (one per constellation, as stations publish them) into one,
 // indexed (NavData::BuildIndex): the ephemerides in the files' order, the first file's
-// ionosphere parameters and leap seconds that has them.
+// ionosphere parameters and leap seconds that has them. Empty paths are skipped.
 NavData ReadRinexNavFiles(const std::vector<std::string>& paths);
 
 }  // namespace gvo::gnss

@@ -169,7 +169,9 @@ TEST(Ephemeris, IndexedFindMatchesTheScan) {
         return e ? e - n.ephemerides.data() : -1;
       };
       EXPECT_EQ(at(nav), at(scan)) << prn << " " << dt;
-      if (prn == 5) EXPECT_EQ(at(nav), -1);
+      if (prn == 5) {
+        EXPECT_EQ(at(nav), -1);
+      }
     }
   EXPECT_EQ(nav.Find({System::kGps, 3}, t0 + 7200.0)->iode, CaseG1().iode);  // the first of the two
   // a list changed after indexing: the scan sees the new set
