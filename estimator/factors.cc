@@ -1,5 +1,6 @@
 #include "estimator/factors.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -236,6 +237,17 @@ bool ZeroMotionFactor::Evaluate(const double* const* b, double* residual, double
 
 // ---------------------------------------------------------------- TDCP
 
+namespace {
+// d e / d xi of a pose T for an error e with d e / d p_b = g^T C_eg^T (g in g-coordinates):
+// with u = C_vg g, scale * [u^T, (r x u)^T] (Antenna(): d p / d xi = -C_eg C_vg^T [I, -r^]).
+void TdcpJacobianRow(const Matrix4d& T, const Vector3d& g, const Vector3d& r_rv_inv, double scale, double* out) {
+  const Vector3d u = T.topLeftCorner<3, 3>() * g;
+  Eigen::Map<Eigen::Matrix<double, 1, 6>> J(out);
+  J.head<3>() = scale * u.transpose();
+  J.tail<3>() = scale * r_rv_inv.cross(u).transpose();
+}
+}  // namespace
+
 TdcpFactor::TdcpFactor(const TdcpGeometry& geo, const Vector3d& anchor, const Vector3d& s_ka, const Vector3d& s_kb,
                        const Vector3d& s_ra, const Vector3d& s_rb, double dd, double sigma)
     : geo_(geo), anchor_(anchor), s_ka_(s_ka), s_kb_(s_kb), s_ra_(s_ra), s_rb_(s_rb), dd_(dd), inv_sigma_(1.0 / sigma) {}
@@ -266,14 +278,150 @@ bool TdcpFactor::Evaluate(const double* const* b, double* residual, double** jac
   // d e / d dp = g^T C_eg^T, and dp = p_b - p_a with d p / d xi = -C_eg C_vg^T [I, -r^]
   // (Antenna()): with u = C_vg g, (d e / d dp)(d p / d xi) = -[u^T, (r x u)^T]
   const Vector3d g = geo_.C_eg.transpose() * (dkb / dkb.norm() - drb / drb.norm());
-  auto row = [&](const Matrix4d& T, double scale, double* out) {
-    const Vector3d u = T.topLeftCorner<3, 3>() * g;
-    Eigen::Map<Eigen::Matrix<double, 1, 6>> J(out);
-    J.head<3>() = scale * u.transpose();
-    J.tail<3>() = scale * geo_.r_rv_inv.cross(u).transpose();
+  if (jac[0]) TdcpJacobianRow(Ta, g, geo_.r_rv_inv, inv_sigma_, jac[0]);
+  if (jac[1]) TdcpJacobianRow(Tb, g, geo_.r_rv_inv, -inv_sigma_, jac[1]);
+  return true;
+}
+
+TdcpClockFreeGroup::TdcpClockFreeGroup(const TdcpGeometry& geo, const Vector3d& anchor_ecef,
+                                       std::vector<TdcpPhaseChange> sats, const ceres::LossFunction* loss)
+    : geo_(geo), anchor_(anchor_ecef), sats_(std::move(sats)), loss_(loss) {
+  if (sats_.size() < 2 || sats_.size() > static_cast<size_t>(kMaxSatellites))
+    throw std::invalid_argument("TdcpClockFreeGroup: 2 to 64 satellites");
+}
+
+std::shared_ptr<const TdcpClockFreeGroup> TdcpClockFreeGroup::Without(int k) const {
+  std::vector<TdcpPhaseChange> sats = sats_;
+  sats.erase(sats.begin() + k);
+  return std::make_shared<TdcpClockFreeGroup>(geo_, anchor_, std::move(sats), loss_);
+}
+
+double TdcpClockFreeGroup::LossProbe() const {
+  if (!loss_) return 1.0;
+  double rho[3];
+  loss_->Evaluate(1.0, rho);
+  return rho[0] + 3.0 * rho[1];
+}
+
+void TdcpClockFreeGroup::Solve(const Vector3d& dp) const {
+  // (the loss is a wrapper that graduated non-convexity resets: its probe is part of the key)
+  const double probe = LossProbe();
+  if (cached_ && dp == cached_dp_ && probe == cached_probe_) return;
+  const size_t n = sats_.size();
+  e_.resize(n);
+  g_.resize(n);
+  std::array<double, kMaxSatellites> w{};
+  double sum_w = 0.0, mean = 0.0;
+  for (size_t j = 0; j < n; ++j) {
+    const TdcpPhaseChange& s = sats_[j];
+    const Vector3d d_a = s.s_a - anchor_, d_b = s.s_b - anchor_ - dp;
+    e_[j] = s.sd_m - gnss::RangeChange(d_a, d_b, s.s_b - s.s_a, dp);
+    g_[j] = d_b / d_b.norm();  // d e_j / d dp
+    w[j] = 1.0 / (s.sigma_m * s.sigma_m);
+    sum_w += w[j];
+    mean += w[j] * e_[j];
+  }
+  double c = mean / sum_w;
+  std::array<double, kMaxSatellites> W{};  // d^2 cost / d c d e_j, up to a factor
+  if (!loss_) {
+    for (size_t j = 0; j < n; ++j) W[j] = w[j];
+  } else {
+    // the start: of the weighted mean and each satellite's own e_j, the one of least cost
+    // (a weighted median can sit on one heavy satellite that disagrees with all the others);
+    // then reweighting to the minimum of sum rho((e_j - c)^2 w_j) nearest to it
+    auto cost = [&](double cc) {
+      double total = 0.0;
+      for (size_t j = 0; j < n; ++j) {
+        double rho[3];
+        loss_->Evaluate(w[j] * (e_[j] - cc) * (e_[j] - cc), rho);
+        total += rho[0];
+      }
+      return total;
+    };
+    double best = cost(c);
+    for (size_t j = 0; j < n; ++j) {
+      const double cj = cost(e_[j]);
+      if (cj < best) {
+        best = cj;
+        c = e_[j];
+      }
+    }
+    for (int it = 0; it < 500; ++it) {
+      double num = 0.0, den = 0.0;
+      for (size_t j = 0; j < n; ++j) {
+        const double rj = e_[j] - c;
+        double rho[3];
+        loss_->Evaluate(w[j] * rj * rj, rho);
+        num += w[j] * rho[1] * rj;
+        den += w[j] * rho[1];
+      }
+      // (the step as a weighted mean of the e_j - c: c itself can be 1e5 m of clock drift)
+      const double step = num / den;
+      c += step;
+      if (std::fabs(step) <= 1e-12) break;
+    }
+    double sum_W = 0.0, sum_irls = 0.0;
+    for (size_t j = 0; j < n; ++j) {
+      const double s2 = w[j] * (e_[j] - c) * (e_[j] - c);
+      double rho[3];
+      loss_->Evaluate(s2, rho);
+      W[j] = w[j] * (rho[1] + 2.0 * rho[2] * s2);
+      sum_W += W[j];
+      sum_irls += w[j] * rho[1];
+    }
+    // at a flat minimum (two clusters of equal weight) the implicit derivative is unbounded:
+    // the reweighting's weights then stand in for it
+    if (!(sum_W > 1e-3 * sum_irls))
+      for (size_t j = 0; j < n; ++j) {
+        const double s2 = w[j] * (e_[j] - c) * (e_[j] - c);
+        double rho[3];
+        loss_->Evaluate(s2, rho);
+        W[j] = w[j] * rho[1];
+      }
+  }
+  double sum_W = 0.0;
+  Vector3d g_mean = Vector3d::Zero();
+  for (size_t j = 0; j < n; ++j) {
+    sum_W += W[j];
+    g_mean += W[j] * g_[j];
+  }
+  c_hat_ = c;
+  g_mean_ = g_mean / sum_W;
+  cached_dp_ = dp;
+  cached_probe_ = probe;
+  cached_ = true;
+}
+
+void TdcpClockFreeGroup::Evaluate(const Vector3d& dp, int k, double* r_k, Vector3d* dr_k_ddp) const {
+  Solve(dp);
+  const double inv_sigma = 1.0 / sats_[static_cast<size_t>(k)].sigma_m;
+  *r_k = inv_sigma * (e_[static_cast<size_t>(k)] - c_hat_);
+  if (dr_k_ddp) *dr_k_ddp = inv_sigma * (g_[static_cast<size_t>(k)] - g_mean_);
+}
+
+double TdcpClockFreeGroup::ClockChange(const Vector3d& dp) const {
+  Solve(dp);
+  return c_hat_;
+}
+
+TdcpClockFreeFactor::TdcpClockFreeFactor(std::shared_ptr<const TdcpClockFreeGroup> group, int k)
+    : group_(std::move(group)), k_(k) {}
+
+bool TdcpClockFreeFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
+  const TdcpGeometry& geo = group_->geo();
+  const Matrix4d Ta = PoseFromBlock(b[0]), Tb = PoseFromBlock(b[1]);
+  auto in_g = [&](const Matrix4d& T) {
+    return Vector3d(T.topLeftCorner<3, 3>().transpose() * (geo.r_rv_inv - T.topRightCorner<3, 1>()));
   };
-  if (jac[0]) row(Ta, inv_sigma_, jac[0]);
-  if (jac[1]) row(Tb, -inv_sigma_, jac[1]);
+  const Vector3d dp = geo.C_eg * (in_g(Tb) - in_g(Ta));
+  const bool want_jac = jac && (jac[0] || jac[1]);
+  Vector3d dr_ddp;
+  group_->Evaluate(dp, k_, residual, want_jac ? &dr_ddp : nullptr);
+  if (!want_jac) return true;
+  // as in TdcpFactor, with the gradient of (e_k - c_hat) / sigma_k
+  const Vector3d g = geo.C_eg.transpose() * dr_ddp;
+  if (jac[0]) TdcpJacobianRow(Ta, g, geo.r_rv_inv, 1.0, jac[0]);
+  if (jac[1]) TdcpJacobianRow(Tb, g, geo.r_rv_inv, -1.0, jac[1]);
   return true;
 }
 

@@ -198,6 +198,78 @@ class TdcpFactor : public Factor {
   double dd_, inv_sigma_;
 };
 
+// The double differences of one system between epochs a and b with their full covariance
+// (tdcp.dd_covariance: full). Against a reference satellite r, the double differences
+// d_k = e_k - e_r of the single (time-differenced) phase errors e_j = sd_j - drho_j(dp) are
+// correlated through e_r: Cov(d) = D Sigma D^T with Sigma = diag(sigma_j^2). The same
+// information comes without choosing a reference by estimating the receiver clock change c
+// common to every e_j: with w_j = sigma_j^-2 and c_hat = sum w_j e_j / sum w_j,
+//   min_c sum_j (e_j - c)^2 / sigma_j^2 = sum_j r_j^2,  r_j = (e_j - c_hat) / sigma_j,
+// and this equals d^T (D Sigma D^T)^-1 d for any differencing D whose rows sum to zero
+// (the equivalence of differenced and undifferenced least squares with a free clock;
+// Schaffrin and Grafarend, manuscripta geodaetica 11:262-271, 1986). factors_test checks the
+// sum against that Mahalanobis distance.
+// One factor per satellite k, each returning r_k, so that the robust loss acts on each
+// satellite. With a loss, c_hat is the clock change that minimises sum_j rho(r_j^2) (iterated
+// reweighting from the weighted median), so that an outlier moves neither the clock nor the
+// other satellites' residuals; a plain weighted mean would pass w_k / sum w of it to every
+// other satellite (with three satellites, a third of a slip). The Jacobian carries c_hat's
+// derivative, sum W_j g_j / sum W_j with W_j = w_j (rho'_j + 2 rho''_j r_j^2) (the implicit
+// function theorem at the minimum). The range changes are those of TdcpFactor (anchored,
+// relative pose only). Blocks: T_a, T_b.
+struct TdcpPhaseChange {
+  Eigen::Vector3d s_a, s_b;  // the satellite at its transmit times, ECEF of reception
+  double sd_m = 0.0;         // lambda dL + c d(dts) - d(tropo) [+ d(iono)]
+  double sigma_m = 0.0;      // its sigma
+};
+
+class TdcpClockFreeGroup {
+ public:
+  // loss: the robust loss the solver applies to each of the group's factors (null: none); it
+  // must outlive the group (the filter's LossFunctionWrapper). At most kMaxSatellites.
+  TdcpClockFreeGroup(const TdcpGeometry& geo, const Eigen::Vector3d& anchor_ecef, std::vector<TdcpPhaseChange> sats,
+                     const ceres::LossFunction* loss);
+  static constexpr int kMaxSatellites = 64;
+  const std::vector<TdcpPhaseChange>& sats() const { return sats_; }
+  // The same group without satellite k.
+  std::shared_ptr<const TdcpClockFreeGroup> Without(int k) const;
+  // Satellite k's residual r_k and d r_k / d dp (ECEF), at the antenna displacement dp.
+  void Evaluate(const Eigen::Vector3d& dp, int k, double* r_k, Eigen::Vector3d* dr_k_ddp) const;
+  const TdcpGeometry& geo() const { return geo_; }
+  // The clock change c_hat at dp (m), for tests.
+  double ClockChange(const Eigen::Vector3d& dp) const;
+
+ private:
+  void Solve(const Eigen::Vector3d& dp) const;  // fills the cache for dp
+  double LossProbe() const;
+  TdcpGeometry geo_;
+  Eigen::Vector3d anchor_;
+  std::vector<TdcpPhaseChange> sats_;
+  const ceres::LossFunction* loss_;
+  // the last evaluation: the n factors of a group are evaluated at the same dp in turn
+  mutable bool cached_ = false;
+  mutable Eigen::Vector3d cached_dp_;
+  mutable double cached_probe_ = 0.0;
+  mutable double c_hat_ = 0.0;
+  mutable Eigen::Vector3d g_mean_;
+  mutable std::vector<double> e_;
+  mutable std::vector<Eigen::Vector3d> g_;
+};
+
+class TdcpClockFreeFactor : public Factor {
+ public:
+  TdcpClockFreeFactor(std::shared_ptr<const TdcpClockFreeGroup> group, int k);
+  int ResidualSize() const override { return 1; }
+  std::vector<bool> BlockIsPose() const override { return {true, true}; }
+  bool Evaluate(const double* const* blocks, double* residual, double** jacobians) const override;
+  const std::shared_ptr<const TdcpClockFreeGroup>& group() const { return group_; }
+  int index() const { return k_; }
+
+ private:
+  std::shared_ptr<const TdcpClockFreeGroup> group_;
+  int k_;
+};
+
 // A rectified stereo pair seen from the vehicle: the left camera c sits at
 // T_cv, the right one is baseline_m along c's x. A point p_c = T_cv T_vg p_g
 // projects to u_l = fx x/z + cx, v = fy y/z + cy, u_r = fx (x - b)/z + cx.

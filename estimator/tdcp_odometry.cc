@@ -40,6 +40,7 @@ bool TdcpOptions::IsValid(std::string* why) const {
   if (!(elevation_mask_deg >= -5 && elevation_mask_deg <= 60)) return fail("tdcp.elevation_mask_deg must be in [-5, 60]");
   if (!(slip_threshold_cyc > 0.0 && slip_threshold_cyc <= 1000.0)) return fail("tdcp.slip_threshold_cyc must be in (0, 1000]");
   if (!(reject_sigma > 0.0 && reject_sigma <= 1e6)) return fail("tdcp.reject_sigma must be in (0, 1e6]");
+  if (dd_covariance != "full" && dd_covariance != "diagonal") return fail("tdcp.dd_covariance must be one of: full, diagonal");
   if (!(anchor_time_constant_s >= 1.0 && anchor_time_constant_s <= 1e6))
     return fail("tdcp.anchor_time_constant_s must be in [1, 1e6]");
   for (double s : {nhc_sigma_y_mps, nhc_sigma_z_mps, nhc_sigma_roll_radps, nhc_sigma_pitch_radps})
@@ -395,10 +396,12 @@ class Filter {
     const int used = AddTdcp(a, b, ia, ib, dt, dt_true, stats);
     // counted before marginalising, which removes older factors: the new TDCP factors
     // touch only the last two states, which stay, so they remain the last n_new in order
-    const size_t n_new = factors_.size() - first_new;
+    size_t n_new = factors_.size() - first_new;
     while (states_.size() > 2 && (states_.back().t - states_.front().t) > opt_.window_s + 1e-6) Marginalize();
     SolveWindow();
-    if (RejectOutliers(n_new, stats)) SolveWindow();
+    // a clock-free group loses one satellite per pass: up to three passes
+    const int passes = opt_.dd_covariance == "full" ? 3 : 1;
+    for (int pass = 0; pass < passes && RejectOutliers(&n_new, stats); ++pass) SolveWindow();
     CheckReversing(dt, stats);
     return used;
   }
@@ -480,29 +483,77 @@ class Filter {
     SolveWindow();
   }
 
+  // One factor per satellite of a clock-free group (dd_covariance: full).
+  void AddClockFreeGroup(const std::shared_ptr<const TdcpClockFreeGroup>& grp, long ia, long ib, TdcpStats* stats) {
+    for (size_t k = 0; k < grp->sats().size(); ++k) {
+      AddFactor(std::make_shared<TdcpClockFreeFactor>(grp, static_cast<int>(k)), {{ia, true}, {ib, true}}, true);
+      if (stats) ++stats->tdcp_factors;
+    }
+  }
+
   // Drops the newest epoch's TDCP factors whose whitened residual is beyond reject_sigma.
-  bool RejectOutliers(size_t n_new, TdcpStats* stats) {
+  // A clock-free group loses only its worst satellite per pass (the others' residuals
+  // include it through the clock estimate) and is rebuilt without it; a group left with one
+  // satellite goes.
+  // *n_new: the number of the newest factors, updated.
+  bool RejectOutliers(size_t* n_new_io, TdcpStats* stats) {
+    const size_t n_new = *n_new_io;
     if (n_new == 0) return false;
     std::vector<WindowFactor> kept(factors_.begin(), factors_.end() - static_cast<long>(n_new));
+    std::vector<WindowFactor> fresh(factors_.end() - static_cast<long>(n_new), factors_.end());
+    // the worst satellite of each group beyond the threshold
+    std::map<const TdcpClockFreeGroup*, std::pair<int, double>> worst;
+    auto residual = [&](const WindowFactor& f) {
+      std::vector<const double*> ptrs;
+      for (const auto& b : f.blocks) ptrs.push_back(BlockPtr(states_, b));
+      double r = 0.0;
+      f.f->Evaluate(ptrs.data(), &r, nullptr);
+      return std::fabs(r);
+    };
+    for (const WindowFactor& f : fresh) {
+      const auto* cf = dynamic_cast<const TdcpClockFreeFactor*>(f.f.get());
+      if (!f.robust || !cf) continue;
+      const double r = residual(f);
+      auto& w = worst.try_emplace(cf->group().get(), -1, opt_.reject_sigma).first->second;
+      if (r > w.second) w = {cf->index(), r};
+    }
     bool removed = false;
-    for (size_t i = factors_.size() - n_new; i < factors_.size(); ++i) {
-      const WindowFactor& f = factors_[i];
-      if (f.robust) {
-        std::vector<const double*> ptrs;
-        for (const auto& b : f.blocks) ptrs.push_back(BlockPtr(states_, b));
-        double r = 0.0;
-        f.f->Evaluate(ptrs.data(), &r, nullptr);
-        if (std::fabs(r) > opt_.reject_sigma) {
-          removed = true;
-          if (use_ceres_) problem_->RemoveResidualBlock(f.rid);
-          if (stats) ++stats->rejected;
+    struct Rebuilt {
+      std::shared_ptr<const TdcpClockFreeGroup> grp;
+      long ia, ib;
+    };
+    std::vector<Rebuilt> rebuilt;  // in the factors' order
+    for (const WindowFactor& f : fresh) {
+      const auto* cf = dynamic_cast<const TdcpClockFreeFactor*>(f.f.get());
+      if (cf) {
+        const auto w = worst.find(cf->group().get());
+        if (w == worst.end() || w->second.first < 0) {
+          kept.push_back(f);
           continue;
         }
+        removed = true;
+        if (use_ceres_) problem_->RemoveResidualBlock(f.rid);
+        if (cf->index() == w->second.first) {
+          if (stats) ++stats->rejected;
+          if (cf->group()->sats().size() > 2)
+            rebuilt.push_back({cf->group()->Without(cf->index()), f.blocks[0].first, f.blocks[1].first});
+        }
+        continue;
+      }
+      if (f.robust && residual(f) > opt_.reject_sigma) {
+        removed = true;
+        if (use_ceres_) problem_->RemoveResidualBlock(f.rid);
+        if (stats) ++stats->rejected;
+        continue;
       }
       kept.push_back(f);
     }
-    if (removed) factors_.swap(kept);
-    return removed;
+    if (!removed) return false;
+    const size_t n_old = factors_.size() - n_new;
+    factors_.swap(kept);
+    for (const Rebuilt& r : rebuilt) AddClockFreeGroup(r.grp, r.ia, r.ib, nullptr);  // counted when first added
+    *n_new_io = factors_.size() - n_old;
+    return true;
   }
 
   // The sigma of one satellite's time-differenced phase: tdcp_sigma_m / sqrt(2) at or above
@@ -634,6 +685,10 @@ class Filter {
                   (gnss::KlobucharDelay(nav_.gps_iono, geo_b, azel_b, b.t_rx.tow_s(), true).delay_s -
                    gnss::KlobucharDelay(nav_.gps_iono, geo_b, azel_a, a.t_rx.tow_s(), true).delay_s);
       c.sigma_m = SatSigma(std::fmin(pa->cn0_dbhz, pb.cn0_dbhz));
+      if (opt_.elevation_weighting) {
+        const double sin_el = std::sin(std::fmin(azel_a.el_rad, azel_b.el_rad));
+        c.sigma_m *= std::sqrt(0.5 * (1.0 + 1.0 / (sin_el * sin_el)));
+      }
       c.has_q = std::isfinite(pa->doppler_hz) && std::isfinite(pb.doppler_hz);
       c.q_cyc = c.has_q ? (pb.phase_cyc - pa->phase_cyc) + 0.5 * (pa->doppler_hz + pb.doppler_hz) * dt_true : 0.0;
       cands.push_back(c);
@@ -682,6 +737,15 @@ class Filter {
     int used = 0;
     for (auto& [sys, list] : by_sys) {
       if (list.size() < 2) continue;
+      if (opt_.dd_covariance == "full") {
+        std::vector<TdcpPhaseChange> sats;
+        for (const Cand* c : list) sats.push_back({c->s_a, c->s_b, c->sd_m, c->sigma_m});
+        if (sats.size() > static_cast<size_t>(TdcpClockFreeGroup::kMaxSatellites))
+          sats.resize(TdcpClockFreeGroup::kMaxSatellites);
+        AddClockFreeGroup(std::make_shared<TdcpClockFreeGroup>(geo_, ra, std::move(sats), loss_.get()), ia, ib, stats);
+        used += static_cast<int>(list.size());
+        continue;
+      }
       const Cand* ref = *std::max_element(list.begin(), list.end(), [](const Cand* x, const Cand* y) { return x->el < y->el; });
       for (const Cand* c : list) {
         if (c == ref) continue;
@@ -743,9 +807,12 @@ class Filter {
     if (loss_ && opt_.gnc_steps > 0) {
       for (int n = opt_.gnc_steps; n >= 1; --n) {
         loss_->Reset(MakeLoss(opt_.robust_k * std::ldexp(1.0, n)), ceres::TAKE_OWNERSHIP);
+        for (auto& f : factors_) f.cache->valid = false;
         SolveWindowOnce();
       }
       loss_->Reset(MakeLoss(opt_.robust_k), ceres::TAKE_OWNERSHIP);
+      // the clock-free factors' own values depend on the loss: the chain solver's copies go
+      for (auto& f : factors_) f.cache->valid = false;
     }
     SolveWindowOnce();
   }

@@ -50,9 +50,18 @@ struct TdcpOptions {
   double elevation_mask_deg = 10.0;
   double slip_threshold_cyc = 0.8;   // between-satellite Doppler prediction test (cycles)
   double reject_sigma = 5.0;         // after the solve, new TDCP factors beyond this are dropped
+  // The double differences' covariance: diagonal (one TdcpFactor per satellite against the
+  // highest one, sigmas root-sum-squared, the correlation through the reference ignored) or
+  // full (the correlation kept, as the receiver clock change eliminated per system and epoch
+  // pair, with the robust loss on each satellite: TdcpClockFreeFactor). Full is not the
+  // default: on the simulated field drives and the Nagoya log it was worse (docs/field.md).
+  std::string dd_covariance = "diagonal";
   // C/N0 weighting: below this C/N0 a satellite's phase sigma grows as 10^((ref - C/N0)/20)
   // (0 = off, every satellite tdcp_sigma_m / sqrt 2)
   double cn0_ref_dbhz = 40.0;
+  // Elevation weighting on top of C/N0: the sigma also grows as sqrt((1 + 1/sin^2 el) / 2),
+  // the a = b case of sigma^2 = a^2 + b^2 / sin^2 el (RTKLIB manual 2.4.2, E.6), 1 at the zenith
+  bool elevation_weighting = false;
   // Screening of each epoch's phases before they enter the graph (0 = off): a satellite
   // whose normalised residual in a least-squares fit of the epoch's displacement and clock
   // change exceeds this is dropped. The fit's prior on the predicted displacement has

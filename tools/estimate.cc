@@ -82,8 +82,10 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.Read("zupt_sigma_radps", &o.zupt_sigma_radps, 1e-6, 10);
     s.Read("batch_iterations", &o.batch_iterations, 1, 1000);
     s.Read("reject_sigma", &o.reject_sigma, 1e-3, 1e6);
+    s.ReadEnum("dd_covariance", &o.dd_covariance, {"full", "diagonal"});
     s.Read("anchor_time_constant_s", &o.anchor_time_constant_s, 1, 1e6);
     s.Read("cn0_ref_dbhz", &o.cn0_ref_dbhz, 0, 60);
+    s.Read("elevation_weighting", &o.elevation_weighting);
     s.Read("prescreen_sigma", &o.prescreen_sigma, 0, 1e6);
     s.Read("prescreen_along_m", &o.prescreen_along_m, 1e-3, 1e3);
     s.Read("prescreen_cross_m", &o.prescreen_cross_m, 1e-3, 1e3);
@@ -194,9 +196,9 @@ nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
         {"solver", t.solver}, {"function_tolerance", t.function_tolerance}, {"linear_solver", t.linear_solver}, {"start_speed_mps", t.start_speed_mps},
         {"zupt_speed_mps", t.zupt_speed_mps}, {"doppler_sigma_mps", t.doppler_sigma_mps},
         {"doppler_geometry", t.doppler_geometry}, {"zupt_sigma_mps", t.zupt_sigma_mps},
-        {"zupt_sigma_radps", t.zupt_sigma_radps}, {"reject_sigma", t.reject_sigma},
+        {"zupt_sigma_radps", t.zupt_sigma_radps}, {"reject_sigma", t.reject_sigma}, {"dd_covariance", t.dd_covariance},
         {"anchor_time_constant_s", t.anchor_time_constant_s}, {"cn0_ref_dbhz", t.cn0_ref_dbhz},
-        {"prescreen_sigma", t.prescreen_sigma}, {"prescreen_along_m", t.prescreen_along_m},
+        {"elevation_weighting", t.elevation_weighting}, {"prescreen_sigma", t.prescreen_sigma}, {"prescreen_along_m", t.prescreen_along_m},
         {"prescreen_cross_m", t.prescreen_cross_m}, {"gnc_steps", t.gnc_steps},
         {"reverse_reinit_s", t.reverse_reinit_s}, {"reinit_sigma_pos_m", t.reinit_sigma_pos_m},
         {"vo_sigma_frac", t.vo_sigma_frac}, {"vo_sigma_min_m", t.vo_sigma_min_m}, {"vo_sigma_rad", t.vo_sigma_rad},

@@ -356,6 +356,111 @@ TEST(Factors, TdcpJacobiansAndExactRange) {
   }
 }
 
+// A clock-free group of n satellites seen from Ta and Tb: exact range changes plus a common
+// clock change plus noise, and an extra error on satellite `bad` (if >= 0).
+std::vector<TdcpPhaseChange> ClockFreeSatellites(Rng* rng, const Eigen::Vector3d& pa, const Eigen::Vector3d& pb, int n,
+                                                 int bad, double bad_m) {
+  const double clock_m = rng->Uniform(-3e5, 3e5);  // common to every satellite
+  std::vector<TdcpPhaseChange> sats;
+  for (int j = 0; j < n; ++j) {
+    TdcpPhaseChange c;
+    c.s_a = Eigen::Vector3d(rng->Uniform(-2e7, 2e7), rng->Uniform(-2e7, 2e7), rng->Uniform(1e7, 2.5e7));
+    c.s_b = c.s_a + Eigen::Vector3d(rng->Uniform(-3e3, 3e3), rng->Uniform(-3e3, 3e3), rng->Uniform(-3e3, 3e3));
+    c.sd_m = ((c.s_b - pb).norm() - (c.s_a - pa).norm()) + clock_m + rng->Uniform(-0.02, 0.02) + (j == bad ? bad_m : 0.0);
+    c.sigma_m = rng->Uniform(0.005, 0.02);
+    sats.push_back(c);
+  }
+  return sats;
+}
+
+TdcpGeometry ClockFreeGeometry() {
+  TdcpGeometry geo;
+  geo.r_origin_ecef = Eigen::Vector3d(-2418000.0, 5385000.0, 2405000.0);
+  geo.C_eg = Eigen::Matrix3d(Eigen::AngleAxisd(1.9, Eigen::Vector3d(-0.4, 0.1, 0.8).normalized()));
+  geo.r_rv_inv = Eigen::Vector3d(0.3, -0.1, 1.2);
+  return geo;
+}
+
+// The clock-free factors against the double differences with their full covariance, a second
+// derivation: d = D e (against satellite 0, from TdcpFactor), Cov(d) = D Sigma D^T, and
+// sum_k r_k^2 must equal d^T Cov(d)^-1 d (Schaffrin and Grafarend 1986: differencing and
+// estimating the clock give the same least squares).
+TEST(Factors, TdcpClockFreeIsTheCorrelatedDoubleDifference) {
+  Rng rng(14);
+  const TdcpGeometry geo = ClockFreeGeometry();
+  const TdcpFactor probe(geo, Eigen::Vector3d::Zero(), {}, {}, {}, {}, 0.0, 1.0);
+  for (int trial = 0; trial < 6; ++trial) {
+    const int n = 2 + trial;  // 2 .. 7 satellites
+    const Eigen::Matrix4d Ta = RandomPose(&rng, 50, 3), Tb = RandomPose(&rng, 8, 0.3) * Ta;
+    const Eigen::Vector3d pa = probe.Antenna(Ta, nullptr), pb = probe.Antenna(Tb, nullptr);
+    const Eigen::Vector3d anchor = pa + Eigen::Vector3d(rng.Uniform(-3, 3), rng.Uniform(-3, 3), rng.Uniform(-3, 3));
+    const auto grp = std::make_shared<TdcpClockFreeGroup>(geo, anchor, ClockFreeSatellites(&rng, pa, pb, n, -1, 0.0), nullptr);
+    const auto ba = Block(Ta), bb = Block(Tb);
+    const double* b[] = {ba.data(), bb.data()};
+    double sum_sq = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const TdcpClockFreeFactor f(grp, k);
+      double r;
+      f.Evaluate(b, &r, nullptr);
+      sum_sq += r * r;
+      CheckFactor(f, {Block(Ta), Block(Tb)}, 1e-6, 1e-6, 1e-4);
+    }
+    // the double differences against satellite 0 and their covariance
+    Eigen::VectorXd d(n - 1);
+    Eigen::MatrixXd D = Eigen::MatrixXd::Zero(n - 1, n), Sigma = Eigen::MatrixXd::Zero(n, n);
+    const auto& sats = grp->sats();
+    for (int j = 0; j < n; ++j) Sigma(j, j) = sats[j].sigma_m * sats[j].sigma_m;
+    for (int k = 1; k < n; ++k) {
+      const TdcpFactor dd(geo, anchor, sats[k].s_a, sats[k].s_b, sats[0].s_a, sats[0].s_b, sats[k].sd_m - sats[0].sd_m, 1.0);
+      dd.Evaluate(b, &d[k - 1], nullptr);
+      D(k - 1, 0) = -1.0;
+      D(k - 1, k) = 1.0;
+    }
+    const Eigen::MatrixXd C = D * Sigma * D.transpose();
+    const double mahalanobis = d.dot(C.ldlt().solve(d));
+    EXPECT_NEAR(sum_sq, mahalanobis, 1e-9 * mahalanobis + 1e-9) << n << " satellites";
+    // ignoring the correlation (the diagonal form) gives another figure
+    const double diagonal = d.dot(C.diagonal().cwiseInverse().cwiseProduct(d));
+    if (n > 2) EXPECT_GT(std::fabs(diagonal - mahalanobis), 1e-3 * mahalanobis);
+  }
+}
+
+// Under a robust loss the clock change is the loss's own location estimate: a 1 m slip on one
+// of five satellites stays on that satellite, where a weighted mean would spread a fifth of it
+// (about 0.2 m, 10-40 sigma) over the other four. The Jacobian, with the clock's implicit
+// derivative, against numerical differentiation.
+TEST(Factors, TdcpClockFreeKeepsAnOutlierOnItsSatellite) {
+  Rng rng(15);
+  const TdcpGeometry geo = ClockFreeGeometry();
+  const TdcpFactor probe(geo, Eigen::Vector3d::Zero(), {}, {}, {}, {}, 0.0, 1.0);
+  const ceres::CauchyLoss cauchy(2.0);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::Matrix4d Ta = RandomPose(&rng, 50, 3), Tb = RandomPose(&rng, 8, 0.3) * Ta;
+    const Eigen::Vector3d pa = probe.Antenna(Ta, nullptr), pb = probe.Antenna(Tb, nullptr);
+    const int bad = trial % 5;
+    const auto sats = ClockFreeSatellites(&rng, pa, pb, 5, bad, 1.0);
+    const auto robust = std::make_shared<TdcpClockFreeGroup>(geo, pa, sats, &cauchy);
+    const auto plain = std::make_shared<TdcpClockFreeGroup>(geo, pa, sats, nullptr);
+    const auto ba = Block(Ta), bb = Block(Tb);
+    const double* b[] = {ba.data(), bb.data()};
+    for (int k = 0; k < 5; ++k) {
+      const TdcpClockFreeFactor f(robust, k), g(plain, k);
+      double r, r_plain;
+      f.Evaluate(b, &r, nullptr);
+      g.Evaluate(b, &r_plain, nullptr);
+      if (k == bad) {
+        EXPECT_GT(std::fabs(r), 40.0);  // 1 m at sigma 5-20 mm
+      } else {
+        EXPECT_LT(std::fabs(r), 5.0) << "satellite " << k;  // 2 cm of noise at most
+        EXPECT_GT(std::fabs(r_plain), 5.0) << "satellite " << k;
+      }
+      // the clock's dependence is nonlinear on the scale of a sigma (1 cm): a 1e-4 step leaves
+      // 3e-5 of truncation in the central difference, a 1e-5 step 3e-7
+      CheckFactor(f, {Block(Ta), Block(Tb)}, 1e-5, 1e-5, 1e-5);
+    }
+  }
+}
+
 TEST(Factors, PriorJacobians) {
   Rng rng(5);
   Matrix12d R = Matrix12d::Zero();

@@ -307,6 +307,7 @@ TEST(TdcpOdometry, ResidualTestRejectsOutliersAfterTheWindowFills) {
       found = true;
     }
   ASSERT_TRUE(found);
+  opt.dd_covariance = "full";
   TdcpStats clean_stats;
   Estimate(sim, opt, &clean_stats, &obs);
   int spikes = 0;
@@ -320,13 +321,25 @@ TEST(TdcpOdometry, ResidualTestRejectsOutliersAfterTheWindowFills) {
   std::printf("%d spikes on %s: %ld rejected by the residual test (clean run: %ld)\n", spikes,
               victim.ToString().c_str(), stats.rejected, clean_stats.rejected);
   ASSERT_GT(spikes, 8);
-  // both double differences of every spike, except where the victim was the reference
-  // (then the spike spoils every double difference of the epoch, and they are rejected too)
+  // the correlated form rejects the spiked satellite in both epoch pairs of every spike, and
+  // nothing else
   EXPECT_GE(stats.rejected, 2 * spikes);
-  EXPECT_LE(stats.rejected, 2 * spikes * 12);
+  EXPECT_LE(stats.rejected, 2 * spikes + 2);
   EXPECT_LE(clean_stats.rejected, 2);
   EXPECT_LT(dirty.mean_50m, 0.05);
+  // the diagonal form (the default): both double differences of every spike, except where the victim was
+  // the reference (then the spike spoils every double difference of the epoch, and they are
+  // rejected too)
+  TdcpOptions diag = opt;
+  diag.dd_covariance = "diagonal";
+  TdcpStats diag_stats;
+  const Drift diag_dirty = Score(sim, Estimate(sim, diag, &diag_stats, &obs));
+  std::printf("diagonal: %ld rejected, 50 m drift %.3f m\n", diag_stats.rejected, diag_dirty.mean_50m);
+  EXPECT_GE(diag_stats.rejected, 2 * spikes);
+  EXPECT_LE(diag_stats.rejected, 2 * spikes * 12);
+  EXPECT_LT(diag_dirty.mean_50m, 0.05);
   // the screening fit finds the spiked satellite in both epoch pairs before the solve
+  opt = diag;
   opt.prescreen_sigma = TdcpOptions{}.prescreen_sigma;
   TdcpStats screened;
   const Drift with_screen = Score(sim, Estimate(sim, opt, &screened, &obs));
@@ -468,6 +481,10 @@ TEST(TdcpOdometry, OptionsAreValidated) {
   o.robust = "tukey";
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("tdcp.robust"), std::string::npos);
+  o = TdcpOptions();
+  o.dd_covariance = "block";
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("tdcp.dd_covariance"), std::string::npos);
   o = TdcpOptions();
   o.window_s = 0;
   EXPECT_FALSE(o.IsValid(&why));

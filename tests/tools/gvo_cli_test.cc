@@ -168,6 +168,8 @@ TEST_F(CliTest, EstimateBadInputExitsTwoWithAMessage) {
   expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p1.yaml", "tdcp:\n  window_s: 0\n"), "p1.yaml:2");
   expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p2.yaml", "tdcp:\n  windw_s: 5\n"), "unknown key");
   expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p3.yaml", "tdcp: {robust: tukey}\n"), "'tukey' is not one of");
+  expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p3b.yaml", "tdcp: {dd_covariance: block}\n"),
+             "'block' is not one of");
   expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p4.yaml", "lever_arm_m: [0.6, 0]\n"), "p4.yaml:1");
   expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p5.yaml", "lever_arm_m: [0.6, 0, 11]\n"), "lever_arm_m");
 }
