@@ -246,6 +246,14 @@ void TdcpJacobianRow(const Matrix4d& T, const Vector3d& g, const Vector3d& r_rv_
   J.head<3>() = scale * u.transpose();
   J.tail<3>() = scale * r_rv_inv.cross(u).transpose();
 }
+
+// The antenna displacement p_b - p_a in ECEF, from the small g-frame coordinates.
+Vector3d AntennaDisplacementEcef(const TdcpGeometry& geo, const Matrix4d& Ta, const Matrix4d& Tb) {
+  auto in_g = [&](const Matrix4d& T) {
+    return Vector3d(T.topLeftCorner<3, 3>().transpose() * (geo.r_rv_inv - T.topRightCorner<3, 1>()));
+  };
+  return geo.C_eg * (in_g(Tb) - in_g(Ta));
+}
 }  // namespace
 
 TdcpFactor::TdcpFactor(const TdcpGeometry& geo, const Vector3d& anchor, const Vector3d& s_ka, const Vector3d& s_kb,
@@ -265,11 +273,7 @@ Vector3d TdcpFactor::Antenna(const Matrix4d& T, Eigen::Matrix<double, 3, 6>* J) 
 
 bool TdcpFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
   const Matrix4d Ta = PoseFromBlock(b[0]), Tb = PoseFromBlock(b[1]);
-  // the antenna displacement, from the small g-frame coordinates
-  auto in_g = [&](const Matrix4d& T) {
-    return Vector3d(T.topLeftCorner<3, 3>().transpose() * (geo_.r_rv_inv - T.topRightCorner<3, 1>()));
-  };
-  const Vector3d dp = geo_.C_eg * (in_g(Tb) - in_g(Ta));
+  const Vector3d dp = AntennaDisplacementEcef(geo_, Ta, Tb);
   const Vector3d dka = s_ka_ - anchor_, dkb = s_kb_ - anchor_ - dp, dra = s_ra_ - anchor_, drb = s_rb_ - anchor_ - dp;
   const double rho_dd =
       gnss::RangeChange(dka, dkb, s_kb_ - s_ka_, dp) - gnss::RangeChange(dra, drb, s_rb_ - s_ra_, dp);
@@ -286,8 +290,11 @@ bool TdcpFactor::Evaluate(const double* const* b, double* residual, double** jac
 TdcpClockFreeGroup::TdcpClockFreeGroup(const TdcpGeometry& geo, const Vector3d& anchor_ecef,
                                        std::vector<TdcpPhaseChange> sats, const ceres::LossFunction* loss)
     : geo_(geo), anchor_(anchor_ecef), sats_(std::move(sats)), loss_(loss) {
-  if (sats_.size() < 2 || sats_.size() > static_cast<size_t>(kMaxSatellites))
-    throw std::invalid_argument("TdcpClockFreeGroup: 2 to 64 satellites");
+  if (sats_.size() < 2) throw std::invalid_argument("TdcpClockFreeGroup: 2 satellites or more");
+  for (const TdcpPhaseChange& s : sats_) {
+    w_.push_back(1.0 / (s.sigma_m * s.sigma_m));
+    sum_w_ += w_.back();
+  }
 }
 
 std::shared_ptr<const TdcpClockFreeGroup> TdcpClockFreeGroup::Without(int k) const {
@@ -310,30 +317,27 @@ void TdcpClockFreeGroup::Solve(const Vector3d& dp) const {
   const size_t n = sats_.size();
   e_.resize(n);
   g_.resize(n);
-  std::array<double, kMaxSatellites> w{};
-  double sum_w = 0.0, mean = 0.0;
+  W_.resize(n);
+  double mean = 0.0;
   for (size_t j = 0; j < n; ++j) {
     const TdcpPhaseChange& s = sats_[j];
     const Vector3d d_a = s.s_a - anchor_, d_b = s.s_b - anchor_ - dp;
     e_[j] = s.sd_m - gnss::RangeChange(d_a, d_b, s.s_b - s.s_a, dp);
     g_[j] = d_b / d_b.norm();  // d e_j / d dp
-    w[j] = 1.0 / (s.sigma_m * s.sigma_m);
-    sum_w += w[j];
-    mean += w[j] * e_[j];
+    mean += w_[j] * e_[j];
   }
-  double c = mean / sum_w;
-  std::array<double, kMaxSatellites> W{};  // d^2 cost / d c d e_j, up to a factor
+  double c = mean / sum_w_;
   if (!loss_) {
-    for (size_t j = 0; j < n; ++j) W[j] = w[j];
+    W_ = w_;
   } else {
+    auto rho_at = [&](size_t j, double cc, double rho[3]) { loss_->Evaluate(w_[j] * (e_[j] - cc) * (e_[j] - cc), rho); };
     // the start: of the weighted mean and each satellite's own e_j, the one of least cost
     // (a weighted median can sit on one heavy satellite that disagrees with all the others);
     // then reweighting to the minimum of sum rho((e_j - c)^2 w_j) nearest to it
     auto cost = [&](double cc) {
-      double total = 0.0;
+      double total = 0.0, rho[3];
       for (size_t j = 0; j < n; ++j) {
-        double rho[3];
-        loss_->Evaluate(w[j] * (e_[j] - cc) * (e_[j] - cc), rho);
+        rho_at(j, cc, rho);
         total += rho[0];
       }
       return total;
@@ -347,43 +351,41 @@ void TdcpClockFreeGroup::Solve(const Vector3d& dp) const {
       }
     }
     for (int it = 0; it < 500; ++it) {
-      double num = 0.0, den = 0.0;
+      double num = 0.0, den = 0.0, rho[3];
       for (size_t j = 0; j < n; ++j) {
-        const double rj = e_[j] - c;
-        double rho[3];
-        loss_->Evaluate(w[j] * rj * rj, rho);
-        num += w[j] * rho[1] * rj;
-        den += w[j] * rho[1];
+        rho_at(j, c, rho);
+        num += w_[j] * rho[1] * (e_[j] - c);
+        den += w_[j] * rho[1];
       }
       // (the step as a weighted mean of the e_j - c: c itself can be 1e5 m of clock drift)
       const double step = num / den;
       c += step;
       if (std::fabs(step) <= 1e-12) break;
     }
+    // W_j = d^2 cost / d c d e_j (up to a factor), and the reweighting's weights w_j rho'_j
     double sum_W = 0.0, sum_irls = 0.0;
     for (size_t j = 0; j < n; ++j) {
-      const double s2 = w[j] * (e_[j] - c) * (e_[j] - c);
       double rho[3];
-      loss_->Evaluate(s2, rho);
-      W[j] = w[j] * (rho[1] + 2.0 * rho[2] * s2);
-      sum_W += W[j];
-      sum_irls += w[j] * rho[1];
+      rho_at(j, c, rho);
+      const double s2 = w_[j] * (e_[j] - c) * (e_[j] - c);
+      W_[j] = w_[j] * (rho[1] + 2.0 * rho[2] * s2);
+      sum_W += W_[j];
+      sum_irls += w_[j] * rho[1];
     }
     // at a flat minimum (two clusters of equal weight) the implicit derivative is unbounded:
     // the reweighting's weights then stand in for it
     if (!(sum_W > 1e-3 * sum_irls))
       for (size_t j = 0; j < n; ++j) {
-        const double s2 = w[j] * (e_[j] - c) * (e_[j] - c);
         double rho[3];
-        loss_->Evaluate(s2, rho);
-        W[j] = w[j] * rho[1];
+        rho_at(j, c, rho);
+        W_[j] = w_[j] * rho[1];
       }
   }
   double sum_W = 0.0;
   Vector3d g_mean = Vector3d::Zero();
   for (size_t j = 0; j < n; ++j) {
-    sum_W += W[j];
-    g_mean += W[j] * g_[j];
+    sum_W += W_[j];
+    g_mean += W_[j] * g_[j];
   }
   c_hat_ = c;
   g_mean_ = g_mean / sum_W;
@@ -399,21 +401,13 @@ void TdcpClockFreeGroup::Evaluate(const Vector3d& dp, int k, double* r_k, Vector
   if (dr_k_ddp) *dr_k_ddp = inv_sigma * (g_[static_cast<size_t>(k)] - g_mean_);
 }
 
-double TdcpClockFreeGroup::ClockChange(const Vector3d& dp) const {
-  Solve(dp);
-  return c_hat_;
-}
-
 TdcpClockFreeFactor::TdcpClockFreeFactor(std::shared_ptr<const TdcpClockFreeGroup> group, int k)
     : group_(std::move(group)), k_(k) {}
 
 bool TdcpClockFreeFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
   const TdcpGeometry& geo = group_->geo();
   const Matrix4d Ta = PoseFromBlock(b[0]), Tb = PoseFromBlock(b[1]);
-  auto in_g = [&](const Matrix4d& T) {
-    return Vector3d(T.topLeftCorner<3, 3>().transpose() * (geo.r_rv_inv - T.topRightCorner<3, 1>()));
-  };
-  const Vector3d dp = geo.C_eg * (in_g(Tb) - in_g(Ta));
+  const Vector3d dp = AntennaDisplacementEcef(geo, Ta, Tb);
   const bool want_jac = jac && (jac[0] || jac[1]);
   Vector3d dr_ddp;
   group_->Evaluate(dp, k_, residual, want_jac ? &dr_ddp : nullptr);

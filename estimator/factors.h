@@ -211,7 +211,7 @@ class TdcpFactor : public Factor {
 // sum against that Mahalanobis distance.
 // One factor per satellite k, each returning r_k, so that the robust loss acts on each
 // satellite. With a loss, c_hat is the clock change that minimises sum_j rho(r_j^2) (iterated
-// reweighting from the weighted median), so that an outlier moves neither the clock nor the
+// reweighting from the best of the weighted mean and the satellites' own e_j), so that an outlier moves neither the clock nor the
 // other satellites' residuals; a plain weighted mean would pass w_k / sum w of it to every
 // other satellite (with three satellites, a third of a slip). The Jacobian carries c_hat's
 // derivative, sum W_j g_j / sum W_j with W_j = w_j (rho'_j + 2 rho''_j r_j^2) (the implicit
@@ -226,18 +226,15 @@ struct TdcpPhaseChange {
 class TdcpClockFreeGroup {
  public:
   // loss: the robust loss the solver applies to each of the group's factors (null: none); it
-  // must outlive the group (the filter's LossFunctionWrapper). At most kMaxSatellites.
+  // must outlive the group (the filter's LossFunctionWrapper). Two satellites or more.
   TdcpClockFreeGroup(const TdcpGeometry& geo, const Eigen::Vector3d& anchor_ecef, std::vector<TdcpPhaseChange> sats,
                      const ceres::LossFunction* loss);
-  static constexpr int kMaxSatellites = 64;
   const std::vector<TdcpPhaseChange>& sats() const { return sats_; }
   // The same group without satellite k.
   std::shared_ptr<const TdcpClockFreeGroup> Without(int k) const;
   // Satellite k's residual r_k and d r_k / d dp (ECEF), at the antenna displacement dp.
   void Evaluate(const Eigen::Vector3d& dp, int k, double* r_k, Eigen::Vector3d* dr_k_ddp) const;
   const TdcpGeometry& geo() const { return geo_; }
-  // The clock change c_hat at dp (m), for tests.
-  double ClockChange(const Eigen::Vector3d& dp) const;
 
  private:
   void Solve(const Eigen::Vector3d& dp) const;  // fills the cache for dp
@@ -246,6 +243,8 @@ class TdcpClockFreeGroup {
   Eigen::Vector3d anchor_;
   std::vector<TdcpPhaseChange> sats_;
   const ceres::LossFunction* loss_;
+  std::vector<double> w_;  // sigma_j^-2
+  double sum_w_ = 0.0;
   // the last evaluation: the n factors of a group are evaluated at the same dp in turn
   mutable bool cached_ = false;
   mutable Eigen::Vector3d cached_dp_;
@@ -254,6 +253,7 @@ class TdcpClockFreeGroup {
   mutable Eigen::Vector3d g_mean_;
   mutable std::vector<double> e_;
   mutable std::vector<Eigen::Vector3d> g_;
+  mutable std::vector<double> W_;  // the weights of c_hat's derivative
 };
 
 class TdcpClockFreeFactor : public Factor {

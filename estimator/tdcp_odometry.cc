@@ -740,8 +740,6 @@ class Filter {
       if (opt_.dd_covariance == "full") {
         std::vector<TdcpPhaseChange> sats;
         for (const Cand* c : list) sats.push_back({c->s_a, c->s_b, c->sd_m, c->sigma_m});
-        if (sats.size() > static_cast<size_t>(TdcpClockFreeGroup::kMaxSatellites))
-          sats.resize(TdcpClockFreeGroup::kMaxSatellites);
         AddClockFreeGroup(std::make_shared<TdcpClockFreeGroup>(geo_, ra, std::move(sats), loss_.get()), ia, ib, stats);
         used += static_cast<int>(list.size());
         continue;

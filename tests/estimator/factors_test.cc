@@ -421,7 +421,9 @@ TEST(Factors, TdcpClockFreeIsTheCorrelatedDoubleDifference) {
     EXPECT_NEAR(sum_sq, mahalanobis, 1e-9 * mahalanobis + 1e-9) << n << " satellites";
     // ignoring the correlation (the diagonal form) gives another figure
     const double diagonal = d.dot(C.diagonal().cwiseInverse().cwiseProduct(d));
-    if (n > 2) EXPECT_GT(std::fabs(diagonal - mahalanobis), 1e-3 * mahalanobis);
+    if (n > 2) {
+      EXPECT_GT(std::fabs(diagonal - mahalanobis), 1e-3 * mahalanobis);
+    }
   }
 }
 

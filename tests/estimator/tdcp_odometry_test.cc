@@ -217,8 +217,12 @@ TEST(TdcpOdometry, VoCarriesTheEstimateThroughAFullDropout) {
                 "VO factors %ld, landmark factors %ld, gaps %ld\n",
                 m, added[m], err(traj, 67), err(traj, 84), err(traj, traj.epochs.size() - 1), stats.vo_factors,
                 stats.vo_landmark_factors, stats.vo_gaps);
-    if (std::string(m) == "tdcp+vo") EXPECT_GT(stats.vo_factors, 200);
-    if (std::string(m) == "tdcp+vo_tight") EXPECT_GT(stats.vo_landmark_factors, 2000);
+    if (std::string(m) == "tdcp+vo") {
+      EXPECT_GT(stats.vo_factors, 200);
+    }
+    if (std::string(m) == "tdcp+vo_tight") {
+      EXPECT_GT(stats.vo_landmark_factors, 2000);
+    }
   }
   // the paper: GPS-only suffers in the dropout, TDCP+VO is barely affected. Measured when
   // written: TDCP alone 3.21 m, loose 0.25 m (15 m at the VO's 2 % scale error is 0.3 m),
