@@ -125,7 +125,14 @@ EpochData Prepare(const EpochMeasurements& m, const gnss::NavData& nav, const Sp
 
 // A satellite of an epoch at its transmit time, from ephemeris eph, in the ECEF frame of
 // reception, and its clock: the epoch's own state when it came from the same ephemeris.
-Vector3d SatAtReception(const gnss::KeplerEphemeris& eph, const PhaseSat& p, const Vector3d& r_rx, double* clock_s) {
+// Without light_time: at the receiver's time tag t_rx, in the ECEF frame of that instant.
+Vector3d SatAtReception(const gnss::KeplerEphemeris& eph, const PhaseSat& p, const gnss::GpsTime& t_rx,
+                        const Vector3d& r_rx, bool light_time, double* clock_s) {
+  if (!light_time) {
+    const gnss::SatState s = gnss::EvaluateEphemeris(eph, t_rx);
+    *clock_s = s.clock_s;
+    return s.r_ecef_m;
+  }
   const gnss::SatState s = p.eph == &eph ? p.at_tx : gnss::EvaluateEphemeris(eph, p.t_tx);
   *clock_s = s.clock_s;
   return gnss::AtReception(s, r_rx).r_ecef_m;
@@ -669,13 +676,14 @@ class Filter {
       Cand c;
       c.sat = pb.sat;
       double clk_a, clk_b;
-      c.s_a = SatAtReception(*eph, *pa, ra, &clk_a);
-      c.s_b = SatAtReception(*eph, pb, rb, &clk_b);
+      c.s_a = SatAtReception(*eph, *pa, a.t_rx, ra, opt_.light_time, &clk_a);
+      c.s_b = SatAtReception(*eph, pb, b.t_rx, rb, opt_.light_time, &clk_b);
       const gnss::AzEl azel_a = gnss::AzimuthElevation(ra, c.s_a);
       const gnss::AzEl azel_b = gnss::AzimuthElevation(rb, c.s_b);
       c.el = azel_b.el_rad;
       if (azel_a.el_rad < mask || azel_b.el_rad < mask) continue;
-      c.sd_m = pb.lambda_m * (pb.phase_cyc - pa->phase_cyc) + kSpeedOfLight_mps * (clk_b - clk_a);
+      c.sd_m = pb.lambda_m * (pb.phase_cyc - pa->phase_cyc);
+      if (opt_.satellite_clock_drift) c.sd_m += kSpeedOfLight_mps * (clk_b - clk_a);
       if (opt_.troposphere)
         c.sd_m -= gnss::SlantTroposphereDelay(azel_b.el_rad, geo_b.lat_rad, geo_b.h_m, doy) -
                   gnss::SlantTroposphereDelay(azel_a.el_rad, geo_b.lat_rad, geo_b.h_m, doy);

@@ -70,6 +70,13 @@ struct TdcpOptions {
   double prescreen_along_m = 3.0, prescreen_cross_m = 0.5;
   double anchor_time_constant_s = 120.0;  // averaging of the SPP offset that anchors the geometry
   bool troposphere = true;           // UNB3m + Niell
+  // Fidelity of the phase model. Off, each reproduces a simplification of the paper's released
+  // implementation (PAPER.md: utiasASRL/cpo), so that its cost can be measured against truth:
+  // the satellite clocks' change between the epochs on the phase difference (off: none), and
+  // the satellites at their transmit time rotated into the ECEF frame of reception (off: at the
+  // receiver's time tag, no light time and no Earth rotation).
+  bool satellite_clock_drift = true;
+  bool light_time = true;
   bool ionosphere = true;            // Klobuchar, jump-free day term (the paper omitted it)
   // nonholonomic sigmas: lateral, vertical (m/s), roll and pitch rates (rad/s)
   double nhc_sigma_y_mps = 0.1, nhc_sigma_z_mps = 0.1;

@@ -63,6 +63,8 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.Read("slip_threshold_cyc", &o.slip_threshold_cyc, 1e-3, 1000);
     s.Read("troposphere", &o.troposphere);
     s.Read("ionosphere", &o.ionosphere);
+    s.Read("satellite_clock_drift", &o.satellite_clock_drift);
+    s.Read("light_time", &o.light_time);
     s.Read("nhc_sigma_y_mps", &o.nhc_sigma_y_mps, 1e-6, 100);
     s.Read("nhc_sigma_z_mps", &o.nhc_sigma_z_mps, 1e-6, 100);
     s.Read("nhc_sigma_roll_radps", &o.nhc_sigma_roll_radps, 1e-6, 100);
@@ -189,7 +191,8 @@ nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
       {"tdcp",
        {{"window_s", t.window_s}, {"tdcp_sigma_m", t.tdcp_sigma_m}, {"robust", t.robust}, {"robust_k", t.robust_k},
         {"elevation_mask_deg", t.elevation_mask_deg}, {"slip_threshold_cyc", t.slip_threshold_cyc},
-        {"troposphere", t.troposphere}, {"ionosphere", t.ionosphere}, {"nhc_sigma_y_mps", t.nhc_sigma_y_mps},
+        {"troposphere", t.troposphere}, {"ionosphere", t.ionosphere},
+        {"satellite_clock_drift", t.satellite_clock_drift}, {"light_time", t.light_time}, {"nhc_sigma_y_mps", t.nhc_sigma_y_mps},
         {"nhc_sigma_z_mps", t.nhc_sigma_z_mps}, {"nhc_sigma_roll_radps", t.nhc_sigma_roll_radps},
         {"nhc_sigma_pitch_radps", t.nhc_sigma_pitch_radps},
         {"qc", {t.qc[0], t.qc[1], t.qc[2], t.qc[3], t.qc[4], t.qc[5]}}, {"max_iterations", t.max_iterations},

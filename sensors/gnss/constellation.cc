@@ -149,9 +149,13 @@ KeplerEphemeris MasterEphemeris(const TleElements& tle, Rng* rng) {
   e.cus_rad = rng->Uniform(-1e-5, 1e-5);
   e.cic_rad = rng->Uniform(-1.5e-7, 1.5e-7);
   e.cis_rad = rng->Uniform(-1.5e-7, 1.5e-7);
-  // clock: a bias of up to 0.5 ms, a drift of up to 5e-12, group delay on the 2^-31 s grid
+  // clock: a bias of up to 0.5 ms, a drift of up to 1.2e-11 s/s, group delay on the 2^-31 s
+  // grid. The drift's RMS, 6.9e-12, is that of the broadcast af1 of the 44 GPS satellites in
+  // the shared real navigation files (hksc1180.19n, 2019: 31; Nagoya base.nav, 2024: 13),
+  // 7.0e-12 s/s, with 80 % of them within 1e-11 (Galileo takes the same; its broadcast drifts
+  // in Nagoya's file are larger, RMS 3.5e-11 over 14, and are not modelled)
   e.af0_s = rng->Uniform(-5e-4, 5e-4);
-  e.af1_sps = rng->Uniform(-5e-12, 5e-12);
+  e.af1_sps = rng->Uniform(-1.2e-11, 1.2e-11);
   e.af2_sps2 = 0.0;
   e.tgd_s = std::round(rng->Uniform(-1.2e-8, 1.2e-8) / 4.656612873077393e-10) * 4.656612873077393e-10;
   if (e.sat.sys == System::kGalileo) {

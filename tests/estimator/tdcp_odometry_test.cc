@@ -14,6 +14,8 @@
 #include "sensors/common/rng.h"
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ephemeris.h"
+#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/wgs84.h"
 #include "tests/testing/synthetic_stereo.h"
 #include "tools/scenario.h"
 #include "tools/simulate.h"
@@ -476,6 +478,96 @@ TEST(TdcpOdometry, BatchSmootherIsAtLeastAsGoodAsTheFilter) {
   const Drift bat = Score(sim, b);
   std::printf("filter 50 m mean %.3f m, batch %.3f m\n", filt.mean_50m, bat.mean_50m);
   EXPECT_LT(bat.mean_50m, filt.mean_50m * 1.2 + 0.005);
+}
+
+// The published implementation's two phase-model simplifications (PAPER.md: the released
+// code takes no satellite clock change and no light time), each switched off alone on a
+// noise-free drive. A second derivation predicts what each costs: per epoch pair, the
+// least-squares displacement and clock change that fit the term the simplified model leaves
+// out (-c d(dts) for the clock; the range change with the light time and Earth rotation minus
+// the one at the reception time tag), with the unit lines of sight to the truth antenna,
+// summed over the drive (one clock per system, as the filter's clock-free groups). With the
+// correlated double differences, equal weights and no robust loss the filter's displacement
+// error must follow that sum: it does to 0.5 % (the test allows 5 %).
+TEST(TdcpOdometry, PublishedImplementationSimplificationsCostWhatTheGeometryPredicts) {
+  const auto sim = Simulate("gnss: {errors: {all_enabled: false}}\n");
+  const auto epochs = SelectL1(sim.gnss.obs, {});
+  TdcpOptions opt;
+  opt.troposphere = opt.ionosphere = false;  // the emulated sky has no atmosphere here
+  opt.spp.troposphere = opt.spp.ionosphere = false;
+  opt.dd_covariance = "full";
+  opt.robust = "none";
+  opt.cn0_ref_dbhz = 0;
+  opt.zupt_speed_mps = 0;
+  opt.prescreen_sigma = 0;
+  const double mask = gnss::DegToRad(opt.elevation_mask_deg);
+  // the predicted displacement errors, accumulated from the first epoch pair on
+  std::vector<Eigen::Vector3d> pred_clock(1, Eigen::Vector3d::Zero()), pred_light(1, Eigen::Vector3d::Zero());
+  for (size_t k = 1; k < epochs.size(); ++k) {
+    const EpochMeasurements& a = epochs[k - 1];
+    const EpochMeasurements& b = epochs[k];
+    const Eigen::Vector3d ra = TruthAntenna(sim, a.t_rx), rb = TruthAntenna(sim, b.t_rx);
+    // rows [-u^T, one clock change per system] (the filter's clock-free groups are per system)
+    std::vector<Eigen::Vector3d> u;
+    std::vector<int> sys;
+    std::vector<double> y_clock, y_light;
+    std::map<gnss::System, int> systems;
+    for (const auto& mb : b.sats) {
+      const auto it = std::find_if(a.sats.begin(), a.sats.end(), [&](const SatMeasurement& m) { return m.sat == mb.sat; });
+      if (it == a.sats.end() || !std::isfinite(mb.phase_cyc) || !std::isfinite(it->phase_cyc)) continue;
+      const gnss::KeplerEphemeris* eph = sim.nav.Find(mb.sat, a.t_rx);
+      ASSERT_NE(eph, nullptr);
+      const gnss::RangeSolution sa = gnss::SolveRange(*eph, ra, a.t_rx), sb = gnss::SolveRange(*eph, rb, b.t_rx);
+      if (gnss::AzimuthElevation(ra, sa.sat.r_ecef_m).el_rad < mask || gnss::AzimuthElevation(rb, sb.sat.r_ecef_m).el_rad < mask)
+        continue;
+      const double dr_reception = (gnss::EvaluateEphemeris(*eph, b.t_rx).r_ecef_m - rb).norm() -
+                                  (gnss::EvaluateEphemeris(*eph, a.t_rx).r_ecef_m - ra).norm();
+      systems.emplace(mb.sat.sys, static_cast<int>(systems.size()));
+      u.push_back(sb.u_rx_to_sat);
+      sys.push_back(systems.at(mb.sat.sys));
+      y_clock.push_back(-gnss::kSpeedOfLight_mps * (sb.sat.clock_s - sa.sat.clock_s));
+      y_light.push_back((sb.range_m - sa.range_m) - dr_reception);
+    }
+    ASSERT_GE(u.size(), 5u) << "epoch " << k;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(static_cast<int>(u.size()), 3 + static_cast<int>(systems.size()));
+    for (size_t i = 0; i < u.size(); ++i) {
+      H.row(static_cast<int>(i)).head<3>() = -u[i].transpose();
+      H(static_cast<int>(i), 3 + sys[i]) = 1.0;
+    }
+    const auto ls = (H.transpose() * H).ldlt();
+    const Eigen::Map<const Eigen::VectorXd> yc(y_clock.data(), static_cast<int>(y_clock.size()));
+    const Eigen::Map<const Eigen::VectorXd> yl(y_light.data(), static_cast<int>(y_light.size()));
+    pred_clock.push_back(pred_clock.back() + ls.solve(H.transpose() * yc).head<3>());
+    pred_light.push_back(pred_light.back() + ls.solve(H.transpose() * yl).head<3>());
+  }
+  // scored from the first epoch moving at 0.5 m/s (before it the filter holds the vehicle
+  // still) to the end
+  size_t i0 = 1;
+  while (i0 + 1 < epochs.size() &&
+         (TruthAntenna(sim, epochs[i0 + 1].t_rx) - TruthAntenna(sim, epochs[i0].t_rx)).norm() < 0.5)
+    ++i0;
+  const size_t i1 = epochs.size() - 1;
+  ASSERT_GT(i1, i0 + 200);
+  auto error = [&](const Trajectory& traj) {
+    return Eigen::Vector3d((traj.epochs[i1].r_antenna_ecef - traj.epochs[i0].r_antenna_ecef) -
+                           (TruthAntenna(sim, epochs[i1].t_rx) - TruthAntenna(sim, epochs[i0].t_rx)));
+  };
+  ASSERT_EQ(Estimate(sim, opt).epochs.size(), epochs.size());
+  const Eigen::Vector3d e_full = error(Estimate(sim, opt));
+  TdcpOptions no_clock = opt, no_light = opt;
+  no_clock.satellite_clock_drift = false;
+  no_light.light_time = false;
+  const Eigen::Vector3d e_clock = error(Estimate(sim, no_clock)), e_light = error(Estimate(sim, no_light));
+  const Eigen::Vector3d p_clock = pred_clock[i1] - pred_clock[i0], p_light = pred_light[i1] - pred_light[i0];
+  std::printf("over %.0f s: full model %.4f m; no satellite clock change %.3f m (predicted %.3f m); "
+              "no light time %.3f m (predicted %.3f m)\n",
+              epochs[i1].t_rx - epochs[i0].t_rx, e_full.norm(), e_clock.norm(), p_clock.norm(), e_light.norm(),
+              p_light.norm());
+  EXPECT_LT(e_full.norm(), 0.02);
+  EXPECT_GT(p_clock.norm(), 0.1);
+  EXPECT_GT(p_light.norm(), 0.1);
+  EXPECT_LT((e_clock - p_clock).norm(), 0.05 * p_clock.norm()) << e_clock.transpose() << " vs " << p_clock.transpose();
+  EXPECT_LT((e_light - p_light).norm(), 0.05 * p_light.norm()) << e_light.transpose() << " vs " << p_light.transpose();
 }
 
 TEST(TdcpOdometry, OptionsAreValidated) {

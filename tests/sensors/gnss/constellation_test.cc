@@ -1,11 +1,20 @@
 #include "sensors/gnss/constellation.h"
 
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "sensors/common/error.h"
 #include "sensors/gnss/constants.h"
+#include "sensors/gnss/rinex_nav.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
+#include "tests/testing/scratch.h"
 
 namespace gvo::gnss {
 namespace {
@@ -66,6 +75,40 @@ TEST(Constellation, ReexpressedSetsDescribeTheSameOrbitAndClock) {
   EXPECT_EQ(nav.ephemerides.size(), masters.size() * 5);
   EXPECT_TRUE(nav.gps_iono.valid);
   EXPECT_EQ(nav.leap_seconds, 18);
+}
+
+// The emulated satellite clocks drift as broadcast GPS clocks do: the RMS of af1 over the
+// shipped constellation's GPS masters against that of every GPS satellite in the shared real
+// navigation files (7.0e-12 s/s over 44 satellites: hksc1180.19n of 2019, Nagoya's base.nav
+// of 2024). An estimator that leaves the clock change out of the phase difference then meets
+// the error it would meet in the field (tdcp.satellite_clock_drift).
+TEST(Constellation, SatelliteClockDriftsHaveTheRmsOfRealBroadcastOnes) {
+  double sum = 0.0;
+  int n = 0;
+  for (const auto& m : testing::DefaultMasters()) {
+    EXPECT_LE(std::fabs(m.af1_sps), 1.2e-11) << m.sat.ToString();
+    if (m.sat.sys != System::kGps) continue;
+    sum += m.af1_sps * m.af1_sps;
+    ++n;
+  }
+  ASSERT_GE(n, 24);
+  const double rms_sim = std::sqrt(sum / n);
+  const std::string root = testing::RealDataDir();
+  const std::vector<std::string> files = {root + "/urbannav_hk_20190428_tst_m8t_vehicle/hksc1180.19n",
+                                          root + "/matrtklib_nagoya_20240624_mosaicx5_static/base.nav"};
+  for (const auto& f : files)
+    if (!std::filesystem::exists(f)) GTEST_SKIP() << "real navigation file not found: " << f << " (set GVO_REAL_DATA)";
+  std::map<std::string, double> last_af1;  // one value per satellite and file: its last set
+  for (const auto& f : files)
+    for (const auto& e : ReadRinexNav(f).ephemerides)
+      if (e.sat.sys == System::kGps) last_af1[f + e.sat.ToString()] = e.af1_sps;
+  ASSERT_GE(last_af1.size(), 40u);
+  double sum_real = 0.0;
+  for (const auto& [key, af1] : last_af1) sum_real += af1 * af1;
+  const double rms_real = std::sqrt(sum_real / static_cast<double>(last_af1.size()));
+  std::printf("af1 RMS: emulated %.2e s/s over %d satellites, real %.2e s/s over %zu\n", rms_sim, n, rms_real,
+              last_af1.size());
+  EXPECT_NEAR(rms_sim / rms_real, 1.0, 0.25);
 }
 
 TEST(Constellation, SkyOverTorontoHasARealisticSatelliteCount) {
