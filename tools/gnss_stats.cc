@@ -147,6 +147,10 @@ bool GnssStatsOptions::IsValid(std::string* why) const {
     *why = "dd_threshold_m: expected a positive distance below 100 m";
     return false;
   }
+  if (dd_slow_window < 2 || dd_slow_window > 86400) {
+    *why = "dd_slow_window: expected 2 to 86400 epoch pairs";
+    return false;
+  }
   if (elevation_bins_deg.size() < 2) {
     *why = "elevation_bins_deg: expected at least two edges";
     return false;
@@ -484,6 +488,8 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   // 7: 1 s double differences
   st.dd_mode = with_truth ? "truth" : "post-fit";
   size_t dd_total = 0;
+  // (reference, satellite) -> (epoch pair index, DD) in order, for the slow error
+  std::map<std::pair<gnss::SatId, gnss::SatId>, std::vector<std::pair<size_t, double>>> by_pair;
   for (size_t k = 1; k < epochs.size(); ++k) {
     const EpochContext& A = ctx[k - 1];
     const EpochContext& B = ctx[k];
@@ -530,7 +536,10 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     std::vector<double> dd(n);
     if (with_truth) {
       const double ref = single(pairs[0], B.r, nullptr);
-      for (size_t i = 0; i < n; ++i) dd[i] = single(pairs[i + 1], B.r, nullptr) - ref;
+      for (size_t i = 0; i < n; ++i) {
+        dd[i] = single(pairs[i + 1], B.r, nullptr) - ref;
+        by_pair[{pairs[0].a->m->sat, pairs[i + 1].a->m->sat}].push_back({k, dd[i]});
+      }
     } else {
       if (n < 4) continue;
       // fit the displacement a -> b to the DDs (Gauss-Newton, converges in 2-3 steps)
@@ -572,6 +581,22 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   for (double x : st.dd_values_m)
     if (std::fabs(x) > o.dd_threshold_m) ++over;
   st.dd_share_over_threshold = st.dd_values_m.empty() ? kNaN : double(over) / double(st.dd_values_m.size());
+  // slow error: means over windows of consecutive epoch pairs under one reference
+  const size_t w = static_cast<size_t>(o.dd_slow_window);
+  for (const auto& [key, v] : by_pair) {
+    size_t start = 0;
+    for (size_t i = 1; i <= v.size(); ++i) {
+      const bool broken = i == v.size() || v[i].first != v[i - 1].first + 1;
+      if (!broken && i - start < w) continue;
+      if (i - start == w) {
+        double sum = 0.0;
+        for (size_t j = start; j < i; ++j) sum += v[j].second;
+        st.dd_slow_m.push_back(sum / static_cast<double>(w));
+      }
+      start = i;
+    }
+  }
+  st.dd_slow = Summarise(st.dd_slow_m);
   return st;
 }
 
@@ -822,6 +847,7 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                   {"gap_factor", o.gap_factor},
                   {"cmc_min_arc_epochs", o.cmc_min_arc_epochs},
                   {"dd_threshold_m", o.dd_threshold_m},
+                  {"dd_slow_window", o.dd_slow_window},
                   {"troposphere", o.troposphere},
                   {"elevation_bins_deg", o.elevation_bins_deg}};
   j["epochs"] = s.epochs;
@@ -871,7 +897,9 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                {"epoch_pairs", st.dd_pairs},
                {"dd_per_epoch_pair", Num(st.dd_per_pair)},
                {"residual_m", DistJson(st.dd_m)},
-               {"share_over_threshold", Num(st.dd_share_over_threshold)}};
+               {"share_over_threshold", Num(st.dd_share_over_threshold)},
+               {"slow_window_epochs", s.options.dd_slow_window},
+               {"slow_mean_m", DistJson(st.dd_slow)}};
     j["systems"][SysKey(st.system)] = y;
   }
   j["notes"] = s.notes;
@@ -945,6 +973,13 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
        << st.dd_pairs << " | " << st.dd_m.count << " | " << Mm(st.dd_m.rms) << " | " << Mm(st.dd_m.median_abs)
        << " | " << Mm(Percentile(a, 90.0)) << " (abs) | " << Pct(st.dd_share_over_threshold) << " |\n";
   }
+  md << "\nSlow error (truth only): the mean of " << s.options.dd_slow_window
+     << " consecutive 1 s DDs of one satellite against one reference, the rate of what accumulates into a "
+        "drift (phase noise nearly cancels from it).\n\n";
+  md << "| system | windows | RMS | median abs |\n|---|---|---|---|\n";
+  for (const auto& st : s.systems)
+    md << "| " << SystemName(st.system) << " | " << st.dd_slow.count << " | " << Fmt("%.2f", 1e3 * st.dd_slow.rms)
+       << " mm | " << Fmt("%.2f", 1e3 * st.dd_slow.median_abs) << " mm |\n";
 
   if (!plots.empty()) {
     md << "\n## Histograms\n\n";

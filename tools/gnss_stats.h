@@ -58,6 +58,12 @@
 //    DDs; "post-fit": the residuals are smaller than against a truth).
 //    RMS, median |DD|, share of |DD| > dd_threshold_m, DDs per epoch pair
 //    (mean over pairs with at least one DD).
+//  - slow DD error (truth mode only): the mean of dd_slow_window consecutive
+//    1 s DDs of one satellite against one reference (non-overlapping windows
+//    of uninterrupted runs), i.e. the rate of the error that accumulates into
+//    a drift (phase noise telescopes and nearly vanishes from it: sigma sqrt 2
+//    / window). RMS over the windows, and their count. Needs long arcs under
+//    one reference: a static or open-sky log.
 //
 // Pitfalls:
 // - the epochs must be in increasing time (InputError otherwise).
@@ -126,6 +132,8 @@ struct GnssStatsOptions {
   int cmc_min_arc_epochs = 10;
   // The "share > 5 cm" threshold of the DD residuals (metres).
   double dd_threshold_m = 0.05;
+  // The window of the slow DD error (epoch pairs).
+  int dd_slow_window = 60;
   // Model the troposphere change (UNB3m + Niell) in the DD.
   bool troposphere = true;
   // Edges of the elevation bins of the tables (degrees, increasing, 0 to 90).
@@ -193,6 +201,8 @@ struct SystemStats {
   std::vector<double> dd_values_m;
   Distribution dd_m;
   double dd_share_over_threshold = 0;
+  std::vector<double> dd_slow_m;   // window means (truth mode)
+  Distribution dd_slow;
 };
 
 struct GnssStats {

@@ -173,6 +173,43 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   EXPECT_EQ(st.by_elevation.at(0).sat_epochs, 20u);
 }
 
+// The slow DD error is the mean over windows of consecutive DDs: a phase ramp of 2 mm/s on
+// C alone makes every window of C against its reference 2 mm/s and every window of B 0. With
+// windows of 4 epoch pairs: (A, C) over pairs 6-9 (pair 5 has B as the reference: A slips) and
+// 11-14 and 15-18 (the pair across the gap is not one, 19 is left over); (A, B) over 1-4 and
+// 6-9 (B's missing phases break it after the gap).
+TEST(GnssStatsSynthetic, SlowDoubleDifferenceErrorIsTheWindowMeanRate) {
+  Synthetic s = MakeSynthetic();
+  const double rate_mps = 0.002;
+  const gnss::SatId c = [&] {
+    for (const auto& so : s.obs.epochs.at(2).sats) {
+      bool at_0 = false;
+      for (const auto& o : s.obs.epochs.at(0).sats) at_0 |= o.sat == so.sat;
+      if (!at_0) return so.sat;
+    }
+    return gnss::SatId{};
+  }();
+  ASSERT_NE(c.prn, 0);
+  const gnss::GpsTime t0 = s.obs.epochs.front().t;
+  for (auto& e : s.obs.epochs)
+    for (auto& so : e.sats)
+      if (so.sat == c) so.signals.at(0).phase_cyc += rate_mps * (e.t - t0) / kLambdaL1_m;
+  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
+  const TruthSource truth = TruthSource::Static(s.r, "test point");
+  GnssStatsOptions o = ExactOptions();
+  o.dd_slow_window = 4;
+  const GnssStats g = ComputeGnssStats(epochs, s.nav, &truth, o);
+  const SystemStats& st = g.systems.at(0);
+  ASSERT_EQ(st.dd_slow.count, 5u);
+  EXPECT_NEAR(st.dd_slow.max, rate_mps, 1e-7);
+  EXPECT_NEAR(st.dd_slow.min, 0.0, 1e-7);
+  EXPECT_NEAR(st.dd_slow.rms, rate_mps * std::sqrt(3.0 / 5.0), 1e-7);
+  // and the 1 s DDs of C carry the ramp too, B's do not
+  EXPECT_NEAR(st.dd_m.max, rate_mps, 1e-6);
+  o.dd_slow_window = 1;
+  EXPECT_THROW(ComputeGnssStats(epochs, s.nav, &truth, o), InputError);
+}
+
 TEST(GnssStatsSynthetic, WithoutTruthTheDisplacementFitNeedsFourDds) {
   const Synthetic s = MakeSynthetic();
   const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
@@ -256,6 +293,12 @@ TEST_F(GnssStatsRealTest, NagoyaStaticRoverFirstTwoMinutes) {
   EXPECT_LT(st.dd_m.rms, 0.005);
   EXPECT_GE(st.dd_per_pair, 6.0);
   EXPECT_EQ(st.dd_pairs, 119u);
+  // the slow error: one 60 s window per satellite (the reference stays the same)
+  std::printf("Nagoya rover, 120 epochs: slow DD error %.2f mm/s RMS over %zu windows\n", 1e3 * st.dd_slow.rms,
+              st.dd_slow.count);
+  EXPECT_GE(st.dd_slow.count, 6u);
+  EXPECT_GT(st.dd_slow.rms, 3e-4);  // far above the phase noise's sigma sqrt 2 / 60 = 0.06 mm/s
+  EXPECT_LT(st.dd_slow.rms, 5e-3);
   // without the truth: SPP positions, the displacement fitted to the DDs (post-fit, so smaller)
   const GnssStats nt = ComputeGnssStats(epochs, nav, nullptr, GnssStatsOptions{}, &raw);
   const SystemStats& n = nt.systems.at(0);
