@@ -175,6 +175,21 @@ bool NonholonomicFactor::Evaluate(const double* const* b, double* residual, doub
 
 // ---------------------------------------------------------------- zero velocity
 
+LevelGroundFactor::LevelGroundFactor(double sigma_rad) : inv_(1.0 / sigma_rad) {}
+
+bool LevelGroundFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
+  const Vector3d u = PoseFromBlock(b[0]).topLeftCorner<3, 3>().col(2);
+  residual[0] = inv_ * u.x();
+  residual[1] = inv_ * u.y();
+  if (jac && jac[0]) {
+    // T <- Exp(d) T turns u into Exp(phi) u: du = phi x u = -u^ phi
+    Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> J(jac[0]);
+    J.setZero();
+    J.rightCols<3>() = -inv_ * Hat(u).topRows<2>();
+  }
+  return true;
+}
+
 ZeroVelocityFactor::ZeroVelocityFactor(double sl, double sa) : inv_lin_(1.0 / sl), inv_ang_(1.0 / sa) {}
 
 bool ZeroVelocityFactor::Evaluate(const double* const* b, double* residual, double** jac) const {

@@ -116,6 +116,22 @@ class NonholonomicFactor : public Factor {
   double inv_[4];
 };
 
+// Level-ground prior of a ground vehicle (beyond the paper): the up axis of g seen in v,
+// u = C_vg e_z, has small forward and lateral components, the sines of the ground's grade
+// and cross-slope under the vehicle: e = [u_x, u_y] / sigma. It holds pitch and roll where
+// the phases and the Doppler leave the vertical weak (a street canyon's high satellites).
+// Block: T.
+class LevelGroundFactor : public Factor {
+ public:
+  explicit LevelGroundFactor(double sigma_rad);
+  int ResidualSize() const override { return 2; }
+  std::vector<bool> BlockIsPose() const override { return {true}; }
+  bool Evaluate(const double* const* blocks, double* residual, double** jacobians) const override;
+
+ private:
+  double inv_;
+};
+
 // Zero velocity while the vehicle stands still (a "ZUPT"): the whole body
 // velocity is pulled to zero. Block: w.
 class ZeroVelocityFactor : public Factor {

@@ -306,6 +306,33 @@ TEST(Factors, DopplerVelocityJacobiansAndValue) {
   EXPECT_LT(Eigen::Map<Eigen::Vector3d>(r).norm(), 1e-12);
 }
 
+// The level-ground prior against the ZYX Euler angles: for C_gv = Rz(yaw) Ry(pitch) Rx(roll),
+// the up axis of g seen in v is C_gv's third row, (-sin pitch, cos pitch sin roll, cos pitch
+// cos roll) (e.g. Diebel, "Representing attitude: Euler angles, unit quaternions, and rotation
+// vectors", 2006, eq. 67), a derivation independent of the factor's.
+TEST(Factors, LevelGroundIsTheGradeAndCrossSlope) {
+  const double sigma = 0.1;
+  const LevelGroundFactor f(sigma);
+  Rng rng(12);
+  for (int i = 0; i < 5; ++i) {
+    const double yaw = rng.Uniform(-3, 3), pitch = rng.Uniform(-0.4, 0.4), roll = rng.Uniform(-0.3, 0.3);
+    const Eigen::Matrix3d C_gv = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix();
+    Eigen::Matrix4d T_gv = Eigen::Matrix4d::Identity();
+    T_gv.topLeftCorner<3, 3>() = C_gv;
+    T_gv.topRightCorner<3, 1>() = Eigen::Vector3d(rng.Uniform(-50, 50), rng.Uniform(-50, 50), rng.Uniform(-5, 5));
+    const auto block = Block(Se3Inverse(T_gv));
+    double r[2];
+    const double* b[] = {block.data()};
+    ASSERT_TRUE(f.Evaluate(b, r, nullptr));
+    EXPECT_NEAR(r[0], -std::sin(pitch) / sigma, 1e-12);
+    EXPECT_NEAR(r[1], std::cos(pitch) * std::sin(roll) / sigma, 1e-12);
+    CheckFactor(f, {block}, 1e-7, 1e-7);
+  }
+}
+
 TEST(Factors, ZeroMotionJacobians) {
   Rng rng(9);
   const ZeroMotionFactor f(0.001, 0.001);

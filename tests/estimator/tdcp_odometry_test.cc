@@ -582,6 +582,10 @@ TEST(TdcpOdometry, OptionsAreValidated) {
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("tdcp.dd_covariance"), std::string::npos);
   o = TdcpOptions();
+  o.level_sigma_rad = -0.1;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("tdcp.level_sigma_rad"), std::string::npos);
+  o = TdcpOptions();
   o.window_s = 0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_THROW(RunTdcpOdometry({}, gnss::NavData{}, Eigen::Vector3d::Zero(), o, nullptr), InputError);

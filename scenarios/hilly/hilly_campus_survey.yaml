@@ -1,0 +1,27 @@
+# The campus UGV drive of scenarios/field/campus_survey.yaml on hilly ground: the terrain's
+# smooth hills are 1 m high instead of 0.25 m (grades up to 10.5 % instead of 2.6 %), which the
+# MuJoCo vehicle drives over. The level-ground prior (tdcp.level_sigma_rad) is checked here:
+# it helps on the level drives of scenarios/field and must not be judged on them alone
+# (docs/field.md, "A level-ground prior").
+name: hilly-campus-survey
+seed: 1
+world:
+  origin: {lat_deg: 43.782, lon_deg: -79.466, h_m: 150.0}
+  # smooth hills of 1 m over 60 m: grades up to 2 pi 1 / 60 = 10.5 %
+  terrain: {amplitude_m: 1.0, wavelength_m: 60}
+vehicle:
+  lever_arm_m: [0.60, 0.0, 0.52]
+path:
+  type: waypoints
+  waypoints: [[0, 0], [60, 0], [60, 40], [10, 40], [10, 10], [45, 10], [45, 33]]
+  speed_mps: 1.0
+  turn_radius_m: 3.0
+  start_wait_s: 5
+gnss:
+  receiver_profile: survey
+  start: "2020-12-01 14:00:00"
+  interval_s: 1.0
+  constellations: [gps, galileo]
+  elevation_mask_deg: 10
+truth:
+  rate_hz: 4
