@@ -1024,7 +1024,8 @@ const char* const kGnssStatsUsage =
     "                   line 'lat lon h', or the static point itself as \"lat lon h\" (degrees, metres)\n"
     "  --system S       G (default), E, C or all (each scored on its own)\n"
     "  --mask DEG       elevation mask in degrees, 0 to 80 (default 15)\n"
-    "  --lever-arm XYZ  the antenna in the vehicle frame (m), for a DATASET truth only (default: meta.yaml)\n"
+    "  --lever-arm XYZ  the antenna in the vehicle frame (m): for a DATASET truth (default: meta.yaml), or\n"
+    "                   from an UrbanNav truth's point in a level frame along its track (default: 0)\n"
     "  --out DIR        output folder (required)\n"
     "  --quiet          print nothing on success\n";
 
@@ -1128,7 +1129,7 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
     gnss::Geodetic g;
     if (!fs::exists(truth_arg, ec) && ParseStaticLiteral(truth_arg, &g)) {
       if (in.lever_arm_given)
-        throw InputError("--lever-arm: applies to a DATASET truth only (the vehicle attitude is needed); the truth '" +
+        throw InputError("--lever-arm: applies to a DATASET or a track truth (the vehicle attitude is needed); the truth '" +
                          truth_arg + "' is a static point");
       truth = std::make_unique<TruthSource>(TruthSource::Static(gnss::GeodeticToEcef(g), "static point " + truth_arg));
     } else {
@@ -1137,9 +1138,14 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
                          "': no such file or folder, and not a static point \"lat_deg lon_deg h_m\" (latitude in "
                          "[-90, 90], longitude in [-180, 360], height in metres)");
       Truth t = LoadTruth(truth_arg);
-      if (in.lever_arm_given) {
+      if (in.lever_arm_given && t.format == TruthFormat::kUrbanNav) {
+        // a reference point's track: the antenna in a level frame along the track
+        t.antenna = AntennaAlongTrack(t.antenna, in.lever_arm);
+        t.r_rv_inv = in.lever_arm;
+        t.note = "antenna at the given lever arm from the truth point, in a level frame along the track";
+      } else if (in.lever_arm_given) {
         if (t.format != TruthFormat::kDataset)
-          throw InputError("--lever-arm: applies to a DATASET truth only (the vehicle attitude is needed); '" +
+          throw InputError("--lever-arm: applies to a DATASET or a track truth (the vehicle attitude is needed); '" +
                            truth_arg + "' is " + TruthFormatName(t.format));
         const std::string csv = fs::is_directory(truth_arg, ec) ? truth_arg + "/truth.csv" : truth_arg;
         t.antenna.clear();
@@ -1154,7 +1160,7 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
       truth = std::make_unique<TruthSource>(TruthSource::FromTruth(t, kTruthMaxGapS));
     }
   } else if (in.lever_arm_given) {
-    throw InputError("--lever-arm: applies to a DATASET truth only; no --truth given");
+    throw InputError("--lever-arm: applies to a DATASET or a track truth; no --truth given");
   }
 
   const gnss::ObsData obs = gnss::ReadRinexObs(obs_path);

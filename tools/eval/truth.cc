@@ -1,9 +1,11 @@
 #include "tools/eval/truth.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/gnss/wgs84.h"
 #include "tools/csv.h"
 #include "tools/dataset.h"
 #include "tools/yaml_util.h"
@@ -162,6 +164,39 @@ Truth LoadTruth(const std::string& path) {
     throw InputError(Where(path, static_cast<int>(i) + 1, std::string("unrecognised ground truth; ") + kTruthForms));
   }
   throw InputError(path + ": empty file; " + kTruthForms);
+}
+
+std::vector<TimedPoint> AntennaAlongTrack(const std::vector<TimedPoint>& reference, const Eigen::Vector3d& r_rv_inv,
+                                          double min_speed_mps) {
+  const size_t n = reference.size();
+  std::vector<double> heading(n, std::nan(""));
+  std::vector<Eigen::Matrix3d> C_ge(n);
+  for (size_t i = 0; i < n; ++i) {
+    C_ge[i] = gnss::RotationEnuFromEcef(gnss::EcefToGeodetic(reference[i].r));
+    if (n < 2) continue;
+    const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
+    const double dt = reference[b].t_s - reference[a].t_s;
+    if (!(dt > 0.0)) continue;
+    const Eigen::Vector3d d = C_ge[i] * (reference[b].r - reference[a].r);
+    if (d.head<2>().norm() / dt >= min_speed_mps) heading[i] = std::atan2(d.y(), d.x());
+  }
+  // hold the last heading through slow stretches, and the first one before it
+  double held = std::nan("");
+  for (size_t i = 0; i < n; ++i)
+    if (std::isfinite(heading[i])) {
+      held = heading[i];
+      break;
+    }
+  if (!std::isfinite(held)) held = 0.0;
+  std::vector<TimedPoint> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (std::isfinite(heading[i])) held = heading[i];
+    const double c = std::cos(held), s = std::sin(held);
+    const Eigen::Vector3d arm_enu(c * r_rv_inv.x() - s * r_rv_inv.y(), s * r_rv_inv.x() + c * r_rv_inv.y(), r_rv_inv.z());
+    out[i].t_s = reference[i].t_s;
+    out[i].r = reference[i].r + C_ge[i].transpose() * arm_enu;
+  }
+  return out;
 }
 
 }  // namespace gvo::tools

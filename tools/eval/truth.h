@@ -48,4 +48,12 @@ gnss::Geodetic ReadStaticPointTruth(const std::string& path);
 // DATASET/meta.yaml lever_arms.r_rv_inv_m.
 Eigen::Vector3d ReadLeverArm(const std::string& meta_yaml_path);
 
+// The antenna of a truth that gives only a reference point's track (UrbanNav): a vehicle frame
+// level with the local ENU (pitch and roll zero), x along the horizontal track (the central
+// difference of the neighbouring samples), y left, z up, and the antenna at r_rv_inv in it.
+// While the track moves slower than min_speed_mps the last heading is held (before the first
+// motion: the first heading). A track that never moves keeps x east.
+std::vector<TimedPoint> AntennaAlongTrack(const std::vector<TimedPoint>& reference, const Eigen::Vector3d& r_rv_inv,
+                                          double min_speed_mps = 0.5);
+
 }  // namespace gvo::tools

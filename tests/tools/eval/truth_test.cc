@@ -1,5 +1,6 @@
 #include "tools/eval/truth.h"
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -18,6 +19,41 @@ using gvo::testing::RealDataDir;
 // The real ground truths load. The readers' errors on synthetic files are
 // tested with the evaluation fixture in tests/tools/evaluate_test.cc
 // (MalformedTruthFilesNameFileAndLine).
+
+// A reference point driving a circle of 40 m anticlockwise at 1 Hz, after 3 s at rest: with
+// the antenna 1 m ahead, 0.5 m to the left (towards the centre) and 1.5 m up, plane geometry
+// puts it sqrt((40 - 0.5)^2 + 1^2) from the centre and 1.5 m up. The central difference of a
+// circle's neighbours is its tangent, so the figure is exact up to the ENU frames' curvature.
+TEST(AntennaAlongTrack, ACircleWithALeverArm) {
+  const gnss::Geodetic origin{gnss::DegToRad(22.3), gnss::DegToRad(114.18), 10.0};
+  const gnss::LocalFrame frame(origin);
+  const double radius = 40.0, speed = 5.0;
+  std::vector<TimedPoint> track;
+  auto on_circle = [&](double theta) { return Eigen::Vector3d(radius * std::cos(theta), radius * std::sin(theta), 0.0); };
+  for (int k = 0; k < 3; ++k) track.push_back({1e9 + k, frame.EcefFromEnu(on_circle(0.0))});
+  for (int k = 1; k <= 40; ++k) track.push_back({1e9 + 2 + k, frame.EcefFromEnu(on_circle(speed * k / radius))});
+  const Eigen::Vector3d arm(1.0, 0.5, 1.5);
+  const std::vector<TimedPoint> antenna = AntennaAlongTrack(track, arm);
+  ASSERT_EQ(antenna.size(), track.size());
+  const double expected = std::hypot(radius - 0.5, 1.0);
+  for (size_t i = 3; i + 1 < antenna.size(); ++i) {
+    const Eigen::Vector3d a = frame.EnuFromEcef(antenna[i].r);
+    EXPECT_NEAR(a.head<2>().norm(), expected, 1e-4) << i;
+    EXPECT_NEAR(a.z(), 1.5, 1e-4) << i;
+    // ahead of the reference point along the anticlockwise tangent
+    const Eigen::Vector3d p = frame.EnuFromEcef(track[i].r);
+    const Eigen::Vector3d tangent(-p.y(), p.x(), 0.0);
+    EXPECT_NEAR((a - p).dot(tangent.normalized()), 1.0, 1e-4) << i;
+  }
+  // at rest before the first motion: the first moving sample's heading (the tangent at
+  // (40, 0) is north, so the antenna is 1 m north and 0.5 m west of the point)
+  const Eigen::Vector3d a0 = frame.EnuFromEcef(antenna[0].r) - frame.EnuFromEcef(track[0].r);
+  EXPECT_GT(a0.y(), 0.9);
+  EXPECT_LT(a0.x(), -0.3);
+  // a lever arm of zero leaves the track as it is
+  const std::vector<TimedPoint> same = AntennaAlongTrack(track, Eigen::Vector3d::Zero());
+  for (size_t i = 0; i < track.size(); ++i) EXPECT_LT((same[i].r - track[i].r).norm(), 1e-9);
+}
 
 TEST(EvaluateRealData, UrbanNavGroundTruthLoads) {
   const std::string path = RealDataDir() + "/urbannav_hk_20190428_tst_m8t_vehicle/groundTruth_TST.csv";
