@@ -16,6 +16,7 @@
 #include "tools/csv.h"
 #include "tools/dataset.h"
 #include "tools/estimate_vo.h"
+#include "tools/eval/truth.h"
 #include "tools/yaml_util.h"
 
 namespace gvo::tools {
@@ -366,14 +367,7 @@ int RunEstimateCommand(const std::vector<std::string>& args) {
   } else if (obs.empty() || nav.empty()) {
     throw InputError("gvo estimate: --obs and --nav go together");
   }
-  if (!arm_text.empty()) {
-    double x, y, z;
-    char tail;
-    if (std::sscanf(arm_text.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || std::fabs(x) > 10 ||
-        std::fabs(y) > 10 || std::fabs(z) > 10)
-      throw InputError("--lever-arm: expected X,Y,Z in metres within +-10, got '" + arm_text + "'");
-    arm = Eigen::Vector3d(x, y, z);
-  }
+  if (!arm_text.empty()) arm = ParseLeverArmArg(arm_text);
   const EstimatorParams params = params_path.empty() ? EstimatorParams{} : LoadEstimatorParams(params_path);
   EstimateTiming timing;
   est::TdcpStats stats;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "sensors/common/error.h"
@@ -205,7 +206,8 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
 
 const char* const kEvaluateUsage =
     "usage: gvo evaluate --estimate DIR [--estimate DIR ...] --truth (DATASET|FILE) --out DIR\n"
-    "                    [--segments 25,50] [--spacing 25] [--offset 0] [--align] [--max-gap 1.5] [--quiet]\n"
+    "                    [--segments 25,50] [--spacing 25] [--offset 0] [--align] [--max-gap 1.5]\n"
+    "                    [--lever-arm X,Y,Z] [--quiet]\n"
     "\n"
     "Scores the antenna positions of each estimate folder (antenna_ecef.csv and solution.json\n"
     "written by 'gvo estimate') against a ground truth, in the ENU frame at the first truth\n"
@@ -223,6 +225,8 @@ const char* const kEvaluateUsage =
     "                   vo_align_m of truth before a segment to score it)\n"
     "  --align          SE(3) Umeyama alignment of each estimate onto the truth first\n"
     "  --max-gap S      do not interpolate across estimate gaps longer than S seconds (default 1.5)\n"
+    "  --lever-arm XYZ  an UrbanNav truth only: the antenna at this offset from the truth point, in a\n"
+    "                   level frame along the track (x forward, y left, z up; m). Default: the point\n"
     "  --quiet          print nothing on success\n";
 
 namespace {
@@ -240,6 +244,7 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   std::string truth_path, out;
   EvaluateOptions opt;
   bool quiet = false;
+  std::optional<Eigen::Vector3d> lever_arm;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&]() -> std::string {
@@ -266,6 +271,8 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
       opt.segment_offset_m = ParseNumberArg(a, value());
     } else if (a == "--max-gap") {
       opt.max_gap_s = ParseNumberArg(a, value());
+    } else if (a == "--lever-arm") {
+      lever_arm = ParseLeverArmArg(value());
     } else if (a == "--align") {
       opt.align = true;
     } else if (a == "--quiet") {
@@ -280,7 +287,15 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   std::string why;
   if (!opt.IsValid(&why)) throw InputError("gvo evaluate: " + why);
 
-  const Truth truth = LoadTruth(truth_path);
+  Truth truth = LoadTruth(truth_path);
+  if (lever_arm) {
+    if (truth.format != TruthFormat::kUrbanNav)
+      throw InputError("--lever-arm: applies to an UrbanNav truth only (a DATASET has its own in meta.yaml); '" +
+                       truth_path + "' is " + TruthFormatName(truth.format));
+    truth.antenna = AntennaAlongTrack(truth.antenna, *lever_arm);
+    truth.r_rv_inv = *lever_arm;
+    truth.note = "antenna at the given lever arm from the truth point, in a level frame along the track";
+  }
   std::vector<EstimateFolder> estimates;
   for (const auto& d : estimate_dirs) estimates.push_back(ReadEstimateFolder(d));
   const Evaluation ev = Evaluate(truth, estimates, opt);

@@ -1113,12 +1113,7 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
   in.nav = nav_arg;
   in.truth = truth_arg;
   if (!arm_text.empty()) {
-    double x, y, z;
-    char tail;
-    if (std::sscanf(arm_text.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !(std::fabs(x) <= 10) ||
-        !(std::fabs(y) <= 10) || !(std::fabs(z) <= 10))
-      throw InputError("--lever-arm: expected X,Y,Z in metres within +-10, got '" + arm_text + "'");
-    in.lever_arm = Eigen::Vector3d(x, y, z);
+    in.lever_arm = ParseLeverArmArg(arm_text);
     in.lever_arm_given = true;
   }
 

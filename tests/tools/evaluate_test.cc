@@ -503,6 +503,16 @@ TEST_F(EvaluateTest, UrbanNavTruthWithAnOffsetClock) {
   EXPECT_NEAR(m.ape_h.max, 0.0, 2e-3);
   EXPECT_EQ(m.drift[0].m.count, 4u);   // 0, 25, 50, 75 m of 119 m
   EXPECT_LT(m.drift[0].m.max, 2e-3);
+  // --lever-arm: the antenna 2 m above the truth point, where the estimate is; then 1 m ahead
+  // along the track (east-north-east, 0.8 : 0.6)
+  auto ape = [&](const std::string& arm, const char* key) {
+    RunEvaluateCommand({"--estimate", Path("est"), "--truth", gt, "--lever-arm", arm, "--out", Path("lev"), "--quiet"});
+    const nlohmann::json j = nlohmann::json::parse(std::ifstream(Path("lev/metrics.json")));
+    EXPECT_EQ(j["inputs"]["truth"]["lever_arm_r_rv_inv_m"].size(), 3u);
+    return j["methods"][0][key]["mean"].get<double>();
+  };
+  EXPECT_NEAR(ape("0,0,2", "ape_m"), 0.0, 2e-3);
+  EXPECT_NEAR(ape("1,0,2", "ape_horizontal_m"), 1.0, 2e-3);
 }
 
 TEST_F(EvaluateTest, MetricsJsonAndPlotsThroughTheCommand) {
@@ -595,6 +605,10 @@ TEST_F(EvaluateTest, BadArgumentsAndNoPartialOutput) {
                    "gvo evaluate", {"spacing"});
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--segments", "-5"}); },
                    "gvo evaluate", {"segment lengths"});
+  ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--lever-arm", "1,2"}); },
+                   "--lever-arm", {"X,Y,Z"});
+  ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--lever-arm", "1,0,0"}); },
+                   "--lever-arm", {"UrbanNav truth only", "dataset"});
   // an estimate that does not overlap the truth in time
   Write("late/antenna_ecef.csv", "gps_week,tow_s,x_m,y_m,z_m\n2134,300000,843230,-4534643,4390739\n");
   Write("late/solution.json", "{\"method\":\"x\"}");

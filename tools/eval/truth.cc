@@ -1,6 +1,7 @@
 #include "tools/eval/truth.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "sensors/common/atomic_file.h"
@@ -164,6 +165,15 @@ Truth LoadTruth(const std::string& path) {
     throw InputError(Where(path, static_cast<int>(i) + 1, std::string("unrecognised ground truth; ") + kTruthForms));
   }
   throw InputError(path + ": empty file; " + kTruthForms);
+}
+
+Eigen::Vector3d ParseLeverArmArg(const std::string& text) {
+  double x, y, z;
+  char tail;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !(std::fabs(x) <= 10) ||
+      !(std::fabs(y) <= 10) || !(std::fabs(z) <= 10))
+    throw InputError("--lever-arm: expected X,Y,Z in metres within +-10, got '" + text + "'");
+  return Eigen::Vector3d(x, y, z);
 }
 
 std::vector<TimedPoint> AntennaAlongTrack(const std::vector<TimedPoint>& reference, const Eigen::Vector3d& r_rv_inv,

@@ -47,6 +47,8 @@ std::vector<TimedPoint> ReadUrbanNavTruth(const std::string& path);
 gnss::Geodetic ReadStaticPointTruth(const std::string& path);
 // DATASET/meta.yaml lever_arms.r_rv_inv_m.
 Eigen::Vector3d ReadLeverArm(const std::string& meta_yaml_path);
+// The CLI's `--lever-arm X,Y,Z` (metres, each within +-10). Throws InputError naming the option.
+Eigen::Vector3d ParseLeverArmArg(const std::string& text);
 
 // The antenna of a truth that gives only a reference point's track (UrbanNav): a vehicle frame
 // level with the local ENU (pitch and roll zero), x along the horizontal track (the central
