@@ -173,7 +173,7 @@ bool NonholonomicFactor::Evaluate(const double* const* b, double* residual, doub
   return true;
 }
 
-// ---------------------------------------------------------------- zero velocity
+// ---------------------------------------------------------------- level ground
 
 LevelGroundFactor::LevelGroundFactor(double sigma_rad) : inv_(1.0 / sigma_rad) {}
 
@@ -189,6 +189,8 @@ bool LevelGroundFactor::Evaluate(const double* const* b, double* residual, doubl
   }
   return true;
 }
+
+// ---------------------------------------------------------------- zero velocity
 
 ZeroVelocityFactor::ZeroVelocityFactor(double sl, double sa) : inv_lin_(1.0 / sl), inv_ang_(1.0 / sa) {}
 

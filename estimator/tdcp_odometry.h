@@ -81,8 +81,8 @@ struct TdcpOptions {
   // nonholonomic sigmas: lateral, vertical (m/s), roll and pitch rates (rad/s)
   double nhc_sigma_y_mps = 0.1, nhc_sigma_z_mps = 0.1;
   double nhc_sigma_roll_radps = 0.1, nhc_sigma_pitch_radps = 0.1;
-  // level-ground prior on every state's pitch and roll (rad, the sine of the grade; 0 = off,
-  // as the paper): LevelGroundFactor
+  // level-ground prior on the pitch and roll of every state after the first (rad, the sine of
+  // the grade; 0 = off, as the paper): LevelGroundFactor
   double level_sigma_rad = 0.0;
   // WNOA power spectral densities, linear (x, y, z) and angular (x, y, z). The forward 2
   // m^2/s^3 (the paper's UGV config ships 0.5, its authors' code default is 1.0) admits a

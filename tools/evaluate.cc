@@ -225,7 +225,8 @@ const char* const kEvaluateUsage =
     "                   vo_align_m of truth before a segment to score it)\n"
     "  --align          SE(3) Umeyama alignment of each estimate onto the truth first\n"
     "  --max-gap S      do not interpolate across estimate gaps longer than S seconds (default 1.5)\n"
-    "  --lever-arm XYZ  an UrbanNav truth only: the antenna at this offset from the truth point, in a\n"
+    "  --lever-arm XYZ  an UrbanNav truth only (a DATASET has its own in meta.yaml): the antenna at this\n"
+    "                   offset from the truth point, in a\n"
     "                   level frame along the track (x forward, y left, z up; m). Default: the point\n"
     "  --quiet          print nothing on success\n";
 
@@ -288,14 +289,7 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   if (!opt.IsValid(&why)) throw InputError("gvo evaluate: " + why);
 
   Truth truth = LoadTruth(truth_path);
-  if (lever_arm) {
-    if (truth.format != TruthFormat::kUrbanNav)
-      throw InputError("--lever-arm: applies to an UrbanNav truth only (a DATASET has its own in meta.yaml); '" +
-                       truth_path + "' is " + TruthFormatName(truth.format));
-    truth.antenna = AntennaAlongTrack(truth.antenna, *lever_arm);
-    truth.r_rv_inv = *lever_arm;
-    truth.note = "antenna at the given lever arm from the truth point, in a level frame along the track";
-  }
+  if (lever_arm) ApplyAlongTrackLeverArm(&truth, *lever_arm, "--lever-arm");
   std::vector<EstimateFolder> estimates;
   for (const auto& d : estimate_dirs) estimates.push_back(ReadEstimateFolder(d));
   const Evaluation ev = Evaluate(truth, estimates, opt);

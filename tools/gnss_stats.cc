@@ -581,7 +581,8 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   for (double x : st.dd_values_m)
     if (std::fabs(x) > o.dd_threshold_m) ++over;
   st.dd_share_over_threshold = st.dd_values_m.empty() ? kNaN : double(over) / double(st.dd_values_m.size());
-  // slow error: means over windows of consecutive epoch pairs under one reference
+  // slow error: over windows of consecutive epoch pairs under one reference, the sum of the
+  // DDs (the change of the between-satellite difference) over the window's time span
   const size_t w = static_cast<size_t>(o.dd_slow_window);
   for (const auto& [key, v] : by_pair) {
     size_t start = 0;
@@ -591,12 +592,13 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       if (i - start == w) {
         double sum = 0.0;
         for (size_t j = start; j < i; ++j) sum += v[j].second;
-        st.dd_slow_m.push_back(sum / static_cast<double>(w));
+        const double span_s = ctx[v[i - 1].first].t_s - ctx[v[start].first - 1].t_s;
+        if (span_s > 0.0) st.dd_slow_mps.push_back(sum / span_s);
       }
       start = i;
     }
   }
-  st.dd_slow = Summarise(st.dd_slow_m);
+  st.dd_slow = Summarise(st.dd_slow_mps);
   return st;
 }
 
@@ -899,7 +901,7 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                {"residual_m", DistJson(st.dd_m)},
                {"share_over_threshold", Num(st.dd_share_over_threshold)},
                {"slow_window_epochs", s.options.dd_slow_window},
-               {"slow_mean_m", DistJson(st.dd_slow)}};
+               {"slow_rate_mps", DistJson(st.dd_slow)}};
     j["systems"][SysKey(st.system)] = y;
   }
   j["notes"] = s.notes;
@@ -973,13 +975,15 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
        << st.dd_pairs << " | " << st.dd_m.count << " | " << Mm(st.dd_m.rms) << " | " << Mm(st.dd_m.median_abs)
        << " | " << Mm(Percentile(a, 90.0)) << " (abs) | " << Pct(st.dd_share_over_threshold) << " |\n";
   }
-  md << "\nSlow error (truth only): the mean of " << s.options.dd_slow_window
-     << " consecutive 1 s DDs of one satellite against one reference, the rate of what accumulates into a "
-        "drift (phase noise nearly cancels from it).\n\n";
-  md << "| system | windows | RMS | median abs |\n|---|---|---|---|\n";
-  for (const auto& st : s.systems)
-    md << "| " << SystemName(st.system) << " | " << st.dd_slow.count << " | " << Fmt("%.2f", 1e3 * st.dd_slow.rms)
-       << " mm | " << Fmt("%.2f", 1e3 * st.dd_slow.median_abs) << " mm |\n";
+  if (s.has_truth) {
+    md << "\nSlow error: over windows of " << s.options.dd_slow_window
+       << " consecutive epoch pairs of one satellite against one reference, the sum of the DDs over the window's "
+          "time span: the rate of what accumulates into a drift (the phase noise nearly cancels from it).\n\n";
+    md << "| system | windows | RMS | median abs |\n|---|---|---|---|\n";
+    for (const auto& st : s.systems)
+      md << "| " << SystemName(st.system) << " | " << st.dd_slow.count << " | " << Fmt("%.2f", 1e3 * st.dd_slow.rms)
+         << " mm/s | " << Fmt("%.2f", 1e3 * st.dd_slow.median_abs) << " mm/s |\n";
+  }
 
   if (!plots.empty()) {
     md << "\n## Histograms\n\n";
@@ -1134,10 +1138,7 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
                          "[-90, 90], longitude in [-180, 360], height in metres)");
       Truth t = LoadTruth(truth_arg);
       if (in.lever_arm_given && t.format == TruthFormat::kUrbanNav) {
-        // a reference point's track: the antenna in a level frame along the track
-        t.antenna = AntennaAlongTrack(t.antenna, in.lever_arm);
-        t.r_rv_inv = in.lever_arm;
-        t.note = "antenna at the given lever arm from the truth point, in a level frame along the track";
+        ApplyAlongTrackLeverArm(&t, in.lever_arm, "--lever-arm");
       } else if (in.lever_arm_given) {
         if (t.format != TruthFormat::kDataset)
           throw InputError("--lever-arm: applies to a DATASET or a track truth (the vehicle attitude is needed); '" +

@@ -58,12 +58,14 @@
 //    DDs; "post-fit": the residuals are smaller than against a truth).
 //    RMS, median |DD|, share of |DD| > dd_threshold_m, DDs per epoch pair
 //    (mean over pairs with at least one DD).
-//  - slow DD error (truth mode only): the mean of dd_slow_window consecutive
-//    1 s DDs of one satellite against one reference (non-overlapping windows
-//    of uninterrupted runs), i.e. the rate of the error that accumulates into
-//    a drift (phase noise telescopes and nearly vanishes from it: sigma sqrt 2
-//    / window). RMS over the windows, and their count. Needs long arcs under
-//    one reference: a static or open-sky log.
+//  - slow DD error (truth mode only): over non-overlapping windows of
+//    dd_slow_window consecutive epoch pairs of one satellite against one
+//    reference (uninterrupted runs), the sum of the DDs over the window's time
+//    span, m/s: the rate of the error that accumulates into a drift. The sum
+//    telescopes to the change of a between-satellite difference, so phase
+//    noise leaves only sigma_DD / window (sigma_DD: the DDs' own noise; 0.05
+//    mm/s at 2.7 mm and 60 s). RMS over the windows, and their count. Needs
+//    long arcs under one reference: a static or open-sky log.
 //
 // Pitfalls:
 // - the epochs must be in increasing time (InputError otherwise).
@@ -201,7 +203,7 @@ struct SystemStats {
   std::vector<double> dd_values_m;
   Distribution dd_m;
   double dd_share_over_threshold = 0;
-  std::vector<double> dd_slow_m;   // window means (truth mode)
+  std::vector<double> dd_slow_mps;  // window rates (truth mode)
   Distribution dd_slow;
 };
 

@@ -552,8 +552,9 @@ TEST(TdcpOdometry, PublishedImplementationSimplificationsCostWhatTheGeometryPred
     return Eigen::Vector3d((traj.epochs[i1].r_antenna_ecef - traj.epochs[i0].r_antenna_ecef) -
                            (TruthAntenna(sim, epochs[i1].t_rx) - TruthAntenna(sim, epochs[i0].t_rx)));
   };
-  ASSERT_EQ(Estimate(sim, opt).epochs.size(), epochs.size());
-  const Eigen::Vector3d e_full = error(Estimate(sim, opt));
+  const Trajectory full = Estimate(sim, opt);
+  ASSERT_EQ(full.epochs.size(), epochs.size());
+  const Eigen::Vector3d e_full = error(full);
   TdcpOptions no_clock = opt, no_light = opt;
   no_clock.satellite_clock_drift = false;
   no_light.light_time = false;

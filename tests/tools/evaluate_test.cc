@@ -608,7 +608,7 @@ TEST_F(EvaluateTest, BadArgumentsAndNoPartialOutput) {
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--lever-arm", "1,2"}); },
                    "--lever-arm", {"X,Y,Z"});
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--lever-arm", "1,0,0"}); },
-                   "--lever-arm", {"UrbanNav truth only", "dataset"});
+                   "--lever-arm", {"applies to an UrbanNav truth", "dataset"});
   // an estimate that does not overlap the truth in time
   Write("late/antenna_ecef.csv", "gps_week,tow_s,x_m,y_m,z_m\n2134,300000,843230,-4534643,4390739\n");
   Write("late/solution.json", "{\"method\":\"x\"}");

@@ -173,7 +173,7 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   EXPECT_EQ(st.by_elevation.at(0).sat_epochs, 20u);
 }
 
-// The slow DD error is the mean over windows of consecutive DDs: a phase ramp of 2 mm/s on
+// The slow DD error is the rate over windows of consecutive DDs: a phase ramp of 2 mm/s on
 // C alone makes every window of C against its reference 2 mm/s and every window of B 0. With
 // windows of 4 epoch pairs: (A, C) over pairs 6-9 (pair 5 has B as the reference: A slips) and
 // 11-14 and 15-18 (the pair across the gap is not one, 19 is left over); (A, B) over 1-4 and
@@ -297,7 +297,7 @@ TEST_F(GnssStatsRealTest, NagoyaStaticRoverFirstTwoMinutes) {
   std::printf("Nagoya rover, 120 epochs: slow DD error %.2f mm/s RMS over %zu windows\n", 1e3 * st.dd_slow.rms,
               st.dd_slow.count);
   EXPECT_GE(st.dd_slow.count, 6u);
-  EXPECT_GT(st.dd_slow.rms, 3e-4);  // far above the phase noise's sigma sqrt 2 / 60 = 0.06 mm/s
+  EXPECT_GT(st.dd_slow.rms, 3e-4);  // far above the noise floor sigma_DD / 60 = 0.05 mm/s
   EXPECT_LT(st.dd_slow.rms, 5e-3);
   // without the truth: SPP positions, the displacement fitted to the DDs (post-fit, so smaller)
   const GnssStats nt = ComputeGnssStats(epochs, nav, nullptr, GnssStatsOptions{}, &raw);

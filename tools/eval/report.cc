@@ -322,7 +322,7 @@ std::string MetricsJson(const Evaluation& ev, const std::vector<std::string>& pl
   Json truth{{"path", ev.truth.path},
              {"format", TruthFormatName(ev.truth.format)},
              {"samples", ev.truth.antenna.size()}};
-  if (ev.truth.format == TruthFormat::kDataset || ev.truth.r_rv_inv != Eigen::Vector3d::Zero())
+  if (ev.truth.format == TruthFormat::kDataset || ev.truth.along_track)
     truth["lever_arm_r_rv_inv_m"] = Vec(ev.truth.r_rv_inv);
   if (!ev.truth.is_static())
     truth["gps_time_span_s"] = Json::array({ev.truth_enu.front().t_s, ev.truth_enu.back().t_s});

@@ -209,4 +209,14 @@ std::vector<TimedPoint> AntennaAlongTrack(const std::vector<TimedPoint>& referen
   return out;
 }
 
+void ApplyAlongTrackLeverArm(Truth* truth, const Eigen::Vector3d& r_rv_inv, const std::string& option) {
+  if (truth->format != TruthFormat::kUrbanNav)
+    throw InputError(option + ": a lever arm along the track applies to an UrbanNav truth; '" + truth->path + "' is " +
+                     TruthFormatName(truth->format));
+  truth->antenna = AntennaAlongTrack(truth->antenna, r_rv_inv);
+  truth->r_rv_inv = r_rv_inv;
+  truth->along_track = true;
+  truth->note = "antenna at the given lever arm from the truth point, in a level frame along the track";
+}
+
 }  // namespace gvo::tools

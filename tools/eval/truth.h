@@ -4,7 +4,8 @@
 //   - a DATASET folder (or its truth.csv): the vehicle pose, and the antenna at
 //     r_ve_ine + C_ev r_rv_inv with the lever arm of meta.yaml;
 //   - UrbanNav ground truth rows "gps_week,tow_s,lat_deg,lon_deg,h_m" (no
-//     header); the point is taken as the antenna (the lever arm is unknown);
+//     header); the point is taken as the antenna (the lever arm is unknown),
+//     unless ApplyAlongTrackLeverArm puts the antenna at a given offset;
 //   - a static point, one line "lat_deg lon_deg h_m" (MatRTKLIB
 //     rover_position.txt), valid at all times.
 //
@@ -34,7 +35,8 @@ struct Truth {
   std::string path;                 // as given
   std::vector<TimedPoint> antenna;  // ECEF antenna; kStaticPoint: one point, t_s = 0
   std::vector<TimedPoint> vehicle;  // kDataset: the vehicle origin in ECEF, at the antenna's times
-  Eigen::Vector3d r_rv_inv = Eigen::Vector3d::Zero();  // kDataset: lever arm used
+  Eigen::Vector3d r_rv_inv = Eigen::Vector3d::Zero();  // kDataset, or along_track: lever arm used
+  bool along_track = false;         // kUrbanNav with ApplyAlongTrackLeverArm
   std::string note;                 // e.g. "lever arm unknown: truth point taken as the antenna"
   bool is_static() const { return format == TruthFormat::kStaticPoint; }
 };
@@ -55,7 +57,13 @@ Eigen::Vector3d ParseLeverArmArg(const std::string& text);
 // difference of the neighbouring samples), y left, z up, and the antenna at r_rv_inv in it.
 // While the track moves slower than min_speed_mps the last heading is held (before the first
 // motion: the first heading). A track that never moves keeps x east.
+// Caveats: a reversing vehicle turns the heading by half a turn (and the arm with it), and the
+// central difference across a gap in the truth takes the chord's heading.
 std::vector<TimedPoint> AntennaAlongTrack(const std::vector<TimedPoint>& reference, const Eigen::Vector3d& r_rv_inv,
                                           double min_speed_mps = 0.5);
+// An UrbanNav truth's antenna at r_rv_inv from its point (AntennaAlongTrack), with r_rv_inv,
+// along_track and the note set. Throws InputError for any other format: `option` names the
+// command line option for the message.
+void ApplyAlongTrackLeverArm(Truth* truth, const Eigen::Vector3d& r_rv_inv, const std::string& option);
 
 }  // namespace gvo::tools
