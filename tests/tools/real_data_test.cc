@@ -109,6 +109,38 @@ TEST_F(RealDataTest, UrbanNavDriveFiftyMetreDrift) {
   EXPECT_LT(drift50["tdcp"], drift50["doppler"]);
 }
 
+// The level-ground prior (tdcp.level_sigma_rad, an option; docs/field.md): in the canyon it holds
+// the vertical that the high satellites leave weak. Measured: 50 m drift 2.757 m (3-D) and
+// 1.581 m (horizontal) with the defaults, 1.786 m and 1.428 m at 0.1 rad; Nagoya unchanged.
+TEST_F(RealDataTest, UrbanNavLevelGroundPriorHoldsTheVertical) {
+  const std::string dir = root_ + "/urbannav_hk_20190428_tst_m8t_vehicle";
+  if (!fs::exists(dir + "/COM3_190428_124409.obs")) GTEST_SKIP() << "UrbanNav data not found in " << dir;
+  const std::string obs = dir + "/COM3_190428_124409.obs", nav = dir + "/hksc1180.19n," + dir + "/hksc1180.19b";
+  EstimatorParams level;
+  level.tdcp.level_sigma_rad = 0.1;
+  const Truth truth = LoadTruth(dir + "/groundTruth_TST.csv");
+  auto drift50 = [&](const EstimatorParams& p, const std::string& tag) {
+    const Evaluation ev = Evaluate(truth, {ReadEstimateFolder(Run("tdcp", obs, nav, tag, p))}, EvaluateOptions{});
+    for (const auto& d : ev.methods.at(0).drift)
+      if (d.length_m == 50.0) return std::make_pair(d.m.mean, d.h_m.mean);
+    return std::make_pair(0.0, 0.0);
+  };
+  const auto [def_3d, def_h] = drift50(EstimatorParams{}, "urbannav_default");
+  const auto [lev_3d, lev_h] = drift50(level, "urbannav_level");
+  std::printf("UrbanNav TDCP 50 m drift, 3-D / horizontal: defaults %.3f / %.3f m, level prior 0.1 rad %.3f / %.3f m\n",
+              def_3d, def_h, lev_3d, lev_h);
+  EXPECT_LT(lev_3d, 0.75 * def_3d);
+  EXPECT_LT(lev_3d, 2.0);
+  EXPECT_LT(lev_h, 1.05 * def_h);
+  // on the static log the prior changes nothing that matters
+  const std::string ndir = root_ + "/matrtklib_nagoya_20240624_mosaicx5_static";
+  if (!fs::exists(ndir + "/rover.obs")) GTEST_SKIP() << "Nagoya static data not found in " << ndir;
+  const Evaluation ev = Evaluate(LoadTruth(ndir + "/rover_position.txt"),
+                                 {ReadEstimateFolder(Run("tdcp", ndir + "/rover.obs", ndir + "/base.nav", "nagoya_level", level))},
+                                 EvaluateOptions{});
+  EXPECT_LT(ev.methods.at(0).static_max_m, 0.01);
+}
+
 TEST_F(RealDataTest, KittiClipStereoVoEndPointError) {
   const std::string dir = root_ + "/kitti_clip2_stereo";
   if (!fs::exists(dir + "/calib.txt")) GTEST_SKIP() << "KITTI clip not found in " << dir;
