@@ -175,17 +175,24 @@ bool NonholonomicFactor::Evaluate(const double* const* b, double* residual, doub
 
 // ---------------------------------------------------------------- level ground
 
-LevelGroundFactor::LevelGroundFactor(double sigma_rad) : inv_(1.0 / sigma_rad) {}
+LevelGroundFactor::LevelGroundFactor(double sigma_rad, double deadband) : inv_(1.0 / sigma_rad), deadband_(deadband) {}
 
 bool LevelGroundFactor::Evaluate(const double* const* b, double* residual, double** jac) const {
   const Vector3d u = PoseFromBlock(b[0]).topLeftCorner<3, 3>().col(2);
-  residual[0] = inv_ * u.x();
-  residual[1] = inv_ * u.y();
+  bool active[2];
+  for (int i = 0; i < 2; ++i) {
+    const double excess = std::fabs(u[i]) - deadband_;
+    active[i] = excess > 0.0;
+    residual[i] = active[i] ? inv_ * std::copysign(excess, u[i]) : 0.0;
+  }
   if (jac && jac[0]) {
-    // T <- Exp(d) T turns u into Exp(phi) u: du = phi x u = -u^ phi
+    // T <- Exp(d) T turns u into Exp(phi) u: du = phi x u = -u^ phi; inside the deadband the
+    // residual is flat
     Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> J(jac[0]);
     J.setZero();
-    J.rightCols<3>() = -inv_ * Hat(u).topRows<2>();
+    const Eigen::Matrix3d du = -Hat(u);
+    for (int i = 0; i < 2; ++i)
+      if (active[i]) J.row(i).tail<3>() = inv_ * du.row(i);
   }
   return true;
 }

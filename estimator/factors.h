@@ -121,15 +121,17 @@ class NonholonomicFactor : public Factor {
 // and cross-slope under the vehicle: e = [u_x, u_y] / sigma. It holds pitch and roll where
 // the phases and the Doppler leave the vertical weak (a street canyon's high satellites).
 // Block: T.
+// With a deadband d > 0 each component counts only beyond it, sign(u) max(0, |u| - d) / sigma:
+// grades up to sin^-1 d cost nothing, steeper ones are pulled back.
 class LevelGroundFactor : public Factor {
  public:
-  explicit LevelGroundFactor(double sigma_rad);
+  explicit LevelGroundFactor(double sigma_rad, double deadband = 0.0);
   int ResidualSize() const override { return 2; }
   std::vector<bool> BlockIsPose() const override { return {true}; }
   bool Evaluate(const double* const* blocks, double* residual, double** jacobians) const override;
 
  private:
-  double inv_;
+  double inv_, deadband_;
 };
 
 // Zero velocity while the vehicle stands still (a "ZUPT"): the whole body

@@ -46,6 +46,7 @@ bool TdcpOptions::IsValid(std::string* why) const {
   for (double s : {nhc_sigma_y_mps, nhc_sigma_z_mps, nhc_sigma_roll_radps, nhc_sigma_pitch_radps})
     if (!(s > 0.0 && s <= 100.0)) return fail("tdcp nonholonomic sigmas must be in (0, 100]");
   if (!(level_sigma_rad >= 0.0 && level_sigma_rad <= 10.0)) return fail("tdcp.level_sigma_rad must be in [0, 10] (0 = off)");
+  if (!(level_deadband >= 0.0 && level_deadband < 1.0)) return fail("tdcp.level_deadband must be in [0, 1)");
   for (int i = 0; i < 6; ++i)
     if (!(qc[i] > 0.0 && qc[i] <= 1e4)) return fail("tdcp.qc entries must be in (0, 1e4]");
   if (!(max_iterations >= 1 && max_iterations <= 100)) return fail("tdcp.max_iterations must be in [1, 100]");
@@ -372,7 +373,7 @@ class Filter {
     AddFactor(std::make_shared<NonholonomicFactor>(opt_.nhc_sigma_y_mps, opt_.nhc_sigma_z_mps,
                                                    opt_.nhc_sigma_roll_radps, opt_.nhc_sigma_pitch_radps),
               {{ib, false}}, false);
-    if (opt_.level_sigma_rad > 0.0) AddFactor(std::make_shared<LevelGroundFactor>(opt_.level_sigma_rad), {{ib, true}}, false);
+    if (opt_.level_sigma_rad > 0.0) AddFactor(std::make_shared<LevelGroundFactor>(opt_.level_sigma_rad, opt_.level_deadband), {{ib, true}}, false);
     // standing still at both ends of the interval: Doppler speeds below the threshold
     const bool still_now = spp.valid_velocity && spp.v_ecef_mps.norm() < opt_.zupt_speed_mps;
     const bool standstill = opt_.zupt_speed_mps > 0.0 && still_now && still_before_;

@@ -81,9 +81,15 @@ struct TdcpOptions {
   // nonholonomic sigmas: lateral, vertical (m/s), roll and pitch rates (rad/s)
   double nhc_sigma_y_mps = 0.1, nhc_sigma_z_mps = 0.1;
   double nhc_sigma_roll_radps = 0.1, nhc_sigma_pitch_radps = 0.1;
-  // level-ground prior on the pitch and roll of every state after the first (rad, the sine of
-  // the grade; 0 = off, as the paper): LevelGroundFactor
-  double level_sigma_rad = 0.0;
+  // Level-ground prior on the pitch and roll of every state after the first (beyond the paper;
+  // LevelGroundFactor): its sigma (rad, on the sine of the grade; 0 = off, as the paper) and its
+  // deadband (the sine of the grade it leaves free). The default bounds the grade softly beyond
+  // 10 degrees (sin = 0.17): on no simulated drive of scenarios/field or scenarios/hilly (grades
+  // up to 14 %) did it cost more than 2 %, and it keeps a street canyon's weak vertical from
+  // tilting the window (UrbanNav GPS only: 50 m drift 11.2 -> 7.4 m; docs/field.md). A vehicle
+  // that climbs steeper than 10 degrees needs level_sigma_rad: 0, or a larger deadband.
+  double level_sigma_rad = 0.02;
+  double level_deadband = 0.17;
   // WNOA power spectral densities, linear (x, y, z) and angular (x, y, z). The forward 2
   // m^2/s^3 (the paper's UGV config ships 0.5, its authors' code default is 1.0) admits a
   // car's braking and starts: at 0.5 the prior lags them and TDCP ends worse than plain

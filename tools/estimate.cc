@@ -71,6 +71,7 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     s.Read("nhc_sigma_roll_radps", &o.nhc_sigma_roll_radps, 1e-6, 100);
     s.Read("nhc_sigma_pitch_radps", &o.nhc_sigma_pitch_radps, 1e-6, 100);
     s.Read("level_sigma_rad", &o.level_sigma_rad, 0, 10);
+    s.Read("level_deadband", &o.level_deadband, 0, 0.999);
     std::vector<double> qc;
     s.ReadVector("qc", &qc, 6, 1e-9, 1e4);
     for (size_t i = 0; i < qc.size(); ++i) o.qc[static_cast<int>(i)] = qc[i];
@@ -197,6 +198,7 @@ nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
         {"satellite_clock_drift", t.satellite_clock_drift}, {"light_time", t.light_time}, {"nhc_sigma_y_mps", t.nhc_sigma_y_mps},
         {"nhc_sigma_z_mps", t.nhc_sigma_z_mps}, {"nhc_sigma_roll_radps", t.nhc_sigma_roll_radps},
         {"nhc_sigma_pitch_radps", t.nhc_sigma_pitch_radps}, {"level_sigma_rad", t.level_sigma_rad},
+        {"level_deadband", t.level_deadband},
         {"qc", {t.qc[0], t.qc[1], t.qc[2], t.qc[3], t.qc[4], t.qc[5]}}, {"max_iterations", t.max_iterations},
         {"solver", t.solver}, {"function_tolerance", t.function_tolerance}, {"linear_solver", t.linear_solver}, {"start_speed_mps", t.start_speed_mps},
         {"zupt_speed_mps", t.zupt_speed_mps}, {"doppler_sigma_mps", t.doppler_sigma_mps},

@@ -306,7 +306,9 @@ TEST(Factors, DopplerVelocityJacobiansAndValue) {
   EXPECT_LT(Eigen::Map<Eigen::Vector3d>(r).norm(), 1e-12);
 }
 
-// The level-ground prior against the ZYX Euler angles: for C_gv = Rz(yaw) Ry(pitch) Rx(roll),
+// The level-ground prior against the ZYX Euler angles (the random poses reach 0.4 rad of pitch
+// and 0.3 of roll, so the deadband case is both inside and beyond its edge): for
+// C_gv = Rz(yaw) Ry(pitch) Rx(roll),
 // the up axis of g seen in v is C_gv's third row, (-sin pitch, cos pitch sin roll, cos pitch
 // cos roll) (e.g. Diebel, "Representing attitude: Euler angles, unit quaternions, and rotation
 // vectors", 2006, eq. 67), a derivation independent of the factor's.
@@ -314,7 +316,7 @@ TEST(Factors, LevelGroundIsTheGradeAndCrossSlope) {
   const double sigma = 0.1;
   const LevelGroundFactor f(sigma);
   Rng rng(12);
-  for (int i = 0; i < 5; ++i) {
+  for (int i = 0; i < 20; ++i) {
     const double yaw = rng.Uniform(-3, 3), pitch = rng.Uniform(-0.4, 0.4), roll = rng.Uniform(-0.3, 0.3);
     const Eigen::Matrix3d C_gv = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
                                   Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
@@ -330,6 +332,15 @@ TEST(Factors, LevelGroundIsTheGradeAndCrossSlope) {
     EXPECT_NEAR(r[0], -std::sin(pitch) / sigma, 1e-12);
     EXPECT_NEAR(r[1], std::cos(pitch) * std::sin(roll) / sigma, 1e-12);
     CheckFactor(f, {block}, 1e-7, 1e-7);
+    // with a deadband of 0.1: only the part beyond it counts, with the same sign
+    const LevelGroundFactor fd(sigma, 0.1);
+    double rd[2];
+    ASSERT_TRUE(fd.Evaluate(b, rd, nullptr));
+    const double ux = -std::sin(pitch), uy = std::cos(pitch) * std::sin(roll);
+    EXPECT_NEAR(rd[0], std::copysign(std::max(0.0, std::fabs(ux) - 0.1), ux) / sigma, 1e-12);
+    EXPECT_NEAR(rd[1], std::copysign(std::max(0.0, std::fabs(uy) - 0.1), uy) / sigma, 1e-12);
+    // away from the kink at the deadband's edge, where the derivative jumps
+    if (std::fabs(std::fabs(ux) - 0.1) > 1e-3 && std::fabs(std::fabs(uy) - 0.1) > 1e-3) CheckFactor(fd, {block}, 1e-7, 1e-7);
   }
 }
 

@@ -109,15 +109,22 @@ TEST_F(RealDataTest, UrbanNavDriveFiftyMetreDrift) {
   EXPECT_LT(drift50["tdcp"], drift50["doppler"]);
 }
 
-// The level-ground prior (tdcp.level_sigma_rad, an option; docs/field.md): in the canyon it holds
-// the vertical that the high satellites leave weak. Measured: 50 m drift 2.757 m (3-D) and
-// 1.581 m (horizontal) with the defaults, 1.786 m and 1.428 m at 0.1 rad; Nagoya unchanged.
+// The level-ground prior (LevelGroundFactor; docs/field.md): in the canyon it holds the vertical
+// that the high satellites leave weak. Measured, 50 m drift 3-D / horizontal: without it
+// 2.757 / 1.581 m; the default (sigma 0.02 beyond a 10 degree deadband) 2.701 / 1.583 m, GPS
+// only 7.369 m against 11.215 m without; a plain prior of 0.1 rad 1.786 / 1.428 m (an option:
+// it pulls against real grades). Nagoya unchanged.
 TEST_F(RealDataTest, UrbanNavLevelGroundPriorHoldsTheVertical) {
   const std::string dir = root_ + "/urbannav_hk_20190428_tst_m8t_vehicle";
   if (!fs::exists(dir + "/COM3_190428_124409.obs")) GTEST_SKIP() << "UrbanNav data not found in " << dir;
   const std::string obs = dir + "/COM3_190428_124409.obs", nav = dir + "/hksc1180.19n," + dir + "/hksc1180.19b";
-  EstimatorParams level;
+  EstimatorParams off, level, off_gps, def_gps;
+  off.tdcp.level_sigma_rad = 0.0;
   level.tdcp.level_sigma_rad = 0.1;
+  level.tdcp.level_deadband = 0.0;
+  off_gps = off;
+  off_gps.systems.galileo = off_gps.systems.beidou = false;
+  def_gps.systems.galileo = def_gps.systems.beidou = false;
   const Truth truth = LoadTruth(dir + "/groundTruth_TST.csv");
   auto drift50 = [&](const EstimatorParams& p, const std::string& tag) {
     const Evaluation ev = Evaluate(truth, {ReadEstimateFolder(Run("tdcp", obs, nav, tag, p))}, EvaluateOptions{});
@@ -125,13 +132,20 @@ TEST_F(RealDataTest, UrbanNavLevelGroundPriorHoldsTheVertical) {
       if (d.length_m == 50.0) return std::make_pair(d.m.mean, d.h_m.mean);
     return std::make_pair(0.0, 0.0);
   };
+  const auto [off_3d, off_h] = drift50(off, "urbannav_off");
   const auto [def_3d, def_h] = drift50(EstimatorParams{}, "urbannav_default");
   const auto [lev_3d, lev_h] = drift50(level, "urbannav_level");
-  std::printf("UrbanNav TDCP 50 m drift, 3-D / horizontal: defaults %.3f / %.3f m, level prior 0.1 rad %.3f / %.3f m\n",
-              def_3d, def_h, lev_3d, lev_h);
-  EXPECT_LT(lev_3d, 0.75 * def_3d);
+  const auto [off_gps_3d, off_gps_h] = drift50(off_gps, "urbannav_off_gps");
+  const auto [def_gps_3d, def_gps_h] = drift50(def_gps, "urbannav_default_gps");
+  std::printf("UrbanNav TDCP 50 m drift, 3-D / horizontal: no level prior %.3f / %.3f m, default %.3f / %.3f m, "
+              "0.1 rad %.3f / %.3f m; GPS only: none %.3f / %.3f m, default %.3f / %.3f m\n",
+              off_3d, off_h, def_3d, def_h, lev_3d, lev_h, off_gps_3d, off_gps_h, def_gps_3d, def_gps_h);
+  EXPECT_LT(def_3d, off_3d);
+  EXPECT_LT(def_h, 1.02 * off_h);
+  EXPECT_LT(def_gps_3d, 0.8 * off_gps_3d);
+  EXPECT_LT(lev_3d, 0.75 * off_3d);
   EXPECT_LT(lev_3d, 2.0);
-  EXPECT_LT(lev_h, 1.05 * def_h);
+  EXPECT_LT(lev_h, 1.05 * off_h);
   // on the static log the prior changes nothing that matters
   const std::string ndir = root_ + "/matrtklib_nagoya_20240624_mosaicx5_static";
   if (!fs::exists(ndir + "/rover.obs")) GTEST_SKIP() << "Nagoya static data not found in " << ndir;
