@@ -387,23 +387,20 @@ void TdcpClockFreeGroup::Solve(const Vector3d& dp) const {
       if (std::fabs(step) <= 1e-12) break;
     }
     // W_j = d^2 cost / d c d e_j (up to a factor), and the reweighting's weights w_j rho'_j
+    std::vector<double> irls(n);
     double sum_W = 0.0, sum_irls = 0.0;
     for (size_t j = 0; j < n; ++j) {
       double rho[3];
       rho_at(j, c, rho);
       const double s2 = w_[j] * (e_[j] - c) * (e_[j] - c);
       W_[j] = w_[j] * (rho[1] + 2.0 * rho[2] * s2);
+      irls[j] = w_[j] * rho[1];
       sum_W += W_[j];
-      sum_irls += w_[j] * rho[1];
+      sum_irls += irls[j];
     }
     // at a flat minimum (two clusters of equal weight) the implicit derivative is unbounded:
     // the reweighting's weights then stand in for it
-    if (!(sum_W > 1e-3 * sum_irls))
-      for (size_t j = 0; j < n; ++j) {
-        double rho[3];
-        rho_at(j, c, rho);
-        W_[j] = w_[j] * rho[1];
-      }
+    if (!(sum_W > 1e-3 * sum_irls)) W_ = irls;
   }
   double sum_W = 0.0;
   Vector3d g_mean = Vector3d::Zero();

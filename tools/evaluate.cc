@@ -225,9 +225,9 @@ const char* const kEvaluateUsage =
     "                   vo_align_m of truth before a segment to score it)\n"
     "  --align          SE(3) Umeyama alignment of each estimate onto the truth first\n"
     "  --max-gap S      do not interpolate across estimate gaps longer than S seconds (default 1.5)\n"
-    "  --lever-arm XYZ  an UrbanNav truth only (a DATASET has its own in meta.yaml): the antenna at this\n"
-    "                   offset from the truth point, in a\n"
-    "                   level frame along the track (x forward, y left, z up; m). Default: the point\n"
+    "  --lever-arm XYZ  UrbanNav truth only (a DATASET has its own in meta.yaml): the antenna at this\n"
+    "                   offset from the truth point, in a level frame along the track (x forward, y\n"
+    "                   left, z up; m). Default: the truth point is the antenna\n"
     "  --quiet          print nothing on success\n";
 
 namespace {
