@@ -151,6 +151,20 @@ bool GnssStatsOptions::IsValid(std::string* why) const {
     *why = "dd_slow_window: expected 2 to 86400 epoch pairs";
     return false;
   }
+  auto increasing = [](const std::vector<double>& e, double lo) {
+    if (e.empty() || !(e[0] >= lo)) return false;
+    for (size_t i = 0; i < e.size(); ++i)
+      if (!std::isfinite(e[i]) || (i && !(e[i] > e[i - 1]))) return false;
+    return true;
+  };
+  if (!increasing(dd_cn0_edges_dbhz, 0.0)) {
+    *why = "dd_cn0_edges_dbhz: expected increasing finite C/N0 edges from 0 dB-Hz";
+    return false;
+  }
+  if (!increasing(dd_age_edges_epochs, 2.0)) {
+    *why = "dd_age_edges_epochs: expected increasing finite arc ages from 2 epochs";
+    return false;
+  }
   if (elevation_bins_deg.size() < 2) {
     *why = "elevation_bins_deg: expected at least two edges";
     return false;
@@ -351,6 +365,17 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   }
   std::map<std::string, int> codes;
   size_t epochs_with_sats = 0;
+  const std::vector<double>& cn0_edges = o.dd_cn0_edges_dbhz;
+  st.by_cn0.resize(cn0_edges.size());
+  for (size_t i = 0; i < cn0_edges.size(); ++i) {
+    st.by_cn0[i].lo = cn0_edges[i];
+    st.by_cn0[i].hi = i + 1 < cn0_edges.size() ? cn0_edges[i + 1] : std::numeric_limits<double>::infinity();
+  }
+  auto cn0_bin = [&](double x) {
+    size_t b = 0;
+    while (b + 1 < cn0_edges.size() && x >= cn0_edges[b + 1]) ++b;
+    return b;
+  };
 
   // 1, 3, 4: population, phase, LLI, C/N0
   for (size_t k = 0; k < epochs.size(); ++k) {
@@ -378,7 +403,12 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       }
       any = true;
       ++st.sat_epochs;
-      if (std::isfinite(g.m->cn0_dbhz) && g.m->cn0_dbhz > 0) st.cn0_dbhz.push_back(g.m->cn0_dbhz);
+      if (std::isfinite(g.m->cn0_dbhz) && g.m->cn0_dbhz > 0) {
+        st.cn0_dbhz.push_back(g.m->cn0_dbhz);
+        SystemStats::Cn0Bin& cb = st.by_cn0[cn0_bin(g.m->cn0_dbhz)];
+        ++cb.sat_epochs;
+        if (phase) ++cb.phase_sat_epochs;
+      }
       if (!phase) continue;
       ++st.phase_sat_epochs;
       if (g.m->lli) ++st.lli_slip;
@@ -490,7 +520,43 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   size_t dd_total = 0;
   // (reference, satellite) -> (epoch pair index, DD) in order, for the slow error
   std::map<std::pair<gnss::SatId, gnss::SatId>, std::vector<std::pair<size_t, double>>> by_pair;
+  // the key of each DD of dd_values_m: weakest C/N0 (NaN if one is missing) and younger arc age
+  std::vector<double> dd_cn0, dd_age, dd_half;
+  // arc age (epochs, this one included) of each satellite's phase at the epoch, arcs as in 2
+  std::map<gnss::SatId, int> age, age_prev;
+  std::map<gnss::SatId, bool> half, half_prev;  // bit 1 set at the epoch
+  auto arc_started = [&](const SatGeo& g) {
+    ++st.arcs_started;
+    if (g.raw_lli & gnss::kLliHalfCycle) ++st.arcs_started_half_cycle;
+  };
   for (size_t k = 1; k < epochs.size(); ++k) {
+    if (k == 1) {
+      for (const SatGeo& g : geo[0])
+        if (g.m->sat.sys == sys && g.ok && g.el_rad >= mask && ValidPhase(*g.m)) {
+          age_prev[g.m->sat] = 1;
+          half_prev[g.m->sat] = g.raw_lli & gnss::kLliHalfCycle;
+          arc_started(g);
+        }
+    } else {
+      age_prev.swap(age);
+      half_prev.swap(half);
+    }
+    age.clear();
+    half.clear();
+    const bool gap = ctx[k].t_s - ctx[k - 1].t_s > max_gap_s;
+    for (const SatGeo& g : geo[k]) {
+      if (g.m->sat.sys != sys || !g.ok || g.el_rad < mask || !ValidPhase(*g.m)) continue;
+      auto it = age_prev.find(g.m->sat);
+      const bool continues = !gap && !g.m->lli && it != age_prev.end();
+      age[g.m->sat] = continues ? it->second + 1 : 1;
+      const bool h = g.raw_lli & gnss::kLliHalfCycle;
+      half[g.m->sat] = h;
+      if (!continues) {
+        arc_started(g);
+      } else if (half_prev.at(g.m->sat)) {
+        ++(h ? st.half_cycle_kept : st.half_cycle_cleared);
+      }
+    }
     const EpochContext& A = ctx[k - 1];
     const EpochContext& B = ctx[k];
     if (B.t_s - A.t_s > max_gap_s || !A.has_position || !B.has_position) continue;
@@ -534,6 +600,10 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     };
     const size_t n = pairs.size() - 1;
     std::vector<double> dd(n);
+    auto weakest = [](const Pair& p) {
+      const double x = std::min(p.a->m->cn0_dbhz, p.b->m->cn0_dbhz);
+      return std::isfinite(x) && x > 0.0 ? x : kNaN;
+    };
     if (with_truth) {
       const double ref = single(pairs[0], B.r, nullptr);
       for (size_t i = 0; i < n; ++i) {
@@ -574,7 +644,50 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     ++st.dd_pairs;
     dd_total += n;
     st.dd_values_m.insert(st.dd_values_m.end(), dd.begin(), dd.end());
+    const double ref_cn0 = weakest(pairs[0]);
+    const int ref_age = age.at(pairs[0].b->m->sat);
+    for (size_t i = 0; i < n; ++i) {
+      const double c = weakest(pairs[i + 1]);
+      dd_cn0.push_back(std::isnan(c) || std::isnan(ref_cn0) ? kNaN : std::min(c, ref_cn0));
+      dd_age.push_back(double(std::min(ref_age, age.at(pairs[i + 1].b->m->sat))));
+      int half = 0;
+      for (const Pair* p : {&pairs[0], &pairs[i + 1]}) {
+        const bool ha = p->a->raw_lli & gnss::kLliHalfCycle, hb = p->b->raw_lli & gnss::kLliHalfCycle;
+        half = std::max(half, ha != hb ? 2 : (ha ? 1 : 0));
+      }
+      dd_half.push_back(double(half));
+    }
   }
+  auto binned = [&](const std::vector<double>& key, const std::vector<double>& edges) {
+    std::vector<DdBin> bins(edges.size());
+    std::vector<std::vector<double>> abs_dd(edges.size());
+    for (size_t i = 0; i < edges.size(); ++i) {
+      bins[i].lo = edges[i];
+      bins[i].hi = i + 1 < edges.size() ? edges[i + 1] : std::numeric_limits<double>::infinity();
+    }
+    for (size_t j = 0; j < key.size(); ++j) {
+      if (std::isnan(key[j])) continue;
+      size_t b = 0;
+      while (b + 1 < edges.size() && key[j] >= edges[b + 1]) ++b;
+      abs_dd[b].push_back(std::fabs(st.dd_values_m[j]));
+    }
+    for (size_t i = 0; i < edges.size(); ++i) {
+      bins[i].count = abs_dd[i].size();
+      size_t over_i = 0;
+      for (double x : abs_dd[i])
+        if (x > o.dd_threshold_m) ++over_i;
+      bins[i].share_over_threshold = bins[i].count ? double(over_i) / double(bins[i].count) : kNaN;
+      bins[i].median_abs_m = Median(abs_dd[i]);
+    }
+    return bins;
+  };
+  st.dd_by_cn0 = binned(dd_cn0, o.dd_cn0_edges_dbhz);
+  st.dd_by_age = binned(dd_age, o.dd_age_edges_epochs);
+  if (have_raw) st.dd_by_half_cycle = binned(dd_half, {0.0, 1.0, 2.0});
+  st.arcs_started_half_cycle_share =
+      have_raw && st.arcs_started ? double(st.arcs_started_half_cycle) / double(st.arcs_started) : kNaN;
+  const size_t pending = st.half_cycle_cleared + st.half_cycle_kept;
+  st.half_cycle_clear_rate = have_raw && pending ? double(st.half_cycle_cleared) / double(pending) : kNaN;
   st.dd_per_pair = st.dd_pairs ? double(dd_total) / double(st.dd_pairs) : kNaN;
   st.dd_m = Summarise(st.dd_values_m);
   size_t over = 0;
@@ -755,6 +868,17 @@ nlohmann::json DistJson(const Distribution& d) {
           {"max", Num(d.max)}};
 }
 
+nlohmann::json DdBinsJson(const std::vector<DdBin>& bins) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const DdBin& b : bins)
+    a.push_back({{"lo", b.lo},
+                 {"hi", Num(b.hi)},
+                 {"count", b.count},
+                 {"share_over_threshold", Num(b.share_over_threshold)},
+                 {"median_abs_m", Num(b.median_abs_m)}});
+  return a;
+}
+
 std::string SysKey(gnss::System s) { return std::string(1, static_cast<char>(s)); }
 
 std::string Fmt(const char* f, double x) {
@@ -850,6 +974,8 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                   {"cmc_min_arc_epochs", o.cmc_min_arc_epochs},
                   {"dd_threshold_m", o.dd_threshold_m},
                   {"dd_slow_window", o.dd_slow_window},
+                  {"dd_cn0_edges_dbhz", o.dd_cn0_edges_dbhz},
+                  {"dd_age_edges_epochs", o.dd_age_edges_epochs},
                   {"troposphere", o.troposphere},
                   {"elevation_bins_deg", o.elevation_bins_deg}};
   j["epochs"] = s.epochs;
@@ -877,7 +1003,12 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                 {"slip_rate", Num(st.lli_slip_rate)},
                 {"half_cycle_known", st.half_cycle_known},
                 {"half_cycle_bit1", st.half_cycle_known ? nlohmann::json(st.lli_half_cycle) : nlohmann::json(nullptr)},
-                {"half_cycle_rate", Num(st.lli_half_cycle_rate)}};
+                {"half_cycle_rate", Num(st.lli_half_cycle_rate)},
+                {"arcs_started", st.arcs_started},
+                {"arcs_started_half_cycle_share", Num(st.arcs_started_half_cycle_share)},
+                {"half_cycle_cleared", st.half_cycle_cleared},
+                {"half_cycle_kept", st.half_cycle_kept},
+                {"half_cycle_clear_rate", Num(st.half_cycle_clear_rate)}};
     y["cn0_dbhz"] = DistJson(st.cn0);
     y["cmc_diff_m"] = DistJson(st.cmc_diff_m);
     y["cmc_arc_mean_removed_m"] = DistJson(st.cmc_arc_m);
@@ -891,6 +1022,15 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                       {"cn0_median_dbhz", Num(b.cn0_median_dbhz)},
                       {"cmc_diff_m", DistJson(b.cmc_diff_m)}});
     y["by_elevation"] = bins;
+    nlohmann::json cbins = nlohmann::json::array();
+    for (const auto& b : st.by_cn0)
+      cbins.push_back({{"lo_dbhz", b.lo},
+                       {"hi_dbhz", Num(b.hi)},
+                       {"sat_epochs", b.sat_epochs},
+                       {"phase_sat_epochs", b.phase_sat_epochs},
+                       {"phase_availability",
+                        Num(b.sat_epochs ? double(b.phase_sat_epochs) / double(b.sat_epochs) : kNaN)}});
+    y["by_cn0"] = cbins;
     y["doppler"] = {{"mode", st.doppler_mode},
                     {"epochs", st.doppler_epochs},
                     {"residual_mps", DistJson(st.doppler_residual_mps)}};
@@ -900,6 +1040,9 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                {"dd_per_epoch_pair", Num(st.dd_per_pair)},
                {"residual_m", DistJson(st.dd_m)},
                {"share_over_threshold", Num(st.dd_share_over_threshold)},
+               {"by_weakest_cn0_dbhz", DdBinsJson(st.dd_by_cn0)},
+               {"by_arc_age_epochs", DdBinsJson(st.dd_by_age)},
+               {"by_half_cycle_flag", DdBinsJson(st.dd_by_half_cycle)},
                {"slow_window_epochs", s.options.dd_slow_window},
                {"slow_rate_mps", DistJson(st.dd_slow)}};
     j["systems"][SysKey(st.system)] = y;
@@ -964,6 +1107,24 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
          << Fmt("%.3f", b.cmc_diff_m.median_abs) << " m |\n";
   }
 
+  md << "\n## Phase present by C/N0 (scored sat-epochs)\n\n| system | C/N0 | sat-epochs | phase present |\n"
+     << "|---|---|---|---|\n";
+  for (const auto& st : s.systems)
+    for (const auto& b : st.by_cn0)
+      md << "| " << SystemName(st.system) << " | "
+         << (std::isfinite(b.hi) ? Fmt("%g", b.lo) + "-" + Fmt("%g", b.hi) : ">= " + Fmt("%g", b.lo)) << " dB-Hz | "
+         << b.sat_epochs << " | " << Pct(b.sat_epochs ? double(b.phase_sat_epochs) / double(b.sat_epochs) : kNaN)
+         << " |\n";
+  if (!s.systems.empty() && s.systems[0].half_cycle_known) {
+    md << "\nHalf cycles: the share of arcs whose first epoch has LLI bit 1 set, and the rate at which a set bit "
+          "clears from one epoch of an arc to the next.\n\n| system | arcs | begin with bit 1 | clear rate per "
+          "epoch (cleared / still set) |\n|---|---|---|---|\n";
+    for (const auto& st : s.systems)
+      md << "| " << SystemName(st.system) << " | " << st.arcs_started << " | "
+         << Pct(st.arcs_started_half_cycle_share) << " | " << Fmt("%.3f", st.half_cycle_clear_rate) << " ("
+         << st.half_cycle_cleared << " / " << st.half_cycle_kept << ") |\n";
+  }
+
   md << "\n## 1 s double differences\n\n";
   md << "| system | mode | epoch pairs considered / with DDs | DDs | RMS | median abs | p90 | share > threshold |\n";
   md << "|---|---|---|---|---|---|---|---|\n";
@@ -975,6 +1136,28 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
        << st.dd_pairs << " | " << st.dd_m.count << " | " << Mm(st.dd_m.rms) << " | " << Mm(st.dd_m.median_abs)
        << " | " << Mm(Percentile(a, 90.0)) << " (abs) | " << Pct(st.dd_share_over_threshold) << " |\n";
   }
+  // kind 0: C/N0 bins, 1: arc age bins, 2: half-cycle flag classes
+  auto bin_table = [&](const char* title, int kind) {
+    static const char* const kHalf[3] = {"bit 1 not set", "bit 1 set, unchanged", "bit 1 changed"};
+    md << "\n" << title << "\n\n| system | bin | DDs | share > threshold | median abs |\n|---|---|---|---|---|\n";
+    for (const auto& st : s.systems)
+      for (const DdBin& b : kind == 0 ? st.dd_by_cn0 : kind == 1 ? st.dd_by_age : st.dd_by_half_cycle) {
+        const bool last = !std::isfinite(b.hi);
+        std::string range;
+        if (kind == 0) range = (last ? ">= " + Fmt("%g", b.lo) : Fmt("%g", b.lo) + "-" + Fmt("%g", b.hi)) + " dB-Hz";
+        if (kind == 1)
+          range = (last ? ">= " + Fmt("%g", b.lo)
+                        : b.hi == b.lo + 1 ? Fmt("%g", b.lo) : Fmt("%g", b.lo) + "-" + Fmt("%g", b.hi - 1)) +
+                  " epochs";
+        if (kind == 2) range = kHalf[std::clamp(static_cast<int>(b.lo), 0, 2)];
+        md << "| " << SystemName(st.system) << " | " << range << " | " << b.count << " | "
+           << Pct(b.share_over_threshold) << " | " << Mm(b.median_abs_m) << " |\n";
+      }
+  };
+  bin_table("By the weakest C/N0 of the DD's four phases (a bin holds [lo, hi)):", 0);
+  bin_table("By the younger arc's age at the second epoch (epochs since the arc began, that epoch included):", 1);
+  if (s.systems.empty() || !s.systems[0].dd_by_half_cycle.empty())
+    bin_table("By LLI bit 1 (half cycle) on the DD's four phases:", 2);
   if (s.has_truth) {
     md << "\nSlow error: over windows of " << s.options.dd_slow_window
        << " consecutive epoch pairs of one satellite against one reference, the sum of the DDs over the window's "

@@ -27,9 +27,13 @@
 //    figure also splits at LLI bit 1 (half-cycle ambiguity; needs the raw flags).
 // 3. LLI rates over valid-phase sat-epochs: bit 0 (loss of lock) and bit 1
 //    (half-cycle ambiguity). EpochMeasurements only carries bit 0; bit 1 needs
-//    the raw flags (RawPhaseLli); without them its rate is NaN.
+//    the raw flags (RawPhaseLli); without them its rate is NaN. With them,
+//    also the share of arcs (as in 2) whose first epoch has bit 1 set, and
+//    the rate at which a set bit 1 clears from one epoch of an arc to the
+//    next (cleared / (cleared + still set)): how long a fresh lock's
+//    half-cycle ambiguity stays pending.
 // 4. C/N0 over scored sat-epochs with a C/N0: median and p10, and the median
-//    per elevation bin.
+//    per elevation bin; phase availability per C/N0 bin (dd_cn0_edges_dbhz).
 // 5. Code minus carrier, CMC = P - lambda L, in each arc: (a) the first
 //    difference between consecutive epochs divided by sqrt(2) (free of the
 //    ambiguity and of a constant multipath bias: white code noise); (b) CMC
@@ -58,6 +62,15 @@
 //    DDs; "post-fit": the residuals are smaller than against a truth).
 //    RMS, median |DD|, share of |DD| > dd_threshold_m, DDs per epoch pair
 //    (mean over pairs with at least one DD).
+//  - the same by the weakest C/N0 of the DD's four phases (bins of
+//    dd_cn0_edges_dbhz; a DD with a missing C/N0 is not binned) and by the
+//    younger of its two arcs at b (epochs since the arc began, b included:
+//    2 = the first DD an arc can give; bins of dd_age_edges_epochs). Where
+//    the tail sits: weak signals, fresh locks, or neither. With the raw
+//    flags, also by LLI bit 1 over the four phases: not set at a or at b
+//    (0), set on both epochs of a satellite and unchanged (1), changed
+//    between a and b on either satellite (2: a half cycle may have been
+//    added or taken away).
 //  - slow DD error (truth mode only): over non-overlapping windows of
 //    dd_slow_window consecutive epoch pairs of one satellite against one
 //    reference (uninterrupted runs), the sum of the DDs over the window's time
@@ -136,6 +149,11 @@ struct GnssStatsOptions {
   double dd_threshold_m = 0.05;
   // The window of the slow DD error (epoch pairs).
   int dd_slow_window = 60;
+  // Lower edges of the DD bins by the weakest C/N0 (dB-Hz, increasing; the
+  // first bin also takes everything below, the last everything above).
+  std::vector<double> dd_cn0_edges_dbhz = {0.0, 20.0, 25.0, 30.0, 35.0, 40.0};
+  // Lower edges of the DD bins by the younger arc's age (epochs, increasing, from 2).
+  std::vector<double> dd_age_edges_epochs = {2.0, 3.0, 4.0, 6.0, 11.0};
   // Model the troposphere change (UNB3m + Niell) in the DD.
   bool troposphere = true;
   // Edges of the elevation bins of the tables (degrees, increasing, 0 to 90).
@@ -163,6 +181,14 @@ struct ElevationBin {
   Distribution cmc_diff_m;        // CMC first difference / sqrt(2)
 };
 
+// The DDs whose key (weakest C/N0, arc age) is in [lo, hi).
+struct DdBin {
+  double lo = 0, hi = 0;           // hi = +inf for the last bin
+  size_t count = 0;
+  double share_over_threshold = 0; // NaN when count == 0
+  double median_abs_m = 0;
+};
+
 struct SystemStats {
   gnss::System system = gnss::System::kGps;
   std::string signal;              // e.g. "1C" (the codes seen, comma-separated)
@@ -183,10 +209,18 @@ struct SystemStats {
   size_t lli_slip = 0, lli_half_cycle = 0;
   bool half_cycle_known = false;   // raw LLI digits given
   double lli_slip_rate = 0, lli_half_cycle_rate = 0;
+  size_t arcs_started = 0, arcs_started_half_cycle = 0;  // with the raw flags
+  size_t half_cycle_cleared = 0, half_cycle_kept = 0;    // epoch to epoch within an arc
+  double arcs_started_half_cycle_share = 0, half_cycle_clear_rate = 0;  // NaN without the raw flags
   // 4. C/N0
   std::vector<double> cn0_dbhz;    // every scored value
   Distribution cn0;
   std::vector<ElevationBin> by_elevation;
+  struct Cn0Bin {
+    double lo = 0, hi = 0;  // [lo, hi), hi = +inf for the last
+    size_t sat_epochs = 0, phase_sat_epochs = 0;
+  };
+  std::vector<Cn0Bin> by_cn0;  // scored sat-epochs with a C/N0, bins of dd_cn0_edges_dbhz
   // 5. code minus carrier
   std::vector<double> cmc_diff_values_m;
   Distribution cmc_diff_m;         // first difference / sqrt(2)
@@ -203,6 +237,8 @@ struct SystemStats {
   std::vector<double> dd_values_m;
   Distribution dd_m;
   double dd_share_over_threshold = 0;
+  std::vector<DdBin> dd_by_cn0, dd_by_age;
+  std::vector<DdBin> dd_by_half_cycle;  // lo = 0, 1, 2 as above; empty without raw flags
   std::vector<double> dd_slow_mps;  // window rates (truth mode)
   Distribution dd_slow;
 };

@@ -163,6 +163,41 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   EXPECT_DOUBLE_EQ(st.dd_per_pair, 28.0 / 18.0);
   EXPECT_LT(st.dd_m.rms, 1e-5);
   EXPECT_DOUBLE_EQ(st.dd_share_over_threshold, 0.0);
+  // by the weakest C/N0: the 13 DDs with B (35 dB-Hz) and the 15 of A and C (45, 40)
+  ASSERT_EQ(st.dd_by_cn0.size(), 6u);
+  EXPECT_EQ(st.dd_by_cn0[4].count, 13u);
+  EXPECT_DOUBLE_EQ(st.dd_by_cn0[4].lo, 35.0);
+  EXPECT_EQ(st.dd_by_cn0[5].count, 15u);
+  EXPECT_TRUE(std::isinf(st.dd_by_cn0[5].hi));
+  EXPECT_EQ(st.dd_by_cn0[0].count + st.dd_by_cn0[1].count + st.dd_by_cn0[2].count + st.dd_by_cn0[3].count, 0u);
+  EXPECT_TRUE(std::isnan(st.dd_by_cn0[0].share_over_threshold));
+  EXPECT_DOUBLE_EQ(st.dd_by_cn0[5].share_over_threshold, 0.0);
+  // by the younger arc's age at b, A the reference (ages by hand from the arcs above):
+  // before the gap 2 | 3 | 4 2 | 5 3 | 4 (B, C) | 2 2 | 3 3 | 4 4 | 5 5,
+  // after it 2 2 | 3 | 4 | 5 | 2 6 | 3 7 | 8 | 9 | 2 10
+  ASSERT_EQ(st.dd_by_age.size(), 5u);
+  EXPECT_EQ(st.dd_by_age[0].count, 8u);  // 2
+  EXPECT_EQ(st.dd_by_age[1].count, 6u);  // 3
+  EXPECT_EQ(st.dd_by_age[2].count, 9u);  // 4-5
+  EXPECT_EQ(st.dd_by_age[3].count, 5u);  // 6-10
+  EXPECT_EQ(st.dd_by_age[4].count, 0u);  // 11 and more
+  // by the half-cycle bit: A's bit at 3 and 15 changes across the pairs 3, 4, 15 and 16
+  ASSERT_EQ(st.dd_by_half_cycle.size(), 3u);
+  EXPECT_EQ(st.dd_by_half_cycle[0].count, 20u);
+  EXPECT_EQ(st.dd_by_half_cycle[1].count, 0u);
+  EXPECT_EQ(st.dd_by_half_cycle[2].count, 8u);
+  // half cycles over the arcs: 9 arcs, none begins with bit 1; both set bits clear at the next epoch
+  EXPECT_EQ(st.arcs_started, 9u);
+  EXPECT_EQ(st.arcs_started_half_cycle, 0u);
+  EXPECT_EQ(st.half_cycle_cleared, 2u);
+  EXPECT_EQ(st.half_cycle_kept, 0u);
+  EXPECT_DOUBLE_EQ(st.half_cycle_clear_rate, 1.0);
+  // phase present by C/N0: B (35 dB-Hz) lacks it on 3 of 20, A and C (45, 40) never
+  ASSERT_EQ(st.by_cn0.size(), 6u);
+  EXPECT_EQ(st.by_cn0[4].sat_epochs, 20u);
+  EXPECT_EQ(st.by_cn0[4].phase_sat_epochs, 17u);
+  EXPECT_EQ(st.by_cn0[5].sat_epochs, 38u);
+  EXPECT_EQ(st.by_cn0[5].phase_sat_epochs, 38u);
   // Doppler: exact, with the clock drift fitted
   EXPECT_EQ(st.doppler_epochs, 20u);
   EXPECT_LT(st.doppler_residual_mps.rms, 1e-6);
@@ -239,6 +274,14 @@ TEST(GnssStatsSynthetic, InvalidOptionsAndEpochOrder) {
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("elevation_mask_deg"), std::string::npos);
   EXPECT_THROW(ComputeGnssStats(epochs, s.nav, nullptr, o), InputError);
+  o = GnssStatsOptions{};
+  o.dd_cn0_edges_dbhz = {0.0, 30.0, 25.0};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("dd_cn0_edges_dbhz"), std::string::npos);
+  o = GnssStatsOptions{};
+  o.dd_age_edges_epochs = {1.0, 5.0};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("dd_age_edges_epochs"), std::string::npos);
   std::swap(epochs[3], epochs[4]);
   EXPECT_THROW(ComputeGnssStats(epochs, s.nav, nullptr, GnssStatsOptions{}), InputError);
 }
@@ -330,6 +373,14 @@ TEST_F(GnssStatsRealTest, UrbanNavCanyonDrive) {
   EXPECT_LT(st.dd_m.median_abs, 0.030);
   EXPECT_LT(st.arcs_any_lli.mean, 4.0);  // the M8T sets the half-cycle bit on about half the epochs
   EXPECT_GT(st.lli_half_cycle_rate, 0.2);
+  // measured: the M8T gives no phase below 20 dB-Hz and 0.9 % at 20-25; 92.6 % of its arcs begin with
+  // the half-cycle bit, which clears at 0.028 per epoch; DDs over a pending half cycle have 34 % over
+  // 5 cm (median 27 mm), the others 14 % (6 mm)
+  EXPECT_EQ(st.by_cn0.at(0).phase_sat_epochs, 0u);
+  EXPECT_LT(double(st.by_cn0.at(1).phase_sat_epochs), 0.05 * double(st.by_cn0.at(1).sat_epochs));
+  EXPECT_GT(st.arcs_started_half_cycle_share, 0.85);
+  EXPECT_LT(st.half_cycle_clear_rate, 0.06);
+  EXPECT_GT(st.dd_by_half_cycle.at(1).share_over_threshold, 2.0 * st.dd_by_half_cycle.at(0).share_over_threshold);
 }
 
 // ---------------------------------------------------------------- the CLI
