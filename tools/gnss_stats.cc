@@ -147,6 +147,10 @@ bool GnssStatsOptions::IsValid(std::string* why) const {
     *why = "dd_threshold_m: expected a positive distance below 100 m";
     return false;
   }
+  if (dd_settled_age_epochs < 2 || dd_settled_age_epochs > 100000) {
+    *why = "dd_settled_age_epochs: expected 2 to 100000 epochs";
+    return false;
+  }
   if (dd_slow_window < 2 || dd_slow_window > 86400) {
     *why = "dd_slow_window: expected 2 to 86400 epoch pairs";
     return false;
@@ -159,6 +163,10 @@ bool GnssStatsOptions::IsValid(std::string* why) const {
   };
   if (!increasing(dd_cn0_edges_dbhz, 0.0)) {
     *why = "dd_cn0_edges_dbhz: expected increasing finite C/N0 edges from 0 dB-Hz";
+    return false;
+  }
+  if (!increasing(cn0_lags_s, 1e-9)) {
+    *why = "cn0_lags_s: expected increasing finite positive lags (s)";
     return false;
   }
   if (!increasing(dd_age_edges_epochs, 2.0)) {
@@ -378,6 +386,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   };
 
   // 1, 3, 4: population, phase, LLI, C/N0
+  std::map<gnss::SatId, std::vector<std::pair<double, double>>> cn0_series;  // (t, C/N0) per satellite
   for (size_t k = 0; k < epochs.size(); ++k) {
     bool any = false;
     for (const SatGeo& g : geo[k]) {
@@ -405,6 +414,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       ++st.sat_epochs;
       if (std::isfinite(g.m->cn0_dbhz) && g.m->cn0_dbhz > 0) {
         st.cn0_dbhz.push_back(g.m->cn0_dbhz);
+        cn0_series[g.m->sat].push_back({ctx[k].t_s, g.m->cn0_dbhz});
         SystemStats::Cn0Bin& cb = st.by_cn0[cn0_bin(g.m->cn0_dbhz)];
         ++cb.sat_epochs;
         if (phase) ++cb.phase_sat_epochs;
@@ -424,6 +434,26 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   st.lli_half_cycle_rate =
       have_raw && st.phase_sat_epochs ? double(st.lli_half_cycle) / double(st.phase_sat_epochs) : kNaN;
   st.cn0 = Summarise(st.cn0_dbhz);
+  // C/N0 change over each lag: for each sat-epoch, the first later one of the satellite at t + lag
+  const double tol_s = o.gap_factor > 0.0 && max_gap_s > 0.0 ? 0.25 * max_gap_s / o.gap_factor : 0.0;
+  for (double lag : o.cn0_lags_s) {
+    SystemStats::Cn0Change c;
+    c.lag_s = lag;
+    double ss = 0.0;
+    for (const auto& [sat, v] : cn0_series) {
+      size_t j = 0;
+      for (size_t i = 0; i < v.size(); ++i) {
+        while (j < v.size() && v[j].first < v[i].first + lag - tol_s) ++j;
+        if (j < v.size() && v[j].first <= v[i].first + lag + tol_s) {
+          const double d = v[j].second - v[i].second;
+          ss += d * d;
+          ++c.pairs;
+        }
+      }
+    }
+    c.rms_db = c.pairs ? std::sqrt(ss / double(c.pairs)) : kNaN;
+    st.cn0_change.push_back(c);
+  }
   for (size_t i = 0; i < nbins; ++i) st.by_elevation[i].cn0_median_dbhz = Median(bin_cn0[i]);
 
   // 2, 5: arcs and code minus carrier
@@ -521,7 +551,10 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   // (reference, satellite) -> (epoch pair index, DD) in order, for the slow error
   std::map<std::pair<gnss::SatId, gnss::SatId>, std::vector<std::pair<size_t, double>>> by_pair;
   // the key of each DD of dd_values_m: weakest C/N0 (NaN if one is missing) and younger arc age
-  std::vector<double> dd_cn0, dd_age, dd_half;
+  std::vector<double> dd_cn0, dd_age, dd_half, dd_motion;
+  // the truth displacement of the previous epoch pair, for the turn rate (truth mode)
+  size_t prev_pair_k = 0;
+  Eigen::Vector3d prev_disp = Eigen::Vector3d::Zero();
   // arc age (epochs, this one included) of each satellite's phase at the epoch, arcs as in 2
   std::map<gnss::SatId, int> age, age_prev;
   std::map<gnss::SatId, bool> half, half_prev;  // bit 1 set at the epoch
@@ -644,6 +677,24 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     ++st.dd_pairs;
     dd_total += n;
     st.dd_values_m.insert(st.dd_values_m.end(), dd.begin(), dd.end());
+    // the antenna's motion over the pair (truth mode): 0 standing, 1 straight, 2 and 3 turning, 4 unknown
+    double motion = kNaN;
+    if (with_truth) {
+      const double dt = B.t_s - A.t_s;
+      const Eigen::Vector3d disp = B.r - A.r;
+      constexpr double kMovingMps = 0.5;
+      if (disp.norm() < kMovingMps * dt) {
+        motion = 0.0;
+      } else if (prev_pair_k + 1 == k && prev_disp.norm() >= kMovingMps * (A.t_s - ctx[k - 2].t_s)) {
+        const double c = std::clamp(disp.dot(prev_disp) / (disp.norm() * prev_disp.norm()), -1.0, 1.0);
+        const double turn_dps = gnss::RadToDeg(std::acos(c)) / dt;
+        motion = turn_dps < 2.0 ? 1.0 : turn_dps < 10.0 ? 2.0 : 3.0;
+      } else {
+        motion = 4.0;
+      }
+      prev_pair_k = k;
+      prev_disp = disp;
+    }
     const double ref_cn0 = weakest(pairs[0]);
     const int ref_age = age.at(pairs[0].b->m->sat);
     for (size_t i = 0; i < n; ++i) {
@@ -656,6 +707,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
         half = std::max(half, ha != hb ? 2 : (ha ? 1 : 0));
       }
       dd_half.push_back(double(half));
+      dd_motion.push_back(dd_age.back() >= o.dd_settled_age_epochs ? motion : kNaN);
     }
   }
   auto binned = [&](const std::vector<double>& key, const std::vector<double>& edges) {
@@ -684,6 +736,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   st.dd_by_cn0 = binned(dd_cn0, o.dd_cn0_edges_dbhz);
   st.dd_by_age = binned(dd_age, o.dd_age_edges_epochs);
   if (have_raw) st.dd_by_half_cycle = binned(dd_half, {0.0, 1.0, 2.0});
+  if (with_truth) st.dd_by_motion = binned(dd_motion, {0.0, 1.0, 2.0, 3.0, 4.0});
   st.arcs_started_half_cycle_share =
       have_raw && st.arcs_started ? double(st.arcs_started_half_cycle) / double(st.arcs_started) : kNaN;
   const size_t pending = st.half_cycle_cleared + st.half_cycle_kept;
@@ -976,6 +1029,8 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                   {"dd_slow_window", o.dd_slow_window},
                   {"dd_cn0_edges_dbhz", o.dd_cn0_edges_dbhz},
                   {"dd_age_edges_epochs", o.dd_age_edges_epochs},
+                  {"cn0_lags_s", o.cn0_lags_s},
+                  {"dd_settled_age_epochs", o.dd_settled_age_epochs},
                   {"troposphere", o.troposphere},
                   {"elevation_bins_deg", o.elevation_bins_deg}};
   j["epochs"] = s.epochs;
@@ -1031,6 +1086,9 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                        {"phase_availability",
                         Num(b.sat_epochs ? double(b.phase_sat_epochs) / double(b.sat_epochs) : kNaN)}});
     y["by_cn0"] = cbins;
+    nlohmann::json ch = nlohmann::json::array();
+    for (const auto& c : st.cn0_change) ch.push_back({{"lag_s", c.lag_s}, {"pairs", c.pairs}, {"rms_db", Num(c.rms_db)}});
+    y["cn0_change"] = ch;
     y["doppler"] = {{"mode", st.doppler_mode},
                     {"epochs", st.doppler_epochs},
                     {"residual_mps", DistJson(st.doppler_residual_mps)}};
@@ -1043,6 +1101,8 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                {"by_weakest_cn0_dbhz", DdBinsJson(st.dd_by_cn0)},
                {"by_arc_age_epochs", DdBinsJson(st.dd_by_age)},
                {"by_half_cycle_flag", DdBinsJson(st.dd_by_half_cycle)},
+               {"settled_by_motion", DdBinsJson(st.dd_by_motion)},
+               {"settled_age_epochs", s.options.dd_settled_age_epochs},
                {"slow_window_epochs", s.options.dd_slow_window},
                {"slow_rate_mps", DistJson(st.dd_slow)}};
     j["systems"][SysKey(st.system)] = y;
@@ -1115,6 +1175,12 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
          << (std::isfinite(b.hi) ? Fmt("%g", b.lo) + "-" + Fmt("%g", b.hi) : ">= " + Fmt("%g", b.lo)) << " dB-Hz | "
          << b.sat_epochs << " | " << Pct(b.sat_epochs ? double(b.phase_sat_epochs) / double(b.sat_epochs) : kNaN)
          << " |\n";
+  md << "\nC/N0 change of one satellite over a lag (RMS, scored sat-epochs): how fast the signal fades.\n\n"
+     << "| system | lag | pairs | RMS change |\n|---|---|---|---|\n";
+  for (const auto& st : s.systems)
+    for (const auto& c : st.cn0_change)
+      md << "| " << SystemName(st.system) << " | " << Fmt("%g", c.lag_s) << " s | " << c.pairs << " | "
+         << Fmt("%.2f", c.rms_db) << " dB |\n";
   if (!s.systems.empty() && s.systems[0].half_cycle_known) {
     md << "\nHalf cycles: the share of arcs whose first epoch has LLI bit 1 set, and the rate at which a set bit "
           "clears from one epoch of an arc to the next.\n\n| system | arcs | begin with bit 1 | clear rate per "
@@ -1136,12 +1202,17 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
        << st.dd_pairs << " | " << st.dd_m.count << " | " << Mm(st.dd_m.rms) << " | " << Mm(st.dd_m.median_abs)
        << " | " << Mm(Percentile(a, 90.0)) << " (abs) | " << Pct(st.dd_share_over_threshold) << " |\n";
   }
-  // kind 0: C/N0 bins, 1: arc age bins, 2: half-cycle flag classes
-  auto bin_table = [&](const char* title, int kind) {
+  // kind 0: C/N0 bins, 1: arc age bins, 2: half-cycle flag classes, 3: motion classes
+  auto bin_table = [&](const std::string& title, int kind) {
     static const char* const kHalf[3] = {"bit 1 not set", "bit 1 set, unchanged", "bit 1 changed"};
+    static const char* const kMotion[5] = {"standing", "moving, turning < 2 deg/s", "turning 2-10 deg/s",
+                                           "turning >= 10 deg/s", "moving, turn unknown"};
     md << "\n" << title << "\n\n| system | bin | DDs | share > threshold | median abs |\n|---|---|---|---|---|\n";
     for (const auto& st : s.systems)
-      for (const DdBin& b : kind == 0 ? st.dd_by_cn0 : kind == 1 ? st.dd_by_age : st.dd_by_half_cycle) {
+      for (const DdBin& b : kind == 0   ? st.dd_by_cn0
+                            : kind == 1 ? st.dd_by_age
+                            : kind == 2 ? st.dd_by_half_cycle
+                                        : st.dd_by_motion) {
         const bool last = !std::isfinite(b.hi);
         std::string range;
         if (kind == 0) range = (last ? ">= " + Fmt("%g", b.lo) : Fmt("%g", b.lo) + "-" + Fmt("%g", b.hi)) + " dB-Hz";
@@ -1150,6 +1221,7 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
                         : b.hi == b.lo + 1 ? Fmt("%g", b.lo) : Fmt("%g", b.lo) + "-" + Fmt("%g", b.hi - 1)) +
                   " epochs";
         if (kind == 2) range = kHalf[std::clamp(static_cast<int>(b.lo), 0, 2)];
+        if (kind == 3) range = kMotion[std::clamp(static_cast<int>(b.lo), 0, 4)];
         md << "| " << SystemName(st.system) << " | " << range << " | " << b.count << " | "
            << Pct(b.share_over_threshold) << " | " << Mm(b.median_abs_m) << " |\n";
       }
@@ -1158,6 +1230,10 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
   bin_table("By the younger arc's age at the second epoch (epochs since the arc began, that epoch included):", 1);
   if (s.systems.empty() || !s.systems[0].dd_by_half_cycle.empty())
     bin_table("By LLI bit 1 (half cycle) on the DD's four phases:", 2);
+  if (s.has_truth)
+    bin_table("Settled DDs (both arcs " + std::to_string(s.options.dd_settled_age_epochs) +
+                  " epochs old or more) by the antenna's motion over the pair, from the truth:",
+              3);
   if (s.has_truth) {
     md << "\nSlow error: over windows of " << s.options.dd_slow_window
        << " consecutive epoch pairs of one satellite against one reference, the sum of the DDs over the window's "

@@ -33,7 +33,10 @@
 //    next (cleared / (cleared + still set)): how long a fresh lock's
 //    half-cycle ambiguity stays pending.
 // 4. C/N0 over scored sat-epochs with a C/N0: median and p10, and the median
-//    per elevation bin; phase availability per C/N0 bin (dd_cn0_edges_dbhz).
+//    per elevation bin; phase availability per C/N0 bin (dd_cn0_edges_dbhz);
+//    the RMS change of one satellite's C/N0 over each lag of cn0_lags_s
+//    (pairs of scored sat-epochs that far apart, within a quarter of the
+//    median interval): how fast the signal fades.
 // 5. Code minus carrier, CMC = P - lambda L, in each arc: (a) the first
 //    difference between consecutive epochs divided by sqrt(2) (free of the
 //    ambiguity and of a constant multipath bias: white code noise); (b) CMC
@@ -70,7 +73,11 @@
 //    flags, also by LLI bit 1 over the four phases: not set at a or at b
 //    (0), set on both epochs of a satellite and unchanged (1), changed
 //    between a and b on either satellite (2: a half cycle may have been
-//    added or taken away).
+//    added or taken away). With a truth, the settled DDs (both arcs at
+//    least dd_settled_age_epochs old at b) also by the antenna's motion over
+//    the pair, from the truth: standing (under 0.5 m/s, class 0), moving
+//    and turning by under 2 deg/s against the previous pair (1), 2-10 deg/s
+//    (2), 10 deg/s or more (3), moving with no previous pair to compare (4).
 //  - slow DD error (truth mode only): over non-overlapping windows of
 //    dd_slow_window consecutive epoch pairs of one satellite against one
 //    reference (uninterrupted runs), the sum of the DDs over the window's time
@@ -154,6 +161,10 @@ struct GnssStatsOptions {
   std::vector<double> dd_cn0_edges_dbhz = {0.0, 20.0, 25.0, 30.0, 35.0, 40.0};
   // Lower edges of the DD bins by the younger arc's age (epochs, increasing, from 2).
   std::vector<double> dd_age_edges_epochs = {2.0, 3.0, 4.0, 6.0, 11.0};
+  // The arc age from which a DD counts as settled in the motion breakdown (epochs).
+  int dd_settled_age_epochs = 6;
+  // Lags of the C/N0 change statistic (s, positive).
+  std::vector<double> cn0_lags_s = {1.0, 3.0, 10.0, 30.0};
   // Model the troposphere change (UNB3m + Niell) in the DD.
   bool troposphere = true;
   // Edges of the elevation bins of the tables (degrees, increasing, 0 to 90).
@@ -221,6 +232,12 @@ struct SystemStats {
     size_t sat_epochs = 0, phase_sat_epochs = 0;
   };
   std::vector<Cn0Bin> by_cn0;  // scored sat-epochs with a C/N0, bins of dd_cn0_edges_dbhz
+  struct Cn0Change {
+    double lag_s = 0;
+    size_t pairs = 0;
+    double rms_db = 0;  // NaN without pairs
+  };
+  std::vector<Cn0Change> cn0_change;  // one per cn0_lags_s
   // 5. code minus carrier
   std::vector<double> cmc_diff_values_m;
   Distribution cmc_diff_m;         // first difference / sqrt(2)
@@ -239,6 +256,7 @@ struct SystemStats {
   double dd_share_over_threshold = 0;
   std::vector<DdBin> dd_by_cn0, dd_by_age;
   std::vector<DdBin> dd_by_half_cycle;  // lo = 0, 1, 2 as above; empty without raw flags
+  std::vector<DdBin> dd_by_motion;      // settled DDs, lo = 0..4 as above; empty without a truth
   std::vector<double> dd_slow_mps;  // window rates (truth mode)
   Distribution dd_slow;
 };

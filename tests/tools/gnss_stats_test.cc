@@ -186,6 +186,12 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   EXPECT_EQ(st.dd_by_half_cycle[0].count, 20u);
   EXPECT_EQ(st.dd_by_half_cycle[1].count, 0u);
   EXPECT_EQ(st.dd_by_half_cycle[2].count, 8u);
+  // by motion: the settled DDs (both arcs 6 epochs old or more: the 5 of ages 6-10) all stand still
+  ASSERT_EQ(st.dd_by_motion.size(), 5u);
+  EXPECT_EQ(st.dd_by_motion[0].count, 5u);
+  EXPECT_EQ(st.dd_by_motion[1].count + st.dd_by_motion[2].count + st.dd_by_motion[3].count +
+                st.dd_by_motion[4].count,
+            0u);
   // half cycles over the arcs: 9 arcs, none begins with bit 1; both set bits clear at the next epoch
   EXPECT_EQ(st.arcs_started, 9u);
   EXPECT_EQ(st.arcs_started_half_cycle, 0u);
@@ -206,6 +212,24 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   for (const auto& b : st.by_elevation) binned += b.sat_epochs;
   EXPECT_EQ(binned, 78u);
   EXPECT_EQ(st.by_elevation.at(0).sat_epochs, 20u);
+}
+
+// The C/N0 change over a lag pairs each sat-epoch with the satellite's epoch that far later. With
+// A's C/N0 rising by 1 dB per epoch (B and C constant): at 1 s, 18 + 18 + 16 pairs, A's 18 changes
+// of 1 dB; at 3 s, 15 + 15 + 13 pairs (epoch 9 pairs with 12, across the gap), A's 14 changes of
+// 3 dB within the two runs and 1 dB from epoch 9 to 10.
+TEST(GnssStatsSynthetic, Cn0ChangeOverALag) {
+  Synthetic s = MakeSynthetic();
+  for (size_t k = 0; k < s.obs.epochs.size(); ++k) s.obs.epochs[k].sats.at(0).signals.at(0).cn0_dbhz = 45.0 + k;
+  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
+  const TruthSource truth = TruthSource::Static(s.r, "test point");
+  const GnssStats g = ComputeGnssStats(epochs, s.nav, &truth, ExactOptions());
+  const SystemStats& st = g.systems.at(0);
+  ASSERT_EQ(st.cn0_change.size(), 4u);
+  EXPECT_EQ(st.cn0_change[0].pairs, 52u);
+  EXPECT_NEAR(st.cn0_change[0].rms_db, std::sqrt(18.0 / 52.0), 1e-12);
+  EXPECT_EQ(st.cn0_change[1].pairs, 43u);
+  EXPECT_NEAR(st.cn0_change[1].rms_db, std::sqrt((14.0 * 9.0 + 1.0) / 43.0), 1e-12);
 }
 
 // The slow DD error is the rate over windows of consecutive DDs: a phase ramp of 2 mm/s on
@@ -278,6 +302,10 @@ TEST(GnssStatsSynthetic, InvalidOptionsAndEpochOrder) {
   o.dd_cn0_edges_dbhz = {0.0, 30.0, 25.0};
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("dd_cn0_edges_dbhz"), std::string::npos);
+  o = GnssStatsOptions{};
+  o.cn0_lags_s = {0.0};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("cn0_lags_s"), std::string::npos);
   o = GnssStatsOptions{};
   o.dd_age_edges_epochs = {1.0, 5.0};
   EXPECT_FALSE(o.IsValid(&why));
@@ -381,6 +409,17 @@ TEST_F(GnssStatsRealTest, UrbanNavCanyonDrive) {
   EXPECT_GT(st.arcs_started_half_cycle_share, 0.85);
   EXPECT_LT(st.half_cycle_clear_rate, 0.06);
   EXPECT_GT(st.dd_by_half_cycle.at(1).share_over_threshold, 2.0 * st.dd_by_half_cycle.at(0).share_over_threshold);
+  // its settled phase is quiet standing (443 DDs, 2.9 % over 5 cm, median 4.3 mm) and poor in turns
+  // (2-10 deg/s: 55.2 %, 56 mm; 10 deg/s or more: 64.6 %, 76 mm), against 16.5 % driving straight
+  ASSERT_EQ(st.dd_by_motion.size(), 5u);
+  EXPECT_LT(st.dd_by_motion[0].median_abs_m, 0.008);
+  EXPECT_GT(st.dd_by_motion[3].share_over_threshold, 2.0 * st.dd_by_motion[1].share_over_threshold);
+  EXPECT_GT(st.dd_by_motion[1].share_over_threshold, 2.0 * st.dd_by_motion[0].share_over_threshold);
+  // and its C/N0 fades slowly: 3.5 dB RMS over 1 s, 9.4 dB over 30 s
+  ASSERT_EQ(st.cn0_change.size(), 4u);
+  EXPECT_GT(st.cn0_change[0].rms_db, 2.5);
+  EXPECT_LT(st.cn0_change[0].rms_db, 4.5);
+  EXPECT_GT(st.cn0_change[3].rms_db, 2.0 * st.cn0_change[0].rms_db);
 }
 
 // ---------------------------------------------------------------- the CLI
