@@ -135,6 +135,9 @@ void ParseErrors(StrictMap m, gnss::EmulatorOptions* o) {
     e.Read("elevation_scale_deg", &o->mp_elevation_scale_deg, 1.0, 90.0);
     e.Read("reflector_height_m", &o->mp_reflector_height_m, 0.01, 100.0);
     e.Read("wall_alpha", &o->mp_wall_alpha, 0.0, 0.99);
+    e.Read("body_alpha", &o->mp_body_alpha, 0.0, 0.99);
+    e.Read("body_distance_m", &o->mp_body_distance_m, 0.05, 10.0);
+    e.Read("speed_ref_mps", &o->mp_speed_ref_mps, 0.0, 100.0);
     e.Read("period_min_s", &o->mp_period_min_s, 0.5, 86400.0);
     e.Read("period_max_s", &o->mp_period_max_s, 0.5, 86400.0);
     e.Finish();
@@ -202,6 +205,10 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     t.Read("lock_loss_width_db", &k.lock_loss_width_db, 0.01, 20.0);
     t.Read("reacquire_min_s", &k.reacquire_min_s, 0.0, 3600.0);
     t.Read("reacquire_mean_s", &k.reacquire_mean_s, 0.0, 3600.0);
+    t.Read("phase_min_cn0_dbhz", &k.phase_min_cn0_dbhz, 0.0, 60.0);
+    t.Read("pull_in_sigma_mps", &k.pull_in_sigma_mps, 0.0, 10.0);
+    t.Read("pull_in_tau_s", &k.pull_in_tau_s, 0.01, 3600.0);
+    t.Read("pull_in_settle_s", &k.pull_in_settle_s, 0.01, 3600.0);
     t.Read("half_cycle", &k.half_cycle);
     t.Read("half_cycle_rate", &k.half_cycle_rate, 0.001, 1.0);
     t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability, 0.0, 1.0);
@@ -217,6 +224,7 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     StrictMap n = m.Map("nlos");
     n.Read("enabled", &o.nlos.enabled);
     n.Read("reflection_loss_db", &o.nlos.reflection_loss_db, 0.0, 40.0);
+    n.Read("switch_keeps_lock", &o.nlos.switch_keeps_lock);
     n.Finish();
   }
   {

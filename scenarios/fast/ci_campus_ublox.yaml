@@ -15,5 +15,5 @@ evaluation:
   segment_lengths_m: [25, 50]
 estimators: [doppler, tdcp]
 gates:
-  tdcp: {drift_50m_mean_m: 0.42, final_drift_m: 0.42}
-  doppler: {drift_50m_mean_m: 1.7}
+  tdcp: {drift_50m_mean_m: 0.86, final_drift_m: 2.31}
+  doppler: {drift_50m_mean_m: 2.0}

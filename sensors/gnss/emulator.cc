@@ -18,8 +18,8 @@ namespace gvo::gnss {
 const char* const kStreamNames[9] = {"receiver_clock", "orbit",     "satellite_clock",
                                      "troposphere",    "ionosphere", "multipath",
                                      "noise",          "cycle_slips", "ambiguity"};
-const char* const kTrackingStreamNames[7] = {"fading",     "loss_of_lock", "half_cycle", "undetected_slips",
-                                             "adr_resets", "duty_cycle",   "clock_jumps"};
+const char* const kTrackingStreamNames[8] = {"fading",     "loss_of_lock", "half_cycle",  "undetected_slips",
+                                             "adr_resets", "duty_cycle",   "clock_jumps", "pull_in"};
 const char* const kTruthStreamNames[1] = {"tec_waves"};
 
 const std::vector<std::string>& TropoTruthNames() {
@@ -72,6 +72,11 @@ bool TrackingOptions::IsValid(std::string* why) const {
                why) &&
          Check(reacquire_min_s >= 0 && reacquire_mean_s >= reacquire_min_s && reacquire_mean_s <= 3600,
                "tracking re-acquisition must satisfy 0 <= reacquire_min_s <= reacquire_mean_s <= 3600", why) &&
+         Check(in(phase_min_cn0_dbhz, 0, 60), "tracking.phase_min_cn0_dbhz must be in [0, 60]", why) &&
+         Check(in(pull_in_sigma_mps, 0, 10), "tracking.pull_in_sigma_mps must be in [0, 10]", why) &&
+         Check(pull_in_tau_s > 0 && pull_in_tau_s <= 3600, "tracking.pull_in_tau_s must be in (0, 3600]", why) &&
+         Check(pull_in_settle_s > 0 && pull_in_settle_s <= 3600, "tracking.pull_in_settle_s must be in (0, 3600]",
+               why) &&
          Check(half_cycle_rate > 0 && half_cycle_rate <= 1, "tracking.half_cycle_rate must be in (0, 1]", why) &&
          Check(in(half_cycle_shift_probability, 0, 1), "tracking.half_cycle_shift_probability must be in [0, 1]", why) &&
          Check(in(undetected_slip_rate, 0, 1), "tracking.undetected_slip_rate must be in [0, 1]", why) &&
@@ -114,6 +119,9 @@ bool EmulatorOptions::IsValid(std::string* why) const {
          Check(mp_elevation_scale_deg > 0 && mp_elevation_scale_deg <= 90,
                "mp_elevation_scale_deg must be in (0, 90]", why) &&
          Check(mp_wall_alpha >= 0 && mp_wall_alpha < 1, "mp_wall_alpha must be in [0, 1)", why) &&
+         Check(mp_body_alpha >= 0 && mp_body_alpha < 1, "mp_body_alpha must be in [0, 1)", why) &&
+         Check(mp_speed_ref_mps >= 0 && mp_speed_ref_mps <= 100, "mp_speed_ref_mps must be in [0, 100]", why) &&
+         Check(mp_body_distance_m > 0 && mp_body_distance_m <= 10, "mp_body_distance_m must be in (0, 10]", why) &&
          Check(mp_reflector_height_m > 0 && mp_reflector_height_m <= 100,
                "mp_reflector_height_m must be in (0, 100]", why) &&
          Check(mp_period_min_s > 0 && mp_period_max_s >= mp_period_min_s && mp_period_max_s <= 86400,
@@ -154,7 +162,10 @@ struct SatChannel {
   int64_t ambiguity_cyc = 0;
   // the tracking model (TrackingOptions; unused when it is off)
   SmoothProcess fading;
-  Rng loss_of_lock, half_cycle, undetected_slips, adr_resets;
+  Rng loss_of_lock, half_cycle, undetected_slips, adr_resets, pull_in;
+  double pull_in_x = 0.0;        // the unit Gauss-Markov state of the pull-in frequency error
+  double pull_in_phase_m = 0.0;  // its integral since the last restart
+  double lock_t_s = 0.0;         // t_rel of the last restart
   bool phase_lock = false;
   double reacquire_at_s = 0.0;   // t_rel at which a lost phase lock returns
   bool half_pending = false;     // the half-cycle ambiguity is not resolved yet (LLI bit 1)
@@ -241,11 +252,13 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       ch.half_cycle = Rng(DeriveSeed(opt.seeds.Seed("half_cycle"), idx));
       ch.undetected_slips = Rng(DeriveSeed(opt.seeds.Seed("undetected_slips"), idx));
       ch.adr_resets = Rng(DeriveSeed(opt.seeds.Seed("adr_resets"), idx));
+      ch.pull_in = Rng(DeriveSeed(opt.seeds.Seed("pull_in"), idx));
     }
   }
   const TrackingOptions& tk = opt.tracking;
   Rng duty_rng(opt.seeds.Seed("duty_cycle"));
   Rng clock_jump_rng(opt.seeds.Seed("clock_jumps"));
+  double mp_arg_s = 0.0, mp_arg_rate_prev = 0.0;  // the multipath processes' argument (mp_speed_ref_mps)
   double clock_jump_s = 0.0;
   Rng tropo_rng(opt.seeds.Seed("troposphere"));
   const SmoothProcess tropo_wet(&tropo_rng, opt.tropo_wet_residual_sigma_m, 3600.0, 21600.0);
@@ -313,6 +326,15 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
     const double t_rel = t - start;
     const Eigen::Vector3d r_rx = antenna.PositionEcef(t);
     const Eigen::Vector3d v_rx = antenna.VelocityEcef(t);
+    // the argument of the multipath processes: time, or distance over mp_speed_ref_mps
+    double mp_arg_rate = 1.0;
+    if (opt.mp_speed_ref_mps > 0.0) {
+      mp_arg_rate = v_rx.norm() / opt.mp_speed_ref_mps;
+      if (k > 0) mp_arg_s += 0.5 * (mp_arg_rate + mp_arg_rate_prev) * opt.interval_s;
+      mp_arg_rate_prev = mp_arg_rate;
+    } else {
+      mp_arg_s = t_rel;
+    }
     const Geodetic geo = EcefToGeodetic(r_rx);
     const LocalFrame local(geo);
     const double doy = FractionalDayOfYear(t);
@@ -466,7 +488,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         const double alpha = std::min(0.99, fm * opt.mp_phase_alpha * fall);
         const double alpha_rate = alpha < 0.99 ? -alpha * RadToDeg(1.0) / opt.mp_elevation_scale_deg * el_dot : 0.0;
         double wander, wander_rate;
-        ch.mp_phase.ValueAndRate(t_rel, &wander, &wander_rate);
+        ch.mp_phase.ValueAndRate(mp_arg_s, &wander, &wander_rate);
+        wander_rate *= mp_arg_rate;
         const double k_h = 4.0 * M_PI * opt.mp_reflector_height_m / lambda;
         const double psi = k_h * std::sin(el) + ch.mp_phase0 + 2.0 * M_PI * wander;
         const double psi_rate = k_h * std::cos(el) * el_dot + 2.0 * M_PI * wander_rate;
@@ -476,7 +499,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         mp_ph = lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
         mp_rate = lambda / (2.0 * M_PI) * (alpha * (alpha + cp) / den * psi_rate + sp / den * alpha_rate);
       }
-      double mp_code = sigma_scale_mp * std::exp(-RadToDeg(el) / opt.mp_elevation_scale_deg) * ch.mp_code.Value(t_rel);
+      double mp_code = sigma_scale_mp * std::exp(-RadToDeg(el) / opt.mp_elevation_scale_deg) * ch.mp_code.Value(mp_arg_s);
       // a wall's specular reflection: a second ray whose excess path delta
       // follows the geometry (and so the vehicle's motion); its rate by a
       // difference over 10 ms of the same geometry
@@ -529,6 +552,29 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         windup_rate = (windup2 - windup) / kH;
         ch.windup_cyc = windup;
       }
+      // multipath from scatterers on the vehicle, fixed in its frame; rate by a difference over 10 ms
+      if (fm > 0.0 && opt.mp_body_alpha > 0.0 && antenna.AttitudeEcef(t, &C_ea) &&
+          antenna.AttitudeEcef(t + 0.01, &C_ea2)) {
+        constexpr double kH = 0.01;
+        static const double kScale[4] = {1.0, 0.8, 1.25, 0.9};
+        static const double kAzDeg[4] = {0.0, 100.0, 190.0, 280.0};
+        const Eigen::Vector3d& u = rs.u_rx_to_sat;
+        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
+        const double alpha = std::min(0.99, fm * opt.mp_body_alpha);
+        for (int j = 0; j < 4; ++j) {
+          const double d = kScale[j] * opt.mp_body_distance_m, az = DegToRad(kAzDeg[j]);
+          const Eigen::Vector3d p_a(d * std::cos(az), d * std::sin(az), -0.2);  // antenna frame
+          const double delta = p_a.norm() - u.dot(C_ea * p_a);
+          const double delta2 = p_a.norm() - u2.dot(C_ea2 * p_a);
+          const double psi = 2.0 * M_PI * delta / lambda;
+          const double psi_rate = 2.0 * M_PI * (delta2 - delta) / kH / lambda;
+          const double sp = std::sin(psi), cp = std::cos(psi);
+          const double den = 1.0 + 2.0 * alpha * cp + alpha * alpha;
+          mp_ph += lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
+          mp_rate += lambda / (2.0 * M_PI) * alpha * (alpha + cp) / den * psi_rate;
+          mp_code += alpha * delta * cp / (1.0 + alpha * cp);
+        }
+      }
 
       // signal strength and thermal noise
       // survey: the legacy shape, horizon + (zenith - horizon) sqrt(sin el).
@@ -565,10 +611,17 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       // NLOS: a switch between the direct and a reflected path, or from one
       // wall to another (the excess path jumps by more than 10 cm beyond its
       // rate), costs the carrier lock: the phase restarts as a new lock
+      // (switch_keeps_lock: the phase steps by the change less its whole cycles, unflagged)
       if (opt.nlos.enabled && ch.tracking &&
           (cd.nlos != ch.nlos ||
-           (cd.nlos && std::fabs(nlos_m - ch.nlos_excess_m - nlos_rate * opt.interval_s) > 0.1)))
-        ch.tracking = false;
+           (cd.nlos && std::fabs(nlos_m - ch.nlos_excess_m - nlos_rate * opt.interval_s) > 0.1))) {
+        if (opt.nlos.switch_keeps_lock) {
+          const double step_m = nlos_m - ch.nlos_excess_m - (cd.nlos && ch.nlos ? nlos_rate * opt.interval_s : 0.0);
+          ch.ambiguity_cyc -= static_cast<int64_t>(std::llround(step_m / lambda));
+        } else {
+          ch.tracking = false;
+        }
+      }
       ch.nlos = cd.nlos;
       ch.nlos_excess_m = nlos_m;
       // lock: a new lock draws a fresh ambiguity; a slip adds a whole number of cycles
@@ -589,6 +642,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       }
       // the tracking model: phase lock, half cycles, undetected slips, ADR resets, duty cycling
       bool phase_valid = true, half_flag = false, undetected = false;
+      double pull_in_mps = 0.0;
       if (tk.enabled) {
         // fixed draws per satellite-epoch and stream
         const double u_loss = ch.loss_of_lock.Uniform(), u_delay = ch.loss_of_lock.Uniform();
@@ -599,11 +653,23 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         const int64_t us_jump = JumpCycles(&ch.undetected_slips, u_us_sign, 20);
         const double u_adr = ch.adr_resets.Uniform(), u_adr_sign = ch.adr_resets.Uniform();
         const int64_t adr_jump = JumpCycles(&ch.adr_resets, u_adr_sign, 100000);
+        const double n_pull = ch.pull_in.Normal();
+        const bool can_lock = cn0 >= tk.phase_min_cn0_dbhz;
+        if (ch.phase_lock && !can_lock && !new_lock) {
+          ch.phase_lock = false;  // below the receiver's threshold: lost at once
+          ch.reacquire_at_s =
+              t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
+        }
         bool restart = false;  // a new phase arc starts at this epoch
         if (new_lock) {
-          ch.phase_lock = true;
           ch.phase_gap = false;
-          restart = true;
+          if (can_lock) {
+            ch.phase_lock = true;
+            restart = true;
+          } else {
+            ch.phase_lock = false;  // locks at the first epoch it can
+            ch.reacquire_at_s = t_rel;
+          }
         } else if (ch.phase_lock) {
           const double hazard = tk.lock_loss_max_hz / (1.0 + std::exp((cn0 - tk.lock_loss_cn0_dbhz) / tk.lock_loss_width_db));
           if (u_loss < 1.0 - std::exp(-hazard * opt.interval_s)) {
@@ -611,7 +677,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
             // the delay, from the loss (taken at this epoch): min + exponential
             ch.reacquire_at_s = t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
           }
-        } else if (t_rel >= ch.reacquire_at_s - 1e-9) {
+        } else if (t_rel >= ch.reacquire_at_s - 1e-9 && can_lock) {
           ch.phase_lock = true;
           ch.ambiguity_cyc += reacq_jump;
           restart = true;
@@ -643,6 +709,20 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         }
         half_flag = ch.half_pending;
         if (!phase_valid) lli = false;
+        // the pull-in frequency error of a fresh lock, integrated into the phase
+        if (tk.pull_in_sigma_mps > 0.0) {
+          if (restart) {
+            ch.pull_in_x = n_pull;
+            ch.pull_in_phase_m = 0.0;
+            ch.lock_t_s = t_rel;
+          } else {
+            const double rho = std::exp(-opt.interval_s / tk.pull_in_tau_s);
+            ch.pull_in_x = rho * ch.pull_in_x + std::sqrt(1.0 - rho * rho) * n_pull;
+          }
+          pull_in_mps = tk.pull_in_sigma_mps * std::exp(-(t_rel - ch.lock_t_s) / tk.pull_in_settle_s) * ch.pull_in_x;
+          if (!restart) ch.pull_in_phase_m += pull_in_mps * opt.interval_s;
+          if (!ch.phase_lock) pull_in_mps = 0.0;
+        }
       }
 
       const double clock_term = c * (bias - rs.sat.clock_s);
@@ -655,9 +735,10 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       s.phase_cyc = (rs.range_m + clock_term + tropo - iono + mp_ph + nlos_m + n_phase) / lambda +
                     static_cast<double>(ch.ambiguity_cyc);
       if (opt.phase_windup) s.phase_cyc += windup;
-      if (tk.enabled) s.phase_cyc = phase_valid ? s.phase_cyc + ch.half_offset_cyc : kNaN;
-      const double phase_rate =
-          rho_dot + c * (drift - rs.sat.clock_drift_sps) + tropo_rate - iono_rate + mp_rate + nlos_rate;
+      if (tk.enabled)
+        s.phase_cyc = phase_valid ? s.phase_cyc + ch.half_offset_cyc + ch.pull_in_phase_m / lambda : kNaN;
+      const double phase_rate = rho_dot + c * (drift - rs.sat.clock_drift_sps) + tropo_rate - iono_rate + mp_rate +
+                                nlos_rate + pull_in_mps;
       s.doppler_hz = -phase_rate / lambda + n_dopp;
       if (opt.phase_windup) s.doppler_hz -= windup_rate;
       s.cn0_dbhz = cn0;
@@ -686,6 +767,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       st.nlos = cd.nlos;
       st.nlos_excess_m = nlos_m;
       st.windup_cyc = windup;
+      st.pull_in_phase_m = phase_valid ? ch.pull_in_phase_m : 0.0;
       st.cn0_dbhz = cn0;
       truth.sats.push_back(st);
     }

@@ -56,7 +56,7 @@ extern const char* const kStreamNames[9];
 // The streams of the tracking model (TrackingOptions), one per noise source.
 // They are kept apart from kStreamNames so that a run without the tracking
 // model (the survey profile) lists and draws exactly what it did before.
-extern const char* const kTrackingStreamNames[7];
+extern const char* const kTrackingStreamNames[8];
 // The streams of the independent atmosphere truth (EmulatorOptions::iono_truth
 // kTecField: the travelling disturbances' waves), drawn and listed only when used.
 extern const char* const kTruthStreamNames[1];
@@ -93,7 +93,20 @@ const std::vector<std::string>& OrbitTruthNames();  // nearest_set, blend
 //   missing until re-acquisition after reacquire_min_s + an exponential
 //   delay of mean reacquire_mean_s - reacquire_min_s. On re-acquisition the
 //   LLI bit 0 is set and the ambiguity jumps by a random integer. Code and
-//   Doppler stay available while the phase is lost.
+//   Doppler stay available while the phase is lost. With phase_min_cn0_dbhz
+//   > 0, the lock is also lost at once at an epoch whose C/N0 is below that,
+//   and a phase locks (first or again) only at an epoch at or above it: a
+//   receiver reports no carrier phase on signals it cannot hold (the u-blox
+//   M8T: none below 20 dB-Hz and 0.9 % at 20-25 on UrbanNav, gvo gnss-stats).
+// - Pull-in (pull_in_sigma_mps > 0): after every phase (re)start the carrier
+//   loop still has a frequency error while it settles (an FLL-assisted PLL
+//   pulling in; Kaplan and Hegarty, Understanding GPS, 2nd ed., 2006,
+//   section 5.6). The error is sigma exp(-age / pull_in_settle_s) x a
+//   first-order Gauss-Markov process of unit variance and correlation time
+//   pull_in_tau_s, age = time since the restart; the phase carries its
+//   integral (from 0 at the restart) and the Doppler the error itself. The
+//   figures of the ublox profile are fitted to the M8T's DDs by arc age on
+//   UrbanNav (docs/scenario.md).
 // - Half-cycle ambiguity (half_cycle): from every (re-)acquisition the LLI
 //   bit 1 is set until the ambiguity is resolved, with probability
 //   half_cycle_rate per later epoch (so for 1 / half_cycle_rate epochs on
@@ -118,6 +131,10 @@ struct TrackingOptions {
   double lock_loss_width_db = 2.0;    // logistic width, dB
   double reacquire_min_s = 1.0;       // phase re-acquisition delay: minimum
   double reacquire_mean_s = 3.0;      // and mean (>= minimum), s
+  double phase_min_cn0_dbhz = 0.0;    // no phase lock below this C/N0 (0: any), dB-Hz
+  double pull_in_sigma_mps = 0.0;     // a fresh lock's carrier frequency error, RMS at lock, m/s (0: off)
+  double pull_in_tau_s = 1.25;        // its correlation time, s
+  double pull_in_settle_s = 6.0;      // e-folding time of its envelope after the lock, s
   bool half_cycle = false;            // model the half-cycle ambiguity (LLI bit 1)
   double half_cycle_rate = 0.25;      // per epoch probability that it is resolved, (0, 1]
   double half_cycle_shift_probability = 0.5;  // share of flagged spans off by half a cycle
@@ -137,7 +154,10 @@ struct TrackingOptions {
 // for the correlator to hold on to), and C/N0 is lower by
 // reflection_loss_db. A switch between the direct and a reflected path (or
 // from one wall to another) costs the carrier lock: the phase restarts with
-// LLI bit 0 and a new ambiguity, as after any new lock. See Groves, "Principles of GNSS, Inertial, and
+// LLI bit 0 and a new ambiguity, as after any new lock. With
+// switch_keeps_lock the carrier loop holds on instead: the phase steps by the
+// path change less the whole cycles the loop cannot see, a step in (-lambda/2,
+// lambda/2] with no LLI (an unflagged jump; the code steps in full). See Groves, "Principles of GNSS, Inertial, and
 // Multisensor Integrated Navigation Systems", 2nd ed., 2013, sec. 10.4, and
 // Groves et al., "How does non-line-of-sight reception differ from multipath
 // interference?", Inside GNSS, Nov/Dec 2013: an NLOS signal is attenuated by
@@ -147,6 +167,7 @@ struct TrackingOptions {
 struct NlosOptions {
   bool enabled = false;             // off: a blocked line of sight is not tracked (survey)
   double reflection_loss_db = 8.0;  // C/N0 loss of the reflected signal against a direct one, dB
+  bool switch_keeps_lock = false;   // a path switch steps the phase (no LLI) instead of restarting it
   bool IsValid(std::string* why) const;
 };
 
@@ -193,8 +214,27 @@ struct EmulatorOptions {
   // A wall that the scene reports (SkyOcclusion::Reflection) adds a second
   // reflected ray of this amplitude (reflected/direct) to phase and code.
   double mp_wall_alpha = 0.0;  // 0: off (opt-in; see docs/scenario.md)
+  // Scatterers on the vehicle (a roof rack, sensors, the roof's edges) that
+  // turn with the antenna (AntennaTrajectory::AttitudeEcef): four points
+  // about mp_body_distance_m from the antenna (x 1, 0.8, 1.25 and 0.9) at
+  // irregular azimuths of the vehicle frame (0, 100, 190, 280 degrees) and
+  // 0.2 m below it, each adding a ray of excess path |p| - u . p (p its
+  // offset, u the line of sight) with amplitude mp_body_alpha to phase,
+  // Doppler and code. Static while the vehicle holds its heading, so it
+  // cancels in time differences then; in a turn the phase of every
+  // satellite moves by its own amount (Groves 2013, sec. 9.3.4: multipath
+  // from the host vehicle). 0: off.
+  double mp_body_alpha = 0.0;
+  double mp_body_distance_m = 1.0;
   double mp_period_min_s = 20.0;      // band of the multipath processes
   double mp_period_max_s = 300.0;
+  // 0: the multipath processes (code, and the phase's wander) run in time.
+  // > 0: they run in distance travelled, one period-second per
+  // mp_speed_ref_mps metres: frozen while the antenna stands still (the
+  // scene does not change), faster as it moves faster (multipath is a
+  // function of the antenna's place among the reflectors; UrbanNav's settled
+  // 1 s DDs: median 4.3 mm stopped, 21 mm moving straight, gvo gnss-stats).
+  double mp_speed_ref_mps = 0.0;
 
   ErrorSwitch noise;                  // thermal noise on code, phase, Doppler and C/N0
   double cn0_zenith_dbhz = 48.0;
@@ -246,6 +286,7 @@ struct SatTruth {
   bool nlos = false;                   // received by a reflection only (NlosOptions)
   double nlos_excess_m = 0.0;          // its excess path, in code and phase alike
   double windup_cyc = 0.0;             // the phase wind-up in the phase (continued over the arc), cycles
+  double pull_in_phase_m = 0.0;        // the integrated pull-in frequency error in the phase (0 at a restart)
   double cn0_dbhz = 0.0;
 };
 

@@ -17,37 +17,61 @@ void IndependentTruth(EmulatorOptions* o) {
 }
 
 void Ublox(EmulatorOptions* o) {
-  // C/N0: a patch antenna on a car roof among buildings (UrbanNav: median
-  // 33 dB-Hz, p10 21 above 15 degrees); the M8T tracks code down to about
-  // 15 dB-Hz. The phase noise and multipath are raised to the UrbanNav DD
-  // median (12.2 mm); calibrated with gvo gnss-stats (docs/scenario.md).
-  o->cn0_zenith_dbhz = 37.0;
-  o->cn0_horizon_dbhz = 23.0;
+  // Calibrated on the UrbanNav M8T drive with gvo gnss-stats (2026-12-21,
+  // docs/scenario.md), on statistics of the log, not on a drift figure:
+  // - C/N0: a patch antenna on a car roof among buildings (UrbanNav: median
+  //   33 dB-Hz, p10 21 above 15 degrees); the fading is slow (the real C/N0
+  //   changes by 3.5 dB RMS over 1 s, 5.2 over 3 s, 7.2 over 10 s).
+  // - the M8T tracks code down to about 15 dB-Hz but reports no phase below
+  //   20 dB-Hz and 0.9 % at 20-25 (41, 74, 91, 97 % at 25-30, 30-35, 35-40, 40+).
+  // - a fresh lock's phase is poor while the loop pulls in (the DDs of arcs
+  //   2-5 epochs old: 36-43 % over 5 cm, median 31-42 mm, at any C/N0); a
+  //   settled phase has a median of 5.4 mm.
+  // - the half-cycle bit is on 49 % of its phase epochs, and no half-cycle
+  //   jump is seen in the DDs (18 DDs across a change, 17 % over 5 cm, as the
+  //   rest). The rate 0.1 gives that share; the M8T's bit clears at 0.028 per
+  //   epoch, so its resolution is not memoryless (long arcs resolve, most
+  //   short ones never do), which this model does not reproduce.
+  o->cn0_zenith_dbhz = 40.0;
+  o->cn0_horizon_dbhz = 26.0;
   o->cn0_sigma_db = 1.5;
   o->pll_bandwidth_hz = 15.0;
   o->min_cn0_dbhz = 15.0;
   o->weak_cn0_dbhz = 25.0;
-  o->mp_phase_alpha = 0.8;
+  // - its settled phase is quiet while the car stands (median 1 s DD 4.3 mm)
+  //   and poor in turns (2-10 deg/s: 55 % over 5 cm; 10+: 65 %, against 16 %
+  //   driving straight): multipath in distance travelled (periods 2-30 m)
+  //   and scatterers on the car (the UrbanNav car's roof rack of sensors)
+  o->mp_phase_alpha = 0.9;
   o->mp_elevation_scale_deg = 45.0;
   o->mp_period_min_s = 2.0;
   o->mp_period_max_s = 30.0;
+  o->mp_speed_ref_mps = 1.0;
   o->mp_wall_alpha = 0.3;
+  o->mp_body_alpha = 0.7;
+  o->mp_body_distance_m = 2.0;
   TrackingOptions& t = o->tracking;
   t.enabled = true;
   t.fading_sigma_db = 7.0;
-  t.fading_period_min_s = 2.0;
-  t.fading_period_max_s = 30.0;
+  t.fading_period_min_s = 10.0;
+  t.fading_period_max_s = 120.0;
   t.lock_loss_max_hz = 1.0;
-  t.lock_loss_cn0_dbhz = 24.0;
-  t.lock_loss_width_db = 3.0;
+  t.lock_loss_cn0_dbhz = 26.0;
+  t.lock_loss_width_db = 2.0;
+  t.phase_min_cn0_dbhz = 25.0;
   t.reacquire_min_s = 1.0;
-  t.reacquire_mean_s = 4.0;
+  t.reacquire_mean_s = 5.0;
+  t.pull_in_sigma_mps = 0.06;
+  t.pull_in_tau_s = 1.25;  // the DDs' lag-1 correlation, 0.43 on UrbanNav
+  t.pull_in_settle_s = 4.0;
   t.half_cycle = true;
-  t.half_cycle_rate = 0.2;
-  t.half_cycle_shift_probability = 0.5;
+  t.half_cycle_rate = 0.1;
+  t.half_cycle_shift_probability = 0.0;
   t.undetected_slip_rate = 5e-3;
   // NLOS reception off building faces; a right-hand circularly polarised
-  // patch loses the reflection and most of the reversed (left-hand) wave
+  // patch loses the reflection and most of the reversed (left-hand) wave.
+  // The carrier loop holds on across a path switch (the phase steps).
+  o->nlos.switch_keeps_lock = true;
   o->nlos.enabled = true;
   o->nlos.reflection_loss_db = 8.0;
   o->phase_windup = true;  // the vehicle's turns wind the patch antenna's phase

@@ -526,7 +526,9 @@ TEST(Scenario, ReceiverProfilesSetDefaultsThatKeysOverride) {
   EXPECT_TRUE(u.emulator.tracking.enabled);
   EXPECT_TRUE(u.emulator.tracking.half_cycle);
   EXPECT_EQ(u.emulator.tracking.half_cycle_rate, 0.3);
-  EXPECT_EQ(u.emulator.cn0_zenith_dbhz, 37.0);  // from the profile
+  EXPECT_EQ(u.emulator.cn0_zenith_dbhz, 40.0);  // from the profile
+  EXPECT_EQ(u.emulator.tracking.phase_min_cn0_dbhz, 25.0);
+  EXPECT_TRUE(u.emulator.nlos.switch_keeps_lock);
   const Scenario p = Parse("gnss:\n  receiver_profile: phone\n  errors: {noise: {cn0_zenith_dbhz: 40}}\n"
                            "  seeds: {clock_jumps: 5}\n");
   EXPECT_GT(p.emulator.tracking.adr_reset_rate, 0.0);

@@ -14,6 +14,7 @@
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
 #include "tests/testing/scratch.h"
+#include "tests/testing/spinning_antenna.h"
 #include "sensors/gnss/troposphere.h"
 
 #include <filesystem>
@@ -295,12 +296,19 @@ class EastWall : public SkyOcclusion {
 // satellite stays within the two-ray bound lambda / (2 pi) asin(alpha), the
 // Doppler still equals minus the phase rate, and eastern satellites are
 // untouched.
-TEST_F(EmulatorTest, WallReflectionAddsABoundedSecondRay) {
+// An exact receiver with the multipath switch on but no ground ray and no code multipath
+// process: only the rays a test adds (a wall's, the vehicle's scatterers).
+EmulatorOptions OnlyAddedRays() {
   EmulatorOptions o;
   o.DisableAllErrors();
   o.multipath.enabled = true;
   o.mp_code_sigma_m = 0.0;
-  o.mp_phase_alpha = 0.0;  // no ground ray: the wall's alone
+  o.mp_phase_alpha = 0.0;
+  return o;
+}
+
+TEST_F(EmulatorTest, WallReflectionAddsABoundedSecondRay) {
+  EmulatorOptions o = OnlyAddedRays();  // the wall's ray alone
   const MovingAntenna ant(t0_, 1.0);
   const EastWall wall(ant.frame());
   const EmulatorOutput none = Run(o, 30.0);
@@ -448,6 +456,148 @@ TEST_F(EmulatorTest, NlosSatellitesCarryTheReflectedPathInCodePhaseAndDoppler) {
       restarts += lli ? 1 : 0;
     }
   EXPECT_GT(restarts, 2);
+  // switch_keeps_lock: no restart; the ambiguity moves by minus the whole cycles of the excess
+  // path, so the phase steps by the excess less those cycles, within half a wavelength
+  o.nlos.switch_keeps_lock = true;
+  const EmulatorOutput held = Run(o, 20.0, &later);
+  int steps = 0;
+  for (size_t k = 1; k < held.obs.epochs.size(); ++k)
+    for (size_t i = 0; i < held.obs.epochs[k].sats.size(); ++i) {
+      const SatObs& sb = held.obs.epochs[k].sats[i];
+      EXPECT_EQ(L1(sb).phase_lli & kLliSlip, 0) << k;
+      if (k != 10 || !held.truth[k].sats[i].nlos) continue;
+      for (size_t j = 0; j < held.obs.epochs[k - 1].sats.size(); ++j) {
+        const SatObs& sa = held.obs.epochs[k - 1].sats[j];
+        if (sa.sat != sb.sat) continue;
+        const double excess = held.truth[k].sats[i].nlos_excess_m;
+        const auto* eph = nav_.Find(sb.sat, held.obs.epochs[k].t);
+        auto geometry = [&](size_t e) {
+          const RangeSolution rs = SolveRange(*eph, ant.PositionEcef(held.obs.epochs[e].t), held.obs.epochs[e].t);
+          return rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s;
+        };
+        const double step_m = (L1(sb).phase_cyc - L1(sa).phase_cyc) * kLambdaL1_m - (geometry(k) - geometry(k - 1));
+        EXPECT_EQ(held.truth[k].sats[i].ambiguity_cyc - held.truth[k - 1].sats[j].ambiguity_cyc,
+                  -std::llround(excess / kLambdaL1_m));
+        EXPECT_NEAR(step_m, excess - kLambdaL1_m * std::round(excess / kLambdaL1_m), 1e-5);
+        EXPECT_LE(std::fabs(step_m), 0.5 * kLambdaL1_m + 1e-5);
+        EXPECT_GT(excess, kLambdaL1_m);  // a step of whole cycles and more, seen only in part
+        ++steps;
+      }
+    }
+  EXPECT_GT(steps, 2);
+}
+
+// ---- multipath that follows the vehicle ----
+
+
+// Scatterers on the vehicle (mp_body_alpha): the phase error of each satellite depends only on
+// its line of sight in the vehicle frame. Holding the heading, it changes only as the satellite
+// moves (under 1 mm over 1 s); turning at 10 deg/s it changes by centimetres in 1 s, differently
+// for each satellite (it does not cancel between satellites). Each of the four rays moves the
+// phase by at most asin(alpha) lambda / 2 pi. Turning at 90 deg/s, sampled at 100 Hz, after a
+// whole turn (4 s) the error is back where it was. At 10 deg/s and 100 Hz the Doppler is minus the
+// phase's rate (a second derivation: the model's 10 ms difference against the phase difference
+// between epochs; at 90 deg/s both truncation errors grow as the cube of the rate).
+TEST_F(EmulatorTest, VehicleScattererMultipathFollowsTheHeading) {
+  EmulatorOptions o = OnlyAddedRays();
+  o.mp_body_alpha = 0.5;
+  o.mp_body_distance_m = 1.0;
+  const double bound_m = 4.0 * std::asin(0.5) * kLambdaL1_m / (2.0 * M_PI);
+  struct Figures {
+    double worst_change_m = 0, worst_dd_change_m = 0, worst_turn_m = 0, worst_doppler_cyc = 0, largest_m = 0;
+  };
+  // period_epochs: the epochs of one whole turn (0: none)
+  auto figures = [&](double omega, double interval_s, double duration_s, size_t period_epochs) {
+    EmulatorOptions oi = o;
+    oi.interval_s = interval_s;
+    const testing::SpinningAntenna ant(t0_, omega);
+    const EmulatorOutput out = Emulate(oi, nav_, ant, nullptr, t0_, t0_ + duration_s);
+    std::vector<std::map<SatId, std::pair<double, const SignalObs*>>> err(out.obs.epochs.size());
+    for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
+      const auto& ep = out.obs.epochs[k];
+      for (size_t i = 0; i < ep.sats.size(); ++i) {
+        const RangeSolution rs = SolveRange(*nav_.Find(ep.sats[i].sat, ep.t), ant.PositionEcef(ep.t), ep.t);
+        const double e = (L1(ep.sats[i]).phase_cyc - out.truth[k].sats[i].ambiguity_cyc) * kLambdaL1_m -
+                         (rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s);
+        err[k][ep.sats[i].sat] = {e, &L1(ep.sats[i])};
+      }
+    }
+    Figures f;
+    for (size_t k = 1; k < err.size(); ++k) {
+      std::vector<double> changes;
+      for (const auto& [sat, eb] : err[k]) {
+        f.largest_m = std::max(f.largest_m, std::fabs(eb.first));
+        auto ia = err[k - 1].find(sat);
+        if (ia == err[k - 1].end()) continue;
+        const double change = eb.first - ia->second.first;
+        changes.push_back(change);
+        f.worst_change_m = std::max(f.worst_change_m, std::fabs(change));
+        const double dphi = eb.second->phase_cyc - ia->second.second->phase_cyc;
+        f.worst_doppler_cyc = std::max(
+            f.worst_doppler_cyc,
+            std::fabs(0.5 * (eb.second->doppler_hz + ia->second.second->doppler_hz) * interval_s + dphi));
+        if (period_epochs && k >= period_epochs) {
+          auto it = err[k - period_epochs].find(sat);
+          if (it != err[k - period_epochs].end())
+            f.worst_turn_m = std::max(f.worst_turn_m, std::fabs(eb.first - it->second.first));
+        }
+      }
+      for (size_t i = 1; i < changes.size(); ++i)
+        f.worst_dd_change_m = std::max(f.worst_dd_change_m, std::fabs(changes[i] - changes[0]));
+    }
+    return f;
+  };
+  const Figures hold = figures(0.0, 1.0, 80.0, 0);
+  const Figures turn = figures(DegToRad(10.0), 1.0, 80.0, 0);
+  const Figures fast = figures(DegToRad(90.0), 0.01, 8.0, 400);
+  const Figures fine = figures(DegToRad(10.0), 0.01, 8.0, 0);
+  std::printf("vehicle scatterers: holding the heading, 1 s change %.2e m; turning 10 deg/s, %.3f m (between "
+              "satellites %.3f m); largest %.3f m (bound %.3f m); at 90 deg/s and 100 Hz, %.2e m after a whole "
+              "turn; at 10 deg/s and 100 Hz, the Doppler against the phase difference %.2e cycles\n",
+              hold.worst_change_m, turn.worst_change_m, turn.worst_dd_change_m, turn.largest_m, bound_m,
+              fast.worst_turn_m, fine.worst_doppler_cyc);
+  EXPECT_GT(hold.largest_m, 0.005);
+  EXPECT_LT(hold.worst_change_m, 1e-3);
+  EXPECT_GT(turn.worst_change_m, 0.02);
+  EXPECT_GT(turn.worst_dd_change_m, 0.02);
+  EXPECT_LE(turn.largest_m, bound_m + 1e-9);
+  EXPECT_LT(fast.worst_turn_m, 1e-3);
+  EXPECT_LT(fine.worst_doppler_cyc, 2e-4);  // the trapezoid over 10 ms: 3e-5 cycles
+}
+
+// mp_speed_ref_mps: the multipath processes run in distance travelled. Driving at 2 m/s with a
+// reference of 1 m/s, the code multipath at t (divided by its elevation factor) is the time-run
+// process at 2 t; standing still, it does not change at all.
+TEST_F(EmulatorTest, MultipathRunsInDistanceTravelled) {
+  EmulatorOptions o;
+  o.DisableAllErrors();
+  o.multipath.enabled = true;
+  o.mp_phase_alpha = 0.0;
+  o.mp_period_min_s = 5.0;
+  o.mp_period_max_s = 50.0;
+  const EmulatorOutput by_time = Emulate(o, nav_, MovingAntenna(t0_, 2.0), nullptr, t0_, t0_ + 120.0);
+  o.mp_speed_ref_mps = 1.0;
+  const EmulatorOutput by_distance = Emulate(o, nav_, MovingAntenna(t0_, 2.0), nullptr, t0_, t0_ + 60.0);
+  const EmulatorOutput standing = Emulate(o, nav_, MovingAntenna(t0_, 0.0), nullptr, t0_, t0_ + 60.0);
+  auto shape = [&](const SatTruth& st) { return st.mp_code_m / std::exp(-RadToDeg(st.el_rad) / o.mp_elevation_scale_deg); };
+  double worst = 0.0, largest = 0.0, worst_still = 0.0;
+  int compared = 0;
+  for (size_t k = 0; k < by_distance.truth.size(); ++k)
+    for (const SatTruth& d : by_distance.truth[k].sats)
+      for (const SatTruth& t : by_time.truth.at(2 * k).sats)
+        if (t.sat == d.sat) {
+          worst = std::max(worst, std::fabs(shape(d) - shape(t)));
+          largest = std::max(largest, std::fabs(shape(t)));
+          ++compared;
+        }
+  for (size_t k = 1; k < standing.truth.size(); ++k)
+    for (size_t i = 0; i < standing.truth[k].sats.size() && i < standing.truth[0].sats.size(); ++i)
+      if (standing.truth[k].sats[i].sat == standing.truth[0].sats[i].sat)
+        worst_still = std::max(worst_still, std::fabs(shape(standing.truth[k].sats[i]) - shape(standing.truth[0].sats[i])));
+  EXPECT_GT(compared, 300);
+  EXPECT_GT(largest, 0.1);
+  EXPECT_LT(worst, 1e-9 + 1e-6 * largest);
+  EXPECT_LT(worst_still, 1e-12);
 }
 
 // ---- the tracking model of the receiver profiles ----
@@ -594,6 +744,91 @@ TEST_F(EmulatorTest, HalfCycleFlagAndShiftOfExactlyHalfALambda) {
   double sum = 0;
   for (const auto& [sat, n] : flagged) sum += n;
   EXPECT_NEAR(sum / flagged.size(), 4.0, 2.5);
+}
+
+// The pull-in error of a fresh lock (TrackingOptions::pull_in_*): the phase carries the integral of
+// sigma exp(-age / settle) x, x a unit first-order Gauss-Markov process, so the 1 s phase increment
+// at age a (the epoch a s after the restart) has variance sigma^2 exp(-2 a / settle), and the
+// increments divided by their envelopes have the lag-1 correlation exp(-1 / tau) of the process
+// (the conditional mean of a first-order Gauss-Markov process; Gelb, Applied Optimal Estimation,
+// 1974, sec. 4.1). ADR resets at 0.1 per epoch give the many restarts.
+TEST_F(EmulatorTest, PullInErrorOfAFreshLockHasItsEnvelopeAndCorrelation) {
+  EmulatorOptions o = ExactTracking(40.0);
+  o.tracking.adr_reset_rate = 0.1;
+  o.tracking.pull_in_sigma_mps = 0.05;
+  o.tracking.pull_in_tau_s = 1.25;
+  o.tracking.pull_in_settle_s = 4.0;
+  const MovingAntenna ant(t0_, 1.0);
+  const EmulatorOutput out = Run(o, 3600.0);
+  // per age: the increments and the normalised consecutive pairs
+  std::map<int, std::vector<double>> by_age;
+  std::vector<std::pair<double, double>> pairs;
+  std::map<SatId, std::pair<int, double>> last;  // age and the normalised increment, or age -1
+  std::map<SatId, double> prev_err;
+  double worst_truth = 0.0;
+  for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
+    const auto& ep = out.obs.epochs[k];
+    std::map<SatId, std::pair<int, double>> now;
+    std::map<SatId, double> err_now;
+    for (size_t i = 0; i < ep.sats.size(); ++i) {
+      const SignalObs& s = L1(ep.sats[i]);
+      const SatTruth& tr = out.truth[k].sats[i];
+      if (!std::isfinite(s.phase_cyc)) continue;
+      const RangeSolution rs = SolveRange(*nav_.Find(ep.sats[i].sat, ep.t), ant.PositionEcef(ep.t), ep.t);
+      const double err = (s.phase_cyc - tr.ambiguity_cyc) * kLambdaL1_m - (rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s);
+      worst_truth = std::max(worst_truth, std::fabs(err - tr.pull_in_phase_m));
+      err_now[ep.sats[i].sat] = err;
+      auto it = last.find(ep.sats[i].sat);
+      if (s.phase_lli & kLliSlip) {
+        EXPECT_NEAR(err, 0.0, 1e-6) << "the error starts from 0 at each restart";
+        now[ep.sats[i].sat] = {0, 0.0};
+        continue;
+      }
+      if (it == last.end()) continue;
+      const int age = it->second.first + 1;
+      const double inc = err - prev_err.at(ep.sats[i].sat);
+      const double env = 0.05 * std::exp(-age / 4.0);
+      by_age[age].push_back(inc);
+      // (up to 8 s, while the error stands well above the 1e-6 m of the range computation)
+      if (age >= 2 && age <= 8) pairs.push_back({it->second.second, inc / env});
+      now[ep.sats[i].sat] = {age, inc / env};
+    }
+    last = now;
+    prev_err = err_now;
+  }
+  EXPECT_LT(worst_truth, 1e-6) << "the truth's pull_in_phase_m is the phase error";
+  for (int age : {1, 2, 4}) {
+    const auto& v = by_age[age];
+    ASSERT_GT(v.size(), 2000u) << age;
+    double ss = 0;
+    for (double x : v) ss += x * x;
+    const double expected = 0.05 * std::exp(-age / 4.0);
+    // the standard error of an RMS over n normal samples is RMS / sqrt(2 n), under 2 %
+    EXPECT_NEAR(std::sqrt(ss / v.size()), expected, 0.06 * expected) << "age " << age;
+  }
+  double sxy = 0, sxx = 0, syy = 0;
+  for (const auto& [x, y] : pairs) sxy += x * y, sxx += x * x, syy += y * y;
+  ASSERT_GT(pairs.size(), 5000u);
+  EXPECT_NEAR(sxy / std::sqrt(sxx * syy), std::exp(-1.0 / 1.25), 0.04);
+}
+
+// TrackingOptions::phase_min_cn0_dbhz: no phase at all below it, every phase at or above it.
+TEST_F(EmulatorTest, NoPhaseLockBelowTheReceiversThreshold) {
+  for (const double threshold : {35.0, 45.0}) {
+    EmulatorOptions o = ExactTracking(40.0);
+    o.tracking.phase_min_cn0_dbhz = threshold;
+    const MovingAntenna ant(t0_, 1.0);
+    const EmulatorOutput out = Run(o, 120.0);
+    size_t code = 0, phase = 0;
+    for (const auto& ep : out.obs.epochs)
+      for (const auto& so : ep.sats) {
+        ++code;
+        phase += std::isfinite(L1(so).phase_cyc) ? 1 : 0;
+        EXPECT_TRUE(std::isfinite(L1(so).pseudorange_m));
+      }
+    ASSERT_GT(code, 500u);
+    EXPECT_EQ(phase, threshold < 40.0 ? code : 0u) << threshold;
+  }
 }
 
 TEST_F(EmulatorTest, AdrResetsAndDutyCyclingGiveTheConfiguredArcsAndGaps) {

@@ -12,6 +12,7 @@
 #include "sensors/gnss/emulator.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
+#include "tests/testing/spinning_antenna.h"
 
 namespace gvo::gnss {
 namespace {
@@ -58,22 +59,7 @@ TEST(PhaseWindup, TurningAVerticalAntennaByThetaAddsMinusThetaOverTwoPiForEveryS
   EXPECT_NEAR(prev - start, -20.0 / (2 * M_PI), 1e-9);
 }
 
-// A static antenna spinning about its vertical boresight at omega.
-class SpinningAntenna : public AntennaTrajectory {
- public:
-  SpinningAntenna(const GpsTime& t0, double omega) : frame_({DegToRad(43.782), DegToRad(-79.466), 150.0}), t0_(t0), w_(omega) {}
-  Eigen::Vector3d PositionEcef(const GpsTime&) const override { return frame_.EcefFromEnu(Eigen::Vector3d::Zero()); }
-  Eigen::Vector3d VelocityEcef(const GpsTime&) const override { return Eigen::Vector3d::Zero(); }
-  bool AttitudeEcef(const GpsTime& t, Eigen::Matrix3d* C) const override {
-    *C = frame_.C_ge().transpose() * Eigen::AngleAxisd(w_ * (t - t0_), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    return true;
-  }
-
- private:
-  LocalFrame frame_;
-  GpsTime t0_;
-  double w_;
-};
+using testing::SpinningAntenna;
 
 // In the emulator (an exact receiver): against the same run without wind-up,
 // each satellite's phase falls by omega t / 2 pi cycles (the satellite's own
