@@ -443,6 +443,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     for (const auto& [sat, v] : cn0_series) {
       size_t j = 0;
       for (size_t i = 0; i < v.size(); ++i) {
+        j = std::max(j, i + 1);  // a later sat-epoch, never the same one
         while (j < v.size() && v[j].first < v[i].first + lag - tol_s) ++j;
         if (j < v.size() && v[j].first <= v[i].first + lag + tol_s) {
           const double d = v[j].second - v[i].second;
@@ -553,6 +554,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   // the key of each DD of dd_values_m: weakest C/N0 (NaN if one is missing) and younger arc age
   std::vector<double> dd_cn0, dd_age, dd_half, dd_motion;
   // the truth displacement of the previous epoch pair, for the turn rate (truth mode)
+  bool have_prev_pair = false;
   size_t prev_pair_k = 0;
   Eigen::Vector3d prev_disp = Eigen::Vector3d::Zero();
   // arc age (epochs, this one included) of each satellite's phase at the epoch, arcs as in 2
@@ -634,8 +636,8 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     const size_t n = pairs.size() - 1;
     std::vector<double> dd(n);
     auto weakest = [](const Pair& p) {
-      const double x = std::min(p.a->m->cn0_dbhz, p.b->m->cn0_dbhz);
-      return std::isfinite(x) && x > 0.0 ? x : kNaN;
+      const double a = p.a->m->cn0_dbhz, b = p.b->m->cn0_dbhz;
+      return std::isfinite(a) && a > 0.0 && std::isfinite(b) && b > 0.0 ? std::min(a, b) : kNaN;
     };
     if (with_truth) {
       const double ref = single(pairs[0], B.r, nullptr);
@@ -685,13 +687,14 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       constexpr double kMovingMps = 0.5;
       if (disp.norm() < kMovingMps * dt) {
         motion = 0.0;
-      } else if (prev_pair_k + 1 == k && prev_disp.norm() >= kMovingMps * (A.t_s - ctx[k - 2].t_s)) {
+      } else if (have_prev_pair && prev_pair_k + 1 == k && prev_disp.norm() >= kMovingMps * (A.t_s - ctx[k - 2].t_s)) {
         const double c = std::clamp(disp.dot(prev_disp) / (disp.norm() * prev_disp.norm()), -1.0, 1.0);
         const double turn_dps = gnss::RadToDeg(std::acos(c)) / dt;
         motion = turn_dps < 2.0 ? 1.0 : turn_dps < 10.0 ? 2.0 : 3.0;
       } else {
         motion = 4.0;
       }
+      have_prev_pair = true;
       prev_pair_k = k;
       prev_disp = disp;
     }

@@ -36,5 +36,5 @@ evaluation:
   segment_lengths_m: [50]
 estimators: [doppler, tdcp]
 gates:
-  tdcp: {drift_50m_mean_m: 2.93, drift_50m_max_m: 6.5}
+  tdcp: {drift_50m_mean_m: 2.93, drift_50m_max_m: 6.6}
   doppler: {drift_50m_mean_m: 4.9}

@@ -164,7 +164,8 @@ struct SatChannel {
   SmoothProcess fading;
   Rng loss_of_lock, half_cycle, undetected_slips, adr_resets, pull_in;
   double pull_in_x = 0.0;        // the unit Gauss-Markov state of the pull-in frequency error
-  double pull_in_phase_m = 0.0;  // its integral since the last restart
+  double pull_in_phase_m = 0.0;  // its integral since the last restart (trapezoid over the epochs)
+  double pull_in_prev_mps = 0.0; // the error at the previous epoch
   double lock_t_s = 0.0;         // t_rel of the last restart
   bool phase_lock = false;
   double reacquire_at_s = 0.0;   // t_rel at which a lost phase lock returns
@@ -572,6 +573,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
           const double den = 1.0 + 2.0 * alpha * cp + alpha * alpha;
           mp_ph += lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
           mp_rate += lambda / (2.0 * M_PI) * alpha * (alpha + cp) / den * psi_rate;
+          // (each ray as if it were alone, as for the wall; delta is a few metres, far inside the
+          // correlator's half spacing, so the code sees all of it)
           mp_code += alpha * delta * cp / (1.0 + alpha * cp);
         }
       }
@@ -654,7 +657,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         const double u_adr = ch.adr_resets.Uniform(), u_adr_sign = ch.adr_resets.Uniform();
         const int64_t adr_jump = JumpCycles(&ch.adr_resets, u_adr_sign, 100000);
         const double n_pull = ch.pull_in.Normal();
-        const bool can_lock = cn0 >= tk.phase_min_cn0_dbhz;
+        const bool can_lock = tk.phase_min_cn0_dbhz <= 0.0 || cn0 >= tk.phase_min_cn0_dbhz;
         if (ch.phase_lock && !can_lock && !new_lock) {
           ch.phase_lock = false;  // below the receiver's threshold: lost at once
           ch.reacquire_at_s =
@@ -720,7 +723,9 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
             ch.pull_in_x = rho * ch.pull_in_x + std::sqrt(1.0 - rho * rho) * n_pull;
           }
           pull_in_mps = tk.pull_in_sigma_mps * std::exp(-(t_rel - ch.lock_t_s) / tk.pull_in_settle_s) * ch.pull_in_x;
-          if (!restart) ch.pull_in_phase_m += pull_in_mps * opt.interval_s;
+          // the phase integrates the error the Doppler carries: the trapezoid between epochs
+          if (!restart) ch.pull_in_phase_m += 0.5 * (ch.pull_in_prev_mps + pull_in_mps) * opt.interval_s;
+          ch.pull_in_prev_mps = pull_in_mps;
           if (!ch.phase_lock) pull_in_mps = 0.0;
         }
       }

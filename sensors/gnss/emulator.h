@@ -104,7 +104,8 @@ const std::vector<std::string>& OrbitTruthNames();  // nearest_set, blend
 //   section 5.6). The error is sigma exp(-age / pull_in_settle_s) x a
 //   first-order Gauss-Markov process of unit variance and correlation time
 //   pull_in_tau_s, age = time since the restart; the phase carries its
-//   integral (from 0 at the restart) and the Doppler the error itself. The
+//   integral (from 0 at the restart, by the trapezoid between epochs) and
+//   the Doppler the error itself. The
 //   figures of the ublox profile are fitted to the M8T's DDs by arc age on
 //   UrbanNav (docs/scenario.md).
 // - Half-cycle ambiguity (half_cycle): from every (re-)acquisition the LLI
@@ -156,7 +157,7 @@ struct TrackingOptions {
 // from one wall to another) costs the carrier lock: the phase restarts with
 // LLI bit 0 and a new ambiguity, as after any new lock. With
 // switch_keeps_lock the carrier loop holds on instead: the phase steps by the
-// path change less the whole cycles the loop cannot see, a step in (-lambda/2,
+// path change less the whole cycles the loop cannot see, a step in [-lambda/2,
 // lambda/2] with no LLI (an unflagged jump; the code steps in full). See Groves, "Principles of GNSS, Inertial, and
 // Multisensor Integrated Navigation Systems", 2nd ed., 2013, sec. 10.4, and
 // Groves et al., "How does non-line-of-sight reception differ from multipath

@@ -598,6 +598,31 @@ TEST_F(EmulatorTest, MultipathRunsInDistanceTravelled) {
   EXPECT_GT(largest, 0.1);
   EXPECT_LT(worst, 1e-9 + 1e-6 * largest);
   EXPECT_LT(worst_still, 1e-12);
+  // the phase's wander in distance: its rate (in the Doppler) is the process's rate times the
+  // speed over the reference; at 1 kHz the mean Doppler of two epochs is minus their phase change
+  // (at 8 m/s the two-ray phase's rate changes by a third within 10 ms near its peaks)
+  o.mp_phase_alpha = 0.5;
+  o.interval_s = 0.001;
+  const MovingAntenna fast_ant(t0_, 8.0);
+  const EmulatorOutput hz = Emulate(o, nav_, fast_ant, nullptr, t0_, t0_ + 3.0);
+  o.mp_phase_alpha = 0.0;
+  const EmulatorOutput hz_clean = Emulate(o, nav_, fast_ant, nullptr, t0_, t0_ + 3.0);
+  double worst_rate = 0.0, largest_rate = 0.0;
+  for (size_t k = 1; k < hz.obs.epochs.size(); ++k)
+    for (size_t i = 0; i < hz.obs.epochs[k].sats.size(); ++i) {
+      // the multipath part alone: against the same run without the phase multipath
+      auto mp = [&](size_t e, double* dopp) {
+        *dopp = L1(hz.obs.epochs[e].sats[i]).doppler_hz - L1(hz_clean.obs.epochs[e].sats[i]).doppler_hz;
+        return L1(hz.obs.epochs[e].sats[i]).phase_cyc - L1(hz_clean.obs.epochs[e].sats[i]).phase_cyc;
+      };
+      double da, db;
+      const double pa = mp(k - 1, &da), pb = mp(k, &db);
+      ASSERT_EQ(hz.obs.epochs[k].sats[i].sat, hz.obs.epochs[k - 1].sats.at(i).sat);
+      worst_rate = std::max(worst_rate, std::fabs(0.5 * (da + db) * o.interval_s + (pb - pa)));
+      largest_rate = std::max(largest_rate, std::fabs(db));
+    }
+  EXPECT_GT(largest_rate, 0.1) << "the wander runs 8 times faster at 8 m/s";
+  EXPECT_LT(worst_rate, 0.02 * largest_rate * o.interval_s);
 }
 
 // ---- the tracking model of the receiver profiles ----
@@ -746,65 +771,66 @@ TEST_F(EmulatorTest, HalfCycleFlagAndShiftOfExactlyHalfALambda) {
   EXPECT_NEAR(sum / flagged.size(), 4.0, 2.5);
 }
 
-// The pull-in error of a fresh lock (TrackingOptions::pull_in_*): the phase carries the integral of
-// sigma exp(-age / settle) x, x a unit first-order Gauss-Markov process, so the 1 s phase increment
-// at age a (the epoch a s after the restart) has variance sigma^2 exp(-2 a / settle), and the
-// increments divided by their envelopes have the lag-1 correlation exp(-1 / tau) of the process
-// (the conditional mean of a first-order Gauss-Markov process; Gelb, Applied Optimal Estimation,
-// 1974, sec. 4.1). ADR resets at 0.1 per epoch give the many restarts.
+// The pull-in error of a fresh lock (TrackingOptions::pull_in_*), from two runs that differ only
+// in it (its stream is drawn either way): the Doppler offset is minus the error f / lambda, with
+// f = sigma exp(-age / settle) x and x a unit first-order Gauss-Markov process, so f divided by
+// its envelope has unit variance at every age and the lag-1 correlation exp(-1 / tau) (Gelb,
+// Applied Optimal Estimation, 1974, sec. 4.1: the process's conditional mean). The phase offset
+// starts from 0 at each restart and grows by the trapezoid of f between epochs, which the
+// Doppler offsets give independently. ADR resets at 0.1 per epoch give the many restarts.
 TEST_F(EmulatorTest, PullInErrorOfAFreshLockHasItsEnvelopeAndCorrelation) {
   EmulatorOptions o = ExactTracking(40.0);
   o.tracking.adr_reset_rate = 0.1;
+  const EmulatorOutput off = Run(o, 3600.0);
   o.tracking.pull_in_sigma_mps = 0.05;
   o.tracking.pull_in_tau_s = 1.25;
   o.tracking.pull_in_settle_s = 4.0;
-  const MovingAntenna ant(t0_, 1.0);
-  const EmulatorOutput out = Run(o, 3600.0);
-  // per age: the increments and the normalised consecutive pairs
-  std::map<int, std::vector<double>> by_age;
-  std::vector<std::pair<double, double>> pairs;
-  std::map<SatId, std::pair<int, double>> last;  // age and the normalised increment, or age -1
-  std::map<SatId, double> prev_err;
-  double worst_truth = 0.0;
-  for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
-    const auto& ep = out.obs.epochs[k];
-    std::map<SatId, std::pair<int, double>> now;
-    std::map<SatId, double> err_now;
-    for (size_t i = 0; i < ep.sats.size(); ++i) {
-      const SignalObs& s = L1(ep.sats[i]);
-      const SatTruth& tr = out.truth[k].sats[i];
-      if (!std::isfinite(s.phase_cyc)) continue;
-      const RangeSolution rs = SolveRange(*nav_.Find(ep.sats[i].sat, ep.t), ant.PositionEcef(ep.t), ep.t);
-      const double err = (s.phase_cyc - tr.ambiguity_cyc) * kLambdaL1_m - (rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s);
-      worst_truth = std::max(worst_truth, std::fabs(err - tr.pull_in_phase_m));
-      err_now[ep.sats[i].sat] = err;
-      auto it = last.find(ep.sats[i].sat);
-      if (s.phase_lli & kLliSlip) {
-        EXPECT_NEAR(err, 0.0, 1e-6) << "the error starts from 0 at each restart";
-        now[ep.sats[i].sat] = {0, 0.0};
+  const EmulatorOutput on = Run(o, 3600.0);
+  ASSERT_EQ(on.obs.epochs.size(), off.obs.epochs.size());
+  std::map<int, std::vector<double>> x_by_age;            // f / (sigma envelope) per age
+  std::vector<std::pair<double, double>> pairs;           // consecutive x of one arc
+  std::map<SatId, std::tuple<int, double, double>> last;  // age, f and the phase offset
+  double worst_phase = 0.0, worst_truth = 0.0;
+  for (size_t k = 0; k < on.obs.epochs.size(); ++k) {
+    const auto& a = on.obs.epochs[k];
+    const auto& b = off.obs.epochs[k];
+    ASSERT_EQ(a.sats.size(), b.sats.size());
+    std::map<SatId, std::tuple<int, double, double>> now;
+    for (size_t i = 0; i < a.sats.size(); ++i) {
+      const SignalObs& sa = L1(a.sats[i]);
+      const SignalObs& sb = L1(b.sats[i]);
+      ASSERT_EQ(sa.phase_lli, sb.phase_lli);
+      const double f = -(sa.doppler_hz - sb.doppler_hz) * kLambdaL1_m;
+      const double dphi_m = (sa.phase_cyc - sb.phase_cyc) * kLambdaL1_m;
+      worst_truth = std::max(worst_truth, std::fabs(dphi_m - on.truth[k].sats[i].pull_in_phase_m));
+      auto it = last.find(a.sats[i].sat);
+      int age = 0;
+      if (sa.phase_lli & kLliSlip) {
+        worst_phase = std::max(worst_phase, std::fabs(dphi_m));  // 0 at the restart
+      } else if (it != last.end()) {
+        age = std::get<0>(it->second) + 1;
+        const double trapezoid = 0.5 * (std::get<1>(it->second) + f);
+        worst_phase = std::max(worst_phase, std::fabs(dphi_m - std::get<2>(it->second) - trapezoid));
+      } else {
         continue;
       }
-      if (it == last.end()) continue;
-      const int age = it->second.first + 1;
-      const double inc = err - prev_err.at(ep.sats[i].sat);
-      const double env = 0.05 * std::exp(-age / 4.0);
-      by_age[age].push_back(inc);
-      // (up to 8 s, while the error stands well above the 1e-6 m of the range computation)
-      if (age >= 2 && age <= 8) pairs.push_back({it->second.second, inc / env});
-      now[ep.sats[i].sat] = {age, inc / env};
+      const double x = f / (0.05 * std::exp(-age / 4.0));
+      x_by_age[age].push_back(x);
+      // (up to 8 s, while the error stands well above the Doppler's numerical noise)
+      if (age >= 1 && age <= 8) pairs.push_back({std::get<1>(it->second) / (0.05 * std::exp(-(age - 1) / 4.0)), x});
+      now[a.sats[i].sat] = {age, f, dphi_m};
     }
     last = now;
-    prev_err = err_now;
   }
-  EXPECT_LT(worst_truth, 1e-6) << "the truth's pull_in_phase_m is the phase error";
-  for (int age : {1, 2, 4}) {
-    const auto& v = by_age[age];
+  EXPECT_LT(worst_truth, 1e-6) << "the truth's pull_in_phase_m is the phase offset";
+  EXPECT_LT(worst_phase, 1e-6) << "the phase offset is the trapezoid of the Doppler's";
+  for (int age : {0, 1, 2, 4}) {
+    const auto& v = x_by_age[age];
     ASSERT_GT(v.size(), 2000u) << age;
     double ss = 0;
     for (double x : v) ss += x * x;
-    const double expected = 0.05 * std::exp(-age / 4.0);
     // the standard error of an RMS over n normal samples is RMS / sqrt(2 n), under 2 %
-    EXPECT_NEAR(std::sqrt(ss / v.size()), expected, 0.06 * expected) << "age " << age;
+    EXPECT_NEAR(std::sqrt(ss / v.size()), 1.0, 0.06) << "age " << age;
   }
   double sxy = 0, sxx = 0, syy = 0;
   for (const auto& [x, y] : pairs) sxy += x * y, sxx += x * x, syy += y * y;
@@ -812,23 +838,39 @@ TEST_F(EmulatorTest, PullInErrorOfAFreshLockHasItsEnvelopeAndCorrelation) {
   EXPECT_NEAR(sxy / std::sqrt(sxx * syy), std::exp(-1.0 / 1.25), 0.04);
 }
 
-// TrackingOptions::phase_min_cn0_dbhz: no phase at all below it, every phase at or above it.
+// TrackingOptions::phase_min_cn0_dbhz: with C/N0 from 25 dB-Hz at the horizon to 45 at the zenith
+// and no noise, satellites rise through and set through a threshold of 35 dB-Hz over two hours.
+// With a re-acquisition delay of exactly 1 s, which has passed long before a satellite comes back
+// above, a phase is there exactly when its C/N0 is at or above the threshold: lost at once below it
+// (a setting satellite), locked at the first epoch at or above it (a rising one).
 TEST_F(EmulatorTest, NoPhaseLockBelowTheReceiversThreshold) {
-  for (const double threshold : {35.0, 45.0}) {
-    EmulatorOptions o = ExactTracking(40.0);
-    o.tracking.phase_min_cn0_dbhz = threshold;
-    const MovingAntenna ant(t0_, 1.0);
-    const EmulatorOutput out = Run(o, 120.0);
-    size_t code = 0, phase = 0;
-    for (const auto& ep : out.obs.epochs)
-      for (const auto& so : ep.sats) {
-        ++code;
-        phase += std::isfinite(L1(so).phase_cyc) ? 1 : 0;
-        EXPECT_TRUE(std::isfinite(L1(so).pseudorange_m));
+  EmulatorOptions o = ExactTracking(40.0);
+  o.cn0_zenith_dbhz = 45.0;
+  o.cn0_horizon_dbhz = 25.0;
+  o.tracking.phase_min_cn0_dbhz = 35.0;
+  o.tracking.reacquire_min_s = o.tracking.reacquire_mean_s = 1.0;
+  const EmulatorOutput out = Run(o, 7200.0);
+  size_t mismatched = 0, losses = 0, gains = 0;
+  std::map<SatId, bool> had;
+  for (const auto& ep : out.obs.epochs) {
+    std::map<SatId, bool> now;
+    for (const auto& so : ep.sats) {
+      const SignalObs& s = L1(so);
+      const bool phase = std::isfinite(s.phase_cyc);
+      EXPECT_TRUE(std::isfinite(s.pseudorange_m));
+      if (phase != (s.cn0_dbhz >= 35.0)) ++mismatched;
+      auto it = had.find(so.sat);
+      if (it != had.end()) {
+        losses += it->second && !phase;
+        gains += !it->second && phase;
       }
-    ASSERT_GT(code, 500u);
-    EXPECT_EQ(phase, threshold < 40.0 ? code : 0u) << threshold;
+      now[so.sat] = phase;
+    }
+    had = now;
   }
+  EXPECT_EQ(mismatched, 0u);
+  EXPECT_GT(losses, 2u) << "satellites setting through the threshold";
+  EXPECT_GT(gains, 2u) << "satellites rising through it";
 }
 
 TEST_F(EmulatorTest, AdrResetsAndDutyCyclingGiveTheConfiguredArcsAndGaps) {
