@@ -891,6 +891,48 @@ GnssStats ComputeGnssStats(const std::vector<est::EpochMeasurements>& epochs, co
   for (gnss::System s : options.systems)
     out.systems.push_back(ScoreSystem(s, epochs, ctx, geo, truth, options, max_gap_s, raw_lli != nullptr));
 
+  // the route from the truth: speed and turn rate over consecutive epoch pairs
+  if (truth) {
+    constexpr double kMovingMps = 0.5;
+    TruthMotion& tm = out.truth_motion;
+    std::vector<double> speeds, turns;
+    size_t standing = 0;
+    bool prev_moving = false;
+    size_t prev_k = 0;
+    Eigen::Vector3d prev_disp = Eigen::Vector3d::Zero();
+    for (size_t k = 1; k < epochs.size(); ++k) {
+      const EpochContext& A = ctx[k - 1];
+      const EpochContext& B = ctx[k];
+      const double dt = B.t_s - A.t_s;
+      if (dt > max_gap_s || !(A.from_truth && B.from_truth)) continue;
+      ++tm.pairs;
+      const Eigen::Vector3d disp = B.r - A.r;
+      const bool moving = disp.norm() >= kMovingMps * dt;
+      if (!moving) {
+        ++standing;
+      } else {
+        speeds.push_back(disp.norm() / dt);
+        if (prev_moving && prev_k + 1 == k) {
+          const double c = std::clamp(disp.dot(prev_disp) / (disp.norm() * prev_disp.norm()), -1.0, 1.0);
+          turns.push_back(gnss::RadToDeg(std::acos(c)) / dt);
+        }
+      }
+      prev_moving = moving;
+      prev_k = k;
+      prev_disp = disp;
+    }
+    tm.standing_share = tm.pairs ? double(standing) / double(tm.pairs) : kNaN;
+    size_t over10 = 0, over20 = 0;
+    for (double x : turns) {
+      over10 += x >= 10.0 ? 1 : 0;
+      over20 += x >= 20.0 ? 1 : 0;
+    }
+    tm.turn_over_10_share = turns.empty() ? kNaN : double(over10) / double(turns.size());
+    tm.turn_over_20_share = turns.empty() ? kNaN : double(over20) / double(turns.size());
+    tm.speed_mps = Summarise(std::move(speeds));
+    tm.turn_dps = Summarise(std::move(turns));
+  }
+
   // notes
   if (truth) {
     out.notes.push_back("receiver positions from the truth (" + truth->description() + ") where it covers the epoch (" +
@@ -1043,6 +1085,13 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
   j["epochs_with_truth"] = s.epochs_with_truth;
   j["epochs_with_spp"] = s.epochs_with_spp;
   j["epochs_with_position"] = s.epochs_with_position;
+  if (s.has_truth)
+    j["truth_motion"] = {{"epoch_pairs", s.truth_motion.pairs},
+                         {"standing_share", Num(s.truth_motion.standing_share)},
+                         {"speed_mps", DistJson(s.truth_motion.speed_mps)},
+                         {"turn_dps", DistJson(s.truth_motion.turn_dps)},
+                         {"turn_over_10_dps_share", Num(s.truth_motion.turn_over_10_share)},
+                         {"turn_over_20_dps_share", Num(s.truth_motion.turn_over_20_share)}};
   for (const auto& st : s.systems) {
     nlohmann::json y;
     y["system"] = SystemName(st.system);
@@ -1125,6 +1174,15 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
   md << "- elevation mask " << Fmt("%.1f", s.options.elevation_mask_deg) << " deg; arcs break at gaps > "
      << Fmt("%.2f", s.options.gap_factor) << " x the median interval and at LLI bit 0\n\n";
 
+  if (s.has_truth) {
+    const TruthMotion& tm = s.truth_motion;
+    md << "The route (from the truth, " << tm.pairs << " epoch pairs): standing " << Pct(tm.standing_share)
+       << "; speed while moving median " << Fmt("%.1f", tm.speed_mps.median) << " m/s (p90 "
+       << Fmt("%.1f", tm.speed_mps.p90) << "); turn rate between consecutive moving pairs median "
+       << Fmt("%.1f", tm.turn_dps.median) << " deg/s, p90 " << Fmt("%.1f", tm.turn_dps.p90) << ", largest "
+       << Fmt("%.1f", tm.turn_dps.max) << "; " << Pct(tm.turn_over_10_share) << " at 10 deg/s or more, "
+       << Pct(tm.turn_over_20_share) << " at 20 or more.\n\n";
+  }
   md << "## Summary\n\n";
   md << "| system | signal | phase present | mean phase arc | C/N0 median (p10) | DD residual RMS / median / share > "
      << Fmt("%.0f", s.options.dd_threshold_m * 100) << " cm | DDs per epoch pair |\n";

@@ -261,6 +261,20 @@ struct SystemStats {
   Distribution dd_slow;
 };
 
+// The route, from the truth: over consecutive epoch pairs (gap <= gap_factor
+// x the median interval) that the truth covers, the antenna's speed and, for
+// two consecutive moving pairs (0.5 m/s or more each), the turn rate: the
+// angle between their displacements over the second pair's interval. How a
+// simulated drive compares with a real one, beside the receiver (a looser
+// yaw prior pays on sharp corners).
+struct TruthMotion {
+  size_t pairs = 0;              // epoch pairs with the truth at both ends
+  double standing_share = 0;     // of those, under 0.5 m/s (NaN without pairs)
+  Distribution speed_mps;        // moving pairs
+  Distribution turn_dps;         // consecutive moving pairs
+  double turn_over_10_share = 0, turn_over_20_share = 0;  // of turn_dps (NaN when empty)
+};
+
 struct GnssStats {
   GnssStatsOptions options;
   size_t epochs = 0;
@@ -271,6 +285,7 @@ struct GnssStats {
   size_t epochs_with_spp = 0;      // valid SPP solution
   size_t epochs_with_position = 0; // any receiver position (truth, SPP, nearest SPP)
   std::vector<SystemStats> systems;
+  TruthMotion truth_motion;        // with a truth only (pairs 0 otherwise)
   std::vector<std::string> notes;
 };
 

@@ -280,6 +280,19 @@ TEST(GnssStatsSynthetic, MotionClassesFromAMovingTruth) {
   EXPECT_EQ(st.half_cycle_kept, 1u);
   EXPECT_EQ(st.half_cycle_cleared, 3u);
   EXPECT_DOUBLE_EQ(st.arcs_started_half_cycle_share, 1.0 / 9.0);
+  // the route: 18 pairs with the truth (the gap's is not one), 4 standing; moving at 1 m/s
+  // (pairs 5-9) and on the circle's 1 s chord 2 x 3 sin(10 deg) = 1.042 m (pairs 11-19); turning
+  // 0 deg/s on pairs 6-9 and 20 deg/s on pairs 12-19 (pairs 5 and 11 have no moving pair before)
+  const TruthMotion& tm = g.truth_motion;
+  EXPECT_EQ(tm.pairs, 18u);
+  EXPECT_DOUBLE_EQ(tm.standing_share, 4.0 / 18.0);
+  EXPECT_EQ(tm.speed_mps.count, 14u);
+  EXPECT_NEAR(tm.speed_mps.min, 1.0, 1e-3);
+  EXPECT_NEAR(tm.speed_mps.max, 6.0 * std::sin(gnss::DegToRad(10.0)), 1e-3);
+  EXPECT_EQ(tm.turn_dps.count, 12u);
+  EXPECT_NEAR(tm.turn_dps.min, 0.0, 0.05);
+  EXPECT_NEAR(tm.turn_dps.max, 20.0, 0.05);
+  EXPECT_DOUBLE_EQ(tm.turn_over_10_share, 8.0 / 12.0);
 }
 
 // The slow DD error is the rate over windows of consecutive DDs: a phase ramp of 2 mm/s on
@@ -465,6 +478,10 @@ TEST_F(GnssStatsRealTest, UrbanNavCanyonDrive) {
   EXPECT_LT(st.dd_by_motion[0].median_abs_m, 0.008);
   EXPECT_GT(st.dd_by_motion[3].share_over_threshold, 2.0 * st.dd_by_motion[1].share_over_threshold);
   EXPECT_GT(st.dd_by_motion[1].share_over_threshold, 2.0 * st.dd_by_motion[0].share_over_threshold);
+  // its route: standing on about a third of the pairs; turning at 20 deg/s or more on 2 %
+  EXPECT_GT(g.truth_motion.standing_share, 0.25);
+  EXPECT_LT(g.truth_motion.standing_share, 0.45);
+  EXPECT_LT(g.truth_motion.turn_over_20_share, 0.05);
   // and its C/N0 fades slowly: 3.5 dB RMS over 1 s, 9.4 dB over 30 s
   ASSERT_EQ(st.cn0_change.size(), 4u);
   EXPECT_GT(st.cn0_change[0].rms_db, 2.5);
