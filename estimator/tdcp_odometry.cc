@@ -373,7 +373,8 @@ class Filter {
     AddFactor(std::make_shared<NonholonomicFactor>(opt_.nhc_sigma_y_mps, opt_.nhc_sigma_z_mps,
                                                    opt_.nhc_sigma_roll_radps, opt_.nhc_sigma_pitch_radps),
               {{ib, false}}, false);
-    if (opt_.level_sigma_rad > 0.0) AddFactor(std::make_shared<LevelGroundFactor>(opt_.level_sigma_rad, opt_.level_deadband), {{ib, true}}, false);
+    if (opt_.level_sigma_rad > 0.0)
+      AddFactor(std::make_shared<LevelGroundFactor>(opt_.level_sigma_rad, opt_.level_deadband), {{ib, true}}, false);
     // standing still at both ends of the interval: Doppler speeds below the threshold
     const bool still_now = spp.valid_velocity && spp.v_ecef_mps.norm() < opt_.zupt_speed_mps;
     const bool standstill = opt_.zupt_speed_mps > 0.0 && still_now && still_before_;

@@ -334,6 +334,45 @@ std::vector<Arc> BuildArcs(const std::vector<std::vector<SatGeo>>& geo, const st
   return done;
 }
 
+// The bin of x among increasing lower edges: the last edge at or below x (the first bin also
+// takes what lies below it).
+size_t EdgeBin(const std::vector<double>& lower_edges, double x) {
+  size_t b = 0;
+  while (b + 1 < lower_edges.size() && x >= lower_edges[b + 1]) ++b;
+  return b;
+}
+
+// The antenna's motion over the epoch pair ending at an epoch, from the truth (truth mode).
+struct PairMotion {
+  bool truth = false;     // the truth covers both epochs and the pair has no gap
+  bool moving = false;    // 0.5 m/s or more
+  double speed_mps = 0.0;
+  double turn_dps = kNaN; // against the previous pair, when both move
+  Eigen::Vector3d disp = Eigen::Vector3d::Zero();
+};
+constexpr double kMovingMps = 0.5;
+
+std::vector<PairMotion> TruthPairMotion(const std::vector<EpochContext>& ctx, double max_gap_s) {
+  std::vector<PairMotion> m(ctx.size());
+  for (size_t k = 1; k < ctx.size(); ++k) {
+    const EpochContext& A = ctx[k - 1];
+    const EpochContext& B = ctx[k];
+    const double dt = B.t_s - A.t_s;
+    if (dt > max_gap_s || !(A.from_truth && B.from_truth)) continue;
+    PairMotion& p = m[k];
+    p.truth = true;
+    p.disp = B.r - A.r;
+    p.speed_mps = p.disp.norm() / dt;
+    p.moving = p.speed_mps >= kMovingMps;
+    const PairMotion& q = m[k - 1];
+    if (p.moving && q.truth && q.moving) {
+      const double c = std::clamp(p.disp.dot(q.disp) / (p.disp.norm() * q.disp.norm()), -1.0, 1.0);
+      p.turn_dps = gnss::RadToDeg(std::acos(c)) / dt;
+    }
+  }
+  return m;
+}
+
 int BinOf(const std::vector<double>& edges_deg, double el_rad) {
   const double e = gnss::RadToDeg(el_rad);
   for (size_t i = 0; i + 1 < edges_deg.size(); ++i) {
@@ -360,7 +399,8 @@ const char* SystemName(gnss::System s) {
 // The figures of one system.
 SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasurements>& epochs,
                         const std::vector<EpochContext>& ctx, const std::vector<std::vector<SatGeo>>& geo,
-                        const TruthSource* truth, const GnssStatsOptions& o, double max_gap_s, bool have_raw) {
+                        const TruthSource* truth, const std::vector<PairMotion>& motion, const GnssStatsOptions& o,
+                        double max_gap_s, bool have_raw) {
   SystemStats st;
   st.system = sys;
   const double mask = gnss::DegToRad(o.elevation_mask_deg);
@@ -379,11 +419,6 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     st.by_cn0[i].lo = cn0_edges[i];
     st.by_cn0[i].hi = i + 1 < cn0_edges.size() ? cn0_edges[i + 1] : std::numeric_limits<double>::infinity();
   }
-  auto cn0_bin = [&](double x) {
-    size_t b = 0;
-    while (b + 1 < cn0_edges.size() && x >= cn0_edges[b + 1]) ++b;
-    return b;
-  };
 
   // 1, 3, 4: population, phase, LLI, C/N0
   std::map<gnss::SatId, std::vector<std::pair<double, double>>> cn0_series;  // (t, C/N0) per satellite
@@ -415,7 +450,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       if (std::isfinite(g.m->cn0_dbhz) && g.m->cn0_dbhz > 0) {
         st.cn0_dbhz.push_back(g.m->cn0_dbhz);
         cn0_series[g.m->sat].push_back({ctx[k].t_s, g.m->cn0_dbhz});
-        SystemStats::Cn0Bin& cb = st.by_cn0[cn0_bin(g.m->cn0_dbhz)];
+        SystemStats::Cn0Bin& cb = st.by_cn0[EdgeBin(cn0_edges, g.m->cn0_dbhz)];
         ++cb.sat_epochs;
         if (phase) ++cb.phase_sat_epochs;
       }
@@ -553,45 +588,34 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   std::map<std::pair<gnss::SatId, gnss::SatId>, std::vector<std::pair<size_t, double>>> by_pair;
   // the key of each DD of dd_values_m: weakest C/N0 (NaN if one is missing) and younger arc age
   std::vector<double> dd_cn0, dd_age, dd_half, dd_motion;
-  // the truth displacement of the previous epoch pair, for the turn rate (truth mode)
-  bool have_prev_pair = false;
-  size_t prev_pair_k = 0;
-  Eigen::Vector3d prev_disp = Eigen::Vector3d::Zero();
-  // arc age (epochs, this one included) of each satellite's phase at the epoch, arcs as in 2
-  std::map<gnss::SatId, int> age, age_prev;
-  std::map<gnss::SatId, bool> half, half_prev;  // bit 1 set at the epoch
-  auto arc_started = [&](const SatGeo& g) {
-    ++st.arcs_started;
-    if (g.raw_lli & gnss::kLliHalfCycle) ++st.arcs_started_half_cycle;
+  // each satellite's phase arc at the epoch (arcs as in 2): its age in epochs, this one included,
+  // and whether bit 1 is set
+  struct ArcState {
+    int age = 0;
+    bool half = false;
   };
-  for (size_t k = 1; k < epochs.size(); ++k) {
-    if (k == 1) {
-      for (const SatGeo& g : geo[0])
-        if (g.m->sat.sys == sys && g.ok && g.el_rad >= mask && ValidPhase(*g.m)) {
-          age_prev[g.m->sat] = 1;
-          half_prev[g.m->sat] = g.raw_lli & gnss::kLliHalfCycle;
-          arc_started(g);
-        }
-    } else {
-      age_prev.swap(age);
-      half_prev.swap(half);
-    }
-    age.clear();
-    half.clear();
-    const bool gap = ctx[k].t_s - ctx[k - 1].t_s > max_gap_s;
+  std::map<gnss::SatId, ArcState> arc, arc_prev;
+  auto update_arcs = [&](size_t k) {
+    arc_prev.swap(arc);
+    arc.clear();
+    const bool gap = k > 0 && ctx[k].t_s - ctx[k - 1].t_s > max_gap_s;
     for (const SatGeo& g : geo[k]) {
       if (g.m->sat.sys != sys || !g.ok || g.el_rad < mask || !ValidPhase(*g.m)) continue;
-      auto it = age_prev.find(g.m->sat);
-      const bool continues = !gap && !g.m->lli && it != age_prev.end();
-      age[g.m->sat] = continues ? it->second + 1 : 1;
       const bool h = g.raw_lli & gnss::kLliHalfCycle;
-      half[g.m->sat] = h;
+      auto it = arc_prev.find(g.m->sat);
+      const bool continues = k > 0 && !gap && !g.m->lli && it != arc_prev.end();
+      arc[g.m->sat] = {continues ? it->second.age + 1 : 1, h};
       if (!continues) {
-        arc_started(g);
-      } else if (half_prev.at(g.m->sat)) {
+        ++st.arcs_started;
+        if (h) ++st.arcs_started_half_cycle;
+      } else if (it->second.half) {
         ++(h ? st.half_cycle_kept : st.half_cycle_cleared);
       }
     }
+  };
+  if (!epochs.empty()) update_arcs(0);
+  for (size_t k = 1; k < epochs.size(); ++k) {
+    update_arcs(k);
     const EpochContext& A = ctx[k - 1];
     const EpochContext& B = ctx[k];
     if (B.t_s - A.t_s > max_gap_s || !A.has_position || !B.has_position) continue;
@@ -680,37 +704,28 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     dd_total += n;
     st.dd_values_m.insert(st.dd_values_m.end(), dd.begin(), dd.end());
     // the antenna's motion over the pair (truth mode): 0 standing, 1 straight, 2 and 3 turning, 4 unknown
-    double motion = kNaN;
+    double motion_class = kNaN;
     if (with_truth) {
-      const double dt = B.t_s - A.t_s;
-      const Eigen::Vector3d disp = B.r - A.r;
-      constexpr double kMovingMps = 0.5;
-      if (disp.norm() < kMovingMps * dt) {
-        motion = 0.0;
-      } else if (have_prev_pair && prev_pair_k + 1 == k && prev_disp.norm() >= kMovingMps * (A.t_s - ctx[k - 2].t_s)) {
-        const double c = std::clamp(disp.dot(prev_disp) / (disp.norm() * prev_disp.norm()), -1.0, 1.0);
-        const double turn_dps = gnss::RadToDeg(std::acos(c)) / dt;
-        motion = turn_dps < 2.0 ? 1.0 : turn_dps < 10.0 ? 2.0 : 3.0;
-      } else {
-        motion = 4.0;
-      }
-      have_prev_pair = true;
-      prev_pair_k = k;
-      prev_disp = disp;
+      const PairMotion& pm = motion[k];
+      motion_class = !pm.moving               ? 0.0
+                     : std::isnan(pm.turn_dps) ? 4.0
+                     : pm.turn_dps < 2.0       ? 1.0
+                     : pm.turn_dps < 10.0      ? 2.0
+                                               : 3.0;
     }
     const double ref_cn0 = weakest(pairs[0]);
-    const int ref_age = age.at(pairs[0].b->m->sat);
+    const int ref_age = arc.at(pairs[0].b->m->sat).age;
     for (size_t i = 0; i < n; ++i) {
       const double c = weakest(pairs[i + 1]);
       dd_cn0.push_back(std::isnan(c) || std::isnan(ref_cn0) ? kNaN : std::min(c, ref_cn0));
-      dd_age.push_back(double(std::min(ref_age, age.at(pairs[i + 1].b->m->sat))));
-      int half = 0;
+      dd_age.push_back(double(std::min(ref_age, arc.at(pairs[i + 1].b->m->sat).age)));
+      int half_class = 0;  // 0 not set, 1 set and unchanged, 2 changed
       for (const Pair* p : {&pairs[0], &pairs[i + 1]}) {
         const bool ha = p->a->raw_lli & gnss::kLliHalfCycle, hb = p->b->raw_lli & gnss::kLliHalfCycle;
-        half = std::max(half, ha != hb ? 2 : (ha ? 1 : 0));
+        half_class = std::max(half_class, ha != hb ? 2 : (ha ? 1 : 0));
       }
-      dd_half.push_back(double(half));
-      dd_motion.push_back(dd_age.back() >= o.dd_settled_age_epochs ? motion : kNaN);
+      dd_half.push_back(double(half_class));
+      dd_motion.push_back(dd_age.back() >= o.dd_settled_age_epochs ? motion_class : kNaN);
     }
   }
   auto binned = [&](const std::vector<double>& key, const std::vector<double>& edges) {
@@ -720,12 +735,8 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       bins[i].lo = edges[i];
       bins[i].hi = i + 1 < edges.size() ? edges[i + 1] : std::numeric_limits<double>::infinity();
     }
-    for (size_t j = 0; j < key.size(); ++j) {
-      if (std::isnan(key[j])) continue;
-      size_t b = 0;
-      while (b + 1 < edges.size() && key[j] >= edges[b + 1]) ++b;
-      abs_dd[b].push_back(std::fabs(st.dd_values_m[j]));
-    }
+    for (size_t j = 0; j < key.size(); ++j)
+      if (!std::isnan(key[j])) abs_dd[EdgeBin(edges, key[j])].push_back(std::fabs(st.dd_values_m[j]));
     for (size_t i = 0; i < edges.size(); ++i) {
       bins[i].count = abs_dd[i].size();
       size_t over_i = 0;
@@ -888,38 +899,24 @@ GnssStats ComputeGnssStats(const std::vector<est::EpochMeasurements>& epochs, co
     }
   }
 
+  const std::vector<PairMotion> motion = truth ? TruthPairMotion(ctx, max_gap_s) : std::vector<PairMotion>(ctx.size());
   for (gnss::System s : options.systems)
-    out.systems.push_back(ScoreSystem(s, epochs, ctx, geo, truth, options, max_gap_s, raw_lli != nullptr));
+    out.systems.push_back(ScoreSystem(s, epochs, ctx, geo, truth, motion, options, max_gap_s, raw_lli != nullptr));
 
   // the route from the truth: speed and turn rate over consecutive epoch pairs
   if (truth) {
-    constexpr double kMovingMps = 0.5;
     TruthMotion& tm = out.truth_motion;
     std::vector<double> speeds, turns;
     size_t standing = 0;
-    bool prev_moving = false;
-    size_t prev_k = 0;
-    Eigen::Vector3d prev_disp = Eigen::Vector3d::Zero();
-    for (size_t k = 1; k < epochs.size(); ++k) {
-      const EpochContext& A = ctx[k - 1];
-      const EpochContext& B = ctx[k];
-      const double dt = B.t_s - A.t_s;
-      if (dt > max_gap_s || !(A.from_truth && B.from_truth)) continue;
+    for (const PairMotion& pm : motion) {
+      if (!pm.truth) continue;
       ++tm.pairs;
-      const Eigen::Vector3d disp = B.r - A.r;
-      const bool moving = disp.norm() >= kMovingMps * dt;
-      if (!moving) {
+      if (!pm.moving) {
         ++standing;
-      } else {
-        speeds.push_back(disp.norm() / dt);
-        if (prev_moving && prev_k + 1 == k) {
-          const double c = std::clamp(disp.dot(prev_disp) / (disp.norm() * prev_disp.norm()), -1.0, 1.0);
-          turns.push_back(gnss::RadToDeg(std::acos(c)) / dt);
-        }
+        continue;
       }
-      prev_moving = moving;
-      prev_k = k;
-      prev_disp = disp;
+      speeds.push_back(pm.speed_mps);
+      if (!std::isnan(pm.turn_dps)) turns.push_back(pm.turn_dps);
     }
     tm.standing_share = tm.pairs ? double(standing) / double(tm.pairs) : kNaN;
     size_t over10 = 0, over20 = 0;

@@ -1,6 +1,7 @@
 #include "sensors/gnss/emulator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 
@@ -177,6 +178,39 @@ struct SatChannel {
   double windup_cyc = 0.0;       // the phase wind-up, continued from epoch to epoch
 };
 
+// The carrier phase error of a direct ray plus one reflected ray of relative amplitude alpha
+// and phase psi: lambda / 2 pi atan2(alpha sin psi, 1 + alpha cos psi), and its rate for the
+// rates of psi and alpha. cos psi is returned for the code term of the same ray.
+struct TwoRay {
+  double phase_m = 0.0, rate_mps = 0.0, cos_psi = 1.0;
+};
+TwoRay TwoRayPhase(double alpha, double psi, double psi_rate, double alpha_rate = 0.0) {
+  const double sp = std::sin(psi), cp = std::cos(psi);
+  const double den = 1.0 + 2.0 * alpha * cp + alpha * alpha;
+  TwoRay r;
+  r.phase_m = kLambdaL1_m / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
+  r.rate_mps = kLambdaL1_m / (2.0 * M_PI) * (alpha * (alpha + cp) / den * psi_rate + sp / den * alpha_rate);
+  r.cos_psi = cp;
+  return r;
+}
+
+// The step of the finite differences that give the geometric rates (s).
+constexpr double kRateStep_s = 0.01;
+
+// Scatterers on the vehicle (EmulatorOptions::mp_body_alpha), in the antenna frame, for a
+// distance scale d: at x 1, 0.8, 1.25 and 0.9 of d, azimuths 0, 100, 190 and 280 degrees,
+// 0.2 m below the antenna.
+std::array<Eigen::Vector3d, 4> BodyScatterers(double d) {
+  static const double kScale[4] = {1.0, 0.8, 1.25, 0.9};
+  static const double kAzDeg[4] = {0.0, 100.0, 190.0, 280.0};
+  std::array<Eigen::Vector3d, 4> p;
+  for (int j = 0; j < 4; ++j) {
+    const double az = DegToRad(kAzDeg[j]);
+    p[j] = Eigen::Vector3d(kScale[j] * d * std::cos(az), kScale[j] * d * std::sin(az), -0.2);
+  }
+  return p;
+}
+
 // A non-zero random integer number of cycles (an ambiguity jump).
 int64_t JumpCycles(Rng* rng, double u_sign, int64_t max_cycles) {
   const int64_t j = rng->UniformInt(1, max_cycles);
@@ -260,6 +294,9 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
   Rng duty_rng(opt.seeds.Seed("duty_cycle"));
   Rng clock_jump_rng(opt.seeds.Seed("clock_jumps"));
   double mp_arg_s = 0.0, mp_arg_rate_prev = 0.0;  // the multipath processes' argument (mp_speed_ref_mps)
+  const bool body_multipath = fm > 0.0 && opt.mp_body_alpha > 0.0;
+  const std::array<Eigen::Vector3d, 4> body_scatterers = BodyScatterers(opt.mp_body_distance_m);
+  const double pull_in_rho = std::exp(-opt.interval_s / tk.pull_in_tau_s);  // its correlation per epoch
   double clock_jump_s = 0.0;
   Rng tropo_rng(opt.seeds.Seed("troposphere"));
   const SmoothProcess tropo_wet(&tropo_rng, opt.tropo_wet_residual_sigma_m, 3600.0, 21600.0);
@@ -433,6 +470,10 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
     truth.clock_drift = drift;
     truth.clock_jump_s = clock_jump_s;
     truth.r_antenna_ecef = r_rx;
+    // the antenna's attitude now and kRateStep_s on (wind-up, scatterers on the vehicle)
+    Eigen::Matrix3d C_ea, C_ea_next;
+    const bool have_attitude = (opt.phase_windup || body_multipath) && antenna.AttitudeEcef(t, &C_ea) &&
+                               antenna.AttitudeEcef(t + kRateStep_s, &C_ea_next);
     for (Candidate& cd : cands) {
       SatChannel& ch = *cd.ch;
       const RangeSolution& rs = cd.rs;
@@ -443,6 +484,9 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       const Eigen::Vector3d u_enu = local.C_ge() * rs.u_rx_to_sat;
       const Eigen::Vector3d ud_enu = local.C_ge() * u_dot;
       const double el_dot = ud_enu.z() / std::max(1e-6, std::cos(el));
+      // the line of sight kRateStep_s on, for the rates by finite differences of the geometry
+      const Eigen::Vector3d& u = rs.u_rx_to_sat;
+      const Eigen::Vector3d u_next = (u + kRateStep_s * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
       const double hz2 = u_enu.x() * u_enu.x() + u_enu.y() * u_enu.y();
       const double az_dot = (u_enu.y() * ud_enu.x() - u_enu.x() * ud_enu.y()) / std::max(1e-12, hz2);
 
@@ -494,11 +538,9 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         const double k_h = 4.0 * M_PI * opt.mp_reflector_height_m / lambda;
         const double psi = k_h * std::sin(el) + ch.mp_phase0 + 2.0 * M_PI * wander;
         const double psi_rate = k_h * std::cos(el) * el_dot + 2.0 * M_PI * wander_rate;
-        const double sp = std::sin(psi), cp = std::cos(psi);
-        const double den = 1.0 + 2.0 * alpha * cp + alpha * alpha;
-        // phase of direct + reflected ray: atan2(alpha sin psi, 1 + alpha cos psi)
-        mp_ph = lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
-        mp_rate = lambda / (2.0 * M_PI) * (alpha * (alpha + cp) / den * psi_rate + sp / den * alpha_rate);
+        const TwoRay ray = TwoRayPhase(alpha, psi, psi_rate, alpha_rate);
+        mp_ph = ray.phase_m;
+        mp_rate = ray.rate_mps;
       }
       double mp_code = sigma_scale_mp * std::exp(-RadToDeg(el) / opt.mp_elevation_scale_deg) * ch.mp_code.Value(mp_arg_s);
       // a wall's specular reflection: a second ray whose excess path delta
@@ -508,74 +550,53 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       if (!cd.nlos && fm > 0.0 && opt.mp_wall_alpha > 0.0 && occlusion &&
           occlusion->Reflection(t, r_rx, rs.u_rx_to_sat, &delta)) {
         double delta2 = delta;
-        constexpr double kH = 0.01;
-        // the receiver and the line of sight 10 ms on
-        const Eigen::Vector3d r_rx2 = r_rx + kH * v_rx;
-        const Eigen::Vector3d& u = rs.u_rx_to_sat;
-        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
-        if (!occlusion->Reflection(t + kH, r_rx2, u2, &delta2)) delta2 = delta;
+        // the receiver and the line of sight kRateStep_s on
+        if (!occlusion->Reflection(t + kRateStep_s, r_rx + kRateStep_s * v_rx, u_next, &delta2)) delta2 = delta;
         const double alpha = std::min(0.99, fm * opt.mp_wall_alpha);
-        const double psi = 2.0 * M_PI * delta / lambda + ch.mp_phase0 + 1.0;
-        const double psi_rate = 2.0 * M_PI * (delta2 - delta) / kH / lambda;
-        const double sp = std::sin(psi), cp = std::cos(psi);
-        const double den = 1.0 + 2.0 * alpha * cp + alpha * alpha;
-        mp_ph += lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
-        mp_rate += lambda / (2.0 * M_PI) * alpha * (alpha + cp) / den * psi_rate;
+        const TwoRay ray = TwoRayPhase(alpha, 2.0 * M_PI * delta / lambda + ch.mp_phase0 + 1.0,
+                                       2.0 * M_PI * (delta2 - delta) / kRateStep_s / lambda);
+        mp_ph += ray.phase_m;
+        mp_rate += ray.rate_mps;
         // the DLL sees the delayed ray up to about half its correlator spacing
         const double half_spacing = 0.5 * opt.correlator_spacing_chips * kChipCa_m;
-        mp_code += alpha * std::min(delta, half_spacing) * cp / (1.0 + alpha * cp);
+        mp_code += alpha * std::min(delta, half_spacing) * ray.cos_psi / (1.0 + alpha * ray.cos_psi);
       }
 
       // NLOS: the reflected path's excess length and its rate (a difference
       // over 10 ms of the same geometry, as for the wall multipath)
       double nlos_m = 0.0, nlos_rate = 0.0;
       if (cd.nlos) {
-        constexpr double kH = 0.01;
         nlos_m = cd.nlos_excess_m;
-        const Eigen::Vector3d& u = rs.u_rx_to_sat;
-        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
         double nlos2 = nlos_m;
-        if (occlusion->NlosReflection(t + kH, r_rx + kH * v_rx, u2, &nlos2)) nlos_rate = (nlos2 - nlos_m) / kH;
+        if (occlusion->NlosReflection(t + kRateStep_s, r_rx + kRateStep_s * v_rx, u_next, &nlos2))
+          nlos_rate = (nlos2 - nlos_m) / kRateStep_s;
       }
 
       // phase wind-up: the receiver's attitude against a nominal satellite
       // antenna frame, continued in whole cycles; its rate by a difference over 10 ms
       double windup = 0.0, windup_rate = 0.0;
-      Eigen::Matrix3d C_ea, C_ea2;
-      if (opt.phase_windup && antenna.AttitudeEcef(t, &C_ea) && antenna.AttitudeEcef(t + 0.01, &C_ea2)) {
-        constexpr double kH = 0.01;
+      if (opt.phase_windup && have_attitude) {
         Eigen::Vector3d xs, ys;
         NominalSatelliteDipoles(rs.sat.r_ecef_m, rs.sat.v_ecef_mps, &xs, &ys);
-        const Eigen::Vector3d& u = rs.u_rx_to_sat;
-        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
         windup = ContinueWindup(PhaseWindupCycles(-u, xs, ys, C_ea.col(0), C_ea.col(1)), ch.windup_cyc);
-        const double windup2 = ContinueWindup(PhaseWindupCycles(-u2, xs, ys, C_ea2.col(0), C_ea2.col(1)), windup);
-        windup_rate = (windup2 - windup) / kH;
+        const double windup2 =
+            ContinueWindup(PhaseWindupCycles(-u_next, xs, ys, C_ea_next.col(0), C_ea_next.col(1)), windup);
+        windup_rate = (windup2 - windup) / kRateStep_s;
         ch.windup_cyc = windup;
       }
-      // multipath from scatterers on the vehicle, fixed in its frame; rate by a difference over 10 ms
-      if (fm > 0.0 && opt.mp_body_alpha > 0.0 && antenna.AttitudeEcef(t, &C_ea) &&
-          antenna.AttitudeEcef(t + 0.01, &C_ea2)) {
-        constexpr double kH = 0.01;
-        static const double kScale[4] = {1.0, 0.8, 1.25, 0.9};
-        static const double kAzDeg[4] = {0.0, 100.0, 190.0, 280.0};
-        const Eigen::Vector3d& u = rs.u_rx_to_sat;
-        const Eigen::Vector3d u2 = (u + kH * (v_rel - v_rel.dot(u) * u) / rs.range_m).normalized();
+      // multipath from scatterers on the vehicle, fixed in its frame; rate by a finite difference
+      if (body_multipath && have_attitude) {
         const double alpha = std::min(0.99, fm * opt.mp_body_alpha);
-        for (int j = 0; j < 4; ++j) {
-          const double d = kScale[j] * opt.mp_body_distance_m, az = DegToRad(kAzDeg[j]);
-          const Eigen::Vector3d p_a(d * std::cos(az), d * std::sin(az), -0.2);  // antenna frame
+        for (const Eigen::Vector3d& p_a : body_scatterers) {
           const double delta = p_a.norm() - u.dot(C_ea * p_a);
-          const double delta2 = p_a.norm() - u2.dot(C_ea2 * p_a);
-          const double psi = 2.0 * M_PI * delta / lambda;
-          const double psi_rate = 2.0 * M_PI * (delta2 - delta) / kH / lambda;
-          const double sp = std::sin(psi), cp = std::cos(psi);
-          const double den = 1.0 + 2.0 * alpha * cp + alpha * alpha;
-          mp_ph += lambda / (2.0 * M_PI) * std::atan2(alpha * sp, 1.0 + alpha * cp);
-          mp_rate += lambda / (2.0 * M_PI) * alpha * (alpha + cp) / den * psi_rate;
+          const double delta_next = p_a.norm() - u_next.dot(C_ea_next * p_a);
+          const TwoRay ray = TwoRayPhase(alpha, 2.0 * M_PI * delta / lambda,
+                                         2.0 * M_PI * (delta_next - delta) / kRateStep_s / lambda);
+          mp_ph += ray.phase_m;
+          mp_rate += ray.rate_mps;
           // (each ray as if it were alone, as for the wall; delta is a few metres, far inside the
           // correlator's half spacing, so the code sees all of it)
-          mp_code += alpha * delta * cp / (1.0 + alpha * cp);
+          mp_code += alpha * delta * ray.cos_psi / (1.0 + alpha * ray.cos_psi);
         }
       }
 
@@ -657,11 +678,13 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         const double u_adr = ch.adr_resets.Uniform(), u_adr_sign = ch.adr_resets.Uniform();
         const int64_t adr_jump = JumpCycles(&ch.adr_resets, u_adr_sign, 100000);
         const double n_pull = ch.pull_in.Normal();
+        // a loss at this epoch: re-acquisition after the minimum + an exponential delay
+        const double reacquire_after_loss_s =
+            t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
         const bool can_lock = tk.phase_min_cn0_dbhz <= 0.0 || cn0 >= tk.phase_min_cn0_dbhz;
         if (ch.phase_lock && !can_lock && !new_lock) {
           ch.phase_lock = false;  // below the receiver's threshold: lost at once
-          ch.reacquire_at_s =
-              t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
+          ch.reacquire_at_s = reacquire_after_loss_s;
         }
         bool restart = false;  // a new phase arc starts at this epoch
         if (new_lock) {
@@ -677,8 +700,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
           const double hazard = tk.lock_loss_max_hz / (1.0 + std::exp((cn0 - tk.lock_loss_cn0_dbhz) / tk.lock_loss_width_db));
           if (u_loss < 1.0 - std::exp(-hazard * opt.interval_s)) {
             ch.phase_lock = false;
-            // the delay, from the loss (taken at this epoch): min + exponential
-            ch.reacquire_at_s = t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
+            ch.reacquire_at_s = reacquire_after_loss_s;
           }
         } else if (t_rel >= ch.reacquire_at_s - 1e-9 && can_lock) {
           ch.phase_lock = true;
@@ -719,8 +741,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
             ch.pull_in_phase_m = 0.0;
             ch.lock_t_s = t_rel;
           } else {
-            const double rho = std::exp(-opt.interval_s / tk.pull_in_tau_s);
-            ch.pull_in_x = rho * ch.pull_in_x + std::sqrt(1.0 - rho * rho) * n_pull;
+            ch.pull_in_x = pull_in_rho * ch.pull_in_x + std::sqrt(1.0 - pull_in_rho * pull_in_rho) * n_pull;
           }
           pull_in_mps = tk.pull_in_sigma_mps * std::exp(-(t_rel - ch.lock_t_s) / tk.pull_in_settle_s) * ch.pull_in_x;
           // the phase integrates the error the Doppler carries: the trapezoid between epochs
