@@ -397,6 +397,27 @@ const char* SystemName(gnss::System s) {
 }
 
 // The figures of one system.
+// The phase change of one satellite from a to b minus its geometric range
+// change, satellite clock and troposphere change, with the receiver at rb for
+// b (the ephemeris of a for both): the single difference whose difference
+// between two satellites cancels the receiver clock.
+double SingleDifference(const SatGeo& a, const SatGeo& b, const EpochContext& B, const Eigen::Vector3d& rb,
+                        const GnssStatsOptions& o, Eigen::Vector3d* u_b) {
+  gnss::RangeSolution rsb;
+  double tb;
+  if (b.eph == a.eph && rb == B.r) {
+    rsb = b.range;
+    tb = b.tropo_m;
+  } else {
+    rsb = gnss::SolveRange(*a.eph, rb, B.t_true);
+    const gnss::AzEl ae = gnss::AzimuthElevation(rb, rsb.sat.r_ecef_m);
+    tb = Tropo(o, rb, ae.el_rad, B.t_true);
+  }
+  if (u_b) *u_b = rsb.u_rx_to_sat;
+  return b.m->wavelength_m * (b.m->phase_cyc - a.m->phase_cyc) - (rsb.range_m - a.range.range_m) +
+         kC * (rsb.sat.clock_s - a.range.sat.clock_s) - (tb - a.tropo_m);
+}
+
 SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasurements>& epochs,
                         const std::vector<EpochContext>& ctx, const std::vector<std::vector<SatGeo>>& geo,
                         const TruthSource* truth, const std::vector<PairMotion>& motion, const GnssStatsOptions& o,
@@ -640,22 +661,8 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       if (x.a->el_rad != y.a->el_rad) return x.a->el_rad > y.a->el_rad;
       return x.a->m->sat < y.a->m->sat;
     });
-    // single difference at a receiver position rb for b (ephemeris of a for both)
     auto single = [&](const Pair& p, const Eigen::Vector3d& rb, Eigen::Vector3d* u_b) {
-      const gnss::RangeSolution& ra = p.a->range;
-      gnss::RangeSolution rsb;
-      double tb;
-      if (p.b->eph == p.a->eph && rb == B.r) {
-        rsb = p.b->range;
-        tb = p.b->tropo_m;
-      } else {
-        rsb = gnss::SolveRange(*p.a->eph, rb, B.t_true);
-        const gnss::AzEl ae = gnss::AzimuthElevation(rb, rsb.sat.r_ecef_m);
-        tb = Tropo(o, rb, ae.el_rad, B.t_true);
-      }
-      if (u_b) *u_b = rsb.u_rx_to_sat;
-      return p.b->m->wavelength_m * (p.b->m->phase_cyc - p.a->m->phase_cyc) - (rsb.range_m - ra.range_m) +
-             kC * (rsb.sat.clock_s - ra.sat.clock_s) - (tb - p.a->tropo_m);
+      return SingleDifference(*p.a, *p.b, B, rb, o, u_b);
     };
     const size_t n = pairs.size() - 1;
     std::vector<double> dd(n);
@@ -779,6 +786,67 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     }
   }
   st.dd_slow = Summarise(st.dd_slow_mps);
+
+  // 8: across a one-epoch phase gap (truth mode): does the receiver keep the ambiguity?
+  // Over k-2 -> k, the DDs of satellites with phase at k-2 and k, none at k-1 and no LLI bit 0
+  // at k, against a reference with phase and no LLI at all three; the DDs over the same span of
+  // satellites with phase at all three epochs are the noise to compare with.
+  if (with_truth) {
+    std::vector<double> gap_dd, cont_dd;
+    size_t whole_cycles = 0;
+    auto phase_at = [&](size_t k) {
+      std::map<gnss::SatId, const SatGeo*> m;
+      for (const SatGeo& g : geo[k])
+        if (g.m->sat.sys == sys && g.ok && g.el_rad >= mask && ValidPhase(*g.m)) m[g.m->sat] = &g;
+      return m;
+    };
+    for (size_t k = 2; k < epochs.size(); ++k) {
+      const EpochContext& A = ctx[k - 2];
+      const EpochContext& B = ctx[k];
+      if (ctx[k - 1].t_s - A.t_s > max_gap_s || B.t_s - ctx[k - 1].t_s > max_gap_s) continue;
+      if (!A.from_truth || !B.from_truth) continue;
+      const auto pa = phase_at(k - 2), pm = phase_at(k - 1), pb = phase_at(k);
+      const SatGeo* ref_a = nullptr;
+      const SatGeo* ref_b = nullptr;
+      std::vector<std::pair<const SatGeo*, const SatGeo*>> gap, cont;
+      for (const auto& [sat, gb] : pb) {
+        auto ia = pa.find(sat);
+        if (ia == pa.end() || gb->m->lli) continue;
+        auto im = pm.find(sat);
+        if (im == pm.end()) {
+          gap.push_back({ia->second, gb});
+        } else if (!im->second->m->lli) {
+          cont.push_back({ia->second, gb});
+          if (!ref_a || ia->second->el_rad > ref_a->el_rad) {
+            ref_a = ia->second;
+            ref_b = gb;
+          }
+        }
+      }
+      if (!ref_a || gap.empty()) continue;
+      const double ref = SingleDifference(*ref_a, *ref_b, B, B.r, o, nullptr);
+      for (const auto& [ga, gb] : gap) {
+        const double d = SingleDifference(*ga, *gb, B, B.r, o, nullptr) - ref;
+        gap_dd.push_back(d);
+        const double lambda = gb->m->wavelength_m;
+        const double n = std::round(d / lambda);
+        if (n != 0.0 && std::fabs(d - n * lambda) <= o.dd_threshold_m) ++whole_cycles;
+      }
+      for (const auto& [ca, cb] : cont)
+        if (ca != ref_a) cont_dd.push_back(SingleDifference(*ca, *cb, B, B.r, o, nullptr) - ref);
+    }
+    auto over = [&](const std::vector<double>& v) {
+      size_t n = 0;
+      for (double x : v)
+        if (std::fabs(x) > o.dd_threshold_m) ++n;
+      return v.empty() ? kNaN : double(n) / double(v.size());
+    };
+    st.gap_dd_m = Summarise(gap_dd);
+    st.gap_dd_share_over_threshold = over(gap_dd);
+    st.gap_dd_whole_cycle_share = gap_dd.empty() ? kNaN : double(whole_cycles) / double(gap_dd.size());
+    st.gap_cont_dd_m = Summarise(cont_dd);
+    st.gap_cont_dd_share_over_threshold = over(cont_dd);
+  }
   return st;
 }
 
@@ -1154,6 +1222,11 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                {"settled_age_epochs", s.options.dd_settled_age_epochs},
                {"slow_window_epochs", s.options.dd_slow_window},
                {"slow_rate_mps", DistJson(st.dd_slow)}};
+    y["across_phase_gap"] = {{"residual_m", DistJson(st.gap_dd_m)},
+                             {"share_over_threshold", Num(st.gap_dd_share_over_threshold)},
+                             {"whole_cycle_share", Num(st.gap_dd_whole_cycle_share)},
+                             {"continuous_residual_m", DistJson(st.gap_cont_dd_m)},
+                             {"continuous_share_over_threshold", Num(st.gap_cont_dd_share_over_threshold)}};
     j["systems"][SysKey(st.system)] = y;
   }
   j["notes"] = s.notes;
@@ -1300,6 +1373,17 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
     for (const auto& st : s.systems)
       md << "| " << SystemName(st.system) << " | " << st.dd_slow.count << " | " << Fmt("%.2f", 1e3 * st.dd_slow.rms)
          << " mm/s | " << Fmt("%.2f", 1e3 * st.dd_slow.median_abs) << " mm/s |\n";
+    md << "\nAcross a one-epoch phase gap: the 2 s DDs of satellites whose phase is missing at the middle epoch "
+          "and returns without LLI bit 0, against a reference tracked at all three epochs, beside the 2 s DDs of "
+          "satellites tracked throughout. A receiver that keeps the ambiguity across the gap shows the same "
+          "residuals; one that re-locks silently shows whole-cycle (or random) steps.\n\n";
+    md << "| system | DDs across a gap | share > threshold | within threshold of a non-zero whole cycle | "
+          "median abs | DDs tracked throughout | share > threshold | median abs |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& st : s.systems)
+      md << "| " << SystemName(st.system) << " | " << st.gap_dd_m.count << " | " << Pct(st.gap_dd_share_over_threshold)
+         << " | " << Pct(st.gap_dd_whole_cycle_share) << " | " << Mm(st.gap_dd_m.median_abs) << " | "
+         << st.gap_cont_dd_m.count << " | " << Pct(st.gap_cont_dd_share_over_threshold) << " | "
+         << Mm(st.gap_cont_dd_m.median_abs) << " |\n";
   }
 
   if (!plots.empty()) {

@@ -259,6 +259,11 @@ struct SystemStats {
   std::vector<DdBin> dd_by_motion;      // settled DDs, lo = 0..4 as above; empty without a truth
   std::vector<double> dd_slow_mps;  // window rates (truth mode)
   Distribution dd_slow;
+  // 8. across a one-epoch phase gap (truth mode): 2 s DDs of satellites missing at the middle
+  // epoch and back without LLI bit 0, and of satellites tracked throughout (the same reference)
+  Distribution gap_dd_m, gap_cont_dd_m;
+  double gap_dd_share_over_threshold = 0, gap_dd_whole_cycle_share = 0;  // NaN when empty
+  double gap_cont_dd_share_over_threshold = 0;
 };
 
 // The route, from the truth: over consecutive epoch pairs (gap <= gap_factor

@@ -35,7 +35,8 @@ using gnss::kSpeedOfLight_mps;
 // three highest satellites A, B, C and one satellite D below the mask:
 //   A: phase everywhere; LLI bit 0 at epoch 5; half-cycle bit at epochs 3 and 15
 //      -> arcs 5, 5, 10 (bit 0), 3, 2, 5, 5, 5 (any bit)
-//   B: no phase at 12 and 13, phase 0 at 17 -> arcs 10, 2, 3, 2
+//   B: no phase at 12 and 13, phase 0 at 17 and 3 cycles more from 18 on, with no LLI
+//      (a silent re-lock across a one-epoch gap) -> arcs 10, 2, 3, 2
 //   C: absent at 0 and 1, LLI bit 0 at its first epoch 2 -> arcs 8, 10
 struct Synthetic {
   gnss::ObsData obs;
@@ -89,7 +90,8 @@ Synthetic MakeSynthetic() {
       sig.code = "1C";
       sig.pseudorange_m = rs.range_m + kSpeedOfLight_mps * (clock_s - rs.sat.clock_s);
       // a different integer ambiguity per arc
-      const double n_cyc = 1000.0 * static_cast<double>(i + 1) + (i == 0 && k >= 5 ? 7 : 0) + (k >= 10 ? 11 : 0);
+      const double n_cyc = 1000.0 * static_cast<double>(i + 1) + (i == 0 && k >= 5 ? 7 : 0) + (k >= 10 ? 11 : 0) +
+                           (i == 1 && k >= 18 ? 3 : 0);
       sig.phase_cyc = (sig.pseudorange_m + n_cyc * kLambdaL1_m) / kLambdaL1_m;
       sig.doppler_hz = -(rs.RangeRate(Eigen::Vector3d::Zero()) -
                          kSpeedOfLight_mps * rs.sat.clock_drift_sps) / kLambdaL1_m;
@@ -198,6 +200,15 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   EXPECT_EQ(st.half_cycle_cleared, 2u);
   EXPECT_EQ(st.half_cycle_kept, 0u);
   EXPECT_DOUBLE_EQ(st.half_cycle_clear_rate, 1.0);
+  // across a one-epoch gap: B over 16 -> 18 against A (C the DD tracked throughout), off by its
+  // 3 cycles; its 2-epoch gap (12, 13) and the triplets across the time gap do not count
+  EXPECT_EQ(st.gap_dd_m.count, 1u);
+  EXPECT_NEAR(st.gap_dd_m.median_abs, 3.0 * kLambdaL1_m, 1e-5);
+  EXPECT_DOUBLE_EQ(st.gap_dd_share_over_threshold, 1.0);
+  EXPECT_DOUBLE_EQ(st.gap_dd_whole_cycle_share, 1.0);
+  EXPECT_EQ(st.gap_cont_dd_m.count, 1u);
+  EXPECT_LT(st.gap_cont_dd_m.median_abs, 1e-5);
+  EXPECT_DOUBLE_EQ(st.gap_cont_dd_share_over_threshold, 0.0);
   // phase present by C/N0: B (35 dB-Hz) lacks it on 3 of 20, A and C (45, 40) never
   ASSERT_EQ(st.by_cn0.size(), 6u);
   EXPECT_EQ(st.by_cn0[4].sat_epochs, 20u);
@@ -482,6 +493,11 @@ TEST_F(GnssStatsRealTest, UrbanNavCanyonDrive) {
   EXPECT_GT(g.truth_motion.standing_share, 0.25);
   EXPECT_LT(g.truth_motion.standing_share, 0.45);
   EXPECT_LT(g.truth_motion.turn_over_20_share, 0.05);
+  // its phase after a one-epoch gap without LLI bit 0 is a new lock (16 DDs, all over 5 cm, median
+  // 1.38 m) while the satellites tracked throughout have a median of 60 mm over the same 2 s
+  EXPECT_GE(st.gap_dd_m.count, 10u);
+  EXPECT_GT(st.gap_dd_share_over_threshold, 0.8);
+  EXPECT_GT(st.gap_dd_m.median_abs, 5.0 * st.gap_cont_dd_m.median_abs);
   // and its C/N0 fades slowly: 3.5 dB RMS over 1 s, 9.4 dB over 30 s
   ASSERT_EQ(st.cn0_change.size(), 4u);
   EXPECT_GT(st.cn0_change[0].rms_db, 2.5);
