@@ -147,6 +147,10 @@ bool GnssStatsOptions::IsValid(std::string* why) const {
     *why = "dd_threshold_m: expected a positive distance below 100 m";
     return false;
   }
+  if (!(dd_gross_m > dd_threshold_m && dd_gross_m < 1000.0)) {
+    *why = "dd_gross_m: expected a distance above dd_threshold_m and below 1000 m";
+    return false;
+  }
   if (dd_settled_age_epochs < 2 || dd_settled_age_epochs > 100000) {
     *why = "dd_settled_age_epochs: expected 2 to 100000 epochs";
     return false;
@@ -768,6 +772,20 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
   for (double x : st.dd_values_m)
     if (std::fabs(x) > o.dd_threshold_m) ++over;
   st.dd_share_over_threshold = st.dd_values_m.empty() ? kNaN : double(over) / double(st.dd_values_m.size());
+  {
+    std::vector<double> abs_dd;
+    double core_sq = 0.0;
+    size_t gross = 0;
+    for (double x : st.dd_values_m) {
+      abs_dd.push_back(std::fabs(x));
+      if (abs_dd.back() > o.dd_gross_m) ++gross; else core_sq += x * x;
+    }
+    const size_t n_dd = abs_dd.size();
+    st.dd_share_gross = n_dd ? double(gross) / double(n_dd) : kNaN;
+    st.dd_core_rms_m = n_dd > gross ? std::sqrt(core_sq / double(n_dd - gross)) : kNaN;
+    std::sort(abs_dd.begin(), abs_dd.end());
+    st.dd_p99_abs_m = n_dd ? Percentile(abs_dd, 99.0) : kNaN;
+  }
   // slow error: over windows of consecutive epoch pairs under one reference, the sum of the
   // DDs (the change of the between-satellite difference) over the window's time span
   const size_t w = static_cast<size_t>(o.dd_slow_window);
@@ -846,6 +864,39 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
     st.gap_dd_whole_cycle_share = gap_dd.empty() ? kNaN : double(whole_cycles) / double(gap_dd.size());
     st.gap_cont_dd_m = Summarise(cont_dd);
     st.gap_cont_dd_share_over_threshold = over(cont_dd);
+
+    // 9: tracking by motion
+    st.tracking_by_motion.resize(2);
+    std::vector<double> cn0_ss(2, 0.0);
+    for (size_t k = 1; k < epochs.size(); ++k) {
+      if (!motion[k].truth) continue;
+      const int cls = motion[k].moving ? 1 : 0;
+      SystemStats::MotionTracking& mt = st.tracking_by_motion[cls];
+      std::map<gnss::SatId, const SatGeo*> before;
+      for (const SatGeo& g : geo[k - 1])
+        if (g.m->sat.sys == sys && g.ok && g.el_rad >= mask) before[g.m->sat] = &g;
+      for (const SatGeo& g : geo[k]) {
+        if (g.m->sat.sys != sys || !g.ok || g.el_rad < mask) continue;
+        ++mt.sat_epochs;
+        auto it = before.find(g.m->sat);
+        const SatGeo* b = it == before.end() ? nullptr : it->second;
+        if (ValidPhase(*g.m)) {
+          ++mt.phase_sat_epochs;
+          if (!b || !ValidPhase(*b->m) || g.m->lli) ++mt.arc_starts;
+        }
+        const double c1 = g.m->cn0_dbhz, c0 = b ? b->m->cn0_dbhz : kNaN;
+        if (std::isfinite(c0) && c0 > 0.0 && std::isfinite(c1) && c1 > 0.0) {
+          cn0_ss[cls] += (c1 - c0) * (c1 - c0);
+          ++mt.cn0_pairs;
+        }
+      }
+    }
+    for (int c = 0; c < 2; ++c) {
+      SystemStats::MotionTracking& mt = st.tracking_by_motion[c];
+      mt.phase_share = mt.sat_epochs ? double(mt.phase_sat_epochs) / double(mt.sat_epochs) : kNaN;
+      mt.arc_start_rate = mt.phase_sat_epochs ? double(mt.arc_starts) / double(mt.phase_sat_epochs) : kNaN;
+      mt.cn0_change_rms_db = mt.cn0_pairs ? std::sqrt(cn0_ss[c] / double(mt.cn0_pairs)) : kNaN;
+    }
   }
   return st;
 }
@@ -1136,6 +1187,7 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                   {"gap_factor", o.gap_factor},
                   {"cmc_min_arc_epochs", o.cmc_min_arc_epochs},
                   {"dd_threshold_m", o.dd_threshold_m},
+                  {"dd_gross_m", o.dd_gross_m},
                   {"dd_slow_window", o.dd_slow_window},
                   {"dd_cn0_edges_dbhz", o.dd_cn0_edges_dbhz},
                   {"dd_age_edges_epochs", o.dd_age_edges_epochs},
@@ -1215,6 +1267,9 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                {"dd_per_epoch_pair", Num(st.dd_per_pair)},
                {"residual_m", DistJson(st.dd_m)},
                {"share_over_threshold", Num(st.dd_share_over_threshold)},
+               {"share_over_gross", Num(st.dd_share_gross)},
+               {"core_rms_m", Num(st.dd_core_rms_m)},
+               {"p99_abs_m", Num(st.dd_p99_abs_m)},
                {"by_weakest_cn0_dbhz", DdBinsJson(st.dd_by_cn0)},
                {"by_arc_age_epochs", DdBinsJson(st.dd_by_age)},
                {"by_half_cycle_flag", DdBinsJson(st.dd_by_half_cycle)},
@@ -1222,6 +1277,17 @@ std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in) {
                {"settled_age_epochs", s.options.dd_settled_age_epochs},
                {"slow_window_epochs", s.options.dd_slow_window},
                {"slow_rate_mps", DistJson(st.dd_slow)}};
+    nlohmann::json tm = nlohmann::json::array();
+    for (size_t c = 0; c < st.tracking_by_motion.size(); ++c) {
+      const SystemStats::MotionTracking& mt = st.tracking_by_motion[c];
+      tm.push_back({{"motion", c == 0 ? "standing" : "moving"},
+                    {"sat_epochs", mt.sat_epochs},
+                    {"phase_share", Num(mt.phase_share)},
+                    {"arc_starts", mt.arc_starts},
+                    {"arc_start_rate", Num(mt.arc_start_rate)},
+                    {"cn0_change_1_epoch_rms_db", Num(mt.cn0_change_rms_db)}});
+    }
+    y["tracking_by_motion"] = tm;
     y["across_phase_gap"] = {{"residual_m", DistJson(st.gap_dd_m)},
                              {"share_over_threshold", Num(st.gap_dd_share_over_threshold)},
                              {"whole_cycle_share", Num(st.gap_dd_whole_cycle_share)},
@@ -1323,15 +1389,18 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
   }
 
   md << "\n## 1 s double differences\n\n";
-  md << "| system | mode | epoch pairs considered / with DDs | DDs | RMS | median abs | p90 | share > threshold |\n";
-  md << "|---|---|---|---|---|---|---|---|\n";
+  md << "| system | mode | epoch pairs considered / with DDs | DDs | RMS | median abs | p90 / p99 abs | share > threshold "
+        "| share > " << Fmt("%.2f", s.options.dd_gross_m) << " m (gross) | RMS of the others |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& st : s.systems) {
     std::vector<double> a;
     for (double x : st.dd_values_m) a.push_back(std::fabs(x));
     std::sort(a.begin(), a.end());
     md << "| " << SystemName(st.system) << " | " << st.dd_mode << " | " << st.dd_pairs_considered << " / "
        << st.dd_pairs << " | " << st.dd_m.count << " | " << Mm(st.dd_m.rms) << " | " << Mm(st.dd_m.median_abs)
-       << " | " << Mm(Percentile(a, 90.0)) << " (abs) | " << Pct(st.dd_share_over_threshold) << " |\n";
+       << " | " << Mm(Percentile(a, 90.0)) << " / " << Mm(st.dd_p99_abs_m) << " | "
+       << Pct(st.dd_share_over_threshold) << " | " << Pct(st.dd_share_gross) << " | " << Mm(st.dd_core_rms_m)
+       << " |\n";
   }
   // kind 0: C/N0 bins, 1: arc age bins, 2: half-cycle flag classes, 3: motion classes
   auto bin_table = [&](const std::string& title, int kind) {
@@ -1373,6 +1442,17 @@ std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in, con
     for (const auto& st : s.systems)
       md << "| " << SystemName(st.system) << " | " << st.dd_slow.count << " | " << Fmt("%.2f", 1e3 * st.dd_slow.rms)
          << " mm/s | " << Fmt("%.2f", 1e3 * st.dd_slow.median_abs) << " mm/s |\n";
+    md << "\nTracking by the antenna's motion over the epoch pair ending at the epoch (standing: under 0.5 m/s): "
+          "phase present, the share of phase sat-epochs that start an arc (no phase the epoch before, or LLI bit 0), "
+          "and the C/N0 change from the epoch before.\n\n";
+    md << "| system | motion | sat-epochs | phase present | arc starts | C/N0 change RMS |\n|---|---|---|---|---|---|\n";
+    for (const auto& st : s.systems)
+      for (size_t c = 0; c < st.tracking_by_motion.size(); ++c) {
+        const SystemStats::MotionTracking& mt = st.tracking_by_motion[c];
+        md << "| " << SystemName(st.system) << " | " << (c == 0 ? "standing" : "moving") << " | " << mt.sat_epochs
+           << " | " << Pct(mt.phase_share) << " | " << Pct(mt.arc_start_rate) << " | "
+           << Fmt("%.2f dB", mt.cn0_change_rms_db) << " |\n";
+      }
     md << "\nAcross a one-epoch phase gap: the 2 s DDs of satellites whose phase is missing at the middle epoch "
           "and returns without LLI bit 0, against a reference tracked at all three epochs, beside the 2 s DDs of "
           "satellites tracked throughout. A receiver that keeps the ambiguity across the gap shows the same "

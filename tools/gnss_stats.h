@@ -154,6 +154,9 @@ struct GnssStatsOptions {
   int cmc_min_arc_epochs = 10;
   // The "share > 5 cm" threshold of the DD residuals (metres).
   double dd_threshold_m = 0.05;
+  // Gross DD errors: the share of |DD| over this and the RMS of the others, so that a few
+  // metre-level DDs (NLOS phase, undetected slips) do not hide the core's RMS (metres).
+  double dd_gross_m = 0.5;
   // The window of the slow DD error (epoch pairs).
   int dd_slow_window = 60;
   // Lower edges of the DD bins by the weakest C/N0 (dB-Hz, increasing; the
@@ -254,6 +257,7 @@ struct SystemStats {
   std::vector<double> dd_values_m;
   Distribution dd_m;
   double dd_share_over_threshold = 0;
+  double dd_share_gross = 0, dd_core_rms_m = 0, dd_p99_abs_m = 0;  // NaN without DDs
   std::vector<DdBin> dd_by_cn0, dd_by_age;
   std::vector<DdBin> dd_by_half_cycle;  // lo = 0, 1, 2 as above; empty without raw flags
   std::vector<DdBin> dd_by_motion;      // settled DDs, lo = 0..4 as above; empty without a truth
@@ -264,6 +268,15 @@ struct SystemStats {
   Distribution gap_dd_m, gap_cont_dd_m;
   double gap_dd_share_over_threshold = 0, gap_dd_whole_cycle_share = 0;  // NaN when empty
   double gap_cont_dd_share_over_threshold = 0;
+  // 9. tracking by the antenna's motion over the epoch pair ending at the epoch (truth mode):
+  // 0 standing, 1 moving (0.5 m/s or more); scored sat-epochs, phase present, phase arcs
+  // starting there (no phase at the epoch before, or LLI bit 0), and the C/N0 change from
+  // the epoch before
+  struct MotionTracking {
+    size_t sat_epochs = 0, phase_sat_epochs = 0, arc_starts = 0, cn0_pairs = 0;
+    double phase_share = 0, arc_start_rate = 0, cn0_change_rms_db = 0;  // NaN when empty
+  };
+  std::vector<MotionTracking> tracking_by_motion;  // 2 with a truth, else empty
 };
 
 // The route, from the truth: over consecutive epoch pairs (gap <= gap_factor

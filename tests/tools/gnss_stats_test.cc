@@ -200,6 +200,23 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   EXPECT_EQ(st.half_cycle_cleared, 2u);
   EXPECT_EQ(st.half_cycle_kept, 0u);
   EXPECT_DOUBLE_EQ(st.half_cycle_clear_rate, 1.0);
+  // no gross DD, and the core is the exact DDs
+  EXPECT_DOUBLE_EQ(st.dd_share_gross, 0.0);
+  EXPECT_LT(st.dd_core_rms_m, 1e-5);
+  EXPECT_LT(st.dd_p99_abs_m, 1e-5);
+  // tracking by motion: all standing; the 58 scored sat-epochs less those of epoch 0 (A, B) and
+  // of epoch 10 (A, B, C; its pair spans the time gap): 53, with phase but B's 12, 13 and 17; arcs
+  // start at C's 2, A's 5, B's 14 and 18; C/N0 pairs: A and B 18 each, C 16, all unchanged
+  ASSERT_EQ(st.tracking_by_motion.size(), 2u);
+  const auto& standing = st.tracking_by_motion[0];
+  EXPECT_EQ(standing.sat_epochs, 53u);
+  EXPECT_EQ(standing.phase_sat_epochs, 50u);
+  EXPECT_EQ(standing.arc_starts, 4u);
+  EXPECT_DOUBLE_EQ(standing.arc_start_rate, 4.0 / 50.0);
+  EXPECT_EQ(standing.cn0_pairs, 52u);
+  EXPECT_DOUBLE_EQ(standing.cn0_change_rms_db, 0.0);
+  EXPECT_EQ(st.tracking_by_motion[1].sat_epochs, 0u);
+  EXPECT_TRUE(std::isnan(st.tracking_by_motion[1].phase_share));
   // across a one-epoch gap: B over 16 -> 18 against A (C the DD tracked throughout), off by its
   // 3 cycles; its 2-epoch gap (12, 13) and the triplets across the time gap do not count
   EXPECT_EQ(st.gap_dd_m.count, 1u);
@@ -493,6 +510,14 @@ TEST_F(GnssStatsRealTest, UrbanNavCanyonDrive) {
   EXPECT_GT(g.truth_motion.standing_share, 0.25);
   EXPECT_LT(g.truth_motion.standing_share, 0.45);
   EXPECT_LT(g.truth_motion.turn_over_20_share, 0.05);
+  // it tracks far better standing than moving (phase 75.4 % against 46.5 %, arc starts 2.6 %
+  // against 21.5 % of its phase sat-epochs, C/N0 change from one second to the next 1.06 dB
+  // against 4.53 dB); its DDs over 0.5 m are 0.72 %
+  ASSERT_EQ(st.tracking_by_motion.size(), 2u);
+  EXPECT_GT(st.tracking_by_motion[0].phase_share, st.tracking_by_motion[1].phase_share + 0.2);
+  EXPECT_GT(st.tracking_by_motion[1].arc_start_rate, 4.0 * st.tracking_by_motion[0].arc_start_rate);
+  EXPECT_GT(st.tracking_by_motion[1].cn0_change_rms_db, 3.0 * st.tracking_by_motion[0].cn0_change_rms_db);
+  EXPECT_LT(st.dd_share_gross, 0.02);
   // its phase after a one-epoch gap without LLI bit 0 is a new lock (16 DDs, all over 5 cm, median
   // 1.38 m) while the satellites tracked throughout have a median of 60 mm over the same 2 s
   EXPECT_GE(st.gap_dd_m.count, 10u);
