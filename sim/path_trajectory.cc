@@ -7,6 +7,7 @@
 
 #include "sensors/common/error.h"
 #include "sensors/common/lie.h"
+#include "sensors/common/rng.h"
 
 namespace gvo::sim {
 
@@ -26,6 +27,11 @@ bool PathOptions::IsValid(std::string* why) const {
   if (type == Type::kPosesFile && poses_file.empty()) return fail("path.poses_file must name a file");
   if (!(max_lateral_accel_mps2 >= 0.0 && max_lateral_accel_mps2 <= 20.0))
     return fail("path.max_lateral_accel_mps2 must be in [0, 20]");
+  if (!(weave.rms_m >= 0.0 && weave.rms_m <= 5.0)) return fail("path.weave.rms_m must be in [0, 5]");
+  if (!(weave.wavelength_min_m >= 1.0 && weave.wavelength_max_m >= weave.wavelength_min_m &&
+        weave.wavelength_max_m <= 100000.0))
+    return fail("path.weave wavelengths must satisfy 1 <= wavelength_min_m <= wavelength_max_m <= 100000");
+  if (weave.components < 1 || weave.components > 64) return fail("path.weave.components must be in [1, 64]");
   for (const auto& st : stops) {
     if (st.waypoint < 1 || st.waypoint + 1 >= static_cast<int>(waypoints.size()))
       return fail("path.stops[].waypoint must be an interior waypoint (1 to the number of waypoints - 2)");
@@ -170,6 +176,30 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
   }
   duration_s_ = opt.start_wait_s + 2.0 * t_ramp_ + t_cruise_ + opt.end_wait_s;
   if (opt.UsesSpeedProfile()) BuildSpeedProfile(waypoint_s);
+  if (opt.weave.rms_m > 0.0) {
+    Rng rng(opt.weave.seed);
+    const int n = opt.weave.components;
+    const double a = opt.weave.rms_m * std::sqrt(2.0 / n);
+    const double l0 = std::log(opt.weave.wavelength_min_m), l1 = std::log(opt.weave.wavelength_max_m);
+    for (int i = 0; i < n; ++i) {
+      WeaveComponent c;
+      c.amplitude_m = a;
+      // log-spaced over the band, so a seed changes the phases but not the spectrum
+      c.wavenumber_rad_per_m = 2.0 * kPi / std::exp(n > 1 ? l0 + (l1 - l0) * i / (n - 1) : 0.5 * (l0 + l1));
+      c.phase_rad = rng.Uniform(0.0, 2.0 * kPi);
+      weave_.push_back(c);
+    }
+  }
+}
+
+Eigen::Vector3d PathTrajectory::WovenPointAt(double s) const {
+  Eigen::Vector3d p, tan;
+  PointAt(s, &p, &tan);
+  double w = 0.0;
+  for (const WeaveComponent& c : weave_) w += c.amplitude_m * std::sin(c.wavenumber_rad_per_m * s + c.phase_rad);
+  const Eigen::Vector2d h = tan.head<2>();
+  if (h.norm() > 0.0) p.head<2>() += w * Eigen::Vector2d(-h.y(), h.x()) / h.norm();
+  return p;
 }
 
 void PathTrajectory::BuildSpeedProfile(const std::vector<double>& waypoint_s) {
@@ -281,7 +311,16 @@ VehiclePose PathTrajectory::PoseAt(double t) const {
     return pose;
   }
   Eigen::Vector3d p, tan;
-  PointAt(ArcLengthAt(t), &p, &tan);
+  const double s = ArcLengthAt(t);
+  PointAt(s, &p, &tan);
+  if (!weave_.empty()) {
+    // the heading of the woven path: a central difference over +-1 cm of arc length
+    // (one-sided at the ends)
+    constexpr double kDs = 0.01;
+    const double s_lo = std::max(0.0, s - kDs), s_hi = std::min(length_m_, s + kDs);
+    p = WovenPointAt(s);
+    if (s_hi > s_lo) tan = (WovenPointAt(s_hi) - WovenPointAt(s_lo)).normalized();
+  }
   pose.r_vg_ing = p;
   const double yaw = std::atan2(tan.y(), tan.x());
   const double pitch = std::atan2(tan.z(), tan.head<2>().norm());

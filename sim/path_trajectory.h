@@ -17,6 +17,7 @@
 // way round (170 deg to -170 deg passes through 180 deg). Pitch and roll are zero.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,24 @@ namespace gvo::sim {
 struct PathStop {
   int waypoint = 1;
   double wait_s = 0.0;
+};
+
+// Lane keeping on a waypoint path (kinematic dynamics): the vehicle is
+// offset to the left of the path by w(s) = sum over components i of
+// a sin(2 pi s / L_i + phi_i), s the distance along the path, with
+// `components` wavelengths L_i log-spaced over [wavelength_min_m,
+// wavelength_max_m] (both ends included), phases uniform from the seed (so
+// the spectrum is the same for every seed), and a = rms_m sqrt(2 / components) so
+// that the offset's RMS is rms_m. The heading follows the offset path, so
+// a straight street is driven with the small, slow yaw changes of a real car
+// (UrbanNav's drive turns at a median 1.1 deg/s between consecutive moving
+// seconds; a straight waypoint leg turns at 0). Seeded from the scenario.
+struct PathWeave {
+  double rms_m = 0.0;  // 0: off
+  double wavelength_min_m = 30.0;
+  double wavelength_max_m = 300.0;
+  int components = 4;
+  uint64_t seed = 0;
 };
 
 struct PathOptions {
@@ -54,6 +73,7 @@ struct PathOptions {
   // With neither, the trapezoidal profile above (unchanged).
   std::vector<PathStop> stops;
   double max_lateral_accel_mps2 = 0.0;  // 0: no limit
+  PathWeave weave;                       // kinematic waypoint paths only
   bool UsesSpeedProfile() const { return !stops.empty() || max_lateral_accel_mps2 > 0.0; }
   bool IsValid(std::string* why) const;
 };
@@ -85,6 +105,12 @@ class PathTrajectory {
     double length = 0, s0 = 0;
   };
   double ArcLengthAt(double t_s) const;
+  // the vehicle's point at arc length s: the path's point offset by the weave
+  Eigen::Vector3d WovenPointAt(double s) const;
+  struct WeaveComponent {
+    double amplitude_m = 0, wavenumber_rad_per_m = 0, phase_rad = 0;
+  };
+  std::vector<WeaveComponent> weave_;
   void BuildSpeedProfile(const std::vector<double>& waypoint_s);
   // the speed profile with stops and curve limits: segments of constant
   // acceleration from (t, s, v) at their start (time from the end of the start wait)

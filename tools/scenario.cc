@@ -200,6 +200,11 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     t.Read("fading_sigma_db", &k.fading_sigma_db, 0.0, 30.0);
     t.Read("fading_period_min_s", &k.fading_period_min_s, 0.1, 86400.0);
     t.Read("fading_period_max_s", &k.fading_period_max_s, 0.1, 86400.0);
+    t.Read("fading_speed_ref_mps", &k.fading_speed_ref_mps, 0.0, 100.0);
+    t.Read("fading_time_rate", &k.fading_time_rate, 0.0, 1.0);
+    t.Read("motion_loss_db", &k.motion_loss_db, 0.0, 30.0);
+    t.Read("motion_loss_speed_mps", &k.motion_loss_speed_mps, 0.01, 100.0);
+    t.Read("motion_lock_loss_hz", &k.motion_lock_loss_hz, 0.0, 100.0);
     t.Read("lock_loss_max_hz", &k.lock_loss_max_hz, 0.0, 100.0);
     t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz, 0.0, 60.0);
     t.Read("lock_loss_width_db", &k.lock_loss_width_db, 0.01, 20.0);
@@ -209,9 +214,13 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     t.Read("pull_in_sigma_mps", &k.pull_in_sigma_mps, 0.0, 10.0);
     t.Read("pull_in_tau_s", &k.pull_in_tau_s, 0.01, 3600.0);
     t.Read("pull_in_settle_s", &k.pull_in_settle_s, 0.01, 3600.0);
+    t.Read("relock_share", &k.relock_share, 0.0, 1.0);
+    t.Read("restart_lli_share", &k.restart_lli_share, 0.0, 1.0);
     t.Read("half_cycle", &k.half_cycle);
     t.Read("half_cycle_rate", &k.half_cycle_rate, 0.001, 1.0);
+    t.Read("half_cycle_min_s", &k.half_cycle_min_s, 0.0, 3600.0);
     t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability, 0.0, 1.0);
+    t.Read("half_cycle_shift_lli", &k.half_cycle_shift_lli);
     t.Read("undetected_slip_rate", &k.undetected_slip_rate, 0.0, 1.0);
     t.Read("adr_reset_rate", &k.adr_reset_rate, 0.0, 1.0);
     t.Read("duty_cycle_off_share", &k.duty_cycle_off_share, 0.0, 0.99);
@@ -310,6 +319,14 @@ void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
   m.Read("poses_file", &p->poses_file);
   p->poses_file = Resolve(base_dir, p->poses_file);
   m.Read("max_lateral_accel_mps2", &p->max_lateral_accel_mps2, 0.0, 20.0);
+  {
+    StrictMap w = m.Map("weave");
+    w.Read("rms_m", &p->weave.rms_m, 0.0, 5.0);
+    w.Read("wavelength_min_m", &p->weave.wavelength_min_m, 1.0, 100000.0);
+    w.Read("wavelength_max_m", &p->weave.wavelength_max_m, 1.0, 100000.0);
+    w.Read("components", &p->weave.components, 1, 64);
+    w.Finish();
+  }
   if (YAML::Node n = m.Node("stops")) {
     if (!n.IsSequence()) throw InputError(m.Error("stops", "expected a list of {waypoint, wait_s}"));
     int i = 0;
@@ -529,6 +546,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
   ParseWorld(m.Map("world"), base_dir, &s);
   ParseVehicle(m.Map("vehicle"), &s);
   ParsePath(m.Map("path"), base_dir, &s.path);
+  s.path.weave.seed = DeriveSeed(s.seed, "path_weave");
   ParseGnss(m.Map("gnss"), base_dir, &s);
   {
     StrictMap t = m.Map("truth");

@@ -122,6 +122,9 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
     throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
                      ": path.stops and path.max_lateral_accel_mps2 shape the kinematic path's speed and need "
                      "vehicle.dynamics: kinematic (the MuJoCo follower keeps its own speed)");
+  if (physics && s.path.weave.rms_m > 0.0)
+    throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
+                     ": path.weave offsets the kinematic path and needs vehicle.dynamics: kinematic");
   const sim::PathTrajectory path(s.path);
   sim::UgvRecording rec;
   sim::ModelPtr model;
@@ -396,6 +399,8 @@ void WriteDataset(const std::string& dir, const Simulation& sim, DatasetWriteSta
   // the tracking model's streams, only when it draws them (a survey run's meta.yaml is unchanged)
   if (s.emulator.tracking.enabled)
     for (const char* name : gnss::kTrackingStreamNames) m << "  " << name << ": " << s.emulator.seeds.Seed(name) << "\n";
+  if (s.path.type == sim::PathOptions::Type::kWaypoints && s.path.weave.rms_m > 0.0)
+    m << "  path_weave: " << s.path.weave.seed << "\n";
   if (s.emulator.iono_truth == gnss::IonoTruth::kTecField)
     for (const char* name : gnss::kTruthStreamNames) m << "  " << name << ": " << s.emulator.seeds.Seed(name) << "\n";
   m << "enu_origin:\n  lat_deg: " << gnss::RadToDeg(s.origin.lat_rad) << "\n  lon_deg: "

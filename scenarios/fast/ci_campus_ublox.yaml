@@ -15,5 +15,5 @@ evaluation:
   segment_lengths_m: [25, 50]
 estimators: [doppler, tdcp]
 gates:
-  tdcp: {drift_50m_mean_m: 1.05, final_drift_m: 2.23}
-  doppler: {drift_50m_mean_m: 2.0}
+  tdcp: {drift_50m_mean_m: 1.07, final_drift_m: 1.99}
+  doppler: {drift_50m_mean_m: 4.01}

@@ -19,14 +19,15 @@ path:
   type: waypoints
   waypoints: [[-100, 0], [-12, 0], [140, 0], [140, 88], [140, 200], [230, 200], [370, 195],
               [390, 195], [390, 205], [370, 205], [280, 205]]
-  speed_mps: 12.0
+  speed_mps: 8.0
   accel_mps2: 2.0
-  max_lateral_accel_mps2: 2.5
-  turn_radius_m: 8.0
+  max_lateral_accel_mps2: 1.5
+  turn_radius_m: 18.0
+  weave: {rms_m: 0.17, components: 6}
   start_wait_s: 5
   end_wait_s: 5
   stops:
-    - {waypoint: 1, wait_s: 6}
+    - {waypoint: 1, wait_s: 10}
     - {waypoint: 5, wait_s: 30}
 gnss:
   receiver_profile: ublox
@@ -36,5 +37,5 @@ evaluation:
   segment_lengths_m: [50]
 estimators: [doppler, tdcp]
 gates:
-  tdcp: {drift_50m_mean_m: 2.93, drift_50m_max_m: 6.6}
-  doppler: {drift_50m_mean_m: 4.9}
+  tdcp: {drift_50m_mean_m: 4.35, drift_50m_max_m: 18.0}
+  doppler: {drift_50m_mean_m: 5.88}

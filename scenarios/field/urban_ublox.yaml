@@ -1,8 +1,11 @@
 # A car drive through the urban_canyon world (docs/scenario.md, world.layout): 18 m streets
-# between 20-60 m buildings, at up to 12 m/s with stops before intersections, a 30 s standstill,
-# a U-turn and curve speeds under 2.5 m/s^2 of lateral acceleration (path.stops,
-# path.max_lateral_accel_mps2; kinematic dynamics, the world's buildings still block and reflect
-# the sky: world.kinematic_occlusion). Receiver profile 'ublox' (gnss.receiver_profile).
+# between 20-60 m buildings, at up to 8 m/s with stops before intersections, a 30 s standstill,
+# a U-turn, curve speeds under 1.5 m/s^2 of lateral acceleration and lane keeping (path.stops,
+# path.max_lateral_accel_mps2, path.weave; kinematic dynamics, the world's buildings still block
+# and reflect the sky: world.kinematic_occlusion). The route is calibrated on UrbanNav's with gvo
+# gnss-stats (standing 32 % of the epoch pairs against 35 %, speed while moving median 8.0 m/s
+# against 6.6, turn rate median 1.05 deg/s against 1.14, 14 % at 10 deg/s or more against 12 %).
+# Receiver profile 'ublox' (gnss.receiver_profile).
 # Hong Kong, the UrbanNav setting; gnss-stats scores GPS L1 (the default --system).
 name: urban-ublox
 seed: 1
@@ -22,17 +25,18 @@ path:
   type: waypoints
   waypoints: [[-100, 0], [-12, 0], [140, 0], [140, 88], [140, 200], [230, 200], [370, 195],
               [390, 195], [390, 205], [370, 205], [280, 205], [280, 112], [280, 100], [-100, 100]]
-  speed_mps: 12.0
+  speed_mps: 8.0
   accel_mps2: 2.0
-  max_lateral_accel_mps2: 2.5
-  turn_radius_m: 8.0
-  start_wait_s: 10
-  end_wait_s: 10
+  max_lateral_accel_mps2: 1.5
+  turn_radius_m: 18.0
+  weave: {rms_m: 0.17, components: 6}
+  start_wait_s: 15
+  end_wait_s: 15
   stops:
-    - {waypoint: 1, wait_s: 6}
-    - {waypoint: 3, wait_s: 8}
+    - {waypoint: 1, wait_s: 10}
+    - {waypoint: 3, wait_s: 12}
     - {waypoint: 5, wait_s: 30}
-    - {waypoint: 11, wait_s: 5}
+    - {waypoint: 11, wait_s: 10}
 gnss:
   receiver_profile: ublox
   start: "2020-12-01 14:00:00"

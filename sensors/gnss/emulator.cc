@@ -19,8 +19,9 @@ namespace gvo::gnss {
 const char* const kStreamNames[9] = {"receiver_clock", "orbit",     "satellite_clock",
                                      "troposphere",    "ionosphere", "multipath",
                                      "noise",          "cycle_slips", "ambiguity"};
-const char* const kTrackingStreamNames[8] = {"fading",     "loss_of_lock", "half_cycle",  "undetected_slips",
-                                             "adr_resets", "duty_cycle",   "clock_jumps", "pull_in"};
+const char* const kTrackingStreamNames[9] = {"fading",      "loss_of_lock", "half_cycle", "undetected_slips",
+                                             "adr_resets",  "duty_cycle",   "clock_jumps", "pull_in",
+                                             "lli_reports"};
 const char* const kTruthStreamNames[1] = {"tec_waves"};
 
 const std::vector<std::string>& TropoTruthNames() {
@@ -67,6 +68,12 @@ bool TrackingOptions::IsValid(std::string* why) const {
   return Check(in(fading_sigma_db, 0, 30), "tracking.fading_sigma_db must be in [0, 30]", why) &&
          Check(fading_period_min_s > 0 && fading_period_min_s <= fading_period_max_s && fading_period_max_s <= 86400,
                "tracking fading periods must satisfy 0 < min <= max <= 86400", why) &&
+         Check(in(fading_speed_ref_mps, 0, 100), "tracking.fading_speed_ref_mps must be in [0, 100]", why) &&
+         Check(in(fading_time_rate, 0, 1), "tracking.fading_time_rate must be in [0, 1]", why) &&
+         Check(in(motion_loss_db, 0, 30), "tracking.motion_loss_db must be in [0, 30]", why) &&
+         Check(in(motion_lock_loss_hz, 0, 100), "tracking.motion_lock_loss_hz must be in [0, 100]", why) &&
+         Check(motion_loss_speed_mps > 0 && motion_loss_speed_mps <= 100,
+               "tracking.motion_loss_speed_mps must be in (0, 100]", why) &&
          Check(in(lock_loss_max_hz, 0, 100), "tracking.lock_loss_max_hz must be in [0, 100]", why) &&
          Check(in(lock_loss_cn0_dbhz, 0, 60), "tracking.lock_loss_cn0_dbhz must be in [0, 60]", why) &&
          Check(lock_loss_width_db > 0 && lock_loss_width_db <= 20, "tracking.lock_loss_width_db must be in (0, 20]",
@@ -78,6 +85,9 @@ bool TrackingOptions::IsValid(std::string* why) const {
          Check(pull_in_tau_s > 0 && pull_in_tau_s <= 3600, "tracking.pull_in_tau_s must be in (0, 3600]", why) &&
          Check(pull_in_settle_s > 0 && pull_in_settle_s <= 3600, "tracking.pull_in_settle_s must be in (0, 3600]",
                why) &&
+         Check(in(relock_share, 0, 1), "tracking.relock_share must be in [0, 1]", why) &&
+         Check(in(restart_lli_share, 0, 1), "tracking.restart_lli_share must be in [0, 1]", why) &&
+         Check(in(half_cycle_min_s, 0, 3600), "tracking.half_cycle_min_s must be in [0, 3600]", why) &&
          Check(half_cycle_rate > 0 && half_cycle_rate <= 1, "tracking.half_cycle_rate must be in (0, 1]", why) &&
          Check(in(half_cycle_shift_probability, 0, 1), "tracking.half_cycle_shift_probability must be in [0, 1]", why) &&
          Check(in(undetected_slip_rate, 0, 1), "tracking.undetected_slip_rate must be in [0, 1]", why) &&
@@ -163,7 +173,7 @@ struct SatChannel {
   int64_t ambiguity_cyc = 0;
   // the tracking model (TrackingOptions; unused when it is off)
   SmoothProcess fading;
-  Rng loss_of_lock, half_cycle, undetected_slips, adr_resets, pull_in;
+  Rng loss_of_lock, half_cycle, undetected_slips, adr_resets, pull_in, lli_reports;
   double pull_in_x = 0.0;        // the unit Gauss-Markov state of the pull-in frequency error
   double pull_in_phase_m = 0.0;  // its integral since the last restart (trapezoid over the epochs)
   double pull_in_prev_mps = 0.0; // the error at the previous epoch
@@ -171,6 +181,7 @@ struct SatChannel {
   bool phase_lock = false;
   double reacquire_at_s = 0.0;   // t_rel at which a lost phase lock returns
   bool half_pending = false;     // the half-cycle ambiguity is not resolved yet (LLI bit 1)
+  double half_since_s = 0.0;     // since when (the last restart), s from the start
   double half_offset_cyc = 0.0;  // 0 or 0.5 while pending
   bool phase_gap = false;        // the phase was missing (duty cycling): the next one restarts
   bool nlos = false;             // NLOS at the last tracked epoch, and its excess path
@@ -288,12 +299,14 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       ch.undetected_slips = Rng(DeriveSeed(opt.seeds.Seed("undetected_slips"), idx));
       ch.adr_resets = Rng(DeriveSeed(opt.seeds.Seed("adr_resets"), idx));
       ch.pull_in = Rng(DeriveSeed(opt.seeds.Seed("pull_in"), idx));
+      ch.lli_reports = Rng(DeriveSeed(opt.seeds.Seed("lli_reports"), idx));
     }
   }
   const TrackingOptions& tk = opt.tracking;
   Rng duty_rng(opt.seeds.Seed("duty_cycle"));
   Rng clock_jump_rng(opt.seeds.Seed("clock_jumps"));
   double mp_arg_s = 0.0, mp_arg_rate_prev = 0.0;  // the multipath processes' argument (mp_speed_ref_mps)
+  double fade_arg_s = 0.0, fade_arg_rate_prev = 0.0;  // the fading's (tracking.fading_speed_ref_mps)
   const bool body_multipath = fm > 0.0 && opt.mp_body_alpha > 0.0;
   const std::array<Eigen::Vector3d, 4> body_scatterers = BodyScatterers(opt.mp_body_distance_m);
   const double pull_in_rho = std::exp(-opt.interval_s / tk.pull_in_tau_s);  // its correlation per epoch
@@ -372,6 +385,13 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       mp_arg_rate_prev = mp_arg_rate;
     } else {
       mp_arg_s = t_rel;
+    }
+    if (tk.fading_speed_ref_mps > 0.0) {
+      const double rate = tk.fading_time_rate + v_rx.norm() / tk.fading_speed_ref_mps;
+      if (k > 0) fade_arg_s += 0.5 * (rate + fade_arg_rate_prev) * opt.interval_s;
+      fade_arg_rate_prev = rate;
+    } else {
+      fade_arg_s = t_rel;
     }
     const Geodetic geo = EcefToGeodetic(r_rx);
     const LocalFrame local(geo);
@@ -611,7 +631,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       // sight that the scene blocks is not tracked at all (as before).
       const double cn0_nominal =
           tk.enabled ? opt.cn0_zenith_dbhz - (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * (1.0 - std::sin(el)) +
-                           ch.fading.Value(t_rel)
+                           ch.fading.Value(fade_arg_s)
                      : opt.cn0_horizon_dbhz + (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) *
                                                   std::sqrt(std::max(0.0, std::sin(el)));
       const double cn0 = cn0_nominal - (cd.nlos ? opt.nlos.reflection_loss_db : 0.0) +
@@ -636,6 +656,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       // wall to another (the excess path jumps by more than 10 cm beyond its
       // rate), costs the carrier lock: the phase restarts as a new lock
       // (switch_keeps_lock: the phase steps by the change less its whole cycles, unflagged)
+      bool lost_at_switch = false;  // the phase of the epoch before is there: a new lock is not after a gap
       if (opt.nlos.enabled && ch.tracking &&
           (cd.nlos != ch.nlos ||
            (cd.nlos && std::fabs(nlos_m - ch.nlos_excess_m - nlos_rate * opt.interval_s) > 0.1))) {
@@ -644,6 +665,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
           ch.ambiguity_cyc -= static_cast<int64_t>(std::llround(step_m / lambda));
         } else {
           ch.tracking = false;
+          lost_at_switch = true;
         }
       }
       ch.nlos = cd.nlos;
@@ -678,34 +700,50 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         const double u_adr = ch.adr_resets.Uniform(), u_adr_sign = ch.adr_resets.Uniform();
         const int64_t adr_jump = JumpCycles(&ch.adr_resets, u_adr_sign, 100000);
         const double n_pull = ch.pull_in.Normal();
+        const double u_relock = ch.lli_reports.Uniform(), u_restart_lli = ch.lli_reports.Uniform();
         // a loss at this epoch: re-acquisition after the minimum + an exponential delay
         const double reacquire_after_loss_s =
             t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
-        const bool can_lock = tk.phase_min_cn0_dbhz <= 0.0 || cn0 >= tk.phase_min_cn0_dbhz;
+        // the carrier loop's C/N0: the reported one less the motion deficit (fast fading)
+        const double cn0_loop =
+            cn0 - (tk.motion_loss_db > 0.0
+                       ? tk.motion_loss_db * std::min(1.0, v_rx.norm() / tk.motion_loss_speed_mps)
+                       : 0.0);
+        const bool can_lock = tk.phase_min_cn0_dbhz <= 0.0 || cn0_loop >= tk.phase_min_cn0_dbhz;
         if (ch.phase_lock && !can_lock && !new_lock) {
           ch.phase_lock = false;  // below the receiver's threshold: lost at once
           ch.reacquire_at_s = reacquire_after_loss_s;
         }
-        bool restart = false;  // a new phase arc starts at this epoch
+        bool restart = false;        // a new phase arc starts at this epoch
+        bool after_missing = false;  // and the phase was missing at the epoch before
         if (new_lock) {
           ch.phase_gap = false;
           if (can_lock) {
             ch.phase_lock = true;
             restart = true;
+            after_missing = !lost_at_switch;
           } else {
             ch.phase_lock = false;  // locks at the first epoch it can
             ch.reacquire_at_s = t_rel;
           }
         } else if (ch.phase_lock) {
-          const double hazard = tk.lock_loss_max_hz / (1.0 + std::exp((cn0 - tk.lock_loss_cn0_dbhz) / tk.lock_loss_width_db));
+          const double hazard =
+              tk.lock_loss_max_hz / (1.0 + std::exp((cn0_loop - tk.lock_loss_cn0_dbhz) / tk.lock_loss_width_db)) +
+              tk.motion_lock_loss_hz * std::min(1.0, v_rx.norm() / tk.motion_loss_speed_mps);
           if (u_loss < 1.0 - std::exp(-hazard * opt.interval_s)) {
-            ch.phase_lock = false;
-            ch.reacquire_at_s = reacquire_after_loss_s;
+            if (u_relock < tk.relock_share) {
+              ch.ambiguity_cyc += reacq_jump;  // lost and locked again within the interval
+              restart = true;
+            } else {
+              ch.phase_lock = false;
+              ch.reacquire_at_s = reacquire_after_loss_s;
+            }
           }
         } else if (t_rel >= ch.reacquire_at_s - 1e-9 && can_lock) {
           ch.phase_lock = true;
           ch.ambiguity_cyc += reacq_jump;
           restart = true;
+          after_missing = true;
         }
         if (ch.phase_lock && !restart && u_adr < tk.adr_reset_rate) {
           ch.ambiguity_cyc += adr_jump;
@@ -725,11 +763,15 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         }
         // the half-cycle ambiguity: pending from a restart until resolved
         if (restart) {
-          lli = true;
+          lli = !after_missing || u_restart_lli < tk.restart_lli_share;
           ch.half_pending = tk.half_cycle;
           ch.half_offset_cyc = tk.half_cycle && u_half_shift < tk.half_cycle_shift_probability ? 0.5 : 0.0;
-        } else if (ch.half_pending && phase_valid && u_half_clear < tk.half_cycle_rate) {
+          ch.half_since_s = t_rel;
+        } else if (ch.half_pending && phase_valid && t_rel - ch.half_since_s >= tk.half_cycle_min_s - 1e-9 &&
+                   u_half_clear < tk.half_cycle_rate) {
           ch.half_pending = false;
+          // the receiver subtracts the half cycle it found; a decoder that flags the change (RTKLIB) sets bit 0
+          if (ch.half_offset_cyc != 0.0 && tk.half_cycle_shift_lli) lli = true;
           ch.half_offset_cyc = 0.0;
         }
         half_flag = ch.half_pending;

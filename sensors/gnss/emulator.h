@@ -56,7 +56,7 @@ extern const char* const kStreamNames[9];
 // The streams of the tracking model (TrackingOptions), one per noise source.
 // They are kept apart from kStreamNames so that a run without the tracking
 // model (the survey profile) lists and draws exactly what it did before.
-extern const char* const kTrackingStreamNames[8];
+extern const char* const kTrackingStreamNames[9];
 // The streams of the independent atmosphere truth (EmulatorOptions::iono_truth
 // kTecField: the travelling disturbances' waves), drawn and listed only when used.
 extern const char* const kTruthStreamNames[1];
@@ -86,14 +86,37 @@ const std::vector<std::string>& OrbitTruthNames();  // nearest_set, blend
 // phase is present whenever the code is. On:
 // - C/N0 = cn0_zenith - (cn0_zenith - cn0_horizon) (1 - sin el) + fading
 //   (a smooth process in dB for shadowing by unmodelled obstacles) + the
-//   C/N0 noise of EmulatorOptions.
+//   C/N0 noise of EmulatorOptions. With fading_speed_ref_mps > 0 the fading
+//   runs in fading_time_rate t + (distance travelled) / fading_speed_ref_mps
+//   instead of t: a car's signals fade as it drives past obstacles and hold
+//   while it stands (UrbanNav's M8T: C/N0 changes by 1.1 dB RMS from one
+//   second to the next standing, 4.5 dB moving; gvo gnss-stats).
+// - Motion: the carrier loop tracks the instantaneous signal, which fades
+//   deeply at the carrier's wavelength scale as the antenna moves through
+//   the multipath field (small-scale fading: a 19 cm pattern crossed at tens
+//   of hertz), while the reported C/N0 is an average. So the lock decisions
+//   (the loss hazard and phase_min_cn0_dbhz) see the C/N0 less
+//   motion_loss_db x min(1, speed / motion_loss_speed_mps). UrbanNav's M8T
+//   reports phase on 79 / 100 / 99 / 100 % of its sat-epochs at 25-30 /
+//   30-35 / 35-40 / 40-45 dB-Hz standing, and on 7 / 44 / 74 / 88 % moving
+//   at 5 m/s or more (9 / 50 / 86 / 98 % between 0.5 and 5 m/s). Moving, it
+//   also restarts its arcs at any C/N0 (22 % of its phase sat-epochs at
+//   40-45 dB-Hz start an arc, against 1.4 % standing): motion_lock_loss_hz
+//   adds a hazard at any C/N0, x the same speed factor.
 // - Phase lock is lost at a hazard that rises as C/N0 falls,
 //   lock_loss_max_hz / (1 + exp((C/N0 - lock_loss_cn0_dbhz) / lock_loss_width_db)),
 //   so the probability per epoch is 1 - exp(-hazard dt). The phase is then
 //   missing until re-acquisition after reacquire_min_s + an exponential
 //   delay of mean reacquire_mean_s - reacquire_min_s. On re-acquisition the
 //   LLI bit 0 is set and the ambiguity jumps by a random integer. Code and
-//   Doppler stay available while the phase is lost. With phase_min_cn0_dbhz
+//   Doppler stay available while the phase is lost. A share relock_share of
+//   the hazard's losses re-lock within the interval instead: the phase is
+//   there at the next epoch with LLI bit 0 and a new ambiguity. Only a share
+//   restart_lli_share of the restarts after a missing phase (a new lock, a
+//   re-acquisition) carry LLI bit 0; the others start silently with a new
+//   ambiguity (the u-blox M8T on UrbanNav flags 6 % of them, and its phase
+//   across a one-epoch gap without the flag is off by 1.4 m in the median,
+//   gvo gnss-stats): only the gap tells that the arc is new. With phase_min_cn0_dbhz
 //   > 0, the lock is also lost at once at an epoch whose C/N0 is below that,
 //   and a phase locks (first or again) only at an epoch at or above it: a
 //   receiver reports no carrier phase on signals it cannot hold (the u-blox
@@ -113,7 +136,12 @@ const std::vector<std::string>& OrbitTruthNames();  // nearest_set, blend
 //   half_cycle_rate per later epoch (so for 1 / half_cycle_rate epochs on
 //   average). With probability half_cycle_shift_probability the flagged
 //   epochs carry a phase offset of exactly half a cycle, which is removed
-//   when the flag clears.
+//   when the flag clears. The ambiguity is not resolved before
+//   half_cycle_min_s after the restart (the receiver needs bit sync and a
+//   subframe preamble, every 6 s, to know the data bit's polarity). With
+//   half_cycle_shift_lli the epoch where a half cycle is removed carries
+//   LLI bit 0, as RTKLIB's u-blox decoder (convbin) flags any change of the
+//   "half cycle subtracted" bit of UBX-RXM-RAWX's trkStat as a slip.
 // - Undetected slips: an integer jump with no LLI, undetected_slip_rate per
 //   satellite-epoch in lock.
 // - Phone receivers: the accumulated delta range resets (LLI bit 0, a new
@@ -127,6 +155,17 @@ struct TrackingOptions {
   double fading_sigma_db = 0.0;       // RMS of the C/N0 fading process, dB
   double fading_period_min_s = 2.0;   // its band, s
   double fading_period_max_s = 60.0;
+  // the fading's argument: time (0), or fading_time_rate x time + distance / fading_speed_ref_mps,
+  // so that its periods are in metres of travel (shadowing is a property of places) plus a
+  // slower change while standing (the lines of sight move across the obstacles)
+  double fading_speed_ref_mps = 0.0;
+  double fading_time_rate = 1.0;
+  // the carrier loop's C/N0 deficit while moving: the lock-loss hazard and the phase threshold
+  // see C/N0 - motion_loss_db x min(1, speed / motion_loss_speed_mps)
+  double motion_loss_db = 0.0;
+  double motion_loss_speed_mps = 1.0;
+  // and a hazard of losing the lock while moving at any C/N0, x min(1, speed / motion_loss_speed_mps), 1/s
+  double motion_lock_loss_hz = 0.0;
   double lock_loss_max_hz = 1.0;      // hazard of losing phase lock at very low C/N0, 1/s
   double lock_loss_cn0_dbhz = 22.0;   // C/N0 at half that hazard
   double lock_loss_width_db = 2.0;    // logistic width, dB
@@ -137,8 +176,12 @@ struct TrackingOptions {
   double pull_in_tau_s = 1.25;        // its correlation time, s
   double pull_in_settle_s = 6.0;      // e-folding time of its envelope after the lock, s
   bool half_cycle = false;            // model the half-cycle ambiguity (LLI bit 1)
+  double relock_share = 0.0;          // share of hazard losses re-locked within the interval, [0, 1]
+  double restart_lli_share = 1.0;     // share of restarts after a missing phase flagged with LLI bit 0, [0, 1]
   double half_cycle_rate = 0.25;      // per epoch probability that it is resolved, (0, 1]
+  double half_cycle_min_s = 0.0;      // and not before this time after the restart, s
   double half_cycle_shift_probability = 0.5;  // share of flagged spans off by half a cycle
+  bool half_cycle_shift_lli = false;  // the removal of that half cycle sets LLI bit 0
   double undetected_slip_rate = 0.0;  // per satellite-epoch in lock
   double adr_reset_rate = 0.0;        // per satellite-epoch in lock
   double duty_cycle_off_share = 0.0;  // share of epochs with no phase at all, [0, 1)

@@ -17,63 +17,100 @@ void IndependentTruth(EmulatorOptions* o) {
 }
 
 void Ublox(EmulatorOptions* o) {
-  // Calibrated on the UrbanNav M8T drive with gvo gnss-stats (2026-12-21,
-  // docs/scenario.md), on statistics of the log, not on a drift figure:
+  // Calibrated on the UrbanNav M8T drive with gvo gnss-stats, on statistics
+  // of the log, not on a drift figure (docs/scenario.md has the side-by-side
+  // table, scenarios/field/urban_ublox.yaml the route that goes with it):
   // - C/N0: a patch antenna on a car roof among buildings (UrbanNav: median
-  //   33 dB-Hz, p10 21 above 15 degrees); the fading is slow (the real C/N0
-  //   changes by 3.5 dB RMS over 1 s, 5.2 over 3 s, 7.2 over 10 s).
+  //   33 dB-Hz, p10 21 above 15 degrees). It holds while the car stands (1.1
+  //   dB RMS from one second to the next, quantisation to whole dB-Hz
+  //   included) and fades as it drives (4.5 dB), slowly overall (3.5 dB over
+  //   1 s, 5.2 over 3 s, 7.2 over 10 s, 9.5 over 30 s): shadowing is a
+  //   property of places, so the fading runs mostly in distance.
   // - the M8T tracks code down to about 15 dB-Hz but reports no phase below
-  //   20 dB-Hz and 0.9 % at 20-25 (41, 74, 91, 97 % at 25-30, 30-35, 35-40, 40+).
+  //   20 dB-Hz and 0.9 % at 20-25. Standing, it has phase on 79 / 100 / 99 /
+  //   100 % at 25-30 / 30-35 / 35-40 / 40-45 dB-Hz, and restarts 1-5 % of its
+  //   arcs per epoch; moving at 5 m/s or more, 7 / 44 / 74 / 88 %, with 22-35 %
+  //   restarts at any C/N0. The loop's deficit while moving (7 dB) and a
+  //   hazard at any C/N0 (0.04/s) stand for the fast fading the reported
+  //   C/N0 averages out (EmulatorOptions, tracking "Motion").
   // - a fresh lock's phase is poor while the loop pulls in (the DDs of arcs
   //   2-5 epochs old: 36-43 % over 5 cm, median 31-42 mm, at any C/N0); a
   //   settled phase has a median of 5.4 mm.
-  // - the half-cycle bit is on 49 % of its phase epochs, and no half-cycle
-  //   jump is seen in the DDs (18 DDs across a change, 17 % over 5 cm, as the
-  //   rest). The rate 0.1 gives that share; the M8T's bit clears at 0.028 per
-  //   epoch, so its resolution is not memoryless (long arcs resolve, most
-  //   short ones never do), which this model does not reproduce.
   o->cn0_zenith_dbhz = 40.0;
   o->cn0_horizon_dbhz = 26.0;
-  o->cn0_sigma_db = 1.5;
+  o->cn0_sigma_db = 0.7;
   o->pll_bandwidth_hz = 15.0;
   o->min_cn0_dbhz = 15.0;
   o->weak_cn0_dbhz = 25.0;
   // - its settled phase is quiet while the car stands (median 1 s DD 4.3 mm)
   //   and poor in turns (2-10 deg/s: 55 % over 5 cm; 10+: 65 %, against 16 %
   //   driving straight): multipath in distance travelled (periods 2-30 m)
-  //   and scatterers on the car (the UrbanNav car's roof rack of sensors)
+  //   and strong scatterers on the car (the UrbanNav car's roof rack of
+  //   sensors; 0.9 gives 59 / 58 % in turns and 23 % straight)
   o->mp_phase_alpha = 0.9;
   o->mp_elevation_scale_deg = 45.0;
   o->mp_period_min_s = 2.0;
   o->mp_period_max_s = 30.0;
   o->mp_speed_ref_mps = 1.0;
   o->mp_wall_alpha = 0.3;
-  o->mp_body_alpha = 0.7;
+  o->mp_body_alpha = 0.9;
   o->mp_body_distance_m = 2.0;
   TrackingOptions& t = o->tracking;
   t.enabled = true;
   t.fading_sigma_db = 7.0;
-  t.fading_period_min_s = 10.0;
-  t.fading_period_max_s = 120.0;
-  t.lock_loss_max_hz = 1.0;
-  t.lock_loss_cn0_dbhz = 26.0;
+  // periods 30-300 in the argument 0.05 t + distance / 2 m/s: 60-600 m of travel
+  t.fading_period_min_s = 30.0;
+  t.fading_period_max_s = 300.0;
+  t.fading_speed_ref_mps = 2.0;
+  t.fading_time_rate = 0.05;
+  t.motion_loss_db = 7.0;
+  t.motion_loss_speed_mps = 1.0;
+  t.motion_lock_loss_hz = 0.04;
+  t.lock_loss_max_hz = 0.7;
+  t.lock_loss_cn0_dbhz = 23.0;
   t.lock_loss_width_db = 2.0;
   t.phase_min_cn0_dbhz = 25.0;
   t.reacquire_min_s = 1.0;
   t.reacquire_mean_s = 5.0;
+  // - LLI as RTKLIB 2.4.3's convbin writes the M8T's UBX-RXM-RAWX (the
+  //   UrbanNav file's header), read from the log (docs/scenario.md):
+  //   - 159 of its 733 GPS arcs above 15 degrees begin with LLI bit 0 right
+  //     after an epoch with phase. Over all elevations, 177 such: 117 re-locks
+  //     within the second (bit 1 set after) and 60 half cycles removed at
+  //     resolution (bit 1 set before, clear with bit 0 after: convbin flags
+  //     any change of the RAWX "half cycle subtracted" bit as a slip).
+  //   - convbin flags only 33 of the 574 other arc starts, after a missing
+  //     phase (it compares the lock time with that of the last RAWX, which
+  //     carried the code while the phase was missing), although the phase
+  //     across a one-epoch gap without the flag is a new lock (16 DDs, all
+  //     over 5 cm, median 1.4 m).
+  //   - the half cycle is never resolved before 6 s after the lock (bit sync
+  //     and a subframe preamble, every 6 s); after that at about 0.1-0.16 per
+  //     epoch while the arc lasts, with 60 of the 138 resolutions removing a
+  //     half cycle (0.43). Since the removals are flagged, no half-cycle
+  //     jump is seen in the DDs (18 DDs across a change of bit 1, 17 % over
+  //     5 cm, as the rest). The bit is on 49 % of the phase epochs.
+  t.relock_share = 0.4;
+  t.restart_lli_share = 0.06;
   t.pull_in_sigma_mps = 0.06;
   t.pull_in_tau_s = 1.25;  // the DDs' lag-1 correlation, 0.43 on UrbanNav
   t.pull_in_settle_s = 4.0;
   t.half_cycle = true;
-  t.half_cycle_rate = 0.1;
-  t.half_cycle_shift_probability = 0.0;
+  t.half_cycle_min_s = 7.0;
+  t.half_cycle_rate = 0.25;
+  t.half_cycle_shift_probability = 0.43;
+  t.half_cycle_shift_lli = true;
   t.undetected_slip_rate = 5e-3;
   // NLOS reception off building faces; a right-hand circularly polarised
   // patch loses the reflection and most of the reversed (left-hand) wave.
   // The carrier loop holds on across a path switch (the phase steps).
   o->nlos.switch_keeps_lock = true;
   o->nlos.enabled = true;
-  o->nlos.reflection_loss_db = 8.0;
+  // 16 dB: a specular reflection off concrete or glass loses 3-6 dB and turns
+  // the wave left-handed, which the right-hand patch rejects by 10-15 dB. The
+  // share of DDs over 0.5 m (NLOS phase at metres per second of excess path
+  // rate) is 0.9 % over seeds 1-4 against UrbanNav's 0.72 % (8 dB: 1.9 %).
+  o->nlos.reflection_loss_db = 16.0;
   o->phase_windup = true;  // the vehicle's turns wind the patch antenna's phase
   // the truth differs from the estimator's models (atmosphere_truth.h) and the orbit is continuous
   IndependentTruth(o);

@@ -252,6 +252,69 @@ TEST(PathTrajectory, PitchFollowsTheSlope) {
   }
 }
 
+// The weave offsets a straight 3 km road by its RMS, keeps the vehicle's velocity along its
+// heading, and turns it at the rate its spectrum predicts: for w(s) = sum a sin(k s + phi),
+// the yaw rate is v w''(s) for small slopes, of RMS v sqrt(sum a^2 k^4 / 2).
+TEST(PathTrajectory, WeaveOffsetsThePathAndTheHeadingFollowsIt) {
+  PathOptions o;
+  o.waypoints = {{0, 0, 0}, {3000, 0, 0}};
+  o.speed_mps = 10.0;
+  o.accel_mps2 = 2.0;
+  o.start_wait_s = o.end_wait_s = 1.0;
+  o.weave.rms_m = 0.3;
+  o.weave.wavelength_min_m = 30.0;
+  o.weave.wavelength_max_m = 300.0;
+  o.weave.components = 6;
+  o.weave.seed = 5;
+  const PathTrajectory p(o);
+  double ss_y = 0.0, ss_rate = 0.0, max_lateral = 0.0;
+  int n = 0, n_rate = 0;
+  const double dt = 0.05;
+  double prev_yaw = Yaw(p.PoseAt(0.0).C_gv);
+  for (double t = dt; t <= p.duration_s(); t += dt) {
+    const VehiclePose pose = p.PoseAt(t);
+    const double yaw = Yaw(pose.C_gv);
+    const Eigen::Vector3d v = p.VelocityIng(t);
+    if (v.norm() > 9.99) {  // cruising
+      ss_y += pose.r_vg_ing.y() * pose.r_vg_ing.y();
+      ++n;
+      ss_rate += std::pow(WrapPi(yaw - prev_yaw) / dt, 2);
+      ++n_rate;
+      max_lateral = std::max(max_lateral, std::fabs((pose.C_gv.transpose() * v).y()) / v.norm());
+    }
+    prev_yaw = yaw;
+  }
+  ASSERT_GT(n, 4000);
+  EXPECT_NEAR(std::sqrt(ss_y / n), 0.3, 0.05);
+  EXPECT_LT(max_lateral, 1e-3);  // the heading is the woven path's tangent
+  double sum = 0.0;
+  const double l0 = std::log(30.0), l1 = std::log(300.0), a = 0.3 * std::sqrt(2.0 / 6.0);
+  for (int i = 0; i < 6; ++i) {
+    const double k = 2.0 * kPi / std::exp(l0 + (l1 - l0) * i / 5.0);
+    sum += a * a * std::pow(k, 4) / 2.0;
+  }
+  EXPECT_NEAR(std::sqrt(ss_rate / n_rate), 10.0 * std::sqrt(sum), 0.15 * 10.0 * std::sqrt(sum));
+  // the seed moves the phases: the same seed gives the same poses, another seed others
+  const PathTrajectory same(o);
+  EXPECT_EQ(same.PoseAt(100.0).r_vg_ing, p.PoseAt(100.0).r_vg_ing);
+  o.weave.seed = 6;
+  const PathTrajectory other(o);
+  EXPECT_GT((other.PoseAt(100.0).r_vg_ing - p.PoseAt(100.0).r_vg_ing).norm(), 1e-3);
+  // off by default: the path itself
+  o.weave.rms_m = 0.0;
+  const PathTrajectory plain(o);
+  EXPECT_NEAR(plain.PoseAt(100.0).r_vg_ing.y(), 0.0, 1e-12);
+  // bad weaves are refused by name
+  std::string why;
+  o.weave.rms_m = 6.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("path.weave.rms_m"), std::string::npos);
+  o.weave.rms_m = 0.3;
+  o.weave.wavelength_max_m = 10.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("path.weave"), std::string::npos);
+}
+
 TEST(PathTrajectory, StaticPose) {
   PathOptions o;
   o.type = PathOptions::Type::kStatic;

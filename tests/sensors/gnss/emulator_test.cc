@@ -706,6 +706,204 @@ TEST_F(EmulatorTest, LogisticLossOfLockGivesAGeometricArcLength) {
   EXPECT_NEAR(static_cast<double>(missing) / total, p / (1.0 + p), 0.01);
 }
 
+TEST_F(EmulatorTest, RelocksWithinTheIntervalAndSilentRestartsAfterAGap) {
+  // At a constant hazard a share relock_share of the losses lock again within
+  // the interval (the phase is there at the next epoch with LLI bit 0 and a
+  // new ambiguity); the others leave the phase missing, and of the restarts
+  // after a missing phase only restart_lli_share carry LLI bit 0. Either way
+  // the ambiguity is new (the truth's), so a silent restart is seen only by its gap.
+  for (const double relock : {0.0, 0.5}) {
+    for (const double flagged : {0.0, 0.3, 1.0}) {
+      EmulatorOptions o = ExactTracking(30.0);
+      o.tracking.lock_loss_max_hz = 0.6;
+      o.tracking.lock_loss_cn0_dbhz = 31.0;
+      o.tracking.reacquire_min_s = o.tracking.reacquire_mean_s = 1.0;
+      o.tracking.relock_share = relock;
+      o.tracking.restart_lli_share = flagged;
+      const EmulatorOutput out = Run(o, 3600.0);
+      struct Prev {
+        bool valid = false;
+        int64_t ambiguity = 0;
+      };
+      std::map<SatId, Prev> prev;
+      size_t relocks = 0, gaps_opened = 0, returns = 0, returns_flagged = 0, returns_same_ambiguity = 0;
+      size_t relocks_same_ambiguity = 0;
+      for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
+        const auto& ep = out.obs.epochs[k];
+        std::map<SatId, Prev> next;
+        for (size_t i = 0; i < ep.sats.size(); ++i) {
+          const SignalObs& s = L1(ep.sats[i]);
+          const SatTruth& st = out.truth[k].sats.at(i);
+          ASSERT_EQ(st.sat, ep.sats[i].sat);
+          const bool valid = std::isfinite(s.phase_cyc);
+          const bool bit0 = s.phase_lli & kLliSlip;
+          auto it = prev.find(ep.sats[i].sat);
+          if (it != prev.end()) {
+            if (it->second.valid && valid && bit0) {
+              ++relocks;
+              if (st.ambiguity_cyc == it->second.ambiguity) ++relocks_same_ambiguity;
+            }
+            if (it->second.valid && !valid) ++gaps_opened;
+            if (!it->second.valid && valid) {
+              ++returns;
+              if (bit0) ++returns_flagged;
+              if (st.ambiguity_cyc == it->second.ambiguity) ++returns_same_ambiguity;
+            }
+          }
+          // a missing phase keeps the last ambiguity seen, to compare the return with
+          next[ep.sats[i].sat] = {valid, valid || it == prev.end() ? st.ambiguity_cyc : it->second.ambiguity};
+        }
+        prev.swap(next);
+      }
+      const size_t losses = relocks + gaps_opened;
+      ASSERT_GT(losses, 2000u) << relock << " " << flagged;
+      // binomial standard errors: under 1.2 % (losses) and 1.1 % (returns)
+      EXPECT_NEAR(double(relocks) / double(losses), relock, 0.045) << relocks << " of " << losses;
+      ASSERT_GT(returns, 1000u);
+      EXPECT_NEAR(double(returns_flagged) / double(returns), flagged, 0.045) << returns_flagged << " of " << returns;
+      // the re-acquisition draws a jump in +-1000 cycles: hardly ever the old ambiguity
+      EXPECT_LE(relocks_same_ambiguity, relocks / 100 + 1);
+      EXPECT_LE(returns_same_ambiguity, returns / 100 + 1);
+    }
+  }
+}
+
+// With fading_speed_ref_mps the fading runs in fading_time_rate t + distance / speed_ref: a
+// run at 2 m/s with speed_ref 2 (time rate 0) sees exactly the fading that a run in time sees
+// at 1 m/s, and a standing antenna with time rate 0 sees none change.
+TEST_F(EmulatorTest, FadingRunsInDistanceTravelled) {
+  EmulatorOptions o = ExactTracking(35.0);
+  o.tracking.fading_sigma_db = 5.0;
+  o.tracking.fading_period_min_s = 5.0;
+  o.tracking.fading_period_max_s = 20.0;
+  auto cn0_series = [&](const EmulatorOptions& opt, double speed_mps, double duration_s = 120.0) {
+    const MovingAntenna ant(t0_, speed_mps);
+    const EmulatorOutput out = Emulate(opt, nav_, ant, nullptr, t0_, t0_ + duration_s);
+    std::map<SatId, std::vector<double>> m;
+    for (const auto& ep : out.obs.epochs)
+      for (const auto& so : ep.sats) m[so.sat].push_back(L1(so).cn0_dbhz);
+    return m;
+  };
+  const auto in_time = cn0_series(o, 1.0);
+  EmulatorOptions d = o;
+  d.tracking.fading_speed_ref_mps = 2.0;
+  d.tracking.fading_time_rate = 0.0;
+  const auto in_distance = cn0_series(d, 2.0);
+  const auto standing = cn0_series(d, 0.0);
+  ASSERT_EQ(in_time.size(), in_distance.size());
+  double change_in_time = 0.0;
+  for (const auto& [sat, v] : in_time) {
+    const auto& w = in_distance.at(sat);
+    ASSERT_EQ(v.size(), w.size());
+    for (size_t i = 0; i < v.size(); ++i) EXPECT_NEAR(v[i], w[i], 1e-9);
+    change_in_time = std::max(change_in_time, std::fabs(v.back() - v.front()));
+    const auto& z = standing.at(sat);
+    for (size_t i = 1; i < z.size(); ++i) EXPECT_EQ(z[i], z[0]);
+  }
+  EXPECT_GT(change_in_time, 1.0);  // the fading does change over 120 s in time
+  // twice the speed over the same reference: the fading of twice the time
+  const auto long_in_time = cn0_series(o, 1.0, 240.0);
+  const auto fast = cn0_series(d, 4.0);
+  for (const auto& [sat, w] : fast) {
+    auto it = long_in_time.find(sat);
+    if (it == long_in_time.end() || it->second.size() < 2 * w.size() - 1) continue;  // set or rose meanwhile
+    for (size_t i = 0; i < w.size(); ++i) EXPECT_NEAR(w[i], it->second[2 * i], 1e-9) << i;
+  }
+}
+
+// The carrier loop sees C/N0 - motion_loss_db x min(1, speed / motion_loss_speed_mps): at
+// 30 dB-Hz and a 25 dB-Hz phase threshold, a deficit of 7 dB takes every phase at 1 m/s, one of
+// 4 dB none, and standing still none either; motion_lock_loss_hz loses the lock at any C/N0
+// while moving, so the arcs are geometric with p = 1 - exp(-h dt).
+TEST_F(EmulatorTest, MotionDeficitAndHazardOfTheCarrierLoop) {
+  auto phase_share = [&](const EmulatorOptions& opt, double speed_mps, std::vector<int>* arcs) {
+    const MovingAntenna ant(t0_, speed_mps);
+    const EmulatorOutput out = Emulate(opt, nav_, ant, nullptr, t0_, t0_ + 3600.0);
+    size_t n = 0, with = 0;
+    for (const auto& ep : out.obs.epochs)
+      for (const auto& so : ep.sats) {
+        ++n;
+        if (std::isfinite(L1(so).phase_cyc)) ++with;
+      }
+    if (arcs) *arcs = ClosedArcs(out);
+    return double(with) / double(n);
+  };
+  EmulatorOptions o = ExactTracking(30.0);
+  o.tracking.phase_min_cn0_dbhz = 25.0;
+  o.tracking.motion_loss_db = 7.0;
+  o.tracking.motion_loss_speed_mps = 1.0;
+  EXPECT_EQ(phase_share(o, 1.0, nullptr), 0.0);
+  EXPECT_EQ(phase_share(o, 0.0, nullptr), 1.0);
+  o.tracking.motion_loss_db = 4.0;
+  EXPECT_EQ(phase_share(o, 1.0, nullptr), 1.0);
+  // half the deficit at half the speed: 10 dB x 0.5 = 5 dB, just at the threshold
+  o.tracking.motion_loss_db = 10.0;
+  o.tracking.motion_loss_speed_mps = 2.0;
+  EXPECT_EQ(phase_share(o, 1.0, nullptr), 1.0);
+  o.tracking.motion_loss_db = 10.2;
+  EXPECT_EQ(phase_share(o, 1.0, nullptr), 0.0);
+  // the hazard at any C/N0
+  EmulatorOptions h = ExactTracking(45.0);
+  h.tracking.reacquire_min_s = h.tracking.reacquire_mean_s = 1.0;
+  h.tracking.motion_lock_loss_hz = 0.3;
+  h.tracking.motion_loss_speed_mps = 1.0;
+  std::vector<int> arcs;
+  phase_share(h, 1.0, &arcs);
+  const double p = 1.0 - std::exp(-0.3);
+  ASSERT_GT(arcs.size(), 3000u);
+  EXPECT_NEAR(Mean(arcs), 1.0 / p, 0.05 / p);
+  EXPECT_EQ(phase_share(h, 0.0, &arcs), 1.0);
+  EXPECT_TRUE(arcs.empty());
+}
+
+// The half cycle is not resolved before half_cycle_min_s after the restart; with rate 1 it is
+// resolved exactly then. With every span shifted and half_cycle_shift_lli, that epoch carries
+// LLI bit 0 and the phase loses its half cycle there (the truth's offset goes 0.5 -> 0).
+TEST_F(EmulatorTest, HalfCycleWaitsItsMinimumAndAFlaggedRemoval) {
+  EmulatorOptions o = ExactTracking(40.0);
+  o.tracking.half_cycle = true;
+  o.tracking.half_cycle_rate = 1.0;
+  o.tracking.half_cycle_min_s = 7.0;
+  o.tracking.half_cycle_shift_probability = 1.0;
+  o.tracking.half_cycle_shift_lli = true;
+  const EmulatorOutput out = Run(o, 120.0);
+  std::map<SatId, int> age;
+  size_t removals = 0;
+  for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
+    const auto& ep = out.obs.epochs[k];
+    for (size_t i = 0; i < ep.sats.size(); ++i) {
+      const SignalObs& s = L1(ep.sats[i]);
+      const SatTruth& st = out.truth[k].sats.at(i);
+      auto it = age.find(ep.sats[i].sat);
+      const int a = it == age.end() ? 0 : it->second + 1;  // epochs (s) since the lock
+      age[ep.sats[i].sat] = a;
+      if (it == age.end() || a == 0) {
+        EXPECT_TRUE(s.phase_lli & kLliSlip);  // the lock itself
+      }
+      EXPECT_EQ(bool(s.phase_lli & kLliHalfCycle), a < 7) << "age " << a;
+      EXPECT_EQ(st.half_cycle_offset_cyc, a < 7 ? 0.5 : 0.0);
+      if (a == 7) {
+        EXPECT_TRUE(s.phase_lli & kLliSlip);
+        ++removals;
+      } else if (a > 0) {
+        EXPECT_FALSE(s.phase_lli & kLliSlip) << "age " << a;
+      }
+    }
+  }
+  EXPECT_GE(removals, 4u);
+  // without the flag, the removal is silent
+  o.tracking.half_cycle_shift_lli = false;
+  const EmulatorOutput quiet = Run(o, 120.0);
+  size_t flagged = 0;
+  std::map<SatId, int> seen;
+  for (const auto& ep : quiet.obs.epochs)
+    for (const auto& so : ep.sats) {
+      flagged += (L1(so).phase_lli & kLliSlip) ? 1 : 0;
+      ++seen[so.sat];
+    }
+  EXPECT_EQ(flagged, seen.size());  // only each satellite's lock
+}
+
 TEST_F(EmulatorTest, ReacquisitionDelayIsTheMinimumPlusAnExponential) {
   EmulatorOptions o = ExactTracking(20.0);
   o.tracking.lock_loss_max_hz = 100.0;  // lost at once after every re-acquisition
@@ -981,7 +1179,8 @@ TEST_F(EmulatorTest, ProfilesAreDeterministicAndTheirStreamsIndependent) {
   EXPECT_EQ(FormatRinexObs(Run(survey, 120.0).obs), FormatRinexObs(Run(EmulatorOptions(), 120.0).obs));
   EmulatorOptions bad;
   EXPECT_FALSE(ApplyReceiverProfile("m8t", &bad));
-  // another half-cycle seed moves only the half-cycle flags and offsets
+  // another half-cycle seed moves only the half-cycle flags and offsets, and the LLI bit 0
+  // that ublox sets where a half cycle is removed (half_cycle_shift_lli)
   EmulatorOptions a;
   ApplyReceiverProfile("ublox", &a);
   EmulatorOptions b = a;
@@ -989,19 +1188,38 @@ TEST_F(EmulatorTest, ProfilesAreDeterministicAndTheirStreamsIndependent) {
   const EmulatorOutput x = Run(a, 300.0), y = Run(b, 300.0);
   ASSERT_EQ(x.obs.epochs.size(), y.obs.epochs.size());
   bool flags_differ = false;
+  size_t removals_flagged = 0;
+  std::map<SatId, int> prev_x, prev_y;  // the previous epoch's LLI of each run
   for (size_t k = 0; k < x.obs.epochs.size(); ++k) {
     ASSERT_EQ(x.obs.epochs[k].sats.size(), y.obs.epochs[k].sats.size());
+    std::map<SatId, int> now_x, now_y;
     for (size_t i = 0; i < x.obs.epochs[k].sats.size(); ++i) {
+      const SatId sat = x.obs.epochs[k].sats[i].sat;
       const SignalObs &p = L1(x.obs.epochs[k].sats[i]), &q = L1(y.obs.epochs[k].sats[i]);
       EXPECT_EQ(p.pseudorange_m, q.pseudorange_m);
       EXPECT_EQ(p.cn0_dbhz, q.cn0_dbhz);
       EXPECT_EQ(std::isfinite(p.phase_cyc), std::isfinite(q.phase_cyc));
-      EXPECT_EQ(p.phase_lli & kLliSlip, q.phase_lli & kLliSlip);
+      if ((p.phase_lli & kLliSlip) != (q.phase_lli & kLliSlip)) {
+        // the run with the bit resolved its half cycle here: bit 1 set before, clear now
+        const bool in_x = p.phase_lli & kLliSlip;
+        const SignalObs& r = in_x ? p : q;
+        const std::map<SatId, int>& before = in_x ? prev_x : prev_y;
+        auto it = before.find(sat);
+        ASSERT_NE(it, before.end());
+        EXPECT_TRUE(it->second & kLliHalfCycle);
+        EXPECT_FALSE(r.phase_lli & kLliHalfCycle);
+        ++removals_flagged;
+      }
       EXPECT_EQ(x.truth[k].sats[i].ambiguity_cyc, y.truth[k].sats[i].ambiguity_cyc);
       flags_differ |= (p.phase_lli & kLliHalfCycle) != (q.phase_lli & kLliHalfCycle);
+      now_x[sat] = p.phase_lli;
+      now_y[sat] = q.phase_lli;
     }
+    prev_x.swap(now_x);
+    prev_y.swap(now_y);
   }
   EXPECT_TRUE(flags_differ);
+  EXPECT_GT(removals_flagged, 0u);
 }
 
 // The independent truth is what the emulator applies: its troposphere is
