@@ -21,7 +21,7 @@ endif()
 find_package(OpenCV REQUIRED COMPONENTS core imgproc video calib3d)
 target_sources(gvo_tools PRIVATE
   eval/truth.cc eval/estimate_folder.cc eval/metrics.cc eval/report.cc evaluate.cc
-  plot.cc run.cc mc_stats.cc jobs.cc sweep.cc compare.cc gnss_stats.cc stereo_folder.cc estimate_vo.cc
+  plot.cc run.cc mc_stats.cc jobs.cc sweep.cc compare.cc gnss_stats.cc gnss_compare.cc stereo_folder.cc estimate_vo.cc
   stereo_pipeline.cc paper_report.cc gates.cc tune.cc)
 target_link_libraries(gvo_tools PUBLIC ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 target_include_directories(gvo_tools SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -11,6 +11,7 @@
 #include "tools/compare.h"
 #include "tools/estimate.h"
 #include "tools/evaluate.h"
+#include "tools/gnss_compare.h"
 #include "tools/gnss_stats.h"
 #include "tools/paper_report.h"
 #include "tools/run.h"
@@ -33,6 +34,8 @@ constexpr const char* kUsage =
     "                                     score estimates against a ground truth\n"
     "  gnss-stats (--obs F --nav F | --dataset DIR) [--truth T] --out DIR\n"
     "                                     tracking and carrier-phase quality of a GNSS log\n"
+    "  gnss-compare --real STATS --sim STATS[,...] --out DIR\n"
+    "                                     simulated runs' gnss-stats against a real log's\n"
     "  run [SCENARIO.yaml|FOLDER ...] [--out DIR]\n"
     "                                     simulate, estimate, evaluate and report (the main job;\n"
     "                                     no argument: the default scenario; --seeds N: Monte Carlo)\n"
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
     if (cmd == "estimate") return gvo::tools::RunEstimateCommand(args);
     if (cmd == "evaluate") return gvo::tools::RunEvaluateCommand(args);
     if (cmd == "gnss-stats") return gvo::tools::RunGnssStatsCommand(args);
+    if (cmd == "gnss-compare") return gvo::tools::RunGnssCompareCommand(args);
     if (cmd == "run") return gvo::tools::RunRunCommand(args);
     if (cmd == "paper-report") return gvo::tools::RunPaperReportCommand(args);
     if (cmd == "tune") return gvo::tools::RunTuneCommand(args);

@@ -45,15 +45,20 @@ void Ublox(EmulatorOptions* o) {
   // - its settled phase is quiet while the car stands (median 1 s DD 4.3 mm)
   //   and poor in turns (2-10 deg/s: 55 % over 5 cm; 10+: 65 %, against 16 %
   //   driving straight): multipath in distance travelled (periods 2-30 m)
-  //   and strong scatterers on the car (the UrbanNav car's roof rack of
-  //   sensors; 0.9 gives 59 / 58 % in turns and 23 % straight)
+  //   and scatterers on the car (the UrbanNav car's roof rack of sensors).
+  //   0.7 gives 35 / 44 % in turns and 10 % straight over seeds 1-4 of
+  //   urban_ublox; 0.9 would give 59 / 58 % and 23 %, but its code term
+  //   (alpha delta cos psi / (1 + alpha cos psi), metres near a deep fade
+  //   that the emulator does not take from C/N0) doubles the CMC noise,
+  //   which is already 5x UrbanNav's, and the tail's cause in the real log
+  //   is not known (docs/scenario.md)
   o->mp_phase_alpha = 0.9;
   o->mp_elevation_scale_deg = 45.0;
   o->mp_period_min_s = 2.0;
   o->mp_period_max_s = 30.0;
   o->mp_speed_ref_mps = 1.0;
   o->mp_wall_alpha = 0.3;
-  o->mp_body_alpha = 0.9;
+  o->mp_body_alpha = 0.7;
   o->mp_body_distance_m = 2.0;
   TrackingOptions& t = o->tracking;
   t.enabled = true;

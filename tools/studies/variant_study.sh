@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 folder=${1:-scenarios/paper/gps_only}
 out=${2:-out/variant_study}
-gvo=build/bin/gvo
+gvo=${GVO:-build/bin/gvo}  # GVO: another binary (a copy, so that a rebuild cannot change it mid-study)
 real=${GVO_REAL_DATA:-../shared/data/real}
 U=$real/urbannav_hk_20190428_tst_m8t_vehicle
 N=$real/matrtklib_nagoya_20240624_mosaicx5_static
