@@ -46,7 +46,9 @@ struct TdcpOptions {
   double window_s = 10.0;            // sliding window length
   double tdcp_sigma_m = 0.03;        // double-difference sigma
   std::string robust = "cauchy";     // dcs | cauchy | huber | none (Cauchy(2): the authors' later choice)
-  double robust_k = 2.0;             // kernel width, in sigmas
+  // kernel width, in sigmas: 1 ranks first of 21 variants on the simulated ublox drives and on
+  // UrbanNav, and changes nothing on the survey drives (docs/field.md, Cauchy k = 1)
+  double robust_k = 1.0;
   double elevation_mask_deg = 10.0;
   double slip_threshold_cyc = 0.8;   // between-satellite Doppler prediction test (cycles)
   double reject_sigma = 5.0;         // after the solve, new TDCP factors beyond this are dropped

@@ -15,5 +15,5 @@ evaluation:
   segment_lengths_m: [25, 50]
 estimators: [doppler, tdcp]
 gates:
-  tdcp: {drift_50m_mean_m: 0.72, final_drift_m: 1.67}
+  tdcp: {drift_50m_mean_m: 0.60, final_drift_m: 1.64}
   doppler: {drift_50m_mean_m: 1.27}

@@ -37,5 +37,5 @@ evaluation:
   segment_lengths_m: [50]
 estimators: [doppler, tdcp]
 gates:
-  tdcp: {drift_50m_mean_m: 3.06, drift_50m_max_m: 6.5}
+  tdcp: {drift_50m_mean_m: 3.23, drift_50m_max_m: 7.9}
   doppler: {drift_50m_mean_m: 5.57}

@@ -68,7 +68,8 @@ TEST_F(TuneTest, CandidatesAreTheBaseParamsWithTheOverridesThroughTheParamsParse
   // the base point is the in-code defaults (TdcpOptions)
   const est::TdcpOptions d;
   const TunePoint base = BasePoint(sp);
-  EXPECT_EQ(base, (TunePoint{"2", "0.01", "0.1", "cauchy", "10"}));
+  EXPECT_EQ(base, (TunePoint{"1", "0.01", "0.1", "cauchy", "10"}));
+  EXPECT_EQ(d.robust_k, 1.0);
   const EstimatorParams p = CandidateParams(sp, {"4", "0.05", "0.3", "dcs", "12"});
   EXPECT_EQ(p.tdcp.robust_k, 4.0);
   EXPECT_EQ(p.tdcp.robust, "dcs");
@@ -163,9 +164,9 @@ TEST_F(TuneTest, SearchesKeepToTheBudgetAndCompassSearchBeatsTheGridOnASmoothBow
   EXPECT_LT(c, 0.01);
   EXPECT_LT(c, g);
   EXPECT_NEAR(std::stod(cd.trace[cd.best].point[0]), 0.3, 0.06);
-  // random and coordinate start at the base point (robust_k 2, window_s 10)
-  EXPECT_EQ(rnd.trace[0].point, (TunePoint{"2", "10"}));
-  EXPECT_EQ(cd.trace[0].point, (TunePoint{"2", "10"}));
+  // random and coordinate start at the base point (robust_k 1, window_s 10)
+  EXPECT_EQ(rnd.trace[0].point, (TunePoint{"1", "10"}));
+  EXPECT_EQ(cd.trace[0].point, (TunePoint{"1", "10"}));
   // the same seed gives the same random search
   const SearchResult again = RunSearch(sp, "random", score);
   ASSERT_EQ(again.trace.size(), rnd.trace.size());
