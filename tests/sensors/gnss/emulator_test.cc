@@ -364,17 +364,18 @@ TEST_F(EmulatorTest, WallReflectionAddsABoundedSecondRay) {
 // it), reflects each of them with excess path 2 d (u . n), n = east.
 class WestWallEastBlock : public SkyOcclusion {
  public:
-  WestWallEastBlock(const LocalFrame& frame, const Eigen::Vector3d& r0, const GpsTime& t_block)
-      : frame_(frame), r0_(r0), t_block_(t_block) {}
-  // blocked from t_block on
+  // blocked from t_block to t_clear; the reflecting wall stands 15 m further from t_far on
+  WestWallEastBlock(const LocalFrame& frame, const Eigen::Vector3d& r0, const GpsTime& t_block,
+                    double clear_after_s = 1e9, double far_after_s = 1e9)
+      : frame_(frame), r0_(r0), t_block_(t_block), clear_after_s_(clear_after_s), far_after_s_(far_after_s) {}
   bool IsBlocked(const GpsTime& t, const Eigen::Vector3d&, const Eigen::Vector3d& u_ecef) const override {
-    return t - t_block_ >= 0.0 && (frame_.C_ge() * u_ecef).x() > 0.0;
+    return t - t_block_ >= 0.0 && t - t_block_ < clear_after_s_ && (frame_.C_ge() * u_ecef).x() > 0.0;
   }
-  bool NlosReflection(const GpsTime&, const Eigen::Vector3d& r_ecef, const Eigen::Vector3d& u_ecef,
+  bool NlosReflection(const GpsTime& t, const Eigen::Vector3d& r_ecef, const Eigen::Vector3d& u_ecef,
                       double* excess_path_m) const override {
     const double un = (frame_.C_ge() * u_ecef).x();
     if (un <= 0.0) return false;
-    *excess_path_m = 2.0 * Distance(r_ecef) * un;
+    *excess_path_m = 2.0 * (Distance(r_ecef) + (t - t_block_ >= far_after_s_ ? 15.0 : 0.0)) * un;
     return true;
   }
   double Distance(const Eigen::Vector3d& r_ecef) const { return 20.0 + (frame_.C_ge() * (r_ecef - r0_)).x(); }
@@ -383,6 +384,7 @@ class WestWallEastBlock : public SkyOcclusion {
   LocalFrame frame_;
   Eigen::Vector3d r0_;
   GpsTime t_block_;
+  double clear_after_s_, far_after_s_;
 };
 
 // NLOS reception (an exact receiver): off, the blocked eastern satellites are
@@ -487,6 +489,57 @@ TEST_F(EmulatorTest, NlosSatellitesCarryTheReflectedPathInCodePhaseAndDoppler) {
   EXPECT_GT(steps, 2);
 }
 
+// switch_keeps_lock, the other two switches: reflected -> direct (the building goes at 10 s;
+// the phase steps by minus the old excess less its whole cycles) and wall -> wall (the reflecting
+// wall jumps 15 m further at 10 s; the phase steps by the excess change less whole cycles, so
+// that beyond the excess path's own rate it moves by at most half a wavelength). No LLI at either.
+TEST_F(EmulatorTest, SwitchKeepsLockFromReflectedToDirectAndFromWallToWall) {
+  EmulatorOptions o;
+  o.DisableAllErrors();
+  o.nlos.enabled = true;
+  o.nlos.switch_keeps_lock = true;
+  const MovingAntenna ant(t0_, 1.0);
+  const WestWallEastBlock clears(ant.frame(), ant.PositionEcef(t0_), t0_ - 1.0, 10.5);
+  const WestWallEastBlock jumps(ant.frame(), ant.PositionEcef(t0_), t0_ - 1.0, 1e9, 10.5);
+  for (const WestWallEastBlock* scene : {&clears, &jumps}) {
+    const bool to_direct = scene == &clears;
+    SCOPED_TRACE(to_direct ? "reflected to direct" : "wall to wall");
+    const EmulatorOutput out = Run(o, 20.0, scene);
+    int steps = 0;
+    for (size_t k = 1; k + 1 < out.obs.epochs.size(); ++k)
+      for (size_t i = 0; i < out.obs.epochs[k].sats.size(); ++i) {
+        const SatObs& sb = out.obs.epochs[k].sats[i];
+        EXPECT_EQ(L1(sb).phase_lli & kLliSlip, 0) << k;
+        if (k != 10) continue;
+        for (size_t j = 0; j < out.obs.epochs[k - 1].sats.size(); ++j) {
+          const SatObs& sa = out.obs.epochs[k - 1].sats[j];
+          const SatTruth& ta = out.truth[k - 1].sats[j];
+          const SatTruth& tb = out.truth[k].sats[i];
+          if (sa.sat != sb.sat || !ta.nlos) continue;
+          EXPECT_EQ(tb.nlos, !to_direct);
+          const auto* eph = nav_.Find(sb.sat, out.obs.epochs[k].t);
+          auto geometry = [&](size_t e) {
+            const RangeSolution rs = SolveRange(*eph, ant.PositionEcef(out.obs.epochs[e].t), out.obs.epochs[e].t);
+            return rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s;
+          };
+          const double step_m = (L1(sb).phase_cyc - L1(sa).phase_cyc) * kLambdaL1_m - (geometry(k) - geometry(k - 1));
+          const int64_t d_amb = tb.ambiguity_cyc - ta.ambiguity_cyc;
+          // the phase carries the path change and the whole cycles the loop missed
+          EXPECT_NEAR(step_m, tb.nlos_excess_m - ta.nlos_excess_m + kLambdaL1_m * double(d_amb), 1e-5);
+          double rate_part = 0.0;  // the new path's own change over the second (wall to wall)
+          if (!to_direct) {
+            for (const auto& tc : out.truth[k + 1].sats)
+              if (tc.sat == tb.sat) rate_part = tc.nlos_excess_m - tb.nlos_excess_m;
+          }
+          EXPECT_LE(std::fabs(step_m - rate_part), 0.5 * kLambdaL1_m + 0.01) << step_m << " " << rate_part;
+          EXPECT_GT(std::fabs(tb.nlos_excess_m - ta.nlos_excess_m), kLambdaL1_m);  // a jump of cycles
+          ++steps;
+        }
+      }
+    EXPECT_GT(steps, 2);
+  }
+}
+
 // ---- multipath that follows the vehicle ----
 
 
@@ -563,6 +616,55 @@ TEST_F(EmulatorTest, VehicleScattererMultipathFollowsTheHeading) {
   EXPECT_LE(turn.largest_m, bound_m + 1e-9);
   EXPECT_LT(fast.worst_turn_m, 1e-3);
   EXPECT_LT(fine.worst_doppler_cyc, 2e-4);  // the trapezoid over 10 ms: 3e-5 cycles
+}
+
+// The vehicle scatterers' code term, alpha delta cos psi / (1 + alpha cos psi) per ray, against
+// a second derivation: over a whole turn the delay delta = |p| - u . C p of a ray sweeps many
+// wavelengths, so psi = 2 pi delta / lambda is near uniform modulo 2 pi, and the code error's
+// mean is mean(delta) x (1 - 1 / sqrt(1 - alpha^2)) (the mean of 1 / (1 + alpha cos psi) over
+// psi is 1 / sqrt(1 - alpha^2)), with mean(delta) = |p| - u_up p_up summed over the rays: the
+// scatterers' distances (x 1, 0.8, 1.25, 0.9 of d, 0.2 m below the antenna) less
+// 0.2 m sin(el) each. Low satellites only (their delta sweeps the most). The composite-delay
+// form alpha (alpha + cos psi) / (1 + 2 alpha cos psi + alpha^2) would average to 0, and no code
+// term at all to 0: both fail here.
+TEST_F(EmulatorTest, VehicleScattererCodeTermHasItsMeanOverATurn) {
+  EmulatorOptions o = OnlyAddedRays();
+  o.mp_body_alpha = 0.5;
+  o.mp_body_distance_m = 2.0;
+  o.interval_s = 0.01;
+  const testing::SpinningAntenna ant(t0_, DegToRad(90.0));
+  const EmulatorOutput out = Emulate(o, nav_, ant, nullptr, t0_, t0_ + 4.0 - 0.01);  // one turn, 400 epochs
+  std::map<SatId, std::pair<double, int>> sum;
+  std::map<SatId, double> el_of;
+  for (size_t k = 0; k < out.obs.epochs.size(); ++k) {
+    const auto& ep = out.obs.epochs[k];
+    for (size_t i = 0; i < ep.sats.size(); ++i) {
+      const RangeSolution rs = SolveRange(*nav_.Find(ep.sats[i].sat, ep.t), ant.PositionEcef(ep.t), ep.t);
+      const double code_err = L1(ep.sats[i]).pseudorange_m - (rs.range_m - kSpeedOfLight_mps * rs.sat.clock_s);
+      sum[ep.sats[i].sat].first += code_err;
+      ++sum[ep.sats[i].sat].second;
+      el_of[ep.sats[i].sat] = out.truth[k].sats[i].el_rad;
+    }
+  }
+  const double factor = 1.0 - 1.0 / std::sqrt(1.0 - 0.25);
+  int checked = 0;
+  double ratio_sum = 0.0;
+  for (const auto& [sat, s] : sum) {
+    const double el = el_of[sat];
+    if (s.second != 400 || el > DegToRad(40.0)) continue;
+    double mean_delta = 0.0;
+    for (double scale : {1.0, 0.8, 1.25, 0.9})
+      mean_delta += std::hypot(scale * 2.0, 0.2) + 0.2 * std::sin(el);
+    const double expected = mean_delta * factor, got = s.first / s.second;
+    std::printf("code term over a turn: el %.1f deg, mean %.4f m, expected %.4f m\n", RadToDeg(el), got, expected);
+    // psi is only near uniform: it lingers where delta turns (the turn's two extremes), so one
+    // satellite can be off by tens of percent; over the satellites the ratio averages to 1
+    EXPECT_NEAR(got / expected, 1.0, 0.5);
+    ratio_sum += got / expected;
+    ++checked;
+  }
+  ASSERT_GE(checked, 4);
+  EXPECT_NEAR(ratio_sum / checked, 1.0, 0.1);
 }
 
 // mp_speed_ref_mps: the multipath processes run in distance travelled. Driving at 2 m/s with a
