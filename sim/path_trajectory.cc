@@ -150,6 +150,20 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
       pieces_.push_back(line);
       s_acc += line.length;
     }
+    if (opt.weave.rms_m > 0.0 && i + 1 < w.size()) {
+      // the weave offsets along the path's normal: a corner without a fillet would make it jump,
+      // and a fillet tighter than the largest offset would fold the offset path back on itself
+      const Eigen::Vector2d d_in = (w[i] - w[i - 1]).head<2>().normalized();
+      const Eigen::Vector2d d_out = (w[i + 1] - w[i]).head<2>().normalized();
+      const double turn = std::atan2(d_in.x() * d_out.y() - d_in.y() * d_out.x(), d_in.dot(d_out));
+      const double largest_offset_m = opt.weave.rms_m * std::sqrt(2.0 * opt.weave.components);
+      if (std::fabs(turn) > 1e-6 && (!have_arc || arc.radius <= largest_offset_m))
+        throw InputError("path.weave: waypoint " + std::to_string(i) + " turns by " +
+                         std::to_string(static_cast<int>(std::lround(std::fabs(turn) * 180.0 / kPi))) +
+                         " deg with " + (have_arc ? "a fillet of " + std::to_string(arc.radius) + " m" : "no fillet") +
+                         "; the weave needs every corner filleted wider than its largest offset (" +
+                         std::to_string(largest_offset_m) + " m): set path.turn_radius_m, avoid reversing legs");
+    }
     waypoint_s[i] = have_arc ? s_acc + 0.5 * arc.length : s_acc;
     if (have_arc) {
       pieces_.push_back(arc);

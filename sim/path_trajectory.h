@@ -46,7 +46,9 @@ struct PathStop {
 // that the offset's RMS is rms_m. The heading follows the offset path, so
 // a straight street is driven with the small, slow yaw changes of a real car
 // (UrbanNav's drive turns at a median 1.1 deg/s between consecutive moving
-// seconds; a straight waypoint leg turns at 0). Seeded from the scenario.
+// seconds; a straight waypoint leg turns at 0). Seeded from the scenario. Every corner must be
+// filleted (path.turn_radius_m > 0, no leg reversing the one before) with a radius above the
+// largest offset, rms_m sqrt(2 components); otherwise the path is refused (InputError).
 struct PathWeave {
   double rms_m = 0.0;  // 0: off
   double wavelength_min_m = 30.0;

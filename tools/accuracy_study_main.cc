@@ -54,8 +54,7 @@ int main(int argc, char** argv) {
     std::printf("| run | start | satellites (min/median/max) | method | 25 m (m) | 50 m (m) | 250 m (m) |\n|---|---|---|---|---:|---:|---:|\n");
     for (int k = 0; k < seeds; ++k) {
       tools::Scenario s = base;
-      s.seed = base.seed + k;
-      s.emulator.seeds.base = s.seed;
+      tools::SetScenarioSeed(&s, base.seed + k);
       s.start = base.start + k * step_s;
       const tools::Simulation sim = tools::RunSimulation(s);
       const std::string run = (root / ("run" + std::to_string(k))).string();

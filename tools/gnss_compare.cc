@@ -116,6 +116,7 @@ const BinTable kBinTables[] = {{"settled DDs by motion", "settled_by_motion"},
 
 std::string BinLabel(const std::string& key, const json& b) {
   const double lo = At(b, "lo"), hi = At(b, "hi");
+  if (!std::isfinite(lo) || lo < 0.0 || lo > 1e6) return "?";
   char buf[64];
   if (key == "settled_by_motion") {
     static const char* const names[] = {"standing", "moving, turning < 2 deg/s", "turning 2-10 deg/s",
@@ -139,7 +140,8 @@ std::string BinLabel(const std::string& key, const json& b) {
 }
 
 const json& SystemOf(const json& doc, const std::string& system, const std::string& what) {
-  if (!doc.is_object() || doc.value("tool", std::string()) != "gvo gnss-stats")
+  const auto tool = doc.is_object() ? doc.find("tool") : doc.end();
+  if (!doc.is_object() || tool == doc.end() || !tool->is_string() || tool->get<std::string>() != "gvo gnss-stats")
     throw InputError(what + ": expected a stats.json written by gvo gnss-stats (no \"tool\": \"gvo gnss-stats\")");
   auto s = doc.find("systems");
   if (s == doc.end() || !s->is_object() || !s->contains(system))
@@ -147,11 +149,18 @@ const json& SystemOf(const json& doc, const std::string& system, const std::stri
   return (*s)[system];
 }
 
-std::string Fmt(double x, const char* f = "%.3g") {
+// Three significant digits below 1000, whole numbers above (no exponents); no "-0".
+std::string Fmt(double x, const char* f = nullptr) {
   if (!std::isfinite(x)) return "n/a";
   char b[64];
-  std::snprintf(b, sizeof(b), f, x);
-  return b;
+  if (f)
+    std::snprintf(b, sizeof(b), f, x);
+  else
+    std::snprintf(b, sizeof(b), std::fabs(x) >= 1000.0 ? "%.0f" : "%.3g", x);
+  std::string r = b;
+  if (r.size() > 1 && r[0] == '-' && r.find_first_not_of("-+0.") == std::string::npos) r.erase(0, 1);
+  if (r.size() > 2 && r[0] == '+' && r.find_first_not_of("-+0.") == std::string::npos) r.erase(0, 1);
+  return r;
 }
 
 json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
@@ -177,6 +186,7 @@ GnssCompare CompareGnssStats(const json& real, const std::vector<json>& sims, co
     r.real = st.scale * st.get(rs, real);
     for (size_t i = 0; i < sims.size(); ++i) {
       const double v = st.scale * st.get(*ss[i], sims[i]);
+      r.per_run.push_back(v);
       if (std::isfinite(v)) r.sims.push_back(v);
     }
     if (!std::isfinite(r.real) && r.sims.empty()) continue;  // neither side has it (e.g. no truth)
@@ -218,6 +228,12 @@ GnssCompare CompareGnssStats(const json& real, const std::vector<json>& sims, co
       for (const json* s : ss) {
         const json* sb = bins_of(*s);
         if (!sb || i >= sb->size()) continue;
+        // the same bin: runs scored with other bin edges are not pooled with it
+        auto same = [&](const char* k) {
+          const double a = At(b, k), x = At((*sb)[i], k);
+          return (std::isnan(a) && std::isnan(x)) || a == x;
+        };
+        if (!same("lo") || !same("hi")) continue;
         const double cnt = At((*sb)[i], "count"), sh = At((*sb)[i], "share_over_threshold"),
                      md = At((*sb)[i], "median_abs_m");
         if (!(cnt > 0) || !std::isfinite(sh) || !std::isfinite(md)) continue;
@@ -269,8 +285,9 @@ std::string GnssCompareMarkdown(const GnssCompare& c, const std::string& real_na
   for (const auto& b : c.bins) {
     if (b.table != table) {
       table = b.table;
-      md << "\n" << table << " (share over the 5 cm threshold, median abs; simulated runs pooled by count):\n\n";
-      md << "| bin | real DDs | real share | real median | simulated DDs | simulated share | simulated median |\n";
+      md << "\n" << table << " (share over the 5 cm threshold, median abs; simulated runs pooled by count, their "
+         << "medians averaged by count):\n\n";
+      md << "| bin | real DDs | real share | real median | simulated DDs | simulated share | simulated medians, mean |\n";
       md << "|---|---|---|---|---|---|---|\n";
     }
     auto with_unit = [](double x, const char* unit) {
@@ -298,7 +315,11 @@ std::string GnssCompareJson(const GnssCompare& c, const std::string& real_name,
     rows.push_back({{"name", r.name},
                     {"unit", r.unit},
                     {"real", Num(r.real)},
-                    {"sims", r.sims},
+                    {"sims", [&] {
+                       json a = json::array();
+                       for (double v : r.per_run) a.push_back(Num(v));  // one per run, null where it lacks it
+                       return a;
+                     }()},
                     {"sim_mean", Num(r.sim_mean)},
                     {"sim_min", Num(r.sim_min)},
                     {"sim_max", Num(r.sim_max)},

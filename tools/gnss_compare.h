@@ -22,6 +22,7 @@ struct CompareRow {
   std::string unit;          // e.g. "%", "mm", "" (the values are scaled to it)
   double real = 0.0;         // NaN if the real log lacks it
   std::vector<double> sims;  // the runs that have it
+  std::vector<double> per_run;  // every run in order, NaN where it lacks it
   double sim_mean = 0.0, sim_min = 0.0, sim_max = 0.0;  // NaN without runs
   double rel_diff = 0.0;     // (sim_mean - real) / |real|; NaN when real is 0 or missing
   bool compared = false;     // both sides have it and real != 0
@@ -32,7 +33,8 @@ struct CompareBin {
   std::string table;         // e.g. "settled DDs by motion"
   std::string bin;           // e.g. "standing", "2 epochs", "25-30 dB-Hz"
   double real_count = 0.0, real_share = 0.0, real_median_m = 0.0;
-  double sim_count = 0.0, sim_share = 0.0, sim_median_m = 0.0;  // pooled by count; NaN if empty
+  double sim_count = 0.0, sim_share = 0.0;  // pooled by count; NaN if empty
+  double sim_median_m = 0.0;                 // the runs' medians averaged by their counts (not a median)
 };
 
 struct GnssCompare {

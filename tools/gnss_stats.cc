@@ -807,15 +807,17 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
 
   // 8: across a one-epoch phase gap (truth mode): does the receiver keep the ambiguity?
   // Over k-2 -> k, the DDs of satellites with phase at k-2 and k, none at k-1 and no LLI bit 0
-  // at k, against a reference with phase and no LLI at all three; the DDs over the same span of
-  // satellites with phase at all three epochs are the noise to compare with.
+  // at k, against a reference with phase at all three and no LLI bit 0 at k-1 and k; the DDs
+  // over the same span of satellites tracked so at all three epochs are the noise to compare with.
   if (with_truth) {
     std::vector<double> gap_dd, cont_dd;
     size_t whole_cycles = 0;
-    auto phase_at = [&](size_t k) {
+    // scored: with an ephemeris and a position, above the mask; else any phase at all (the middle
+    // epoch: a phase there, scored or not, is no gap)
+    auto phase_at = [&](size_t k, bool scored) {
       std::map<gnss::SatId, const SatGeo*> m;
       for (const SatGeo& g : geo[k])
-        if (g.m->sat.sys == sys && g.ok && g.el_rad >= mask && ValidPhase(*g.m)) m[g.m->sat] = &g;
+        if (g.m->sat.sys == sys && (!scored || (g.ok && g.el_rad >= mask)) && ValidPhase(*g.m)) m[g.m->sat] = &g;
       return m;
     };
     for (size_t k = 2; k < epochs.size(); ++k) {
@@ -823,7 +825,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
       const EpochContext& B = ctx[k];
       if (ctx[k - 1].t_s - A.t_s > max_gap_s || B.t_s - ctx[k - 1].t_s > max_gap_s) continue;
       if (!A.from_truth || !B.from_truth) continue;
-      const auto pa = phase_at(k - 2), pm = phase_at(k - 1), pb = phase_at(k);
+      const auto pa = phase_at(k - 2, true), pm = phase_at(k - 1, false), pb = phase_at(k, true);
       const SatGeo* ref_a = nullptr;
       const SatGeo* ref_b = nullptr;
       std::vector<std::pair<const SatGeo*, const SatGeo*>> gap, cont;
@@ -833,7 +835,7 @@ SystemStats ScoreSystem(gnss::System sys, const std::vector<est::EpochMeasuremen
         auto im = pm.find(sat);
         if (im == pm.end()) {
           gap.push_back({ia->second, gb});
-        } else if (!im->second->m->lli) {
+        } else if (!im->second->m->lli && im->second->ok && im->second->el_rad >= mask) {
           cont.push_back({ia->second, gb});
           if (!ref_a || ia->second->el_rad > ref_a->el_rad) {
             ref_a = ia->second;

@@ -80,8 +80,7 @@ MethodMetrics MetricsOf(const MethodFigures& m) {
 
 Scenario JobScenario(const Job& job) {
   Scenario s = LoadScenario(job.scenario);
-  s.seed = job.seed;
-  s.emulator.seeds.base = job.seed;
+  SetScenarioSeed(&s, job.seed);
   std::vector<EstimatorRun> kept;
   if (job.methods.empty()) {
     for (const auto& e : s.estimators)
@@ -115,8 +114,6 @@ Scenario JobScenario(const Job& job) {
     }
   }
   if (!stereo) s.camera.enabled = false;  // no images to render
-  // the world's textures follow the scenario seed too (tools/scenario.cc derives them when parsing)
-  if (s.camera.enabled) s.world.texture_seed = DeriveSeed(job.seed, "world_textures");
   s.estimators = kept;
   return s;
 }

@@ -546,7 +546,6 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
   ParseWorld(m.Map("world"), base_dir, &s);
   ParseVehicle(m.Map("vehicle"), &s);
   ParsePath(m.Map("path"), base_dir, &s.path);
-  s.path.weave.seed = DeriveSeed(s.seed, "path_weave");
   ParseGnss(m.Map("gnss"), base_dir, &s);
   {
     StrictMap t = m.Map("truth");
@@ -587,7 +586,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
     if (!o.IsValid(&why)) throw InputError(file + ": " + why);
     if (o.enabled) {
       s.world.procedural_textures = true;
-      s.world.texture_seed = DeriveSeed(s.seed, "world_textures");
+      s.world.texture_seed = DeriveSeed(s.seed, "world_textures");  // SetScenarioSeed keeps it so
       if (o.sun) {
         const double az = o.sun_azimuth_deg * 3.14159265358979323846 / 180.0, el = o.sun_elevation_deg * 3.14159265358979323846 / 180.0;
         s.world.sun_given = true;
@@ -614,7 +613,15 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
   m.Finish();
   std::string why;
   if (!s.emulator.IsValid(&why)) throw InputError(file + ": gnss: " + why);
+  SetScenarioSeed(&s, s.seed);
   return s;
+}
+
+void SetScenarioSeed(Scenario* s, uint64_t seed) {
+  s->seed = seed;
+  s->emulator.seeds.base = seed;
+  s->path.weave.seed = DeriveSeed(seed, "path_weave");
+  if (s->world.procedural_textures) s->world.texture_seed = DeriveSeed(seed, "world_textures");
 }
 
 Scenario LoadScenario(const std::string& path) {

@@ -76,6 +76,10 @@ struct Scenario {
 Scenario LoadScenario(const std::string& path);
 // Parses scenario text; `file` names it in errors, `base_dir` resolves paths.
 Scenario ParseScenario(const std::string& text, const std::string& file, const std::string& base_dir);
+// Runs the scenario at another seed: the seed, and every stream derived from it when the file was
+// parsed (the emulator's, the path's weave, the world's textures). Monte Carlo, jobs and tuning
+// go through here, so a new derived stream is reseeded in one place.
+void SetScenarioSeed(Scenario* s, uint64_t seed);
 
 // Where the shipped data (the TLE subset) lives: GVO_DATA_DIR if set, else the
 // source tree's scenarios/data.

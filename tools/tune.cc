@@ -487,15 +487,13 @@ std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vect
     for (uint64_t seed : seeds) {
       Scenario s = base;
       // the seed the scenario's noise streams derive from (ParseScenario copied it into the emulator's)
-      s.seed = seed;
-      s.emulator.seeds.base = seed;
+      SetScenarioSeed(&s, seed);
       const bool camera = IsStereoMethod(space.method);
       if (camera) {
         // the scenario's camera, PNGs on disk (VO reads them as `gvo estimate --dataset D --method vo`);
         // the world's textures follow the seed, as ParseScenario and `gvo job` derive them
         if (!s.camera.enabled) throw InputError(file + ": method " + space.method + " needs camera: {enabled: true}");
         s.camera.in_memory = false;
-        s.world.texture_seed = DeriveSeed(seed, "world_textures");
       } else {
         s.camera.enabled = false;
       }

@@ -181,6 +181,7 @@ struct SatChannel {
   bool phase_lock = false;
   double reacquire_at_s = 0.0;   // t_rel at which a lost phase lock returns
   bool half_pending = false;     // the half-cycle ambiguity is not resolved yet (LLI bit 1)
+  bool phase_reported = false;   // the phase was in this satellite's last observation
   double half_since_s = 0.0;     // since when (the last restart), s from the start
   double half_offset_cyc = 0.0;  // 0 or 0.5 while pending
   bool phase_gap = false;        // the phase was missing (duty cycling): the next one restarts
@@ -656,7 +657,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       // wall to another (the excess path jumps by more than 10 cm beyond its
       // rate), costs the carrier lock: the phase restarts as a new lock
       // (switch_keeps_lock: the phase steps by the change less its whole cycles, unflagged)
-      bool lost_at_switch = false;  // the phase of the epoch before is there: a new lock is not after a gap
+      bool lost_at_switch = false;  // lost at an NLOS switch: a new lock follows a phase only if one was reported
       if (opt.nlos.enabled && ch.tracking &&
           (cd.nlos != ch.nlos ||
            (cd.nlos && std::fabs(nlos_m - ch.nlos_excess_m - nlos_rate * opt.interval_s) > 0.1))) {
@@ -721,7 +722,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
           if (can_lock) {
             ch.phase_lock = true;
             restart = true;
-            after_missing = !lost_at_switch;
+            after_missing = !(lost_at_switch && ch.phase_reported);
           } else {
             ch.phase_lock = false;  // locks at the first epoch it can
             ch.reacquire_at_s = t_rel;
@@ -776,6 +777,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         }
         half_flag = ch.half_pending;
         if (!phase_valid) lli = false;
+        ch.phase_reported = phase_valid;  // (read only with ch.tracking, i.e. when this epoch was observed)
         // the pull-in frequency error of a fresh lock, integrated into the phase
         if (tk.pull_in_sigma_mps > 0.0) {
           if (restart) {

@@ -113,7 +113,8 @@ const std::vector<std::string>& OrbitTruthNames();  // nearest_set, blend
 //   the hazard's losses re-lock within the interval instead: the phase is
 //   there at the next epoch with LLI bit 0 and a new ambiguity. Only a share
 //   restart_lli_share of the restarts after a missing phase (a new lock, a
-//   re-acquisition) carry LLI bit 0; the others start silently with a new
+//   re-acquisition; not the phone's ADR resets and duty-cycle returns, which
+//   are always flagged) carry LLI bit 0; the others start silently with a new
 //   ambiguity (the u-blox M8T on UrbanNav flags 6 % of them, and its phase
 //   across a one-epoch gap without the flag is off by 1.4 m in the median,
 //   gvo gnss-stats): only the gap tells that the arc is new. With phase_min_cn0_dbhz

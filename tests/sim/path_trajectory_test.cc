@@ -304,6 +304,24 @@ TEST(PathTrajectory, WeaveOffsetsThePathAndTheHeadingFollowsIt) {
   o.weave.rms_m = 0.0;
   const PathTrajectory plain(o);
   EXPECT_NEAR(plain.PoseAt(100.0).r_vg_ing.y(), 0.0, 1e-12);
+  // a corner without a fillet (or one tighter than the largest offset) would make the weave
+  // jump: refused, naming the waypoint
+  PathOptions corner = o;
+  corner.weave.rms_m = 0.3;
+  corner.waypoints = {{0, 0, 0}, {100, 0, 0}, {100, 100, 0}};
+  corner.turn_radius_m = 0.0;
+  gvo::testing::ExpectInputError([&] { PathTrajectory bad(corner); }, {"path.weave", "waypoint 1", "no fillet"});
+  corner.turn_radius_m = 0.5;  // under the largest offset, 0.3 sqrt(12) = 1.04 m
+  gvo::testing::ExpectInputError([&] { PathTrajectory bad(corner); }, {"path.weave", "waypoint 1", "fillet of"});
+  corner.turn_radius_m = 10.0;
+  const PathTrajectory rounded(corner);
+  // continuous around the corner: no step over 10 ms larger than the speed allows
+  Eigen::Vector3d prev = rounded.PoseAt(0.0).r_vg_ing;
+  for (double t = 0.01; t < rounded.duration_s(); t += 0.01) {
+    const Eigen::Vector3d r = rounded.PoseAt(t).r_vg_ing;
+    ASSERT_LT((r - prev).norm(), 10.0 * 0.01 * 1.2) << t;
+    prev = r;
+  }
   // bad weaves are refused by name
   std::string why;
   o.weave.rms_m = 6.0;

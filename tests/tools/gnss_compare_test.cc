@@ -108,6 +108,15 @@ TEST(GnssCompare, NotAStatsFileOrNoSuchSystemIsAnInputError) {
   EXPECT_THROW(CompareGnssStats(good, {good}, "E", 0.3), InputError);
   EXPECT_THROW(CompareGnssStats(good, {}, "G", 0.3), InputError);
   EXPECT_THROW(CompareGnssStats(good, {good}, "G", 0.0), InputError);
+  // a "tool" that is not a string, bins without numbers: refused or labelled, never a crash
+  EXPECT_THROW(CompareGnssStats(json{{"tool", 5}, {"systems", {{"G", json::object()}}}}, {good}, "G", 0.3),
+               InputError);
+  const json odd_bins = json::array({{{"lo", "x"}, {"count", "many"}}, {{"lo", 1e300}}, json::array()});
+  const GnssCompare c = CompareGnssStats(Doc(0.5, 8, 0.01, odd_bins), {Doc(0.5, 8, 0.01, odd_bins)}, "G", 0.3);
+  ASSERT_EQ(c.bins.size(), 3u);
+  EXPECT_EQ(c.bins[0].bin, "?");
+  EXPECT_EQ(c.bins[1].bin, "?");
+  (void)GnssCompareMarkdown(c, "a", {"b"});
   try {
     CompareGnssStats(good, {json::array()}, "G", 0.3, "real", {"sims/a/stats.json"});
     FAIL() << "expected an InputError";

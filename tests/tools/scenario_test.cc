@@ -78,6 +78,25 @@ TEST(Scenario, TheDefaultScenarioFileParses) {
   EXPECT_GT(trajectory.duration_s(), 200.0);
 }
 
+// Another seed for a parsed scenario (gvo job, tune, the accuracy study) is the scenario as
+// parsed with that seed: every derived stream follows it (emulator, weave, textures).
+TEST(Scenario, SetScenarioSeedIsParsingWithThatSeed) {
+  const std::string text =
+      "name: s\nseed: 1\npath:\n  waypoints: [[0, 0], [50, 0], [50, 50]]\n  turn_radius_m: 10\n"
+      "  weave: {rms_m: 0.2}\nvehicle: {dynamics: kinematic}\ncamera: {enabled: true}\n";
+  Scenario a = Parse(text);
+  std::string seven = text;
+  seven.replace(seven.find("seed: 1"), 7, "seed: 7");
+  const Scenario b = Parse(seven);
+  EXPECT_NE(a.path.weave.seed, b.path.weave.seed);
+  EXPECT_NE(a.world.texture_seed, b.world.texture_seed);
+  SetScenarioSeed(&a, 7);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.emulator.seeds.base, b.emulator.seeds.base);
+  EXPECT_EQ(a.path.weave.seed, b.path.weave.seed);
+  EXPECT_EQ(a.world.texture_seed, b.world.texture_seed);
+}
+
 TEST(Scenario, EveryShippedScenarioParses) {
   int n = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(std::string(GVO_SOURCE_DIR) + "/scenarios")) {

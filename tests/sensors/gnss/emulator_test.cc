@@ -903,6 +903,15 @@ TEST_F(EmulatorTest, FadingRunsInDistanceTravelled) {
     for (size_t i = 1; i < z.size(); ++i) EXPECT_EQ(z[i], z[0]);
   }
   EXPECT_GT(change_in_time, 1.0);  // the fading does change over 120 s in time
+  // standing with time rate 0.5: the fading of half the time
+  EmulatorOptions half = d;
+  half.tracking.fading_time_rate = 0.5;
+  const auto slow = cn0_series(half, 0.0, 240.0);
+  for (const auto& [sat, z] : slow) {
+    auto it = in_time.find(sat);
+    if (it == in_time.end() || z.size() < 2 * it->second.size() - 1) continue;
+    for (size_t i = 0; i < it->second.size(); ++i) EXPECT_NEAR(z[2 * i], it->second[i], 1e-9) << i;
+  }
   // twice the speed over the same reference: the fading of twice the time
   const auto long_in_time = cn0_series(o, 1.0, 240.0);
   const auto fast = cn0_series(d, 4.0);
@@ -938,12 +947,26 @@ TEST_F(EmulatorTest, MotionDeficitAndHazardOfTheCarrierLoop) {
   EXPECT_EQ(phase_share(o, 0.0, nullptr), 1.0);
   o.tracking.motion_loss_db = 4.0;
   EXPECT_EQ(phase_share(o, 1.0, nullptr), 1.0);
-  // half the deficit at half the speed: 10 dB x 0.5 = 5 dB, just at the threshold
-  o.tracking.motion_loss_db = 10.0;
+  // half the deficit at half the speed: 9.8 dB x 0.5 = 4.9 dB keeps the phase, 10.2 x 0.5 does not
+  o.tracking.motion_loss_db = 9.8;
   o.tracking.motion_loss_speed_mps = 2.0;
   EXPECT_EQ(phase_share(o, 1.0, nullptr), 1.0);
   o.tracking.motion_loss_db = 10.2;
   EXPECT_EQ(phase_share(o, 1.0, nullptr), 0.0);
+  // the loss hazard sees the deficit too: at 30 dB-Hz with the hazard's midpoint at 26, moving
+  // with a 7 dB deficit (23 dB-Hz for the loop, phase threshold off) loses the lock far more often
+  EmulatorOptions z = ExactTracking(30.0);
+  z.tracking.lock_loss_max_hz = 0.5;
+  z.tracking.lock_loss_cn0_dbhz = 26.0;
+  z.tracking.reacquire_min_s = z.tracking.reacquire_mean_s = 1.0;
+  std::vector<int> standing_arcs, moving_arcs;
+  phase_share(z, 0.0, &standing_arcs);
+  z.tracking.motion_loss_db = 7.0;
+  phase_share(z, 1.0, &moving_arcs);
+  ASSERT_FALSE(moving_arcs.empty());
+  // hazard 0.5 / (1 + e^2) = 0.060/s standing, 0.5 / (1 + e^-1.5) = 0.41/s moving
+  EXPECT_NEAR(Mean(moving_arcs), 1.0 / (1.0 - std::exp(-0.5 / (1.0 + std::exp(-1.5)))), 0.3);
+  EXPECT_GT(standing_arcs.empty() ? 1e9 : Mean(standing_arcs), 4.0 * Mean(moving_arcs));
   // the hazard at any C/N0
   EmulatorOptions h = ExactTracking(45.0);
   h.tracking.reacquire_min_s = h.tracking.reacquire_mean_s = 1.0;
