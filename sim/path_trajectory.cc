@@ -110,11 +110,15 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
     Eigen::Vector3d line_end = w[i], next_cursor = w[i];
     Piece arc;
     bool have_arc = false;
+    // the signed heading change at an interior waypoint (0 at the last)
+    Eigen::Vector2d d_in = Eigen::Vector2d::UnitX(), d_out = Eigen::Vector2d::UnitX();
+    double turn = 0.0;
+    if (i + 1 < w.size()) {
+      d_in = (w[i] - w[i - 1]).head<2>().normalized();
+      d_out = (w[i + 1] - w[i]).head<2>().normalized();
+      turn = std::atan2(d_in.x() * d_out.y() - d_in.y() * d_out.x(), d_in.dot(d_out));
+    }
     if (i + 1 < w.size() && opt.turn_radius_m > 0.0) {
-      const Eigen::Vector2d d_in = (w[i] - w[i - 1]).head<2>().normalized();
-      const Eigen::Vector2d d_out = (w[i + 1] - w[i]).head<2>().normalized();
-      const double cross = d_in.x() * d_out.y() - d_in.y() * d_out.x();
-      const double turn = std::atan2(cross, d_in.dot(d_out));  // signed heading change
       if (std::fabs(turn) > 1e-6 && std::fabs(turn) < kPi - 1e-3) {
         // the fillet may use what the previous fillet left of the incoming leg
         // and half of the outgoing leg
@@ -153,9 +157,6 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
     if (opt.weave.rms_m > 0.0 && i + 1 < w.size()) {
       // the weave offsets along the path's normal: a corner without a fillet would make it jump,
       // and a fillet tighter than the largest offset would fold the offset path back on itself
-      const Eigen::Vector2d d_in = (w[i] - w[i - 1]).head<2>().normalized();
-      const Eigen::Vector2d d_out = (w[i + 1] - w[i]).head<2>().normalized();
-      const double turn = std::atan2(d_in.x() * d_out.y() - d_in.y() * d_out.x(), d_in.dot(d_out));
       const double largest_offset_m = opt.weave.rms_m * std::sqrt(2.0 * opt.weave.components);
       if (std::fabs(turn) > 1e-6 && (!have_arc || arc.radius <= largest_offset_m))
         throw InputError("path.weave: waypoint " + std::to_string(i) + " turns by " +

@@ -21,26 +21,14 @@ namespace {
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The value at a path of object keys and array indices ("dd.residual_m.rms", "cn0_change.0.rms_db"),
-// NaN if any step is missing or the leaf is not a number.
-double At(const json& j, const std::string& path) {
-  const json* x = &j;
-  std::istringstream is(path);
-  for (std::string k; std::getline(is, k, '.');) {
-    if (x->is_object()) {
-      auto it = x->find(k);
-      if (it == x->end()) return kNaN;
-      x = &*it;
-    } else if (x->is_array()) {
-      if (k.empty() || k.find_first_not_of("0123456789") != std::string::npos) return kNaN;
-      const size_t i = std::stoul(k);
-      if (i >= x->size()) return kNaN;
-      x = &(*x)[i];
-    } else {
-      return kNaN;
-    }
-  }
-  return x->is_number() ? x->get<double>() : kNaN;
+// The value at a path of object keys and array indices ("dd.residual_m.rms", "cn0_change.0.rms_db";
+// as a JSON pointer), NaN if any step is missing or the leaf is not a number.
+double At(const json& j, std::string path) {
+  std::replace(path.begin(), path.end(), '.', '/');
+  const json::json_pointer ptr("/" + path);
+  if (!j.contains(ptr)) return kNaN;
+  const json& x = j.at(ptr);
+  return x.is_number() ? x.get<double>() : kNaN;
 }
 
 // One statistic: its name, unit, scale to the unit, and where it is (in the system's object, or

@@ -177,12 +177,11 @@ struct SatChannel {
   double pull_in_x = 0.0;        // the unit Gauss-Markov state of the pull-in frequency error
   double pull_in_phase_m = 0.0;  // its integral since the last restart (trapezoid over the epochs)
   double pull_in_prev_mps = 0.0; // the error at the previous epoch
-  double lock_t_s = 0.0;         // t_rel of the last restart
+  double lock_t_s = 0.0;         // t_rel of the last restart (pull-in envelope, half-cycle delay)
   bool phase_lock = false;
   double reacquire_at_s = 0.0;   // t_rel at which a lost phase lock returns
   bool half_pending = false;     // the half-cycle ambiguity is not resolved yet (LLI bit 1)
   bool phase_reported = false;   // the phase was in this satellite's last observation
-  double half_since_s = 0.0;     // since when (the last restart), s from the start
   double half_offset_cyc = 0.0;  // 0 or 0.5 while pending
   bool phase_gap = false;        // the phase was missing (duty cycling): the next one restarts
   bool nlos = false;             // NLOS at the last tracked epoch, and its excess path
@@ -208,6 +207,23 @@ TwoRay TwoRayPhase(double alpha, double psi, double psi_rate, double alpha_rate 
 
 // The step of the finite differences that give the geometric rates (s).
 constexpr double kRateStep_s = 0.01;
+
+// The argument of a process that runs in time (speed_ref 0) or in time_rate t + distance /
+// speed_ref: integrated by the trapezoid over the epochs' speeds; rate is its derivative.
+struct ProcessArgument {
+  double speed_ref_mps = 0.0, time_rate = 0.0;
+  double value = 0.0, rate = 1.0;
+  void Advance(bool first, double t_rel, double speed_mps, double interval_s) {
+    if (speed_ref_mps <= 0.0) {
+      value = t_rel;
+      rate = 1.0;
+      return;
+    }
+    const double now = time_rate + speed_mps / speed_ref_mps;
+    if (!first) value += 0.5 * (now + rate) * interval_s;
+    rate = now;
+  }
+};
 
 // Scatterers on the vehicle (EmulatorOptions::mp_body_alpha), in the antenna frame, for a
 // distance scale d: at x 1, 0.8, 1.25 and 0.9 of d, azimuths 0, 100, 190 and 280 degrees,
@@ -306,8 +322,9 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
   const TrackingOptions& tk = opt.tracking;
   Rng duty_rng(opt.seeds.Seed("duty_cycle"));
   Rng clock_jump_rng(opt.seeds.Seed("clock_jumps"));
-  double mp_arg_s = 0.0, mp_arg_rate_prev = 0.0;  // the multipath processes' argument (mp_speed_ref_mps)
-  double fade_arg_s = 0.0, fade_arg_rate_prev = 0.0;  // the fading's (tracking.fading_speed_ref_mps)
+  // the arguments of the multipath processes (mp_speed_ref_mps) and of the fading
+  // (tracking.fading_speed_ref_mps): time, or time_rate t + distance / speed_ref
+  ProcessArgument mp_arg{opt.mp_speed_ref_mps, 0.0}, fade_arg{tk.fading_speed_ref_mps, tk.fading_time_rate};
   const bool body_multipath = fm > 0.0 && opt.mp_body_alpha > 0.0;
   const std::array<Eigen::Vector3d, 4> body_scatterers = BodyScatterers(opt.mp_body_distance_m);
   const double pull_in_rho = std::exp(-opt.interval_s / tk.pull_in_tau_s);  // its correlation per epoch
@@ -378,22 +395,12 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
     const double t_rel = t - start;
     const Eigen::Vector3d r_rx = antenna.PositionEcef(t);
     const Eigen::Vector3d v_rx = antenna.VelocityEcef(t);
-    // the argument of the multipath processes: time, or distance over mp_speed_ref_mps
-    double mp_arg_rate = 1.0;
-    if (opt.mp_speed_ref_mps > 0.0) {
-      mp_arg_rate = v_rx.norm() / opt.mp_speed_ref_mps;
-      if (k > 0) mp_arg_s += 0.5 * (mp_arg_rate + mp_arg_rate_prev) * opt.interval_s;
-      mp_arg_rate_prev = mp_arg_rate;
-    } else {
-      mp_arg_s = t_rel;
-    }
-    if (tk.fading_speed_ref_mps > 0.0) {
-      const double rate = tk.fading_time_rate + v_rx.norm() / tk.fading_speed_ref_mps;
-      if (k > 0) fade_arg_s += 0.5 * (rate + fade_arg_rate_prev) * opt.interval_s;
-      fade_arg_rate_prev = rate;
-    } else {
-      fade_arg_s = t_rel;
-    }
+    const double speed_mps = v_rx.norm();
+    mp_arg.Advance(k == 0, t_rel, speed_mps, opt.interval_s);
+    fade_arg.Advance(k == 0, t_rel, speed_mps, opt.interval_s);
+    const double mp_arg_s = mp_arg.value, mp_arg_rate = mp_arg.rate, fade_arg_s = fade_arg.value;
+    // the carrier loop's C/N0 deficit and extra hazard while moving scale with this (tracking "Motion")
+    const double motion_factor = std::min(1.0, speed_mps / tk.motion_loss_speed_mps);
     const Geodetic geo = EcefToGeodetic(r_rx);
     const LocalFrame local(geo);
     const double doy = FractionalDayOfYear(t);
@@ -706,10 +713,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         const double reacquire_after_loss_s =
             t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - u_delay);
         // the carrier loop's C/N0: the reported one less the motion deficit (fast fading)
-        const double cn0_loop =
-            cn0 - (tk.motion_loss_db > 0.0
-                       ? tk.motion_loss_db * std::min(1.0, v_rx.norm() / tk.motion_loss_speed_mps)
-                       : 0.0);
+        const double cn0_loop = cn0 - (tk.motion_loss_db > 0.0 ? tk.motion_loss_db * motion_factor : 0.0);
         const bool can_lock = tk.phase_min_cn0_dbhz <= 0.0 || cn0_loop >= tk.phase_min_cn0_dbhz;
         if (ch.phase_lock && !can_lock && !new_lock) {
           ch.phase_lock = false;  // below the receiver's threshold: lost at once
@@ -730,7 +734,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
         } else if (ch.phase_lock) {
           const double hazard =
               tk.lock_loss_max_hz / (1.0 + std::exp((cn0_loop - tk.lock_loss_cn0_dbhz) / tk.lock_loss_width_db)) +
-              tk.motion_lock_loss_hz * std::min(1.0, v_rx.norm() / tk.motion_loss_speed_mps);
+              tk.motion_lock_loss_hz * motion_factor;
           if (u_loss < 1.0 - std::exp(-hazard * opt.interval_s)) {
             if (u_relock < tk.relock_share) {
               ch.ambiguity_cyc += reacq_jump;  // lost and locked again within the interval
@@ -767,8 +771,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
           lli = !after_missing || u_restart_lli < tk.restart_lli_share;
           ch.half_pending = tk.half_cycle;
           ch.half_offset_cyc = tk.half_cycle && u_half_shift < tk.half_cycle_shift_probability ? 0.5 : 0.0;
-          ch.half_since_s = t_rel;
-        } else if (ch.half_pending && phase_valid && t_rel - ch.half_since_s >= tk.half_cycle_min_s - 1e-9 &&
+          ch.lock_t_s = t_rel;
+        } else if (ch.half_pending && phase_valid && t_rel - ch.lock_t_s >= tk.half_cycle_min_s - 1e-9 &&
                    u_half_clear < tk.half_cycle_rate) {
           ch.half_pending = false;
           // the receiver subtracts the half cycle it found; a decoder that flags the change (RTKLIB) sets bit 0
@@ -783,7 +787,6 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
           if (restart) {
             ch.pull_in_x = n_pull;
             ch.pull_in_phase_m = 0.0;
-            ch.lock_t_s = t_rel;
           } else {
             ch.pull_in_x = pull_in_rho * ch.pull_in_x + std::sqrt(1.0 - pull_in_rho * pull_in_rho) * n_pull;
           }
