@@ -1,7 +1,7 @@
 # A 268 m GPS-only drive (one 250 m segment) at 1 m/s past buildings: 5 to 9 satellites in view (the
 # paper's GPS-only experiment had a median of 7, min 4-5, max 9). The buildings
 # are sky sectors on the exact kinematic path: the accuracy study of the TDCP
-# estimator (tools/accuracy_study_main.cc). The MuJoCo versions, with buildings
+# estimator (tools/studies/accuracy_study_main.cc). The MuJoCo versions, with buildings
 # that block the sky by ray casting, are scenarios/paper/gps_only/.
 name: gps_only_250m
 seed: 1

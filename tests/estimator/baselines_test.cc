@@ -17,8 +17,8 @@
 #include "sensors/gnss/constants.h"
 #include "sim/path_trajectory.h"
 #include "tests/testing/simulated.h"
-#include "tools/scenario.h"
-#include "tools/simulate.h"
+#include "tools/config/scenario.h"
+#include "tools/simulate/simulate.h"
 
 namespace gvo::est {
 namespace {

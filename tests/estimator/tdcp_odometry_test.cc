@@ -17,8 +17,8 @@
 #include "sensors/gnss/range_model.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/synthetic_stereo.h"
-#include "tools/scenario.h"
-#include "tools/simulate.h"
+#include "tools/config/scenario.h"
+#include "tools/simulate/simulate.h"
 
 namespace gvo::est {
 namespace {

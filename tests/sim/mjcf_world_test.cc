@@ -341,7 +341,7 @@ TEST(MjcfWorld, PatchGroundHasPatchFriction) {
 // InputError carrying `what` and MuJoCo's message (the XML error and its line
 // in the included file). MuJoCo's message names only the <include> element of
 // the generated world.xml, not the included file: the caller names the file
-// in `what`, as tools/simulate.cc does ("world.include_mjcf (PATH)").
+// in `what`, as tools/simulate/simulate.cc does ("world.include_mjcf (PATH)").
 class MjcfIncludeTest : public gvo::testing::ScratchDirTest {};
 
 TEST_F(MjcfIncludeTest, IncludeAddsGeomsAndABrokenOneThrowsInputError) {

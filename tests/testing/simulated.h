@@ -11,8 +11,8 @@
 
 #include "estimator/observables.h"
 #include "estimator/spp.h"
-#include "tools/scenario.h"
-#include "tools/simulate.h"
+#include "tools/config/scenario.h"
+#include "tools/simulate/simulate.h"
 
 namespace gvo::testing {
 

@@ -35,14 +35,14 @@
 #include "sensors/gnss/constellation.h"
 #include "sim/path_trajectory.h"
 #include "tests/testing/fuzz_mutator.h"
-#include "tools/compare.h"
-#include "tools/dataset.h"
-#include "tools/jobs.h"
-#include "tools/evaluate.h"
-#include "tools/scenario.h"
-#include "tools/stereo_folder.h"
-#include "tools/sweep.h"
-#include "tools/tune.h"
+#include "tools/batch/compare.h"
+#include "tools/dataset/dataset.h"
+#include "tools/batch/jobs.h"
+#include "tools/eval/evaluate.h"
+#include "tools/config/scenario.h"
+#include "tools/dataset/stereo_folder.h"
+#include "tools/batch/sweep.h"
+#include "tools/tune/tune.h"
 
 namespace gvo {
 namespace {
@@ -251,7 +251,7 @@ TEST_F(ParsersFuzz, ParseScenario) {
       "buildings:\n    - {centre_m: [30, 30], size_m: [10, 8, 12], yaw_deg: 20}\nvehicle:\n  dynamics: mujoco\n  "
       "mass_kg: 800\n  wheel_kv: 2000\n  follower: {lookahead_m: 2, skid_factor: 1.8}\nestimators: [spp, {method: tdcp, "
       "label: t2, params: {tdcp: {window_s: 5}}}]\nevaluation: {segment_lengths_m: [50, 250], segment_spacing_m: 50}\n",
-      // gates (tools/gates.h) and the in-memory camera
+      // gates (tools/eval/gates.h) and the in-memory camera
       "camera: {enabled: true, in_memory: true}\nestimators: [tdcp, vo]\nevaluation: {segment_lengths_m: [10, 50]}\n"
       "gates:\n  tdcp: {drift_50m_mean_m: 0.2, final_drift_m: 1, ape_rmse_m: 3}\n  vo: {drift_10m_max_m: 0.5, "
       "drift_10m_mean_pct: 2}\n"};
@@ -528,7 +528,7 @@ TEST_F(ParsersFuzz, PathPosesFile) {
   EXPECT_EQ(o.failures, 0);
 }
 
-// The sweep file, the job manifest, a job's result.json and the stored baseline (tools/sweep.h, jobs.h, compare.h).
+// The sweep file, the job manifest, a job's result.json and the stored baseline (tools/batch/sweep.h, jobs.h, compare.h).
 TEST_F(ParsersFuzz, SweepFile) {
   WriteFile("a.yaml", "name: a\n");
   WriteFile("b.yaml", "name: b\n");

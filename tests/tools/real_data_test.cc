@@ -9,10 +9,10 @@
 
 #include <gtest/gtest.h>
 
-#include "tools/estimate.h"
-#include "tools/estimate_vo.h"
-#include "tools/stereo_folder.h"
-#include "tools/evaluate.h"
+#include "tools/pipeline/estimate.h"
+#include "tools/pipeline/estimate_vo.h"
+#include "tools/dataset/stereo_folder.h"
+#include "tools/eval/evaluate.h"
 #include "tests/testing/scratch.h"
 
 namespace gvo::tools {

@@ -19,8 +19,8 @@
 #include <gtest/gtest.h>
 
 #include "sensors/common/atomic_file.h"
-#include "tools/scenario.h"
-#include "tools/simulate.h"
+#include "tools/config/scenario.h"
+#include "tools/simulate/simulate.h"
 
 namespace gvo::tools {
 namespace {

@@ -11,7 +11,7 @@
 #include "sensors/gnss/emulator.h"
 #include "sensors/gnss/rinex.h"
 #include "sensors/gnss/wgs84.h"
-#include "tools/scenario.h"
+#include "tools/config/scenario.h"
 
 namespace {
 

@@ -4,8 +4,8 @@
 
 #include "estimator/baselines.h"
 #include "estimator/tdcp_odometry.h"
-#include "tools/scenario.h"
-#include "tools/simulate.h"
+#include "tools/config/scenario.h"
+#include "tools/simulate/simulate.h"
 
 namespace {
 

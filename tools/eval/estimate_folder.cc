@@ -11,7 +11,7 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/common/lie.h"
-#include "tools/csv.h"
+#include "tools/io/csv.h"
 
 namespace gvo::tools {
 

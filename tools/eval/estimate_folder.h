@@ -59,7 +59,7 @@ struct EstimateFolder {
   Eigen::Vector3d r_rv_inv = Eigen::Vector3d::Zero();  // solution.json lever_arm_r_rv_inv_m
   // VO (method "vo"): no antenna_ecef.csv; `antenna` holds the antenna of each trajectory.tum
   // pose in the VO's own frame (its first vehicle frame, not ENU), with the solution.json
-  // lever arm (0 when absent). The evaluation aligns it to the truth (tools/evaluate.h).
+  // lever arm (0 when absent). The evaluation aligns it to the truth (tools/eval/evaluate.h).
   bool local_frame = false;
 };
 

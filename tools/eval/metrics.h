@@ -6,7 +6,7 @@
 // Time alignment: the estimate (1 Hz) is interpolated to each truth time
 // stamp (4 Hz in simulation, 1 Hz UrbanNav) inside the estimate's time span,
 // by an Interpolator when the estimator has a continuous-time trajectory
-// (the WNOA posterior mean, see tools/evaluate.h), otherwise linearly in
+// (the WNOA posterior mean, see tools/eval/evaluate.h), otherwise linearly in
 // position. A truth sample is skipped when it lies outside that span, or when
 // the two estimate epochs around it are more than max_gap_s apart (a sample
 // that coincides with an estimate epoch within 1 us is always kept, and takes

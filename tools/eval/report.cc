@@ -10,9 +10,9 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/gps_time.h"
-#include "tools/csv.h"
-#include "tools/evaluate.h"
-#include "tools/plot.h"
+#include "tools/io/csv.h"
+#include "tools/eval/evaluate.h"
+#include "tools/eval/plot.h"
 
 namespace gvo::tools {
 
@@ -316,9 +316,7 @@ std::string MetricsJson(const Evaluation& ev, const std::vector<std::string>& pl
                         const std::vector<std::string>& plot_notes) {
   Json j;
   j["tool"] = "gvo evaluate";
-#ifdef GVO_VERSION
   j["software_version"] = GVO_VERSION;
-#endif
   Json truth{{"path", ev.truth.path},
              {"format", TruthFormatName(ev.truth.format)},
              {"samples", ev.truth.antenna.size()}};

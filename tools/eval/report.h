@@ -8,7 +8,7 @@
 // rendered in memory first; each file is then written atomically,
 // metrics.json last. A failed run writes nothing.
 //
-// Evaluation is the result of Evaluate() (tools/evaluate.h, which includes
+// Evaluation is the result of Evaluate() (tools/eval/evaluate.h, which includes
 // this header).
 #pragma once
 

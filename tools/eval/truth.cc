@@ -7,9 +7,9 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/wgs84.h"
-#include "tools/csv.h"
-#include "tools/dataset.h"
-#include "tools/yaml_util.h"
+#include "tools/io/csv.h"
+#include "tools/dataset/dataset.h"
+#include "tools/io/yaml_util.h"
 
 namespace gvo::tools {
 

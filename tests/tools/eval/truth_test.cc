@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 using gvo::testing::RealDataDir;
 
 // The real ground truths load. The readers' errors on synthetic files are
-// tested with the evaluation fixture in tests/tools/evaluate_test.cc
+// tested with the evaluation fixture in tests/tools/eval/evaluate_test.cc
 // (MalformedTruthFilesNameFileAndLine).
 
 // A reference point driving a circle of 40 m anticlockwise at 1 Hz, after 3 s at rest: with

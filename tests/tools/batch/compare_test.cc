@@ -1,0 +1,184 @@
+// The regression gate (tools/batch/compare.h): the paired decision on synthetic
+// results, and `gvo compare` end to end on the scenarios/ci suite: it flags a
+// deliberately degraded estimator (TDCP with its robust cost and its Doppler
+// slip test off, on a drive with undetected cycle slips injected) and passes
+// the unchanged one; bad input exits 2.
+#include "tools/batch/compare.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "tests/testing/expect_input_error.h"
+#include "tests/testing/run_gvo.h"
+#include "tests/testing/scratch.h"
+
+namespace gvo::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kCi = std::string(GVO_SOURCE_DIR) + "/scenarios/ci";
+
+JobResult Result(const std::string& name, uint64_t seed, double ape, double drift) {
+  JobResult r;
+  r.scenario = name + ".yaml";
+  r.scenario_name = name;
+  r.scenario_hash = "abc";
+  r.seed = seed;
+  r.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", ape}, {"drift_50m_mean_m", drift}}});
+  return r;
+}
+
+class CompareTest : public testing::ScratchDirTest {};
+
+TEST_F(CompareTest, PairedDecision) {
+  std::vector<JobResult> base, worse, noisy;
+  for (uint64_t s = 1; s <= 6; ++s) {
+    base.push_back(Result("a", s, 0.10 + 0.01 * s, 0.20));
+    // 30 % worse on every seed: beyond a 10 % tolerance, the interval excludes 0
+    worse.push_back(Result("a", s, 1.3 * (0.10 + 0.01 * s), 0.20));
+    // +-0.05 alternating: mean 0, no regression
+    noisy.push_back(Result("a", s, 0.10 + 0.01 * s + (s % 2 ? 0.05 : -0.05), 0.20));
+  }
+  CompareOptions opt;
+  const Comparison w = CompareResults(base, worse, {}, {}, opt);
+  ASSERT_EQ(w.metrics.size(), 2u);
+  EXPECT_EQ(w.metrics[0].metric, "ape_rmse_m");
+  EXPECT_EQ(w.metrics[0].verdict, "regression");
+  EXPECT_EQ(w.metrics[0].paired.n_pos, 6u);
+  EXPECT_NEAR(w.metrics[0].paired.sign_p, 2.0 / 64.0, 1e-12);
+  EXPECT_EQ(w.metrics[1].verdict, "same");  // identical drift
+  EXPECT_TRUE(w.Regressed());
+  const Comparison n = CompareResults(base, noisy, {}, {}, opt);
+  EXPECT_EQ(n.metrics[0].verdict, "same");
+  EXPECT_FALSE(n.Regressed());
+  // the candidate better by 30 %: an improvement, not a regression
+  const Comparison b = CompareResults(worse, base, {}, {}, opt);
+  EXPECT_EQ(b.metrics[0].verdict, "improvement");
+  EXPECT_FALSE(b.Regressed());
+  // a job that only the candidate failed is a regression; one the baseline failed is left out
+  std::vector<JobResult> five(base.begin(), base.begin() + 5);
+  const Comparison f = CompareResults(base, five, {"a seed 6: no result.json"}, {}, opt);
+  EXPECT_EQ(f.candidate_only_failures, 1u);
+  EXPECT_TRUE(f.Regressed());
+  EXPECT_EQ(f.metrics[0].n, 5u);
+  const Comparison g = CompareResults(five, five, {"a seed 6: no result.json"}, {"a seed 6: crashed"}, opt);
+  EXPECT_FALSE(g.Regressed());
+  EXPECT_EQ(g.failed.size(), 2u);
+  // a scenario changed since the baseline
+  std::vector<JobResult> changed = base;
+  changed[0].scenario_hash = "def";
+  testing::ExpectInputError([&] { CompareResults(base, changed, {}, {}, opt); }, {"a.yaml", "changed since the baseline"});
+  const std::string md = ComparisonMarkdown(w, "A.yaml", "B.yaml");
+  EXPECT_NE(md.find("**REGRESSION**"), std::string::npos);
+  EXPECT_NE(md.find("| tdcp | ape_rmse_m | 6 |"), std::string::npos) << md;
+}
+
+TEST_F(CompareTest, PlanFileRoundTrips) {
+  ComparePlanFile p;
+  p.baseline_arg = "A.yaml";
+  p.candidate = "/B.yaml";
+  p.options.tol_rel = 0.2;
+  Job j;
+  j.scenario = "/s.yaml";
+  j.seed = 3;
+  j.out = "/o/b";
+  p.base_jobs = {j};
+  j.out = "/o/c";
+  p.cand_jobs = {j};
+  const std::string text = ComparePlanJson(p).dump(2);
+  const ComparePlanFile back = ParseComparePlan(text, "plan.json");
+  EXPECT_EQ(ComparePlanJson(back).dump(2), text);
+  EXPECT_EQ(back.options.tol_rel, 0.2);
+  p.stored = true;  // a stored baseline has no baseline jobs
+  testing::ExpectInputError([&] { ParseComparePlan(ComparePlanJson(p).dump(), "plan.json"); }, {"plan.json", "baseline_jobs"});
+}
+
+TEST_F(CompareTest, BaselineFileRoundTripsAndBadOnesAreNamed) {
+  Baseline b;
+  b.seeds = {1, 2};
+  b.scenarios = {"ci/a.yaml"};
+  b.results = {Result("a", 1, 0.1, 0.2), Result("a", 2, 0.1, 0.2)};
+  const std::string text = BaselineJson(b).dump(2);
+  EXPECT_EQ(BaselineJson(ParseBaseline(text, "b.json")).dump(2), text);
+  testing::ExpectInputError([] { ParseBaseline("[]", "b.json"); }, {"b.json", "format"});
+  b.results.push_back(Result("a", 2, 0.1, 0.2));
+  testing::ExpectInputError([&] { ParseBaseline(BaselineJson(b).dump(), "b.json"); }, {"b.json", "results[2]", "twice"});
+}
+
+// (2) of issue 10: the gate catches a regression and passes the unchanged estimator.
+TEST_F(CompareTest, GateFlagsAnEstimatorWithoutSlipDefencesAndPassesTheUnchanged) {
+  const std::string slips = kCi + "/campus_slips.yaml", params = std::string(GVO_SOURCE_DIR) + "/tests/data/gate/";
+  const auto bad = testing::RunGvo("compare --baseline " + params + "defaults.yaml --candidate " + params +
+                                   "no_slip_defence.yaml " + slips + " --seeds 3 --methods tdcp -j 2 --quiet --out " + Path("bad"));
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  EXPECT_NE(bad.output.find("**REGRESSION**"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("| tdcp | drift_25m_mean_m | 3 |"), std::string::npos) << bad.output;
+  EXPECT_TRUE(fs::exists(Path("bad/compare.md")));
+  const auto same = testing::RunGvo("compare --baseline " + params + "defaults.yaml --candidate " + params +
+                                    "defaults.yaml " + slips + " --seeds 2 --methods tdcp -j 2 --quiet --out " + Path("same"));
+  EXPECT_EQ(same.status, 0) << same.output;
+  EXPECT_NE(same.output.find("no regression"), std::string::npos) << same.output;
+  EXPECT_EQ(same.output.find("**REGRESSION**"), std::string::npos) << same.output;
+}
+
+// (2) of issue 10, the other degradation: a wrong sign on one lever-arm component. Invisible
+// at the antenna, flagged by the drift of the vehicle origin.
+TEST_F(CompareTest, GateFlagsALeverArmWithTheWrongSign) {
+  const std::string turns = kCi + "/campus_turns.yaml", params = std::string(GVO_SOURCE_DIR) + "/tests/data/gate/";
+  const auto bad = testing::RunGvo("compare --baseline " + params + "defaults.yaml --candidate " + params +
+                                   "lever_arm_x_sign.yaml " + turns + " --seeds 3 --methods tdcp -j 2 --quiet --out " +
+                                   Path("lever"));
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  const size_t row = bad.output.find("| tdcp | vehicle_drift_50m_mean_m | 3 |");
+  ASSERT_NE(row, std::string::npos) << bad.output;
+  const std::string line = bad.output.substr(row, bad.output.find('\n', row) - row);
+  EXPECT_NE(line.find("**REGRESSION**"), std::string::npos) << line;
+  // the antenna's own drift does not regress
+  const size_t arow = bad.output.find("| tdcp | drift_50m_mean_m | 3 |");
+  ASSERT_NE(arow, std::string::npos) << bad.output;
+  EXPECT_EQ(bad.output.substr(arow, bad.output.find('\n', arow) - arow).find("REGRESSION"), std::string::npos);
+}
+
+// A stored baseline of metrics stands in for A; only --update-baseline writes it.
+TEST_F(CompareTest, StoredBaseline) {
+  const std::string slips = kCi + "/campus_slips.yaml", params = std::string(GVO_SOURCE_DIR) + "/tests/data/gate/";
+  const std::string file = Path("baseline.json");
+  const auto up = testing::RunGvo("compare --update-baseline " + slips + " --seeds 3 --methods tdcp -j 2 --quiet --baseline-file " + file);
+  ASSERT_EQ(up.status, 0) << up.output;
+  const Baseline b = ParseBaseline(ReadFileOrThrow(file), file);
+  EXPECT_EQ(b.results.size(), 3u);
+  EXPECT_EQ(b.scenarios.size(), 1u);
+  const auto bad = testing::RunGvo("compare --baseline " + file + " --candidate " + params +
+                                   "no_slip_defence.yaml --methods tdcp -j 2 --quiet --out " + Path("bad"));
+  EXPECT_EQ(bad.status, 1) << bad.output;
+  // the unchanged estimator against it, emitted, run elsewhere (here: jobs.txt as a plain
+  // shell script), then gathered
+  const auto emit = testing::RunGvo("compare --baseline " + file + " --methods tdcp --runner slurm --emit-only --quiet --out " + Path("em"));
+  ASSERT_EQ(emit.status, 0) << emit.output;
+  EXPECT_FALSE(fs::exists(Path("em/compare.md")));
+  EXPECT_NE(ReadFileOrThrow(Path("em/sweep.sbatch")).find("#SBATCH --array=1-3\n"), std::string::npos);
+  ASSERT_EQ(std::system(("sh " + Path("em/jobs.txt")).c_str()), 0);
+  const auto gathered = testing::RunGvo("compare --gather " + Path("em"));
+  EXPECT_EQ(gathered.status, 0) << gathered.output;
+  EXPECT_NE(gathered.output.find("no regression"), std::string::npos) << gathered.output;
+  // seeds the baseline does not hold, a missing baseline, a malformed one: exit 2, clear message
+  const auto more = testing::RunGvo("compare --baseline " + file + " --seeds 4 --out " + Path("more"));
+  EXPECT_EQ(more.status, 2);
+  EXPECT_NE(more.output.find("holds no result for ci_campus_slips seed 4"), std::string::npos) << more.output;
+  const auto missing = testing::RunGvo("compare --baseline " + Path("none.json") + " --out " + Path("m"));
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.output.find("none.json: no such baseline"), std::string::npos) << missing.output;
+  const auto broken = testing::RunGvo("compare --baseline " + Write("broken.json", "{\"format\": 1}") + " --out " + Path("m"));
+  EXPECT_EQ(broken.status, 2);
+  EXPECT_NE(broken.output.find("broken.json: format"), std::string::npos) << broken.output;
+  EXPECT_FALSE(fs::exists(Path("m")));
+}
+
+}  // namespace
+}  // namespace gvo::tools

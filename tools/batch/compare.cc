@@ -1,0 +1,301 @@
+#include "tools/batch/compare.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "tools/io/csv.h"
+#include "tools/pipeline/estimate.h"
+#include "tools/pipeline/run.h"
+#include "tools/config/scenario.h"
+#include "tools/batch/sweep.h"
+
+namespace gvo::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string F(double v, int decimals) { return FormatFixedOrNa(v, decimals); }
+
+
+}  // namespace
+
+std::string ResultKey(const std::string& name, uint64_t seed) { return name + " seed " + std::to_string(seed); }
+
+bool CompareOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (!(tol_rel >= 0.0 && tol_rel <= 10.0)) return fail("--tolerance-rel: expected 0 to 10 (a fraction of the baseline)");
+  if (!(tol_abs >= 0.0 && tol_abs <= 1000.0)) return fail("--tolerance-abs: expected 0 to 1000 m");
+  if (!(level > 0.5 && level < 1.0)) return fail("--level: expected a confidence level in (0.5, 1)");
+  return true;
+}
+
+bool Comparison::Regressed() const {
+  if (candidate_only_failures > 0) return true;
+  for (const auto& m : metrics)
+    if (m.verdict == "regression") return true;
+  return false;
+}
+
+nlohmann::json BaselineJson(const Baseline& b) {
+  nlohmann::json j;
+  j["format"] = "gvo-baseline-1";
+  j["note"] = "written by 'gvo compare --update-baseline' only; do not edit by hand";
+  j["params"] = b.params;
+  j["params_hash"] = b.params_hash;
+  j["seeds"] = b.seeds;
+  j["scenarios"] = b.scenarios;
+  j["results"] = nlohmann::json::array();
+  for (const auto& r : b.results) j["results"].push_back(JobResultJson(r));
+  return j;
+}
+
+Baseline ParseBaseline(const std::string& text, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file + ": not JSON (" + e.what() + "); expected a baseline written by gvo compare --update-baseline");
+  }
+  if (!j.is_object() || !j.contains("format") || j["format"] != "gvo-baseline-1")
+    throw InputError(file + ": format: expected \"gvo-baseline-1\" (a baseline written by gvo compare --update-baseline)");
+  Baseline b;
+  auto str = [&](const char* key) {
+    if (!j.contains(key) || !j[key].is_string()) throw InputError(file + ": " + key + ": expected a string");
+    return j[key].get<std::string>();
+  };
+  b.params = str("params");
+  b.params_hash = str("params_hash");
+  if (!j.contains("seeds") || !j["seeds"].is_array() || j["seeds"].empty())
+    throw InputError(file + ": seeds: expected a non-empty list");
+  for (const auto& s : j["seeds"]) {
+    if (!s.is_number_unsigned()) throw InputError(file + ": seeds: expected whole numbers >= 0");
+    b.seeds.push_back(s.get<uint64_t>());
+  }
+  if (!j.contains("scenarios") || !j["scenarios"].is_array() || j["scenarios"].empty())
+    throw InputError(file + ": scenarios: expected a non-empty list");
+  for (const auto& s : j["scenarios"]) {
+    if (!s.is_string() || s.get<std::string>().empty()) throw InputError(file + ": scenarios: expected file names");
+    b.scenarios.push_back(s.get<std::string>());
+  }
+  if (!j.contains("results") || !j["results"].is_array()) throw InputError(file + ": results: expected a list");
+  std::set<std::string> keys;
+  for (size_t i = 0; i < j["results"].size(); ++i) {
+    const std::string where = file + ": results[" + std::to_string(i) + "]";
+    JobResult r = ParseJobResult(j["results"][i].dump(), where);
+    if (r.status != 0) throw InputError(where + ": status: a baseline holds completed jobs only");
+    if (!keys.insert(ResultKey(r.scenario_name, r.seed)).second)
+      throw InputError(where + ": " + ResultKey(r.scenario_name, r.seed) + " is stored twice");
+    b.results.push_back(r);
+  }
+  return b;
+}
+
+Comparison CompareResults(const std::vector<JobResult>& baseline, const std::vector<JobResult>& candidate,
+                          const std::vector<std::string>& candidate_failures,
+                          const std::vector<std::string>& baseline_failures, const CompareOptions& opt) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError(why);
+  Comparison c;
+  c.options = opt;
+  std::map<std::string, const JobResult*> base;
+  for (const auto& r : baseline) base[ResultKey(r.scenario_name, r.seed)] = &r;
+  for (const auto& f : baseline_failures) c.failed.push_back("baseline: " + f);
+  for (const auto& f : candidate_failures) {
+    c.failed.push_back("candidate: " + f);
+    // the key is the first words "name seed N"
+    for (const auto& kv : base)
+      if (f.compare(0, kv.first.size() + 1, kv.first + ":") == 0) ++c.candidate_only_failures;
+  }
+  // values by (label, metric), in first-seen order
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<std::pair<std::string, std::string>, std::pair<std::vector<double>, std::vector<double>>> values;
+  for (const auto& cand : candidate) {
+    const auto it = base.find(ResultKey(cand.scenario_name, cand.seed));
+    if (it == base.end()) continue;
+    const JobResult& b = *it->second;
+    if (!b.scenario_hash.empty() && !cand.scenario_hash.empty() && b.scenario_hash != cand.scenario_hash)
+      throw InputError(cand.scenario + ": the scenario changed since the baseline was stored (FNV-1a " + b.scenario_hash +
+                       " there, " + cand.scenario_hash +
+                       " now); compare against a params file or renew the baseline with gvo compare --update-baseline");
+    ++c.pairs;
+    for (const auto& cm : cand.methods) {
+      const MethodMetrics* bm = nullptr;
+      for (const auto& x : b.methods)
+        if (x.label == cm.label) bm = &x;
+      if (!bm) continue;
+      for (const auto& kv : cm.metrics) {
+        const auto bv = bm->metrics.find(kv.first);
+        if (bv == bm->metrics.end() || !std::isfinite(bv->second) || !std::isfinite(kv.second)) continue;
+        const auto key = std::make_pair(cm.label, kv.first);
+        if (!values.count(key)) order.push_back(key);
+        values[key].first.push_back(bv->second);
+        values[key].second.push_back(kv.second);
+      }
+    }
+  }
+  for (const auto& key : order) {
+    const auto& [bv, cv] = values[key];
+    MetricComparison m;
+    m.label = key.first;
+    m.metric = key.second;
+    m.n = bv.size();
+    m.baseline_mean = MeanConfidence(bv).mean;
+    m.candidate_mean = MeanConfidence(cv).mean;
+    m.paired = Paired(bv, cv, opt.level);
+    const double a = std::max(opt.tol_abs, 1e-9);
+    std::vector<double> q;
+    for (size_t i = 0; i < bv.size(); ++i) q.push_back(std::log((std::max(cv[i], 0.0) + a) / (std::max(bv[i], 0.0) + a)));
+    m.log_ratio = MeanConfidence(q, opt.level);
+    const MeanCi& d = m.paired.diff;
+    const MeanCi& r = m.log_ratio;
+    const double log_tol = std::log1p(opt.tol_rel);
+    const bool worse = d.mean > opt.tol_abs && r.mean > log_tol, better = d.mean < -opt.tol_abs && r.mean < -log_tol;
+    if (m.n < 2) {
+      m.verdict = "no decision";
+    } else if (r.sd == 0.0) {
+      // the same ratio on every pair (identical sides, above all) needs no interval
+      m.verdict = worse ? "regression" : better ? "improvement" : "same";
+    } else if (worse && r.lo > 0.0) {
+      m.verdict = "regression";
+    } else if (better && r.hi < 0.0) {
+      m.verdict = "improvement";
+    } else {
+      m.verdict = "same";
+    }
+    c.metrics.push_back(m);
+  }
+  return c;
+}
+
+std::string ComparisonMarkdown(const Comparison& c, const std::string& baseline_name, const std::string& candidate_name) {
+  std::ostringstream r;
+  size_t reg = 0, imp = 0;
+  for (const auto& m : c.metrics) {
+    reg += m.verdict == "regression";
+    imp += m.verdict == "improvement";
+  }
+  r << "### gvo compare: " << (c.Regressed() ? "**REGRESSION**" : "no regression") << "\n\n";
+  r << "Baseline `" << baseline_name << "`, candidate `" << candidate_name << "`; " << c.pairs
+    << " (scenario, seed) pairs completed on both sides, pooled. Per metric (m, lower is better): the means, the "
+       "paired difference d = candidate - baseline (mean, "
+    << F(100 * c.options.level, 0) << " % Student-t interval), the geometric-mean ratio candidate / baseline with its "
+    << "interval (from q = ln((cand + a) / (base + a)), a = " << F(c.options.tol_abs, 3)
+    << " m) and the exact two-sided sign test (p, n+/n-/ties). A metric regresses when mean d > "
+    << F(c.options.tol_abs, 3) << " m, the ratio > " << F(1.0 + c.options.tol_rel, 2)
+    << " and the ratio's interval lies above 1. " << reg << " regressed, " << imp << " improved.\n\n";
+  r << "| method | metric | n | baseline | candidate | mean d | " << F(100 * c.options.level, 0)
+    << " % CI of d | ratio | CI of ratio | sign test p (+/-/=) | verdict |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& m : c.metrics) {
+    const MeanCi& d = m.paired.diff;
+    const MeanCi& q = m.log_ratio;
+    const std::string v = m.verdict == "regression" ? "**REGRESSION**" : m.verdict;
+    r << "| " << m.label << " | " << m.metric << " | " << m.n << " | " << F(m.baseline_mean, 4) << " | "
+      << F(m.candidate_mean, 4) << " | " << F(d.mean, 4) << " | [" << F(d.lo, 4) << ", " << F(d.hi, 4) << "] | "
+      << F(std::exp(q.mean), 3) << " | [" << F(std::exp(q.lo), 3) << ", " << F(std::exp(q.hi), 3) << "] | "
+      << F(m.paired.sign_p, 3) << " (" << m.paired.n_pos << "/" << m.paired.n_neg << "/" << m.paired.n_tied << ") | "
+      << v << " |\n";
+  }
+  if (!c.failed.empty()) {
+    r << "\nFailed jobs (left out of the statistics";
+    if (c.candidate_only_failures) r << "; " << c.candidate_only_failures << " failed on the candidate only: a regression";
+    r << "):\n\n";
+    for (const auto& f : c.failed) {
+      std::string s = f;
+      std::replace(s.begin(), s.end(), '\n', ' ');
+      r << "- " << s << "\n";
+    }
+  }
+  return r.str();
+}
+
+nlohmann::json ComparisonJson(const Comparison& c) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  nlohmann::json j;
+  j["format"] = "gvo-compare-1";
+  j["regressed"] = c.Regressed();
+  j["pairs"] = c.pairs;
+  j["tolerance"] = {{"relative", c.options.tol_rel}, {"absolute_m", c.options.tol_abs}, {"level", c.options.level}};
+  j["failed"] = c.failed;
+  j["candidate_only_failures"] = c.candidate_only_failures;
+  j["metrics"] = nlohmann::json::array();
+  for (const auto& m : c.metrics)
+    j["metrics"].push_back({{"label", m.label},
+                            {"metric", m.metric},
+                            {"n", m.n},
+                            {"baseline_mean", num(m.baseline_mean)},
+                            {"candidate_mean", num(m.candidate_mean)},
+                            {"diff_mean", num(m.paired.diff.mean)},
+                            {"diff_ci_lo", num(m.paired.diff.lo)},
+                            {"diff_ci_hi", num(m.paired.diff.hi)},
+                            {"sign_p", m.paired.sign_p},
+                            {"n_pos", m.paired.n_pos},
+                            {"n_neg", m.paired.n_neg},
+                            {"n_tied", m.paired.n_tied},
+                            {"ratio", num(std::exp(m.log_ratio.mean))},
+                            {"ratio_ci_lo", num(std::exp(m.log_ratio.lo))},
+                            {"ratio_ci_hi", num(std::exp(m.log_ratio.hi))},
+                            {"verdict", m.verdict}});
+  return j;
+}
+
+nlohmann::json ComparePlanJson(const ComparePlanFile& p) {
+  return {{"format", "gvo-compare-plan-1"},
+          {"baseline", p.baseline_arg},
+          {"baseline_path", p.baseline_path},
+          {"stored", p.stored},
+          {"candidate", p.candidate},
+          {"tolerance", {{"relative", p.options.tol_rel}, {"absolute_m", p.options.tol_abs}, {"level", p.options.level}}},
+          {"baseline_jobs", JobManifestJson(p.base_jobs)},
+          {"candidate_jobs", JobManifestJson(p.cand_jobs)}};
+}
+
+ComparePlanFile ParseComparePlan(const std::string& text, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file + ": not JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("format") || j["format"] != "gvo-compare-plan-1")
+    throw InputError(file + ": format: expected \"gvo-compare-plan-1\" (written by gvo compare --emit-only)");
+  ComparePlanFile p;
+  try {
+    p.baseline_arg = j.at("baseline").get<std::string>();
+    p.baseline_path = j.at("baseline_path").get<std::string>();
+    p.stored = j.at("stored").get<bool>();
+    p.candidate = j.at("candidate").get<std::string>();
+    const auto& t = j.at("tolerance");
+    p.options.tol_rel = t.at("relative").get<double>();
+    p.options.tol_abs = t.at("absolute_m").get<double>();
+    p.options.level = t.at("level").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file + ": expected baseline, baseline_path, stored, candidate and tolerance (" + e.what() + ")");
+  }
+  std::string why;
+  if (!p.options.IsValid(&why)) throw InputError(file + ": tolerance: " + why);
+  for (const char* key : {"baseline_jobs", "candidate_jobs"})
+    if (!j.contains(key)) throw InputError(file + ": " + key + ": missing");
+  p.base_jobs = ParseJobManifest(j["baseline_jobs"].dump(), file + ": baseline_jobs");
+  p.cand_jobs = ParseJobManifest(j["candidate_jobs"].dump(), file + ": candidate_jobs");
+  if (p.cand_jobs.empty()) throw InputError(file + ": candidate_jobs: expected at least one job");
+  if (p.stored == !p.base_jobs.empty())
+    throw InputError(file + ": baseline_jobs: expected none for a stored baseline and some for a params file");
+  return p;
+}
+
+}  // namespace gvo::tools

@@ -1,0 +1,118 @@
+// `gvo compare`: a regression gate between two estimator parameter sets (or a
+// stored baseline of metrics and the working tree), on the same scenarios and
+// seeds (docs/scale_out.md, "gvo compare").
+//
+//   gvo compare --baseline A --candidate B.yaml [SCENARIO | FOLDER ...] [--seeds N] --out DIR
+//
+// A is a `gvo estimate --params` file, or a stored baseline of metrics (a .json
+// file written by `gvo compare --update-baseline`, e.g. scenarios/baseline.json;
+// with no scenario given, its scenarios and seeds are used). B is a params file;
+// without --candidate the scenarios' own parameters (the working tree's
+// defaults) are the candidate. Both sides run the same (scenario, seed) jobs
+// through a runner (tools/batch/jobs.h).
+//
+// Statistics: for every method label and metric, pooled over the suite's jobs
+// that completed on both sides, the paired differences d = candidate -
+// baseline (metres; every metric is lower-is-better): their mean, 95 %
+// Student-t interval and the exact sign-test p-value (tools/batch/mc_stats.h); and
+// the paired log ratios q = ln((candidate + a) / (baseline + a)), a = tol_abs
+// (drift errors are heavy-tailed and a degradation scales them: on the log
+// scale one bad seed does not swamp the interval), whose mean and interval give
+// the geometric-mean ratio exp(mean q) and its interval.
+// Decision: a metric REGRESSES when mean(d) > tol_abs, exp(mean q) > 1 +
+// tol_rel, and the interval of q lies above 0 (worse beyond both tolerances,
+// and not by chance). It IMPROVES in the mirror case. Fewer than 2 pairs: no
+// decision. A job that the baseline completed and the candidate did not is also
+// a regression; a job that failed on the baseline side is listed and left out.
+//
+// Output: DIR/compare.md (a Markdown table to paste into a pull request, also
+// printed on stdout), DIR/compare.json, DIR/baseline/ and DIR/candidate/ (the
+// job folders). Exit status 1 when a metric regresses, 0 when none does, 2 on
+// bad input (a missing or malformed baseline, a scenario changed since the
+// baseline, bad options).
+//
+// With --runner parallel|slurm --emit-only the jobs are only written (DIR/jobs.txt,
+// sweep.sbatch, compare_plan.json); `gvo compare --gather DIR` compares once they ran.
+//
+// `gvo compare --update-baseline [--candidate B.yaml] [SCENARIO | FOLDER ...]
+// [--seeds N] [--baseline-file F]` runs one side and writes F (default
+// scenarios/baseline.json): the only way that file changes.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tools/batch/jobs.h"
+#include "tools/batch/mc_stats.h"
+
+namespace gvo::tools {
+
+struct CompareOptions {
+  double tol_rel = 0.10;   // relative tolerance: of the geometric-mean ratio candidate / baseline
+  double tol_abs = 0.002;  // absolute tolerance of the mean difference (m); also the offset a of the log ratio
+  double level = 0.95;     // confidence level of the intervals
+  // True if usable; otherwise says why.
+  bool IsValid(std::string* why) const;
+};
+
+// A stored baseline of metrics: completed job results.
+struct Baseline {
+  std::string params;       // the params file it was made with (as given), or ""
+  std::string params_hash;  // of that file, or ""
+  std::vector<uint64_t> seeds;
+  std::vector<std::string> scenarios;  // scenario files, relative to the baseline file's folder
+  std::vector<JobResult> results;
+};
+
+// "NAME seed N": how a result is named in messages, and matched between the two sides.
+std::string ResultKey(const std::string& name, uint64_t seed);
+
+nlohmann::json BaselineJson(const Baseline& b);
+// Throws InputError naming the file and the key.
+Baseline ParseBaseline(const std::string& text, const std::string& file);
+
+struct MetricComparison {
+  std::string label, metric;
+  size_t n = 0;                   // pairs
+  double baseline_mean = 0.0, candidate_mean = 0.0;
+  PairedStats paired;             // of d = candidate - baseline
+  MeanCi log_ratio;               // of q = ln((candidate + a) / (baseline + a))
+  std::string verdict;            // "regression", "improvement", "same", "no decision"
+};
+
+struct Comparison {
+  CompareOptions options;
+  std::vector<MetricComparison> metrics;
+  std::vector<std::string> failed;           // failed jobs, either side (listed, left out)
+  size_t candidate_only_failures = 0;        // baseline completed, candidate did not: a regression
+  size_t pairs = 0;                          // (scenario, seed) pairs completed on both sides
+  bool Regressed() const;
+};
+
+// The paired comparison of results by (scenario name, seed). `failed_*` are
+// the failed jobs' descriptions of each side, keyed "name seed N".
+Comparison CompareResults(const std::vector<JobResult>& baseline, const std::vector<JobResult>& candidate,
+                          const std::vector<std::string>& candidate_failures, const std::vector<std::string>& baseline_failures,
+                          const CompareOptions& opt);
+
+std::string ComparisonMarkdown(const Comparison& c, const std::string& baseline_name, const std::string& candidate_name);
+nlohmann::json ComparisonJson(const Comparison& c);
+
+// DIR/compare_plan.json: what a comparison needs once its jobs have run, so that
+// `gvo compare ... --runner parallel|slurm --emit-only --out DIR` and, after the
+// job list ran elsewhere, `gvo compare --gather DIR` finish it.
+struct ComparePlanFile {
+  std::string baseline_arg;   // --baseline as given (for the table)
+  std::string baseline_path;  // the stored baseline's absolute path, or ""
+  bool stored = false;        // A is a stored baseline of metrics
+  std::string candidate;      // the candidate params file (absolute), or ""
+  CompareOptions options;
+  std::vector<Job> base_jobs, cand_jobs;  // base_jobs empty for a stored baseline
+};
+nlohmann::json ComparePlanJson(const ComparePlanFile& p);
+// Throws InputError naming the file and the key.
+ComparePlanFile ParseComparePlan(const std::string& text, const std::string& file);
+
+}  // namespace gvo::tools

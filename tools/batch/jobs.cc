@@ -1,0 +1,542 @@
+#include "tools/config/method.h"
+#include "tools/batch/jobs.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "sensors/common/rng.h"
+#include "tools/pipeline/run.h"
+#include "tools/config/scenario.h"
+
+extern char** environ;
+
+namespace gvo::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string Hex64(uint64_t v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string Join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? sep : "") + v[i];
+  return s;
+}
+
+// The metrics of one method's figures (see jobs.h).
+MethodMetrics MetricsOf(const MethodFigures& m) {
+  MethodMetrics r;
+  r.label = m.label;
+  r.method = m.method;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const auto& d : m.drift) {
+    char key[64];
+    std::snprintf(key, sizeof(key), "drift_%gm", d.length_m);
+    r.metrics[std::string(key) + "_mean_m"] = d.count ? d.mean_m : nan;
+    r.metrics[std::string(key) + "_max_m"] = d.count ? d.max_m : nan;
+    r.segments_m[key] = d.errors_m;
+  }
+  for (const auto& d : m.vehicle_drift) {
+    char key[64];
+    std::snprintf(key, sizeof(key), "vehicle_drift_%gm_mean_m", d.length_m);
+    r.metrics[key] = d.count ? d.mean_m : nan;
+  }
+  r.metrics["ape_rmse_m"] = m.ape_rmse_m;
+  r.metrics["final_drift_m"] = m.final_drift_m;
+  return r;
+}
+
+}  // namespace
+
+Scenario JobScenario(const Job& job) {
+  Scenario s = LoadScenario(job.scenario);
+  SetScenarioSeed(&s, job.seed);
+  std::vector<EstimatorRun> kept;
+  if (job.methods.empty()) {
+    for (const auto& e : s.estimators)
+      if (!NeedsStereo(e.method)) kept.push_back(e);
+  } else {
+    for (const auto& want : job.methods) {
+      // a label first, then a method
+      const EstimatorRun* hit = nullptr;
+      for (const auto& e : s.estimators)
+        if (!hit && e.label == want) hit = &e;
+      for (const auto& e : s.estimators)
+        if (!hit && e.method == want) hit = &e;
+      if (!hit) {
+        std::vector<std::string> labels;
+        for (const auto& e : s.estimators) labels.push_back(e.label);
+        throw InputError(job.scenario + ": estimators: no estimator '" + want + "' (--methods); the scenario lists " +
+                         Join(labels, ", "));
+      }
+      for (const auto& k : kept)
+        if (k.label == hit->label) throw InputError("--methods: '" + want + "' names estimator " + k.label + " twice");
+      kept.push_back(*hit);
+    }
+  }
+  if (kept.empty()) throw InputError(job.scenario + ": estimators: the job has no GNSS estimator to run");
+  bool stereo = false;
+  for (auto& e : kept) {
+    stereo = stereo || NeedsStereo(e.method);
+    if (!job.params.empty()) {
+      e.params_file = job.params;
+      e.params_yaml.clear();
+    }
+  }
+  if (!stereo) s.camera.enabled = false;  // no images to render
+  s.estimators = kept;
+  return s;
+}
+
+namespace {
+
+int Crashes(const Job& job) {
+  // fault injection for the runner tests (docs/scale_out.md): the job of this seed aborts
+  const char* c = std::getenv("GVO_JOB_CRASH_SEED");
+  return c && *c && std::strtoull(c, nullptr, 10) == job.seed;
+}
+
+}  // namespace
+
+bool Job::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (scenario.empty()) return fail("job: no scenario file");
+  if (out.empty()) return fail("job: no output folder");
+  for (const auto& m : methods)
+    if (m.empty() || m.find(',') != std::string::npos) return fail("job: a method name is empty or holds a comma");
+  return true;
+}
+
+std::string ShellQuote(const std::string& w) {
+  bool plain = !w.empty();
+  for (char c : w)
+    plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || std::strchr("/._-+=,:@%", c) != nullptr);
+  if (plain) return w;
+  std::string q = "'";
+  for (char c : w) {
+    if (c == '\'') q += "'\\''";
+    else q += c;
+  }
+  return q + "'";
+}
+
+std::vector<std::string> JobArgs(const Job& job) {
+  std::vector<std::string> a = {"job", "--scenario", job.scenario, "--seed", std::to_string(job.seed)};
+  if (!job.params.empty()) {
+    a.push_back("--params");
+    a.push_back(job.params);
+  }
+  if (!job.methods.empty()) {
+    a.push_back("--methods");
+    a.push_back(Join(job.methods, ","));
+  }
+  a.push_back("--out");
+  a.push_back(job.out);
+  return a;
+}
+
+std::string JobCommandLine(const std::string& gvo_exe, const Job& job) {
+  std::string line = ShellQuote(gvo_exe);
+  for (const auto& a : JobArgs(job)) line += " " + ShellQuote(a);
+  return line + " > " + ShellQuote(job.out + "/job.log") + " 2>&1";
+}
+
+nlohmann::json JobResultJson(const JobResult& r) {
+  nlohmann::json j;
+  j["format"] = "gvo-job-result-1";
+  j["scenario"] = r.scenario;
+  j["scenario_name"] = r.scenario_name;
+  j["scenario_hash"] = r.scenario_hash;
+  j["seed"] = r.seed;
+  j["params"] = r.params;
+  j["params_hash"] = r.params_hash;
+  j["status"] = r.status;
+  j["error"] = r.error;
+  j["methods"] = nlohmann::json::array();
+  for (const auto& m : r.methods) {
+    nlohmann::json mj = {{"label", m.label}, {"method", m.method}};
+    mj["metrics"] = nlohmann::json::object();
+    for (const auto& kv : m.metrics) {
+      if (std::isfinite(kv.second)) mj["metrics"][kv.first] = kv.second;
+      else mj["metrics"][kv.first] = nullptr;
+    }
+    if (!m.segments_m.empty()) {
+      mj["segments_m"] = nlohmann::json::object();
+      for (const auto& kv : m.segments_m) mj["segments_m"][kv.first] = kv.second;
+    }
+    j["methods"].push_back(mj);
+  }
+  return j;
+}
+
+JobResult ParseJobResult(const std::string& text, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file + ": not JSON (" + e.what() + ")");
+  }
+  auto need = [&](const nlohmann::json& o, const char* key, nlohmann::json::value_t type, const std::string& where) {
+    if (!o.is_object() || !o.contains(key)) throw InputError(file + ": " + where + key + ": missing");
+    const auto& v = o[key];
+    const bool ok = type == nlohmann::json::value_t::number_unsigned ? v.is_number_unsigned()
+                    : type == nlohmann::json::value_t::number_integer ? v.is_number_integer()
+                                                                      : v.type() == type;
+    if (!ok) throw InputError(file + ": " + where + key + ": wrong type");
+    return v;
+  };
+  using T = nlohmann::json::value_t;
+  if (!j.is_object() || need(j, "format", T::string, "").get<std::string>() != "gvo-job-result-1")
+    throw InputError(file + ": format: expected \"gvo-job-result-1\"");
+  JobResult r;
+  r.scenario = need(j, "scenario", T::string, "").get<std::string>();
+  r.scenario_name = need(j, "scenario_name", T::string, "").get<std::string>();
+  r.scenario_hash = need(j, "scenario_hash", T::string, "").get<std::string>();
+  r.seed = need(j, "seed", T::number_unsigned, "").get<uint64_t>();
+  r.params = need(j, "params", T::string, "").get<std::string>();
+  r.params_hash = need(j, "params_hash", T::string, "").get<std::string>();
+  const int64_t st = need(j, "status", T::number_integer, "").get<int64_t>();
+  if (st < 0 || st > 255) throw InputError(file + ": status: expected 0 to 255");
+  r.status = static_cast<int>(st);
+  r.error = need(j, "error", T::string, "").get<std::string>();
+  const auto methods = need(j, "methods", T::array, "");
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const std::string where = "methods[" + std::to_string(i) + "].";
+    MethodMetrics m;
+    m.label = need(methods[i], "label", T::string, where).get<std::string>();
+    m.method = need(methods[i], "method", T::string, where).get<std::string>();
+    const auto metrics = need(methods[i], "metrics", T::object, where);
+    for (auto it = metrics.begin(); it != metrics.end(); ++it) {
+      if (it.value().is_null()) m.metrics[it.key()] = std::numeric_limits<double>::quiet_NaN();
+      else if (it.value().is_number()) m.metrics[it.key()] = it.value().get<double>();
+      else throw InputError(file + ": " + where + "metrics." + it.key() + ": expected a number or null");
+    }
+    if (methods[i].contains("segments_m")) {
+      const auto seg = need(methods[i], "segments_m", T::object, where);
+      for (auto it = seg.begin(); it != seg.end(); ++it) {
+        if (!it.value().is_array())
+          throw InputError(file + ": " + where + "segments_m." + it.key() + ": expected a list of numbers");
+        std::vector<double>& v = m.segments_m[it.key()];
+        for (const auto& x : it.value()) {
+          if (!x.is_number() || !std::isfinite(x.get<double>()))
+            throw InputError(file + ": " + where + "segments_m." + it.key() + ": expected a list of numbers");
+          v.push_back(x.get<double>());
+        }
+      }
+    }
+    for (const auto& other : r.methods)
+      if (other.label == m.label) throw InputError(file + ": " + where + "label: '" + m.label + "' twice");
+    r.methods.push_back(m);
+  }
+  return r;
+}
+
+JobResult RunJob(const Job& job, bool keep_run) {
+  std::string why;
+  if (!job.IsValid(&why)) throw InputError(why);
+  const auto t0 = Clock::now();
+  JobResult r;
+  r.scenario = job.scenario;
+  r.seed = job.seed;
+  r.params = job.params;
+  MakeDirectories(job.out);
+  const std::string run_dir = job.out + "/run";
+  try {
+    r.scenario_hash = Hex64(Fnv1a64(ReadFileOrThrow(job.scenario)));
+    if (!job.params.empty()) r.params_hash = Hex64(Fnv1a64(ReadFileOrThrow(job.params)));
+    const Scenario s = JobScenario(job);
+    r.scenario_name = s.name;
+    RunOptions ro;
+    ro.quiet = true;
+    const RunFigures f = RunScenario(s, run_dir, ro);
+    if (Crashes(job)) std::abort();
+    for (const auto& m : f.methods) r.methods.push_back(MetricsOf(m));
+  } catch (const InputError& e) {
+    r.status = 2;
+    r.error = e.what();
+  } catch (const std::exception& e) {
+    r.status = 1;
+    r.error = std::string("internal error: ") + e.what();
+  }
+  if (!keep_run) {
+    std::error_code ec;
+    fs::remove_all(run_dir, ec);
+  }
+  WriteFileAtomically(job.out + "/timing.json", nlohmann::json{{"wall_s", Since(t0)}}.dump() + "\n");
+  WriteFileAtomically(job.out + "/result.json", JobResultJson(r).dump(2) + "\n");
+  return r;
+}
+
+int HardwareJobs() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n == 0 ? 1 : static_cast<int>(n);
+}
+
+bool RunnerOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& w) {
+    if (why) *why = w;
+    return false;
+  };
+  if (runner != "pool" && runner != "parallel" && runner != "slurm")
+    return fail("--runner: expected pool, parallel or slurm, got '" + runner + "'");
+  if (jobs < 0 || jobs > 4096) return fail("-j: expected 0 (every core) to 4096");
+  if (emit_only && runner == "pool") return fail("--emit-only: needs --runner parallel or slurm");
+  return true;
+}
+
+nlohmann::json JobManifestJson(const std::vector<Job>& jobs) {
+  nlohmann::json j;
+  j["format"] = "gvo-jobs-1";
+  j["jobs"] = nlohmann::json::array();
+  for (const auto& job : jobs)
+    j["jobs"].push_back(
+        {{"scenario", job.scenario}, {"seed", job.seed}, {"params", job.params}, {"methods", job.methods}, {"out", job.out}});
+  return j;
+}
+
+std::vector<Job> ParseJobManifest(const std::string& text, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file + ": not JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("format") || j["format"] != "gvo-jobs-1")
+    throw InputError(file + ": format: expected \"gvo-jobs-1\"");
+  if (!j.contains("jobs") || !j["jobs"].is_array()) throw InputError(file + ": jobs: expected a list");
+  std::vector<Job> jobs;
+  for (size_t i = 0; i < j["jobs"].size(); ++i) {
+    const auto& o = j["jobs"][i];
+    const std::string where = file + ": jobs[" + std::to_string(i) + "]";
+    if (!o.is_object()) throw InputError(where + ": expected a mapping");
+    Job job;
+    try {
+      job.scenario = o.at("scenario").get<std::string>();
+      job.seed = o.at("seed").get<uint64_t>();
+      if (!o.at("seed").is_number_unsigned()) throw InputError(where + ".seed: expected a whole number >= 0");
+      job.params = o.at("params").get<std::string>();
+      job.methods = o.at("methods").get<std::vector<std::string>>();
+      job.out = o.at("out").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(where + ": expected scenario, seed, params, methods and out (" + e.what() + ")");
+    }
+    std::string why;
+    if (!job.IsValid(&why)) throw InputError(where + ": " + why);
+    jobs.push_back(job);
+  }
+  return jobs;
+}
+
+std::vector<JobOutcome> GatherResults(const std::vector<Job>& jobs) {
+  std::vector<JobOutcome> out;
+  for (const auto& job : jobs) {
+    JobOutcome o;
+    o.job = job;
+    const std::string path = job.out + "/result.json";
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+      o.failure = "no result.json: the job crashed or did not run (see " + job.out + "/job.log)";
+      // the log's last line says more (the pool notes a signal there)
+      std::ifstream log(job.out + "/job.log");
+      std::string line, last;
+      while (std::getline(log, line))
+        if (!line.empty()) last = line;
+      if (!last.empty()) o.failure += "; its log ends: " + last.substr(0, 300);
+    } else {
+      try {
+        o.result = ParseJobResult(ReadFileOrThrow(path), path);
+        if (o.result.seed != job.seed || o.result.scenario != job.scenario || o.result.params != job.params)
+          o.failure = path + ": belongs to another job (scenario, seed or params differ)";
+        else if (o.result.status != 0)
+          o.failure = "status " + std::to_string(o.result.status) + ": " + o.result.error;
+        else
+          o.ok = true;
+      } catch (const InputError& e) {
+        o.failure = e.what();
+      }
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+namespace {
+
+std::string SelfExe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot resolve /proc/self/exe: " + ec.message());
+  return p.string();
+}
+
+// Spawns argv with stdin from `in` and stdout+stderr to `log`; returns the pid.
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& in, const std::string& log, bool search_path) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, in.c_str(), O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  std::vector<char*> a;
+  for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
+  a.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = search_path ? posix_spawnp(&pid, a[0], &fa, nullptr, a.data(), environ)
+                             : posix_spawn(&pid, a[0], &fa, nullptr, a.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
+  return pid;
+}
+
+int WaitFor(pid_t pid) {
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0)
+    if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+  return st;
+}
+
+bool OnPath(const std::string& tool) {
+  const char* path = std::getenv("PATH");
+  std::stringstream ss(path ? path : "");
+  std::string dir;
+  while (std::getline(ss, dir, ':'))
+    if (!dir.empty() && access((dir + "/" + tool).c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+void Progress(const RunnerOptions& opt, size_t done, size_t n) {
+  if (!opt.quiet) std::fprintf(stderr, "gvo: jobs %zu/%zu done\n", done, n);
+}
+
+}  // namespace
+
+RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, const RunnerOptions& opt) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError(why);
+  for (const auto& j : jobs)
+    if (!j.IsValid(&why)) throw InputError(why);
+  const std::string exe = opt.gvo_exe.empty() ? SelfExe() : fs::absolute(opt.gvo_exe).string();
+  const int n_par = opt.jobs > 0 ? opt.jobs : HardwareJobs();
+  MakeDirectories(work_dir);
+  const std::string work = fs::absolute(work_dir).string();
+  // the job list in both forms, and clean job folders
+  std::string lines;
+  for (const auto& j : jobs) {
+    MakeDirectories(j.out);
+    std::error_code ec;
+    fs::remove(j.out + "/result.json", ec);
+    lines += JobCommandLine(exe, j) + "\n";
+  }
+  WriteFileAtomically(work + "/jobs.txt", lines);
+  WriteFileAtomically(work + "/jobs.json", JobManifestJson(jobs).dump(2) + "\n");
+  RunnerReport rep;
+  const auto t0 = Clock::now();
+  if (opt.runner == "pool") {
+    std::map<pid_t, size_t> running;
+    size_t next = 0, done = 0;
+    while (next < jobs.size() || !running.empty()) {
+      while (next < jobs.size() && running.size() < static_cast<size_t>(n_par)) {
+        std::vector<std::string> argv = {exe};
+        for (const auto& a : JobArgs(jobs[next])) argv.push_back(a);
+        running[Spawn(argv, "/dev/null", jobs[next].out + "/job.log", false)] = next;
+        ++next;
+        ++rep.launched;
+      }
+      int st = 0;
+      const pid_t pid = waitpid(-1, &st, 0);
+      if (pid < 0) {
+        if (errno == EINTR) continue;
+        throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+      }
+      const auto it = running.find(pid);
+      if (it == running.end()) continue;
+      if (WIFSIGNALED(st)) {
+        // a crash leaves no result.json; say how it ended where GatherResults looks
+        FILE* f = std::fopen((jobs[it->second].out + "/job.log").c_str(), "a");
+        if (f) {
+          std::fprintf(f, "gvo: the job was killed by signal %d (%s)\n", WTERMSIG(st), strsignal(WTERMSIG(st)));
+          std::fclose(f);
+        }
+      }
+      running.erase(it);
+      Progress(opt, ++done, jobs.size());
+    }
+  } else if (opt.runner == "parallel") {
+    if (opt.emit_only) {
+      rep.note = "emitted " + work + "/jobs.txt (run: parallel --joblog " + work + "/joblog.tsv -j N < " + work +
+                 "/jobs.txt)";
+    } else {
+      if (!OnPath("parallel")) throw std::runtime_error("GNU parallel is not installed (Debian package 'parallel')");
+      std::vector<std::string> argv = {"parallel", "--joblog", work + "/joblog.tsv", "-j", std::to_string(n_par)};
+      for (const auto& a : opt.parallel_args) argv.push_back(a);
+      const int st = WaitFor(Spawn(argv, work + "/jobs.txt", work + "/parallel.log", true));
+      rep.launched = jobs.size();
+      // parallel exits with the number of failed jobs (1-100), 101 for more, 255 for its own errors
+      if (!WIFEXITED(st) || WEXITSTATUS(st) == 255)
+        throw std::runtime_error("GNU parallel failed; see " + work + "/parallel.log");
+    }
+  } else {  // slurm
+    std::ostringstream sb;
+    sb << "#!/bin/bash\n"
+       << "# A Slurm job array of " << jobs.size() << " gvo jobs: task k runs line k of jobs.txt\n"
+       << "# (written by gvo; docs/scale_out.md). Submit: sbatch " << work << "/sweep.sbatch\n"
+       << "# then collect: gvo gather " << work << "\n"
+       << "#SBATCH --job-name=gvo-sweep\n"
+       << "#SBATCH --array=1-" << jobs.size() << "\n"
+       << "#SBATCH --ntasks=1\n"
+       << "#SBATCH --cpus-per-task=1\n"
+       << "#SBATCH --output=" << work << "/slurm/%A_%a.out\n";
+    for (const auto& a : opt.sbatch_args) sb << "#SBATCH " << a << "\n";
+    sb << "set -eu\n"
+       << "line=$(sed -n \"${SLURM_ARRAY_TASK_ID}p\" " << ShellQuote(work + "/jobs.txt") << ")\n"
+       << "exec /bin/bash -c \"$line\"\n";
+    MakeDirectories(work + "/slurm");
+    WriteFileAtomically(work + "/sweep.sbatch", sb.str());
+    fs::permissions(work + "/sweep.sbatch", fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+    if (opt.emit_only) {
+      rep.note = "emitted " + work + "/jobs.txt and " + work + "/sweep.sbatch (sbatch it, then gvo gather " + work + ")";
+    } else {
+      if (!OnPath("sbatch")) throw std::runtime_error("sbatch is not installed (Debian package 'slurm-wlm')");
+      const int st = WaitFor(Spawn({"sbatch", "--wait", work + "/sweep.sbatch"}, "/dev/null", work + "/sbatch.log", true));
+      rep.launched = jobs.size();
+      // sbatch --wait exits non-zero when any task failed: the results say which
+      if (!WIFEXITED(st)) throw std::runtime_error("sbatch failed; see " + work + "/sbatch.log");
+    }
+  }
+  rep.wall_s = Since(t0);
+  return rep;
+}
+
+}  // namespace gvo::tools
+

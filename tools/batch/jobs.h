@@ -1,0 +1,142 @@
+// Independent runs (jobs) and the runners that execute many of them: the
+// Monte Carlo of `gvo run --seeds`, `gvo sweep`, `gvo compare` (and usable by
+// `gvo tune`). docs/scale_out.md describes the command lines and the files.
+//
+// A Job is one scenario at one seed, optionally with a `gvo estimate --params`
+// file that replaces every estimator's parameters, and a list of methods (the
+// scenario's GNSS estimators by default: stereo methods, and with them the
+// camera, only when listed). `gvo job --scenario S --seed N [--params P]
+// [--methods a,b] --out DIR` runs one job in its own process: simulate (the
+// seed replaces the scenario's; every noise stream derives from it), estimate,
+// evaluate, and write DIR/result.json atomically. result.json is the ONLY
+// interface between a runner and the aggregation: it holds the job's identity,
+// its exit status (0, 2 bad input, 1 internal failure; with the message) and
+// the metrics of each method, and nothing that depends on the machine, the
+// runner or the time, so a job gives the same bytes wherever it runs. (The wall
+// time of the job goes to DIR/timing.json.)
+//
+// Runners (RunJobs):
+//   pool      a local process pool: posix_spawn of the gvo binary (`gvo job ...`),
+//             `jobs` at a time (default: every core), each job's output in DIR/job.log
+//   parallel  writes WORK/jobs.txt (one shell command per job) and runs GNU parallel
+//             on it (`parallel --joblog WORK/joblog.tsv -j N [parallel_args] < jobs.txt`);
+//             on a cluster pass `--sshloginfile FILE` (and a shared folder) in parallel_args
+//   slurm     writes WORK/jobs.txt and WORK/sweep.sbatch, a job array (`--array=1-N`) whose
+//             task k runs line k; without emit_only it submits it with `sbatch --wait`
+// Then GatherResults reads every job's result.json: a job without one (it
+// crashed or never ran) or with a non-zero status is a failure, listed, and
+// left out of every statistic.
+//
+// Metrics (all in metres, lower is better): for each segment length L of the
+// scenario's evaluation, drift_<L>m_mean_m and drift_<L>m_max_m (segment drift,
+// tools/eval/metrics.h), ape_rmse_m and final_drift_m.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace gvo::tools {
+
+struct Scenario;
+
+struct Job {
+  std::string scenario;              // the scenario file (absolute once planned)
+  uint64_t seed = 1;                 // replaces the scenario's seed
+  std::string params;                // a `gvo estimate --params` file for every estimator, or "" (the scenario's own)
+  std::vector<std::string> methods;  // estimator labels or methods of the scenario; empty: its GNSS estimators
+  std::string out;                   // the job folder (receives result.json, job.log, timing.json)
+  // True if usable; otherwise says why.
+  bool IsValid(std::string* why) const;
+};
+
+// The arguments after the binary for one job: {"job", "--scenario", ..., "--out", DIR}.
+std::vector<std::string> JobArgs(const Job& job);
+// The job as one shell command line (POSIX quoting): `EXE job ... > DIR/job.log 2>&1`.
+std::string JobCommandLine(const std::string& gvo_exe, const Job& job);
+// Single-quotes a word for a POSIX shell.
+std::string ShellQuote(const std::string& word);
+
+struct MethodMetrics {
+  std::string label, method;
+  std::map<std::string, double> metrics;  // metric name -> value (m); NaN written as null
+  // "drift_<L>m" -> the error of every segment of that length (m), for pooling across jobs
+  // (gvo tune); optional in result.json ("segments_m")
+  std::map<std::string, std::vector<double>> segments_m;
+};
+
+struct JobResult {
+  // identity
+  std::string scenario;       // the file, as the job was given it
+  std::string scenario_name;  // the scenario's `name`
+  std::string scenario_hash;  // FNV-1a 64 of the scenario file, hex
+  uint64_t seed = 0;
+  std::string params;         // the params file as given, or ""
+  std::string params_hash;    // FNV-1a 64 of the params file, hex, or ""
+  // outcome
+  int status = 0;             // 0 ok, 2 bad input, 1 internal failure
+  std::string error;          // the message when status != 0
+  std::vector<MethodMetrics> methods;
+};
+
+// The scenario a job runs: the file read, the seed, the methods and the params
+// file applied. Throws InputError (an unknown method, no GNSS estimator left).
+Scenario JobScenario(const Job& job);
+
+// Runs one job in this process and writes job.out/result.json (also for a
+// failure: status and message). Returns the result; never throws for a failure
+// of the job itself (only when result.json cannot be written).
+JobResult RunJob(const Job& job, bool keep_run = false);
+
+nlohmann::json JobResultJson(const JobResult& r);
+// Parses a result.json text; throws InputError naming `file` and the key.
+JobResult ParseJobResult(const std::string& text, const std::string& file);
+
+struct RunnerOptions {
+  std::string runner = "pool";     // pool, parallel or slurm
+  int jobs = 0;                    // concurrent jobs on this machine; 0: every core (pool, parallel)
+  std::string gvo_exe;             // the gvo binary; "": this process's (/proc/self/exe)
+  std::vector<std::string> parallel_args;  // extra GNU parallel arguments (--sshloginfile FILE, ...)
+  std::vector<std::string> sbatch_args;    // extra #SBATCH lines' options (--partition=x, --time=10, ...)
+  bool emit_only = false;          // parallel/slurm: write jobs.txt (and sweep.sbatch), run nothing
+  bool quiet = false;              // no progress lines on stderr
+  // True if usable; otherwise says why.
+  bool IsValid(std::string* why) const;
+};
+
+struct JobOutcome {
+  Job job;
+  bool ok = false;
+  JobResult result;     // valid when ok (and when a failed job wrote one)
+  std::string failure;  // why not ok: "no result.json (...)" or the job's message
+};
+
+struct RunnerReport {
+  size_t launched = 0;
+  double wall_s = 0.0;
+  std::string note;  // e.g. "emitted WORK/jobs.txt and WORK/sweep.sbatch"
+};
+
+// Runs the jobs with the chosen runner; WORK receives jobs.txt, jobs.json
+// (the manifest, ReadJobManifest) and the runner's logs. Old result.json files
+// of the jobs are removed first. Throws InputError for invalid options or jobs,
+// std::runtime_error when the runner itself cannot start (GNU parallel or
+// sbatch missing). Failed jobs are not errors here: GatherResults reports them.
+RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, const RunnerOptions& opt);
+
+// The manifest WORK/jobs.json: the job list, so that `gvo gather WORK` can
+// collect results after an emitted job list ran elsewhere.
+nlohmann::json JobManifestJson(const std::vector<Job>& jobs);
+std::vector<Job> ParseJobManifest(const std::string& text, const std::string& file);
+
+// Reads each job's result.json (never throws for a missing or unreadable one:
+// that job is a failure).
+std::vector<JobOutcome> GatherResults(const std::vector<Job>& jobs);
+
+// The number of cores (at least 1).
+int HardwareJobs();
+
+}  // namespace gvo::tools

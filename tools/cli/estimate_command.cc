@@ -1,0 +1,144 @@
+// estimate command (tools/cli)
+#include "tools/cli/commands.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+
+#include "tools/pipeline/estimate.h"
+#include "estimator/baselines.h"
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "sensors/gnss/rinex.h"
+#include "tools/io/csv.h"
+#include "tools/dataset/dataset.h"
+#include "tools/pipeline/estimate_vo.h"
+#include "tools/eval/truth.h"
+#include "tools/io/yaml_util.h"
+
+namespace fs = std::filesystem;
+
+namespace gvo::tools {
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: gvo estimate (--dataset DIR | --obs FILE --nav FILE) --method spp|doppler|tdcp|tdcp_batch|tdcp+vo|tdcp+vo_tight\n"
+    "                    [--params FILE] [--lever-arm X,Y,Z] --out DIR [--quiet]\n"
+    "       gvo estimate --stereo DIR --method vo [--params FILE] --out DIR [--quiet]\n"
+    "\n"
+    "Runs one estimator and writes DIR/trajectory.tum, antenna_ecef.csv, satellites.csv and\n"
+    "solution.json, and for tdcp and tdcp_batch states.csv (the body velocity of every epoch).\n"
+    "--nav takes a comma-separated list of files (e.g. GPS and BeiDou navigation).\n"
+    "With --dataset the lever arm comes from DIR/meta.yaml; with field files give\n"
+    "--lever-arm (the antenna relative to the vehicle centre, vehicle frame, metres; default 0).\n"
+    "--stereo DIR: a stereo image folder (KITTI layout: image_0/ image_1/ or image_l/ image_r/,\n"
+    "calib.txt with P0 and P1, optional times.txt); writes trajectory.tum, vo_frames.csv and\n"
+    "solution.json.\n";
+
+Eigen::Vector3d LeverArmFromMeta(const std::string& meta_path) {
+  if (!fs::exists(meta_path)) return Eigen::Vector3d::Zero();
+  const YAML::Node root = ParseYaml(ReadFileOrThrow(meta_path), meta_path);
+  const YAML::Node arm = root["lever_arms"] ? root["lever_arms"]["r_rv_inv_m"] : YAML::Node();
+  if (!arm || !arm.IsSequence() || arm.size() != 3)
+    throw InputError(meta_path + ": lever_arms.r_rv_inv_m: expected a list of 3 numbers");
+  return Eigen::Vector3d(arm[0].as<double>(), arm[1].as<double>(), arm[2].as<double>());
+}
+
+}  // namespace
+
+int RunEstimateCommand(const std::vector<std::string>& args) {
+  std::string dataset, obs, nav, method, params_path, out, arm_text, stereo;
+  bool quiet = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string* v) {
+      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
+      *v = args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    } else if (a == "--dataset") value(&dataset);
+    else if (a == "--obs") value(&obs);
+    else if (a == "--nav") value(&nav);
+    else if (a == "--method") value(&method);
+    else if (a == "--stereo") value(&stereo);
+    else if (a == "--params") value(&params_path);
+    else if (a == "--out") value(&out);
+    else if (a == "--lever-arm") value(&arm_text);
+    else if (a == "--quiet") quiet = true;
+    else throw InputError(a + ": unknown argument of 'gvo estimate' (see --help)");
+  }
+  if (method.empty()) throw InputError("gvo estimate: expected --method spp|doppler|tdcp|tdcp_batch|vo|tdcp+vo|tdcp+vo_tight");
+  if (out.empty()) throw InputError("gvo estimate: expected --out DIR");
+  const bool fused = method == "tdcp+vo" || method == "tdcp+vo_tight";
+  if (method == "vo" && stereo.empty() && !dataset.empty()) stereo = dataset;
+  if (!stereo.empty() && !fused && method != "vo")
+    throw InputError("--stereo: method '" + method + "' does not take stereo images; expected vo, tdcp+vo or tdcp+vo_tight");
+  if (method == "vo") {
+    if (stereo.empty()) throw InputError("gvo estimate: --method vo expects --stereo DIR (or --dataset DIR)");
+    if (!obs.empty() || !nav.empty()) throw InputError("gvo estimate: --method vo takes no GNSS input (--obs, --nav)");
+    const EstimatorParams params = params_path.empty() ? EstimatorParams{} : LoadEstimatorParams(params_path);
+    const StereoFolder folder = OpenStereoFolder(stereo);
+    // a DATASET's lever arm, so that VO is scored at the antenna as the GNSS methods
+    Eigen::Vector3d arm_vo = Eigen::Vector3d::Zero();
+    if (folder.layout == "dataset")
+      for (const fs::path& m : {fs::path(stereo) / "meta.yaml", fs::path(stereo).parent_path() / "meta.yaml"})
+        if (fs::exists(m)) {
+          arm_vo = LeverArmFromMeta(m.string());
+          break;
+        }
+    const VoRun run = RunVo(folder, params.vo, !quiet);
+    WriteVoEstimate(out, folder, run, params.vo, LeverArmOf(params, arm_vo));
+    if (!quiet)
+      std::fprintf(stderr, "gvo estimate: vo: %zu frames in %.3f s (read %.3f s, vo %.3f s: %.1f frames/s) -> %s\n",
+                   run.frames.size(), run.read_s + run.estimate_s, run.read_s, run.estimate_s,
+                   run.estimate_s > 0 ? run.frames.size() / run.estimate_s : 0.0, out.c_str());
+    return 0;
+  }
+  if (dataset.empty() == (obs.empty() && nav.empty()))
+    throw InputError("gvo estimate: expected either --dataset DIR or both --obs FILE and --nav FILE");
+  Eigen::Vector3d arm = Eigen::Vector3d::Zero();
+  if (!dataset.empty()) {
+    obs = dataset + "/gnss/obs.rnx";
+    nav = dataset + "/gnss/nav.rnx";
+    arm = LeverArmFromMeta(dataset + "/meta.yaml");
+  } else if (obs.empty() || nav.empty()) {
+    throw InputError("gvo estimate: --obs and --nav go together");
+  }
+  if (!arm_text.empty()) arm = ParseLeverArmArg(arm_text);
+  const EstimatorParams params = params_path.empty() ? EstimatorParams{} : LoadEstimatorParams(params_path);
+  EstimateTiming timing;
+  est::TdcpStats stats;
+  // the fusions run VO over the images first
+  VoRun vo_run;
+  est::VoFusion vo;
+  if (fused) {
+    if (stereo.empty()) stereo = dataset;
+    if (stereo.empty()) throw InputError("gvo estimate: --method " + method + " expects --dataset DIR or --stereo DIR");
+    const StereoFolder folder = OpenStereoFolder(stereo);
+    if (folder.layout != "dataset")
+      throw InputError(stereo + ": --method " + method + " needs frame times in GPS time (a DATASET's stereo/frames.csv)");
+    est::VoOptions vo_options = params.vo;
+    vo_options.keep_observations = method == "tdcp+vo_tight";
+    vo_run = RunVo(folder, vo_options, !quiet);
+    vo.frames = &vo_run.frames;
+    vo.rig = folder.rig;
+  }
+  const est::Trajectory traj = Estimate(method, obs, nav, arm, params, &timing, &stats, fused ? &vo : nullptr);
+  WriteEstimate(out, traj, params, timing, stats, obs, nav);
+  if (!quiet)
+    std::fprintf(stderr,
+                 "gvo estimate: %s: %zu epochs in %.3f s (read %.3f s, estimate %.3f s; per epoch median %.0f us, "
+                 "p95 %.0f us) -> %s\n",
+                 traj.method.c_str(), traj.epochs.size(), timing.total_s, timing.read_s, timing.estimate_s,
+                 timing.median_update_us, timing.p95_update_us, out.c_str());
+  return 0;
+}
+
+}  // namespace gvo::tools

@@ -1,0 +1,129 @@
+// evaluate command (tools/cli)
+#include "tools/cli/commands.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "tools/eval/evaluate.h"
+#include "sensors/common/error.h"
+#include "sensors/common/lie.h"
+#include "tools/io/csv.h"
+#include "tools/eval/report.h"
+
+namespace fs = std::filesystem;
+
+namespace gvo::tools {
+
+const char* const kEvaluateUsage =
+    "usage: gvo evaluate --estimate DIR [--estimate DIR ...] --truth (DATASET|FILE) --out DIR\n"
+    "                    [--segments 25,50] [--spacing 25] [--offset 0] [--align] [--max-gap 1.5]\n"
+    "                    [--lever-arm X,Y,Z] [--quiet]\n"
+    "\n"
+    "Scores the antenna positions of each estimate folder (antenna_ecef.csv and solution.json\n"
+    "written by 'gvo estimate') against a ground truth, in the ENU frame at the first truth\n"
+    "sample, and writes DIR/metrics.json and PNG plots (overhead, error_vs_distance,\n"
+    "segment_drift, satellites). Estimates are interpolated to the truth time stamps along the\n"
+    "estimator's continuous-time trajectory when the folder has states.csv (TDCP: the WNOA\n"
+    "posterior mean between states), otherwise linearly; metrics.json says which.\n"
+    "  --estimate DIR   an estimate folder; repeat for several methods on the same plots\n"
+    "  --truth PATH     a DATASET folder (truth.csv + meta.yaml lever arm), UrbanNav ground truth\n"
+    "                   'week,tow,lat,lon,h' rows, or a static point file 'lat lon h'\n"
+    "  --out DIR        output folder (created if needed)\n"
+    "  --segments LIST  drift segment lengths in metres, comma-separated (default 25,50)\n"
+    "  --spacing M      distance between segment starts in metres (default 25)\n"
+    "  --offset M       truth distance before the first start in metres (default 0; VO needs\n"
+    "                   vo_align_m of truth before a segment to score it)\n"
+    "  --align          SE(3) Umeyama alignment of each estimate onto the truth first\n"
+    "  --max-gap S      do not interpolate across estimate gaps longer than S seconds (default 1.5)\n"
+    "  --lever-arm XYZ  UrbanNav truth only (a DATASET has its own in meta.yaml): the antenna at this\n"
+    "                   offset from the truth point, in a level frame along the track (x forward, y\n"
+    "                   left, z up; m). Default: the truth point is the antenna\n"
+    "  --quiet          print nothing on success\n";
+
+namespace {
+
+double ParseNumberArg(const std::string& opt, const std::string& v) {
+  double x;
+  if (!ParseFinite(Trim(v), &x)) throw InputError(opt + ": expected a number, got '" + v + "'");
+  return x;
+}
+
+}  // namespace
+
+int RunEvaluateCommand(const std::vector<std::string>& args) {
+  std::vector<std::string> estimate_dirs;
+  std::string truth_path, out;
+  EvaluateOptions opt;
+  bool quiet = false;
+  std::optional<Eigen::Vector3d> lever_arm;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a + " (see --help)");
+      return args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << kEvaluateUsage;
+      return 0;
+    } else if (a == "--estimate") {
+      estimate_dirs.push_back(value());
+    } else if (a == "--truth") {
+      if (!truth_path.empty()) throw InputError("--truth: given twice; expected one ground truth");
+      truth_path = value();
+    } else if (a == "--out") {
+      out = value();
+    } else if (a == "--segments") {
+      opt.segment_lengths_m.clear();
+      const std::string v = value();
+      for (const std::string& f : SplitComma(v)) opt.segment_lengths_m.push_back(ParseNumberArg("--segments", f));
+    } else if (a == "--spacing") {
+      opt.segment_spacing_m = ParseNumberArg(a, value());
+    } else if (a == "--offset") {
+      opt.segment_offset_m = ParseNumberArg(a, value());
+    } else if (a == "--max-gap") {
+      opt.max_gap_s = ParseNumberArg(a, value());
+    } else if (a == "--lever-arm") {
+      lever_arm = ParseLeverArmArg(value());
+    } else if (a == "--align") {
+      opt.align = true;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else {
+      throw InputError(a + ": unknown argument of 'gvo evaluate' (see --help)");
+    }
+  }
+  if (estimate_dirs.empty()) throw InputError("gvo evaluate: expected --estimate DIR (see --help)");
+  if (truth_path.empty()) throw InputError("gvo evaluate: expected --truth DATASET or --truth FILE (see --help)");
+  if (out.empty()) throw InputError("gvo evaluate: expected --out DIR (see --help)");
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError("gvo evaluate: " + why);
+
+  Truth truth = LoadTruth(truth_path);
+  if (lever_arm) ApplyAlongTrackLeverArm(&truth, *lever_arm, "--lever-arm");
+  std::vector<EstimateFolder> estimates;
+  for (const auto& d : estimate_dirs) estimates.push_back(ReadEstimateFolder(d));
+  const Evaluation ev = Evaluate(truth, estimates, opt);
+  WriteEvaluation(out, ev);
+
+  if (!quiet) {
+    for (const auto& m : ev.methods) {
+      std::string line = "gvo evaluate: " + m.label + ": " + std::to_string(m.match.samples.size()) +
+                         " samples, APE RMSE " + FormatFixed(m.ape.rmse, 3) + " m";
+      if (ev.truth.is_static()) line += ", final displacement " + FormatFixed(m.static_final_m, 3) + " m";
+      for (const auto& d : m.drift)
+        if (d.m.count > 0)
+          line += ", " + FormatFixed(d.length_m, 0) + " m drift mean " + FormatFixed(d.m.mean, 3) + " m (" + FormatFixed(d.pct.mean, 2) +
+                  " %) over " + std::to_string(d.m.count);
+      std::cerr << line << "\n";
+    }
+    std::cerr << "gvo evaluate: wrote " << out << "/metrics.json\n";
+  }
+  return 0;
+}
+
+}  // namespace gvo::tools

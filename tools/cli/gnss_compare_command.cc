@@ -1,0 +1,116 @@
+// gnss compare command (tools/cli)
+#include "tools/cli/commands.h"
+
+#include <nlohmann/json.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+#include "tools/gnss_quality/gnss_compare.h"
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "tools/dataset/dataset.h"
+#include "tools/io/csv.h"
+
+using nlohmann::json;
+
+namespace gvo::tools {
+
+const char* const kGnssCompareUsage =
+    "usage: gvo gnss-compare --real STATS.json --sim STATS.json[,STATS.json...] [--system G|E|C]\n"
+    "                        [--tolerance X] --out DIR [--quiet]\n"
+    "\n"
+    "Lists the statistics of simulated logs (gvo gnss-stats of one or more runs of a receiver\n"
+    "profile) beside those of a real log: the real value, the runs' mean (least-largest), the\n"
+    "relative difference and whether it is within the tolerance; then the DD bins, pooled.\n"
+    "Writes DIR/compare.md and DIR/compare.json; DIR appears whole or not at all.\n"
+    "  --real FILE    stats.json of the real log (or its folder)\n"
+    "  --sim FILES    stats.json of the simulated runs (or their folders), comma-separated\n"
+    "  --system S     G (default), E or C\n"
+    "  --tolerance X  relative tolerance, a fraction (default 0.3)\n"
+    "  --out DIR      output folder (required)\n"
+    "  --quiet        print nothing on success\n";
+
+namespace {
+
+std::string StatsPath(const std::string& p) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(p, ec)) return (std::filesystem::path(p) / "stats.json").string();
+  return p;
+}
+
+json ReadStats(const std::string& path) {
+  const std::string text = ReadFileOrThrow(path);
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not JSON (byte " + std::to_string(e.byte) + "); expected a gvo gnss-stats stats.json");
+  }
+}
+
+}  // namespace
+
+int RunGnssCompareCommand(const std::vector<std::string>& args) {
+  std::string real_arg, sim_arg, system = "G", tol_text, out;
+  bool quiet = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&](std::string* v) {
+      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
+      *v = args[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::cout << kGnssCompareUsage;
+      return 0;
+    } else if (a == "--real") value(&real_arg);
+    else if (a == "--sim") value(&sim_arg);
+    else if (a == "--system") value(&system);
+    else if (a == "--tolerance") value(&tol_text);
+    else if (a == "--out") value(&out);
+    else if (a == "--quiet") quiet = true;
+    else throw InputError(a + ": unknown argument of 'gvo gnss-compare' (see --help)");
+  }
+  if (real_arg.empty()) throw InputError("--real: required (a gvo gnss-stats stats.json)");
+  if (sim_arg.empty()) throw InputError("--sim: required (one or more gvo gnss-stats stats.json, comma-separated)");
+  if (out.empty()) throw InputError("--out: required");
+  if (system != "G" && system != "E" && system != "C") throw InputError("--system: expected G, E or C, not '" + system + "'");
+  double tol = 0.3;
+  if (!tol_text.empty()) {
+    char* end = nullptr;
+    tol = std::strtod(tol_text.c_str(), &end);
+    if (end == tol_text.c_str() || *end != '\0' || !(tol > 0.0 && tol < 10.0))
+      throw InputError("--tolerance: expected a fraction in (0, 10), not '" + tol_text + "'");
+  }
+  const std::string real_path = StatsPath(real_arg);
+  const json real = ReadStats(real_path);
+  std::vector<json> sims;
+  std::vector<std::string> names;
+  for (size_t start = 0;;) {
+    const size_t comma = sim_arg.find(',', start);
+    const std::string p = sim_arg.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (p.empty()) throw InputError("--sim: an empty file name in '" + sim_arg + "'");
+    names.push_back(StatsPath(p));
+    sims.push_back(ReadStats(names.back()));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  const GnssCompare c = CompareGnssStats(real, sims, system, tol, real_path, names);
+  const std::string md = GnssCompareMarkdown(c, real_path, names);
+  const std::string js = GnssCompareJson(c, real_path, names);
+  DatasetStaging stage(out, {"compare.json"});
+  WriteFileAtomically(stage.PathOf("compare.md"), md);
+  WriteFileAtomically(stage.PathOf("compare.json"), js);
+  stage.Commit();
+  if (!quiet)
+    std::cout << "gvo gnss-compare: " << c.within << " of " << c.compared << " statistics within +-"
+              << FormatFixed(100.0 * tol, 0) << " %; " << out << "/compare.md\n";
+  return 0;
+}
+
+}  // namespace gvo::tools

@@ -1,0 +1,99 @@
+// sweep command (tools/cli)
+#include "tools/cli/commands.h"
+#include "tools/cli/runner_option.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "tools/batch/sweep.h"
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "tools/io/csv.h"
+#include "tools/pipeline/estimate.h"
+#include "tools/batch/mc_stats.h"
+#include "tools/pipeline/run.h"
+#include "tools/config/scenario.h"
+#include "tools/io/yaml_util.h"
+
+namespace fs = std::filesystem;
+
+namespace gvo::tools {
+
+namespace {
+
+const char* const kSweepUsage =
+    "usage: gvo sweep SWEEP.yaml --out DIR [runner options]\n"
+    "\n"
+    "Runs every scenario of the sweep file at every seed as independent jobs\n"
+    "(docs/scale_out.md) and writes DIR/summary.md: mean and 95 % confidence interval\n"
+    "per scenario, method and metric. Exit 1 when a job failed (listed, left out).\n";
+
+const char* const kGatherUsage =
+    "usage: gvo gather DIR\n"
+    "\n"
+    "Reads DIR/jobs.json and every job's result.json and writes DIR/summary.md and\n"
+    "DIR/summary.json, as 'gvo sweep' does: for a job list emitted with --emit-only\n"
+    "and run elsewhere (GNU parallel, Slurm). Exit 1 when a job failed.\n";
+
+}  // namespace
+
+int RunSweepCommand(const std::vector<std::string>& args) {
+  std::string file, out;
+  RunnerOptions opt;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--help" || args[i] == "-h") {
+      std::cout << kSweepUsage << kRunnerUsage;
+      return 0;
+    } else if (args[i] == "--out") {
+      if (i + 1 >= args.size()) throw InputError("--out: expected a folder after --out");
+      out = args[++i];
+    } else if (args[i] == "--quiet") {
+      opt.quiet = true;
+    } else if (ParseRunnerOption(args, &i, &opt)) {
+    } else if (!args[i].empty() && args[i][0] == '-') {
+      throw InputError(args[i] + ": unknown option of 'gvo sweep' (see --help)");
+    } else if (file.empty()) {
+      file = args[i];
+    } else {
+      throw InputError(args[i] + ": unexpected argument; 'gvo sweep' takes one sweep file");
+    }
+  }
+  if (file.empty() || out.empty()) throw InputError("gvo sweep: expected SWEEP.yaml and --out DIR (see --help)");
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError(why);
+  return RunSweep(LoadSweep(file), out, opt) == 0 ? 0 : 1;
+}
+
+int RunGatherCommand(const std::vector<std::string>& args) {
+  std::string dir;
+  bool quiet = false;
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") {
+      std::cout << kGatherUsage;
+      return 0;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else if (!a.empty() && a[0] == '-') {
+      throw InputError(a + ": unknown option of 'gvo gather' (see --help)");
+    } else if (dir.empty()) {
+      dir = a;
+    } else {
+      throw InputError(a + ": unexpected argument; 'gvo gather' takes one folder");
+    }
+  }
+  if (dir.empty()) throw InputError("gvo gather: expected a sweep folder (see --help)");
+  const std::string manifest = dir + "/jobs.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(manifest, ec)) throw InputError(manifest + ": missing; expected the folder of a sweep");
+  const std::vector<Job> jobs = ParseJobManifest(ReadFileOrThrow(manifest), manifest);
+  return SummariseJobs(jobs, dir, quiet) == 0 ? 0 : 1;
+}
+
+}  // namespace gvo::tools

@@ -1,0 +1,22 @@
+// The estimators a scenario, a job or a tuning space may name, as one enum.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace gvo::tools {
+
+enum class Method { kSpp, kDoppler, kTdcp, kTdcpBatch, kVo, kTdcpVo, kTdcpVoTight };
+
+// spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight: in enum order.
+const std::vector<std::string>& MethodNames();
+const std::string& MethodName(Method m);
+// False for a name that is none of MethodNames().
+bool ParseMethod(const std::string& name, Method* m);
+
+// The methods that run VO on the dataset's stereo images (vo, tdcp+vo, tdcp+vo_tight).
+bool NeedsStereo(Method m);
+// The same for a method's name (false for an unknown name).
+bool NeedsStereo(const std::string& method);
+
+}  // namespace gvo::tools

@@ -1,0 +1,628 @@
+#include "tools/config/scenario.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <iterator>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "sensors/common/rng.h"
+#include "sensors/gnss/receiver_profile.h"
+#include "tools/io/yaml_util.h"
+
+namespace gvo::tools {
+
+namespace fs = std::filesystem;
+
+std::string DefaultDataDir() {
+  if (const char* d = std::getenv("GVO_DATA_DIR")) return d;
+  return std::string(GVO_SOURCE_DIR) + "/scenarios/data";
+}
+
+namespace {
+
+std::string Resolve(const std::string& base_dir, const std::string& p) {
+  if (p.empty() || fs::path(p).is_absolute() || base_dir.empty()) return p;
+  return (fs::path(base_dir) / p).string();
+}
+
+gnss::GpsTime ParseStart(StrictMap& m, const std::string& key, const gnss::GpsTime& def) {
+  std::string s;
+  m.Read(key, &s);
+  if (s.empty()) return def;
+  gnss::Calendar c;
+  char tail = 0;
+  const int n = std::sscanf(s.c_str(), "%d-%d-%d %d:%d:%lf%c", &c.year, &c.month, &c.day, &c.hour, &c.minute,
+                            &c.second, &tail);
+  auto days_in_month = [](int y, int mo) {
+    static const int kDays[12] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+    const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    return mo == 2 && leap ? 29 : kDays[mo - 1];
+  };
+  if (n != 6 || c.year < 1990 || c.year > 2100 || c.month < 1 || c.month > 12 || c.day < 1 ||
+      c.day > days_in_month(c.year, c.month) || c.hour < 0 || c.hour > 23 || c.minute < 0 || c.minute > 59 ||
+      !(c.second >= 0 && c.second < 60))
+    throw InputError(m.Error(key, "expected a GPS time 'YYYY-MM-DD hh:mm:ss' between 1990 and 2100, got '" + s + "'"));
+  return gnss::GpsTime::FromCalendar(c);
+}
+
+void ReadSwitch(StrictMap& m, gnss::ErrorSwitch* s) {
+  m.Read("enabled", &s->enabled);
+  m.Read("scale", &s->scale, 0.0, 100.0);
+}
+
+// A `truth` key: one of names, stored as the enum of that index.
+template <typename E>
+void ReadTruth(StrictMap& m, const std::vector<std::string>& names, E* v) {
+  std::string name;
+  m.ReadEnum("truth", &name, names);
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) *v = static_cast<E>(i);
+}
+
+void ParseErrors(StrictMap m, gnss::EmulatorOptions* o) {
+  bool all = true;
+  m.Read("all_enabled", &all);
+  if (!all) o->DisableAllErrors();
+  {
+    StrictMap e = m.Map("receiver_clock");
+    ReadSwitch(e, &o->receiver_clock);
+    {  // before h0, hm2 and millisecond_jumps, which override the class's values
+      std::string name;
+      e.ReadEnum("class", &name, gnss::ClockClassNames());
+      gnss::ClockClass c;
+      if (gnss::ClockClassFromName(name, &c)) o->clock.SetClockClass(c);
+    }
+    e.Read("h0", &o->clock.h0, 0.0, 1e-15);
+    e.Read("hm2", &o->clock.hm2, 0.0, 1e-15);
+    e.Read("initial_bias_max_s", &o->clock.initial_bias_max_s, 0.0, 1e-3);
+    e.Read("initial_drift_sigma", &o->clock.initial_drift_sigma, 0.0, 1e-5);
+    e.Read("millisecond_jumps", &o->clock.millisecond_jumps);
+    e.Read("steering_time_constant_s", &o->clock.steering_time_constant_s, 1.0, 86400.0);
+    e.Finish();
+  }
+  {
+    StrictMap e = m.Map("orbit");
+    ReadSwitch(e, &o->orbit);
+    e.Read("radial_sigma_m", &o->orbit_radial_sigma_m, 0.0, 100.0);
+    e.Read("along_sigma_m", &o->orbit_along_sigma_m, 0.0, 100.0);
+    e.Read("cross_sigma_m", &o->orbit_cross_sigma_m, 0.0, 100.0);
+    ReadTruth(e, gnss::OrbitTruthNames(), &o->orbit_truth);
+    e.Finish();
+  }
+  {
+    StrictMap e = m.Map("satellite_clock");
+    ReadSwitch(e, &o->satellite_clock);
+    e.Read("sigma_m", &o->sat_clock_sigma_m, 0.0, 100.0);
+    e.Finish();
+  }
+  {
+    StrictMap e = m.Map("troposphere");
+    ReadSwitch(e, &o->troposphere);
+    e.Read("wet_residual_sigma_m", &o->tropo_wet_residual_sigma_m, 0.0, 0.5);
+    ReadTruth(e, gnss::TropoTruthNames(), &o->tropo_truth);
+    e.Read("relative_humidity", &o->tropo_relative_humidity, 0.0, 1.0);
+    e.Finish();
+  }
+  {
+    StrictMap e = m.Map("ionosphere");
+    ReadSwitch(e, &o->ionosphere);
+    e.Read("residual_fraction", &o->iono_residual_fraction, 0.0, 1.0);
+    e.Read("residual_sat_fraction", &o->iono_residual_sat_fraction, 0.0, 1.0);
+    ReadTruth(e, gnss::IonoTruthNames(), &o->iono_truth);
+    gnss::TecFieldOptions& f = o->tec_field;
+    e.Read("vtec_day_tecu", &f.vtec_day_tecu, 0.0, 300.0);
+    e.Read("vtec_night_tecu", &f.vtec_night_tecu, 0.0, 300.0);
+    e.Read("peak_local_time_h", &f.peak_local_time_h, 0.0, 24.0);
+    double shell_km = f.shell_height_m / 1000.0;
+    e.Read("shell_height_km", &shell_km, 100.0, 1000.0);
+    f.shell_height_m = shell_km * 1000.0;
+    e.Read("tid_fraction", &f.tid_fraction, 0.0, 0.5);
+    e.Finish();
+  }
+  {
+    StrictMap e = m.Map("multipath");
+    ReadSwitch(e, &o->multipath);
+    e.Read("code_sigma_m", &o->mp_code_sigma_m, 0.0, 50.0);
+    e.Read("phase_alpha", &o->mp_phase_alpha, 0.0, 0.99);
+    e.Read("elevation_scale_deg", &o->mp_elevation_scale_deg, 1.0, 90.0);
+    e.Read("reflector_height_m", &o->mp_reflector_height_m, 0.01, 100.0);
+    e.Read("wall_alpha", &o->mp_wall_alpha, 0.0, 0.99);
+    e.Read("body_alpha", &o->mp_body_alpha, 0.0, 0.99);
+    e.Read("body_distance_m", &o->mp_body_distance_m, 0.05, 10.0);
+    e.Read("speed_ref_mps", &o->mp_speed_ref_mps, 0.0, 100.0);
+    e.Read("period_min_s", &o->mp_period_min_s, 0.5, 86400.0);
+    e.Read("period_max_s", &o->mp_period_max_s, 0.5, 86400.0);
+    e.Finish();
+  }
+  {
+    StrictMap e = m.Map("noise");
+    ReadSwitch(e, &o->noise);
+    e.Read("cn0_zenith_dbhz", &o->cn0_zenith_dbhz, 20.0, 60.0);
+    e.Read("cn0_horizon_dbhz", &o->cn0_horizon_dbhz, 20.0, 60.0);
+    e.Read("cn0_sigma_db", &o->cn0_sigma_db, 0.0, 10.0);
+    e.Read("dll_bandwidth_hz", &o->dll_bandwidth_hz, 0.01, 10.0);
+    e.Read("correlator_spacing_chips", &o->correlator_spacing_chips, 0.01, 1.0);
+    e.Read("pll_bandwidth_hz", &o->pll_bandwidth_hz, 0.1, 50.0);
+    e.Read("fll_bandwidth_hz", &o->fll_bandwidth_hz, 0.1, 50.0);
+    e.Read("integration_time_s", &o->integration_time_s, 0.001, 0.02);
+    e.Finish();
+  }
+  {
+    StrictMap e = m.Map("cycle_slips");
+    ReadSwitch(e, &o->cycle_slips);
+    e.Read("per_hour", &o->slips_per_hour, 0.0, 3600.0);
+    e.Read("weak_cn0_dbhz", &o->weak_cn0_dbhz, 0.0, 60.0);
+    e.Read("min_cn0_dbhz", &o->min_cn0_dbhz, 0.0, 60.0);
+    e.Finish();
+  }
+  m.Finish();
+}
+
+void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
+  gnss::EmulatorOptions& o = s->emulator;
+  s->start = ParseStart(m, "start", s->start);
+  m.Read("nav_file", &s->nav_file);
+  s->nav_file = Resolve(base_dir, s->nav_file);
+  m.Read("tle_file", &s->tle_file);
+  s->tle_file = Resolve(base_dir, s->tle_file);
+  m.Read("interval_s", &o.interval_s, 0.05, 60.0);
+  m.Read("elevation_mask_deg", &o.elevation_mask_deg, -5.0, 60.0);
+  if (YAML::Node n = m.Node("constellations")) {
+    if (!n.IsSequence() || n.size() == 0)
+      throw InputError(m.Error("constellations", "expected a non-empty list of gps, galileo"));
+    o.use_gps = o.use_galileo = false;
+    for (const auto& e : n) {
+      const std::string v = e.IsScalar() ? e.Scalar() : "";
+      if (v == "gps") o.use_gps = true;
+      else if (v == "galileo") o.use_galileo = true;
+      else throw InputError(m.ErrorAt(e, m.Path("constellations"), "'" + v + "' is not one of: gps, galileo"));
+    }
+  }
+  {
+    std::string profile = "survey";
+    m.ReadEnum("receiver_profile", &profile, gnss::ReceiverProfileNames());
+    gnss::ApplyReceiverProfile(profile, &o);  // before the errors and tracking keys, which override it
+    s->receiver_profile = profile;
+  }
+  ParseErrors(m.Map("errors"), &o);
+  {
+    StrictMap t = m.Map("tracking");
+    gnss::TrackingOptions& k = o.tracking;
+    t.Read("enabled", &k.enabled);
+    t.Read("fading_sigma_db", &k.fading_sigma_db, 0.0, 30.0);
+    t.Read("fading_period_min_s", &k.fading_period_min_s, 0.1, 86400.0);
+    t.Read("fading_period_max_s", &k.fading_period_max_s, 0.1, 86400.0);
+    t.Read("fading_speed_ref_mps", &k.fading_speed_ref_mps, 0.0, 100.0);
+    t.Read("fading_time_rate", &k.fading_time_rate, 0.0, 1.0);
+    t.Read("motion_loss_db", &k.motion_loss_db, 0.0, 30.0);
+    t.Read("motion_loss_speed_mps", &k.motion_loss_speed_mps, 0.01, 100.0);
+    t.Read("motion_lock_loss_hz", &k.motion_lock_loss_hz, 0.0, 100.0);
+    t.Read("lock_loss_max_hz", &k.lock_loss_max_hz, 0.0, 100.0);
+    t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz, 0.0, 60.0);
+    t.Read("lock_loss_width_db", &k.lock_loss_width_db, 0.01, 20.0);
+    t.Read("reacquire_min_s", &k.reacquire_min_s, 0.0, 3600.0);
+    t.Read("reacquire_mean_s", &k.reacquire_mean_s, 0.0, 3600.0);
+    t.Read("phase_min_cn0_dbhz", &k.phase_min_cn0_dbhz, 0.0, 60.0);
+    t.Read("pull_in_sigma_mps", &k.pull_in_sigma_mps, 0.0, 10.0);
+    t.Read("pull_in_tau_s", &k.pull_in_tau_s, 0.01, 3600.0);
+    t.Read("pull_in_settle_s", &k.pull_in_settle_s, 0.01, 3600.0);
+    t.Read("relock_share", &k.relock_share, 0.0, 1.0);
+    t.Read("restart_lli_share", &k.restart_lli_share, 0.0, 1.0);
+    t.Read("half_cycle", &k.half_cycle);
+    t.Read("half_cycle_rate", &k.half_cycle_rate, 0.001, 1.0);
+    t.Read("half_cycle_min_s", &k.half_cycle_min_s, 0.0, 3600.0);
+    t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability, 0.0, 1.0);
+    t.Read("half_cycle_shift_lli", &k.half_cycle_shift_lli);
+    t.Read("undetected_slip_rate", &k.undetected_slip_rate, 0.0, 1.0);
+    t.Read("adr_reset_rate", &k.adr_reset_rate, 0.0, 1.0);
+    t.Read("duty_cycle_off_share", &k.duty_cycle_off_share, 0.0, 0.99);
+    t.Read("clock_jumps_per_hour", &k.clock_jumps_per_hour, 0.0, 3600.0);
+    t.Read("clock_jump_max_s", &k.clock_jump_max_s, 0.0, 0.01);
+    t.Finish();
+  }
+  m.Read("phase_windup", &o.phase_windup);
+  {
+    StrictMap n = m.Map("nlos");
+    n.Read("enabled", &o.nlos.enabled);
+    n.Read("reflection_loss_db", &o.nlos.reflection_loss_db, 0.0, 40.0);
+    n.Read("switch_keeps_lock", &o.nlos.switch_keeps_lock);
+    n.Finish();
+  }
+  {
+    StrictMap occ = m.Map("occlusion");
+    YAML::Node sectors = occ.Node("sectors");
+    if (sectors) {
+      if (!sectors.IsSequence()) throw InputError(occ.Error("sectors", "expected a list of sectors"));
+      int i = 0;
+      for (const auto& sn : sectors) {
+        StrictMap sm(sn, m.file(), occ.Path("sectors") + "[" + std::to_string(i++) + "]");
+        gnss::SkySector sec;
+        sm.Read("az_min_deg", &sec.az_min_deg, 0.0, 360.0);
+        sm.Read("az_max_deg", &sec.az_max_deg, 0.0, 360.0);
+        sm.Read("el_max_deg", &sec.el_max_deg, -5.0, 90.0);
+        sm.Finish();
+        s->sky_sectors.push_back(sec);
+      }
+    }
+    occ.Finish();
+  }
+  {
+    YAML::Node drops = m.Node("dropouts");
+    if (drops) {
+      if (!drops.IsSequence()) throw InputError(m.Error("dropouts", "expected a list of dropouts"));
+      int i = 0;
+      for (const auto& dn : drops) {
+        StrictMap dm(dn, m.file(), m.Path("dropouts") + "[" + std::to_string(i++) + "]");
+        gnss::Dropout d;
+        dm.Read("start_s", &d.start_s, 0.0, 86400.0);
+        dm.Read("duration_s", &d.duration_s, 0.001, 86400.0);
+        dm.Read("keep", &d.keep, 0, 64);
+        dm.Finish();
+        o.dropouts.push_back(d);
+      }
+    }
+  }
+  {
+    StrictMap sm = m.Map("seeds");
+    std::vector<const char*> names(std::begin(gnss::kStreamNames), std::end(gnss::kStreamNames));
+    names.insert(names.end(), std::begin(gnss::kTrackingStreamNames), std::end(gnss::kTrackingStreamNames));
+    names.insert(names.end(), std::begin(gnss::kTruthStreamNames), std::end(gnss::kTruthStreamNames));
+    for (const char* name : names) {
+      const bool given = sm.Has(name);
+      uint64_t v = 0;
+      sm.Read(name, &v);  // also lists the name among the expected keys
+      if (given) o.seeds.overrides[name] = v;
+    }
+    sm.Finish();
+  }
+  m.Finish();
+}
+
+void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
+  std::string type = "waypoints";
+  m.ReadEnum("type", &type, {"waypoints", "static", "poses_file"});
+  p->type = type == "static" ? sim::PathOptions::Type::kStatic
+            : type == "poses_file" ? sim::PathOptions::Type::kPosesFile
+                                   : sim::PathOptions::Type::kWaypoints;
+  if (YAML::Node n = m.Node("waypoints")) {
+    if (!n.IsSequence() || n.size() < 2)
+      throw InputError(m.Error("waypoints", "expected a list of at least 2 points [x_m, y_m] or [x_m, y_m, z_m]"));
+    p->waypoints.clear();
+    for (const auto& e : n) {
+      if (!e.IsSequence() || (e.size() != 2 && e.size() != 3))
+        throw InputError(m.ErrorAt(e, m.Path("waypoints"), "expected a point [x_m, y_m] or [x_m, y_m, z_m]"));
+      Eigen::Vector3d w = Eigen::Vector3d::Zero();
+      for (size_t i = 0; i < e.size(); ++i) {
+        double x;
+        if (!e[i].IsScalar() || !YAML::convert<double>::decode(e[i], x) || !std::isfinite(x) || std::fabs(x) > 1e5)
+          throw InputError(m.ErrorAt(e[i], m.Path("waypoints"), "expected a coordinate in metres within +-100 km"));
+        w[i] = x;
+      }
+      p->waypoints.push_back(w);
+    }
+  }
+  m.Read("speed_mps", &p->speed_mps, 0.01, 30.0);
+  m.Read("accel_mps2", &p->accel_mps2, 0.01, 10.0);
+  m.Read("turn_radius_m", &p->turn_radius_m, 0.0, 1000.0);
+  m.Read("start_wait_s", &p->start_wait_s, 0.0, 3600.0);
+  m.Read("end_wait_s", &p->end_wait_s, 0.0, 3600.0);
+  m.Read("duration_s", &p->static_duration_s, 1.0, 86400.0);
+  m.Read("heading_deg", &p->static_heading_deg, -360.0, 360.0);
+  m.Read("poses_file", &p->poses_file);
+  p->poses_file = Resolve(base_dir, p->poses_file);
+  m.Read("max_lateral_accel_mps2", &p->max_lateral_accel_mps2, 0.0, 20.0);
+  {
+    StrictMap w = m.Map("weave");
+    w.Read("rms_m", &p->weave.rms_m, 0.0, 5.0);
+    w.Read("wavelength_min_m", &p->weave.wavelength_min_m, 1.0, 100000.0);
+    w.Read("wavelength_max_m", &p->weave.wavelength_max_m, 1.0, 100000.0);
+    w.Read("components", &p->weave.components, 1, 64);
+    w.Finish();
+  }
+  if (YAML::Node n = m.Node("stops")) {
+    if (!n.IsSequence()) throw InputError(m.Error("stops", "expected a list of {waypoint, wait_s}"));
+    int i = 0;
+    for (const auto& sn : n) {
+      StrictMap sm(sn, m.file(), m.Path("stops") + "[" + std::to_string(i++) + "]");
+      sim::PathStop st;
+      if (!sm.Has("waypoint")) throw InputError(sm.Error("waypoint", "expected the index of an interior waypoint"));
+      sm.Read("waypoint", &st.waypoint, 1, 100000);
+      sm.Read("wait_s", &st.wait_s, 0.0, 3600.0);
+      sm.Finish();
+      p->stops.push_back(st);
+    }
+  }
+  m.Finish();
+  if (p->type == sim::PathOptions::Type::kPosesFile && p->poses_file.empty())
+    throw InputError(m.Error("poses_file", "expected a file of timed poses when path.type is poses_file"));
+  std::string why;
+  if (!p->IsValid(&why)) throw InputError(m.file() + ": " + why);
+}
+
+Eigen::Vector2d ReadXy(StrictMap& m, const std::string& key, const Eigen::Vector2d& def) {
+  std::vector<double> v;
+  m.ReadVector(key, &v, 2, -1e5, 1e5);
+  return v.empty() ? def : Eigen::Vector2d(v[0], v[1]);
+}
+
+void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
+  {
+    StrictMap o = w.Map("origin");
+    double lat = gnss::RadToDeg(s->origin.lat_rad), lon = gnss::RadToDeg(s->origin.lon_rad);
+    o.Read("lat_deg", &lat, -89.0, 89.0);
+    o.Read("lon_deg", &lon, -180.0, 180.0);
+    o.Read("h_m", &s->origin.h_m, -500.0, 9000.0);
+    o.Finish();
+    s->origin.lat_rad = gnss::DegToRad(lat);
+    s->origin.lon_rad = gnss::DegToRad(lon);
+  }
+  sim::WorldOptions& o = s->world;
+  w.ReadEnum("layout", &o.layout, {"campus", "urban_canyon", "open"});
+  {
+    StrictMap u = w.Map("urban");
+    u.Read("street_width_m", &o.urban.street_width_m, 8.0, 60.0);
+    u.Read("height_min_m", &o.urban.height_min_m, 1.0, 500.0);
+    u.Read("height_max_m", &o.urban.height_max_m, 1.0, 500.0);
+    u.Finish();
+  }
+  o.min_ing = ReadXy(w, "min_m", o.min_ing);
+  o.max_ing = ReadXy(w, "max_m", o.max_ing);
+  w.Read("tile_m", &o.tile_m, 2.0, 500.0);
+  std::vector<std::string> surfaces;
+  for (const auto& k : sim::KnownSurfaces()) surfaces.push_back(k.name);
+  w.ReadEnum("surface", &o.default_surface, surfaces);
+  {
+    StrictMap t = w.Map("terrain");
+    t.Read("amplitude_m", &o.terrain_amplitude_m, 0.0, 20.0);
+    t.Read("wavelength_m", &o.terrain_wavelength_m, 5.0, 10000.0);
+    t.Read("cell_m", &o.terrain_cell_m, 0.25, 50.0);
+    t.Finish();
+  }
+  if (YAML::Node n = w.Node("patches")) {
+    if (!n.IsSequence()) throw InputError(w.Error("patches", "expected a list of {min_m, max_m, surface}"));
+    o.patches.clear();
+    o.patches_given = true;
+    int i = 0;
+    for (const auto& pn : n) {
+      StrictMap pm(pn, w.file(), w.Path("patches") + "[" + std::to_string(i++) + "]");
+      sim::GroundPatch p;
+      if (!pm.Has("min_m") || !pm.Has("max_m"))
+        throw InputError(pm.Error("min_m", "expected both corners, min_m: [x, y] and max_m: [x, y]"));
+      p.min_ing = ReadXy(pm, "min_m", p.min_ing);
+      p.max_ing = ReadXy(pm, "max_m", p.max_ing);
+      pm.ReadEnum("surface", &p.surface, surfaces);
+      pm.Finish();
+      if ((p.max_ing - p.min_ing).minCoeff() <= 0.0)
+        throw InputError(pm.Error("max_m", "expected max_m greater than min_m on both axes"));
+      o.patches.push_back(p);
+    }
+  }
+  if (YAML::Node n = w.Node("buildings")) {
+    if (!n.IsSequence()) throw InputError(w.Error("buildings", "expected a list of {centre_m, size_m, yaw_deg}"));
+    o.buildings.clear();
+    o.buildings_given = true;
+    int i = 0;
+    for (const auto& bn : n) {
+      StrictMap bm(bn, w.file(), w.Path("buildings") + "[" + std::to_string(i++) + "]");
+      sim::Building b;
+      if (!bm.Has("centre_m") || !bm.Has("size_m"))
+        throw InputError(bm.Error("centre_m", "expected centre_m: [x, y] and size_m: [length, width, height]"));
+      b.centre_ing = ReadXy(bm, "centre_m", b.centre_ing);
+      std::vector<double> size;
+      bm.ReadVector("size_m", &size, 3, 0.5, 1000.0);
+      b.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
+      bm.Read("yaw_deg", &b.yaw_deg, -360.0, 360.0);
+      bm.Finish();
+      o.buildings.push_back(b);
+    }
+  }
+  w.Read("include_mjcf", &o.include_mjcf);
+  o.include_mjcf = Resolve(base_dir, o.include_mjcf);
+  o.kinematic_occlusion_given = w.Has("kinematic_occlusion");
+  w.Read("kinematic_occlusion", &o.kinematic_occlusion);
+  w.Finish();
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(w.file() + ": " + why);
+}
+
+void ParseVehicle(StrictMap v, Scenario* s) {
+  std::vector<double> arm;
+  v.ReadVector("lever_arm_m", &arm, 3, -10.0, 10.0);
+  if (!arm.empty()) s->vehicle.r_rv_inv = Eigen::Vector3d(arm[0], arm[1], arm[2]);
+  v.ReadEnum("dynamics", &s->dynamics, {"mujoco", "kinematic"});
+  sim::VehicleOptions& o = s->vehicle;
+  v.Read("mass_kg", &o.mass_kg, 10.0, 20000.0);
+  v.Read("wheel_mass_kg", &o.wheel_mass_kg, 0.1, 1000.0);
+  v.Read("wheelbase_m", &o.wheelbase_m, 0.2, 10.0);
+  v.Read("track_m", &o.track_m, 0.2, 10.0);
+  v.Read("wheel_radius_m", &o.wheel_radius_m, 0.05, 2.0);
+  v.Read("wheel_kv", &o.wheel_kv, 1.0, 1e6);
+  v.Read("wheel_torque_max_nm", &o.wheel_torque_max_nm, 0.001, 1e6);
+  v.Read("wheel_armature_kgm2", &o.wheel_armature_kgm2, 0.0, 1000.0);
+  v.Read("mast_height_m", &o.mast_height_m, 0.0, 10.0);
+  v.Read("physics_dt_s", &s->ugv.physics_dt_s, 1e-4, 0.01);
+  v.Read("tip_angle_deg", &s->ugv.tip_angle_deg, 6.0, 89.0);
+  v.Read("stuck_after_s", &s->ugv.stuck_after_s, 2.0, 3600.0);
+  {
+    StrictMap f = v.Map("follower");
+    sim::FollowerOptions& fo = s->ugv.follower;
+    f.Read("lookahead_m", &fo.lookahead_m, 0.2, 50.0);
+    f.Read("lookahead_time_s", &fo.lookahead_time_s, 0.0, 20.0);
+    f.Read("yaw_rate_kp", &fo.yaw_rate_kp, 0.0, 20.0);
+    f.Read("yaw_rate_ki", &fo.yaw_rate_ki, 0.0, 50.0);
+    f.Read("speed_ki", &fo.speed_ki, 0.0, 50.0);
+    f.Read("skid_factor", &fo.skid_factor, 1.0, 5.0);
+    f.Finish();
+  }
+  v.Finish();
+  std::string why;
+  if (!o.IsValid(&why) || !s->ugv.IsValid(&why)) throw InputError(v.file() + ": " + why);
+}
+
+void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
+  YAML::Node n = m.Node("estimators");
+  if (!n) return;
+  if (!n.IsSequence() || n.size() == 0)
+    throw InputError(m.Error("estimators", "expected a non-empty list of methods or {method, label, params|params_file}"));
+  s->estimators.clear();
+  const std::vector<std::string> methods = {"spp", "doppler", "tdcp", "tdcp_batch", "vo", "tdcp+vo", "tdcp+vo_tight"};
+  int i = 0;
+  for (const auto& en : n) {
+    const std::string path = "estimators[" + std::to_string(i++) + "]";
+    EstimatorRun r;
+    r.where = Where(m.file(), en.Mark().line + 1, path);
+    if (en.IsScalar()) {
+      r.method = en.Scalar();
+    } else {
+      StrictMap em(en, m.file(), path);
+      em.ReadEnum("method", &r.method, methods);
+      if (r.method.empty())
+        throw InputError(em.Error("method", "expected one of: spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight"));
+      em.Read("label", &r.label);
+      em.Read("params_file", &r.params_file);
+      r.params_file = Resolve(base_dir, r.params_file);
+      if (YAML::Node p = em.Node("params")) {
+        YAML::Emitter out;
+        out << p;
+        r.params_yaml = out.c_str();
+      }
+      em.Finish();
+      if (!r.params_file.empty() && !r.params_yaml.empty())
+        throw InputError(em.Error("params", "give params or params_file, not both"));
+    }
+    if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
+      throw InputError(m.ErrorAt(en, path, "'" + r.method +
+                                           "' is not one of: spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight"));
+    if (r.label.empty()) r.label = r.method;
+    bool ok = r.label.size() <= 40;
+    for (char c : r.label) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+');
+    if (!ok) throw InputError(m.ErrorAt(en, path + ".label", "expected 1 to 40 letters, digits, '_', '-' or '+'"));
+    for (const auto& e : s->estimators)
+      if (e.label == r.label)
+        throw InputError(m.ErrorAt(en, path + ".label", "label '" + r.label + "' is used twice; give each run its own label"));
+    s->estimators.push_back(r);
+  }
+}
+
+void ParseEvaluation(StrictMap e, Scenario* s) {
+  EvaluateOptions& o = s->evaluation;
+  std::vector<double> lengths;
+  e.ReadVector("segment_lengths_m", &lengths, 0, 1.0, 1e5);
+  if (!lengths.empty()) o.segment_lengths_m = lengths;
+  e.Read("segment_spacing_m", &o.segment_spacing_m, 0.5, 1e5);
+  e.Read("segment_offset_m", &o.segment_offset_m, 0.0, 1e5);
+  e.Read("align", &o.align);
+  e.Read("vo_align_m", &o.vo_align_m, 1, 1e4);
+  e.Finish();
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(e.file() + ": evaluation: " + why);
+}
+
+}  // namespace
+
+Scenario ParseScenario(const std::string& text, const std::string& file, const std::string& base_dir) {
+  Scenario s;
+  s.file = file;
+  s.hash = Fnv1a64(text);
+  const YAML::Node root = ParseYaml(text, file);
+  StrictMap m(root, file, "");
+  m.Read("name", &s.name);
+  {
+    bool ok = !s.name.empty() && s.name.size() <= 60;
+    for (char c : s.name) ok = ok && c >= 0x20 && c < 0x7f && c != '"' && c != '\\';
+    if (!ok)
+      throw InputError(m.Error("name", "expected 1 to 60 printable ASCII characters without quotes or backslashes"));
+  }
+  m.Read("seed", &s.seed);
+  s.emulator.seeds.base = s.seed;
+  ParseWorld(m.Map("world"), base_dir, &s);
+  ParseVehicle(m.Map("vehicle"), &s);
+  ParsePath(m.Map("path"), base_dir, &s.path);
+  ParseGnss(m.Map("gnss"), base_dir, &s);
+  {
+    StrictMap t = m.Map("truth");
+    t.Read("rate_hz", &s.truth_rate_hz, 0.1, 1000.0);
+    t.Read("rtk_noise", &s.truth_rtk_noise);
+    t.Finish();
+  }
+  {
+    StrictMap c = m.Map("camera");
+    camera::StereoCameraOptions& o = s.camera;
+    c.Read("enabled", &o.enabled);
+    c.Read("rate_hz", &o.rate_hz, 0.1, 100.0);
+    c.Read("width_px", &o.width_px, 16, 4096);
+    c.Read("height_px", &o.height_px, 16, 4096);
+    c.Read("hfov_deg", &o.hfov_deg, 10.0, 150.0);
+    c.Read("write_images", &o.write_images);
+    c.Read("in_memory", &o.in_memory);
+    c.Read("sun", &o.sun);
+    c.Read("sun_azimuth_deg", &o.sun_azimuth_deg, -360.0, 360.0);
+    c.Read("sun_elevation_deg", &o.sun_elevation_deg, 1.0, 90.0);
+    {
+      StrictMap e = c.Map("effects");
+      camera::ImageEffectsOptions& fx = o.effects;
+      e.Read("noise", &fx.noise);
+      e.Read("full_well_e", &fx.full_well_e, 10.0, 1e7);
+      e.Read("read_noise_e", &fx.read_noise_e, 0.0, 1000.0);
+      e.Read("exposure", &fx.exposure);
+      e.Read("exposure_sigma_log2", &fx.exposure_sigma_log2, 0.0, 3.0);
+      e.Read("exposure_tau_s", &fx.exposure_tau_s, 0.05, 1000.0);
+      e.Read("vignetting", &fx.vignetting);
+      e.Read("vignetting_strength", &fx.vignetting_strength, 0.0, 1.0);
+      e.Read("motion_blur", &fx.motion_blur);
+      e.Read("exposure_time_s", &fx.exposure_time_s, 1e-5, 0.1);
+      e.Finish();
+    }
+    c.Finish();
+    std::string why;
+    if (!o.IsValid(&why)) throw InputError(file + ": " + why);
+    if (o.enabled) {
+      s.world.procedural_textures = true;
+      s.world.texture_seed = DeriveSeed(s.seed, "world_textures");  // SetScenarioSeed keeps it so
+      if (o.sun) {
+        const double az = o.sun_azimuth_deg * 3.14159265358979323846 / 180.0, el = o.sun_elevation_deg * 3.14159265358979323846 / 180.0;
+        s.world.sun_given = true;
+        s.world.sun_dir_ing = Eigen::Vector3d(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+      }
+      s.vehicle.camera_fovy_deg = o.FovyDeg();
+      s.vehicle.camera_width_px = o.width_px;
+      s.vehicle.camera_height_px = o.height_px;
+    }
+  }
+  ParseEstimators(m, base_dir, &s);
+  // the stereo methods need the images
+  for (const auto& e : s.estimators)
+    if ((e.method == "vo" || e.method == "tdcp+vo" || e.method == "tdcp+vo_tight") &&
+        !(s.camera.enabled && s.camera.write_images))
+      throw InputError(e.where + ": method " + e.method +
+                       " needs stereo images; expected camera: {enabled: true} (with write_images: true)");
+  ParseEvaluation(m.Map("evaluation"), &s);
+  {
+    std::vector<std::string> labels;
+    for (const auto& e : s.estimators) labels.push_back(e.label);
+    s.gates = ParseGates(&m, labels, s.evaluation.segment_lengths_m);
+  }
+  m.Finish();
+  std::string why;
+  if (!s.emulator.IsValid(&why)) throw InputError(file + ": gnss: " + why);
+  SetScenarioSeed(&s, s.seed);
+  return s;
+}
+
+void SetScenarioSeed(Scenario* s, uint64_t seed) {
+  s->seed = seed;
+  s->emulator.seeds.base = seed;
+  s->path.weave.seed = DeriveSeed(seed, "path_weave");
+  if (s->world.procedural_textures) s->world.texture_seed = DeriveSeed(seed, "world_textures");
+}
+
+Scenario LoadScenario(const std::string& path) {
+  const std::string text = ReadFileOrThrow(path);
+  return ParseScenario(text, path, fs::path(path).parent_path().string());
+}
+
+}  // namespace gvo::tools

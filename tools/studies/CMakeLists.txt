@@ -1,0 +1,9 @@
+# studies/: long experiments outside the test suite (the scripts beside them call gvo).
+add_executable(gnss_error_budget gnss_error_budget_main.cc)
+target_link_libraries(gnss_error_budget PRIVATE gvo_gnss_quality)
+
+add_executable(gvo_accuracy_study accuracy_study_main.cc)
+target_link_libraries(gvo_accuracy_study PRIVATE gvo_pipeline)
+
+add_executable(gvo_error_study error_study_main.cc)
+target_link_libraries(gvo_error_study PRIVATE gvo_pipeline)
