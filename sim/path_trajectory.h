@@ -1,5 +1,5 @@
-// A kinematic vehicle trajectory (used until the MuJoCo vehicle lands, and
-// for tests): waypoints in the local ENU frame g followed at a set speed,
+// A kinematic vehicle trajectory (kinematic runs, the sky rays of world.kinematic_occlusion,
+// and tests): waypoints in the local ENU frame g followed at a set speed,
 // with circular fillets at the corners, a trapezoidal speed profile from and
 // to rest, and an optional standstill at the start; or a static pose; or a
 // file of timed poses.

@@ -70,7 +70,7 @@ struct StereoRendererOptions {
 };
 
 // The scenario's camera: section (`gvo simulate`). Off by default, so a
-// scenario without it writes the same dataset as before.
+// scenario without it writes no stereo/.
 struct StereoCameraOptions {
   bool enabled = false;       // render the stereo pair into DATASET/stereo/
   double rate_hz = 16.0;      // frames per second of simulated time, from t = 0
