@@ -14,6 +14,7 @@
 
 #include "estimator/chain_solver.h"
 #include "estimator/factors.h"
+#include "sensors/common/statistics.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ionosphere.h"
@@ -162,13 +163,6 @@ Matrix4d TvgFromVehicle(const Matrix3d& C_gv, const Vector3d& r_vg_ing) {
 
 Matrix3d Yaw(double yaw) { return So3Exp(Vector3d(0, 0, yaw)); }
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::floor(p * (v.size() - 1) + 0.5)));
-  return v[i];
-}
-
 class Filter {
  public:
   Filter(const gnss::NavData& nav, const Vector3d& r_rv_inv, const TdcpOptions& opt, const VoFusion* vo)
@@ -235,10 +229,10 @@ class Filter {
     traj.frame = frame_;
     if (opt_.batch) Smooth(&traj);
     if (stats) {
-      stats->median_update_us = Percentile(update_us, 0.5);
+      stats->median_update_us = update_us.empty() ? 0.0 : Quantile(update_us, 0.5);
       stats->window_solves = solves_;
       stats->solver_iterations = solver_iterations_;
-      stats->p95_update_us = Percentile(update_us, 0.95);
+      stats->p95_update_us = update_us.empty() ? 0.0 : Quantile(update_us, 0.95);
     }
     return traj;
   }
@@ -710,7 +704,7 @@ class Filter {
     for (const auto& c : cands)
       if (c.has_q) qs.push_back(c.q_cyc);
     if (qs.size() >= 3) {
-      const double med = Percentile(qs, 0.5);
+      const double med = NearestQuantile(qs, 0.5);
       std::vector<Cand> kept;
       for (const auto& c : cands) {
         if (c.has_q && std::fabs(c.q_cyc - med) > opt_.slip_threshold_cyc) {

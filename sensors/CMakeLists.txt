@@ -1,8 +1,10 @@
 # libpng for PNG files (sensors/common/png_io.h says why not OpenCV's imgcodecs)
 find_package(PNG REQUIRED)
+# Boost.Math (headers only) for Student's t (common/statistics.h)
+find_package(Boost 1.74 REQUIRED)
 gvo_add_library(gvo_common
-  SOURCES common/atomic_file.cc common/lie.cc common/png_io.cc common/rng.cc
-  DEPS Eigen3::Eigen PNG::PNG)
+  SOURCES common/atomic_file.cc common/lie.cc common/png_io.cc common/rng.cc common/statistics.cc
+  DEPS Eigen3::Eigen PNG::PNG Boost::headers)
 
 gvo_add_library(gvo_gnss
   SOURCES

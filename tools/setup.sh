@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ pkg-config
   libeigen3-dev libceres-dev libopencv-dev libpng-dev libmujoco-dev libosmesa6-dev libegl-dev libegl-mesa0
-  libyaml-cpp-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev rtklib libmujoco-samples jq
+  libyaml-cpp-dev nlohmann-json3-dev libboost-math-dev libgtest-dev libgmock-dev libbenchmark-dev rtklib libmujoco-samples jq
   parallel slurm-wlm)
 missing=()
 for p in "${packages[@]}"; do

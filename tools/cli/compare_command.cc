@@ -113,9 +113,7 @@ int RunCompareCommand(const std::vector<std::string>& args) {
   auto number = [&](size_t* i, double* v) {
     if (*i + 1 >= args.size()) throw InputError(args[*i] + ": expected a number");
     const std::string t = args[++*i];
-    char* end = nullptr;
-    *v = std::strtod(t.c_str(), &end);
-    if (t.empty() || *end != '\0') throw InputError(args[*i - 1] + ": expected a number, got '" + t + "'");
+    if (!ParseFinite(t, v)) throw InputError(args[*i - 1] + ": expected a number, got '" + t + "'");
   };
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];

@@ -40,13 +40,11 @@ constexpr const char* kUsage =
     "calib.txt with P0 and P1, optional times.txt); writes trajectory.tum, vo_frames.csv and\n"
     "solution.json.\n";
 
+// The DATASET's lever arm, or zero for a field log without meta.yaml.
 Eigen::Vector3d LeverArmFromMeta(const std::string& meta_path) {
-  if (!fs::exists(meta_path)) return Eigen::Vector3d::Zero();
-  const YAML::Node root = ParseYaml(ReadFileOrThrow(meta_path), meta_path);
-  const YAML::Node arm = root["lever_arms"] ? root["lever_arms"]["r_rv_inv_m"] : YAML::Node();
-  if (!arm || !arm.IsSequence() || arm.size() != 3)
-    throw InputError(meta_path + ": lever_arms.r_rv_inv_m: expected a list of 3 numbers");
-  return Eigen::Vector3d(arm[0].as<double>(), arm[1].as<double>(), arm[2].as<double>());
+  std::error_code ec;
+  if (!fs::exists(meta_path, ec)) return Eigen::Vector3d::Zero();
+  return ReadMetaLeverArm(meta_path);
 }
 
 }  // namespace

@@ -82,9 +82,7 @@ int RunGnssCompareCommand(const std::vector<std::string>& args) {
   if (system != "G" && system != "E" && system != "C") throw InputError("--system: expected G, E or C, not '" + system + "'");
   double tol = 0.3;
   if (!tol_text.empty()) {
-    char* end = nullptr;
-    tol = std::strtod(tol_text.c_str(), &end);
-    if (end == tol_text.c_str() || *end != '\0' || !(tol > 0.0 && tol < 10.0))
+    if (!ParseFinite(tol_text, &tol) || !(tol > 0.0 && tol < 10.0))
       throw InputError("--tolerance: expected a fraction in (0, 10), not '" + tol_text + "'");
   }
   const std::string real_path = StatsPath(real_arg);

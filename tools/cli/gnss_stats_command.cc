@@ -55,28 +55,6 @@ namespace {
 
 constexpr double kTruthMaxGapS = 2.5;
 
-bool ParseNumber(const std::string& s, double* v) {
-  const std::string t = Trim(s);
-  if (t.empty()) return false;
-  char* end = nullptr;
-  *v = std::strtod(t.c_str(), &end);
-  return end && *end == '\0' && std::isfinite(*v);
-}
-
-// "lat lon h" given on the command line, or false.
-bool ParseStaticLiteral(const std::string& s, gnss::Geodetic* g) {
-  std::istringstream is(s);
-  std::vector<std::string> f;
-  for (std::string w; is >> w;) f.push_back(w);
-  double lat, lon, h;
-  if (f.size() != 3 || !ParseNumber(f[0], &lat) || !ParseNumber(f[1], &lon) || !ParseNumber(f[2], &h)) return false;
-  if (lat < -90 || lat > 90 || lon < -180 || lon > 360 || h < -1000 || h > 1e5) return false;
-  g->lat_rad = gnss::DegToRad(lat);
-  g->lon_rad = gnss::DegToRad(lon);
-  g->h_m = h;
-  return true;
-}
-
 }  // namespace
 
 int RunGnssStatsCommand(const std::vector<std::string>& args) {
@@ -126,7 +104,7 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
   }
   if (!mask_text.empty()) {
     double m;
-    if (!ParseNumber(mask_text, &m) || m < 0 || m > 80)
+    if (!ParseFinite(Trim(mask_text), &m) || m < 0 || m > 80)
       throw InputError("--mask: expected an elevation in degrees from 0 to 80, got '" + mask_text + "'");
     opt.elevation_mask_deg = m;
   }
@@ -144,7 +122,7 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
   if (!truth_arg.empty()) {
     std::error_code ec;
     gnss::Geodetic g;
-    if (!fs::exists(truth_arg, ec) && ParseStaticLiteral(truth_arg, &g)) {
+    if (!fs::exists(truth_arg, ec) && ParseLatLonHeight(truth_arg, &g)) {
       if (in.lever_arm_given)
         throw InputError("--lever-arm: applies to a DATASET or a track truth (the vehicle attitude is needed); the truth '" +
                          truth_arg + "' is a static point");

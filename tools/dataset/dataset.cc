@@ -12,6 +12,7 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "tools/io/csv.h"
+#include "tools/io/yaml_util.h"
 
 namespace gvo::tools {
 
@@ -133,6 +134,22 @@ void DatasetStaging::Commit() {
   }
   if (had) fs::remove_all(old, ec);
   committed_ = true;
+}
+
+Eigen::Vector3d ReadMetaLeverArm(const std::string& meta) {
+  std::error_code ec;
+  if (!fs::is_regular_file(meta, ec))
+    throw InputError(meta + ": no such file; a DATASET needs meta.yaml with lever_arms: r_rv_inv_m: [x, y, z]");
+  const YAML::Node root_node = ParseYaml(ReadFileOrThrow(meta), meta);
+  StrictMap root(root_node, meta, "");
+  if (!root.Has("lever_arms"))
+    throw InputError(root.Error("lever_arms", "missing; expected lever_arms: r_rv_inv_m: [x, y, z] (metres)"));
+  StrictMap arms = root.Map("lever_arms");
+  if (!arms.Has("r_rv_inv_m"))
+    throw InputError(arms.Error("r_rv_inv_m", "missing; expected [x, y, z]: the antenna in the vehicle frame (m)"));
+  std::vector<double> v;
+  arms.ReadVector("r_rv_inv_m", &v, 3, -100.0, 100.0);
+  return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
 }  // namespace gvo::tools

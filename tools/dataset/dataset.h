@@ -34,6 +34,11 @@ std::string FormatTruthCsv(const std::vector<TruthSample>& samples);
 // Reads truth.csv; throws InputError naming file and line.
 std::vector<TruthSample> ReadTruthCsv(const std::string& path);
 
+// The antenna lever arm r_rv_inv (vehicle frame, m) of a DATASET's meta.yaml
+// (lever_arms: r_rv_inv_m: [x, y, z], each within +-100 m). A missing file, key or a bad
+// value throws InputError naming the file, line and key.
+Eigen::Vector3d ReadMetaLeverArm(const std::string& meta_yaml_path);
+
 // Stages files under a temporary folder and moves it to `dir` on Commit().
 // A trailing '/' in `dir` is ignored. An existing `dir` is replaced only if it
 // is an earlier output of the same kind (empty, or holding one of `markers`:

@@ -6,6 +6,7 @@
 #include <regex>
 
 #include "sensors/common/error.h"
+#include "tools/io/csv.h"
 #include "tools/eval/run_figures.h"
 
 namespace gvo::tools {
@@ -62,9 +63,7 @@ std::vector<Gate> ParseGates(StrictMap* sm, const std::vector<std::string>& labe
                                      "ape_rmse_m"));
       }
       const std::string v = g.second.IsScalar() ? g.second.Scalar() : "";
-      char* end = nullptr;
-      gate.max = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !std::isfinite(gate.max) || gate.max < 0.0)
+      if (!ParseFinite(v, &gate.max) || gate.max < 0.0)
         throw InputError(sm->ErrorAt(g.second, key, "expected a number >= 0 (the largest passing value)"));
       gates.push_back(gate);
     }

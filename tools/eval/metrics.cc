@@ -1,5 +1,7 @@
 #include "tools/eval/metrics.h"
 
+#include "sensors/common/statistics.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -58,8 +60,7 @@ Stats ComputeStats(std::vector<double> v) {
   s.std = std::sqrt(var / n);
   s.min = v.front();
   s.max = v.back();
-  const size_t h = v.size() / 2;
-  s.median = v.size() % 2 ? v[h] : 0.5 * (v[h - 1] + v[h]);
+  s.median = QuantileSorted(v, 0.5);
   return s;
 }
 

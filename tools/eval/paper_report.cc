@@ -17,45 +17,17 @@
 #include "tools/dataset/dataset.h"
 #include "tools/eval/evaluate.h"
 #include "tools/eval/plot.h"
+#include "sensors/common/statistics.h"
 #include "tools/io/yaml_util.h"
 
 namespace gvo::tools {
 
 namespace fs = std::filesystem;
 
-double StudentT95(int dof) {
-  // two-sided 95 % (0.975 quantile), dof 1..30, then the large-dof limit
-  static const double kT[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                              2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-                              2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-  if (dof < 1) return NAN;
-  if (dof <= 30) return kT[dof - 1];
-  // above 30: the Cornish-Fisher expansion of t in 1/dof about the normal quantile
-  // (Abramowitz and Stegun 26.7.5), within 1e-4 of the tables there
-  const double z = 1.959963985, v = dof;
-  return z + (z * z * z + z) / (4 * v) + (5 * std::pow(z, 5) + 16 * z * z * z + 3 * z) / (96 * v * v);
-}
-
 namespace {
 
-struct MeanCi {
-  size_t n = 0;
-  double mean = NAN, half = NAN;  // mean and the 95 % CI half-width (NaN for n < 2)
-};
-
-MeanCi OfValues(const std::vector<double>& v) {
-  MeanCi r;
-  r.n = v.size();
-  if (v.empty()) return r;
-  double s = 0.0;
-  for (double x : v) s += x;
-  r.mean = s / v.size();
-  if (v.size() < 2) return r;
-  double ss = 0.0;
-  for (double x : v) ss += (x - r.mean) * (x - r.mean);
-  r.half = StudentT95(static_cast<int>(v.size()) - 1) * std::sqrt(ss / (v.size() - 1) / v.size());
-  return r;
-}
+// The mean and 95 % interval of one table cell's values.
+MeanCi OfValues(const std::vector<double>& v) { return MeanConfidence(v, 0.95); }
 
 double Pearson(const std::vector<double>& x, const std::vector<double>& y) {
   const size_t n = x.size();

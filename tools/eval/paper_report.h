@@ -21,9 +21,6 @@
 
 namespace gvo::tools {
 
-// The 95 % two-sided Student t quantile for `dof` degrees of freedom (dof >= 1).
-double StudentT95(int dof);
-
 struct PaperReportOptions {
   double section_m = 50.0;     // the comparison sections (paper: 15 of 50 m)
   double step_m = 5.0;         // Fig. 1: error every step_m into a section

@@ -36,20 +36,6 @@ const char* TruthFormatName(TruthFormat f) {
   return "?";
 }
 
-namespace {
-
-bool ParseGeodetic(const std::string& lat_f, const std::string& lon_f, const std::string& h_f, gnss::Geodetic* g) {
-  double lat, lon, h;
-  if (!ParseFinite(lat_f, &lat) || !ParseFinite(lon_f, &lon) || !ParseFinite(h_f, &h)) return false;
-  if (lat < -90 || lat > 90 || lon < -180 || lon > 360 || h < -1e4 || h > 1e6) return false;
-  g->lat_rad = gnss::DegToRad(lat);
-  g->lon_rad = gnss::DegToRad(lon);
-  g->h_m = h;
-  return true;
-}
-
-}  // namespace
-
 std::vector<TimedPoint> ReadUrbanNavTruth(const std::string& path) {
   const std::vector<std::string> lines = ReadLines(path, "expected UrbanNav rows 'gps_week,tow_s,lat_deg,lon_deg,h_m'");
   std::vector<TimedPoint> out;
@@ -93,22 +79,6 @@ gnss::Geodetic ReadStaticPointTruth(const std::string& path) {
   return g;
 }
 
-Eigen::Vector3d ReadLeverArm(const std::string& meta) {
-  std::error_code ec;
-  if (!fs::is_regular_file(meta, ec))
-    throw InputError(meta + ": no such file; a DATASET needs meta.yaml with lever_arms: r_rv_inv_m: [x, y, z]");
-  const YAML::Node root_node = ParseYaml(ReadFileOrThrow(meta), meta);
-  StrictMap root(root_node, meta, "");
-  if (!root.Has("lever_arms"))
-    throw InputError(root.Error("lever_arms", "missing; expected lever_arms: r_rv_inv_m: [x, y, z] (metres)"));
-  StrictMap arms = root.Map("lever_arms");
-  if (!arms.Has("r_rv_inv_m"))
-    throw InputError(arms.Error("r_rv_inv_m", "missing; expected [x, y, z]: the antenna in the vehicle frame (m)"));
-  std::vector<double> v;
-  arms.ReadVector("r_rv_inv_m", &v, 3, -100.0, 100.0);
-  return Eigen::Vector3d(v[0], v[1], v[2]);
-}
-
 namespace {
 
 Truth LoadDatasetTruth(const fs::path& dir, const std::string& given) {
@@ -119,7 +89,7 @@ Truth LoadDatasetTruth(const fs::path& dir, const std::string& given) {
   Truth t;
   t.format = TruthFormat::kDataset;
   t.path = given;
-  t.r_rv_inv = ReadLeverArm((dir / "meta.yaml").string());
+  t.r_rv_inv = ReadMetaLeverArm((dir / "meta.yaml").string());
   for (const TruthSample& s : ReadTruthCsv(csv.string())) {
     TimedPoint p;
     p.t_s = s.t.SecondsSinceEpoch();

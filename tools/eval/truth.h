@@ -47,8 +47,6 @@ struct Truth {
 Truth LoadTruth(const std::string& path);
 std::vector<TimedPoint> ReadUrbanNavTruth(const std::string& path);
 gnss::Geodetic ReadStaticPointTruth(const std::string& path);
-// DATASET/meta.yaml lever_arms.r_rv_inv_m.
-Eigen::Vector3d ReadLeverArm(const std::string& meta_yaml_path);
 // The CLI's `--lever-arm X,Y,Z` (metres, each within +-10). Throws InputError naming the option.
 Eigen::Vector3d ParseLeverArmArg(const std::string& text);
 

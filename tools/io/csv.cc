@@ -45,6 +45,21 @@ bool ParseFinite(const std::string& field, double* v) {
   return end == field.c_str() + field.size() && std::isfinite(*v);
 }
 
+bool ParseGeodetic(const std::string& lat_f, const std::string& lon_f, const std::string& h_f, gnss::Geodetic* g) {
+  double lat, lon, h;
+  if (!ParseFinite(lat_f, &lat) || !ParseFinite(lon_f, &lon) || !ParseFinite(h_f, &h)) return false;
+  if (lat < -90 || lat > 90 || lon < -180 || lon > 360 || h < -1e4 || h > 1e6) return false;
+  g->lat_rad = gnss::DegToRad(lat);
+  g->lon_rad = gnss::DegToRad(lon);
+  g->h_m = h;
+  return true;
+}
+
+bool ParseLatLonHeight(const std::string& text, gnss::Geodetic* g) {
+  const std::vector<std::string> f = SplitSpace(text);
+  return f.size() == 3 && ParseGeodetic(f[0], f[1], f[2], g);
+}
+
 bool ParseWhole(const std::string& field, size_t digits, int* v) {
   if (field.empty() || field.size() > digits) return false;
   for (char c : field)

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "sensors/gnss/wgs84.h"
+
 namespace gvo::tools {
 
 // Removes leading and trailing spaces, tabs and carriage returns.
@@ -22,6 +24,12 @@ bool ParseWhole(const std::string& field, size_t digits, int* v);
 // gps_week and tow_s fields -> GPS seconds since the epoch: a whole week in
 // [0, 10000] and tow in [0, 604800).
 bool ParseWeekTow(const std::string& week_field, const std::string& tow_field, double* t_s);
+// lat_deg, lon_deg and h_m fields -> a geodetic point: latitude in [-90, 90], longitude in
+// [-180, 360], ellipsoidal height in [-1e4, 1e6] m.
+bool ParseGeodetic(const std::string& lat_field, const std::string& lon_field, const std::string& h_field,
+                   gnss::Geodetic* g);
+// The same from one "lat_deg lon_deg h_m" string (three fields separated by whitespace).
+bool ParseLatLonHeight(const std::string& text, gnss::Geodetic* g);
 
 // The lines of a regular file, each without a trailing '\r'. A folder or a
 // missing file throws InputError "PATH: ...; <expected>".

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "estimator/baselines.h"
+#include "sensors/common/statistics.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/rinex.h"
@@ -174,8 +175,8 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
     for (const auto& e : traj.epochs) us.push_back(e.update_us);
     std::sort(us.begin(), us.end());
     if (!us.empty()) {
-      timing->median_update_us = us[us.size() / 2];
-      timing->p95_update_us = us[std::min(us.size() - 1, static_cast<size_t>(0.95 * (us.size() - 1) + 0.5))];
+      timing->median_update_us = QuantileSorted(us, 0.5);
+      timing->p95_update_us = QuantileSorted(us, 0.95);
     }
   }
   return traj;

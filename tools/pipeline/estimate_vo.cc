@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "sensors/common/statistics.h"
 #include "sensors/common/atomic_file.h"
 #include "tools/dataset/dataset.h"
 #include "tools/io/yaml_util.h"
@@ -83,9 +84,7 @@ void ReadVoOptions(StrictMap* s, est::VoOptions* o) {
 double PerFrameUs(const VoRun& run, double p) {
   std::vector<double> us;
   for (const auto& f : run.frames) us.push_back(f.total_us);
-  if (us.empty()) return 0.0;
-  std::sort(us.begin(), us.end());
-  return us[std::min(us.size() - 1, static_cast<size_t>(p * (us.size() - 1) + 0.5))];
+  return us.empty() ? 0.0 : Quantile(us, p);
 }
 
 nlohmann::ordered_json VoParamsJson(const est::VoOptions& o) {

@@ -10,6 +10,7 @@
 
 #include "sensors/common/atomic_file.h"
 #include "tools/eval/plot.h"
+#include "tools/io/csv.h"
 
 namespace gvo::tools {
 
@@ -56,7 +57,7 @@ void SensitivityPlot(const std::string& path, const TuneSpace& space, size_t i, 
   plot::Series s1{"mean drift (%)", xs, c.mean_pct, plot::PaletteColor(0), true, plot::Marker::kCircle, 2};
   plot::Series s2{"objective", xs, c.objective, plot::PaletteColor(1), true, plot::Marker::kSquare, 2};
   double bx = 0.0;
-  if (c.numeric) ToDouble(best[i], &bx);
+  if (c.numeric) ParseFinite(best[i], &bx);
   else bx = static_cast<double>(std::find(c.labels.begin(), c.labels.end(), best[i]) - c.labels.begin());
   if (p.log) bx = std::log10(bx);
   double ylo = kInf, yhi = -kInf;

@@ -151,7 +151,7 @@ SearchResult RunSearch(const TuneSpace& space, const std::string& method, const 
     for (size_t i = 0; i < d; ++i) {
       if (P[i].is_range()) {
         double x = 0.0;
-        ToDouble(cur[i], &x);
+        ParseFinite(cur[i], &x);
         z[i] = RangeCoordinate(P[i], x);
       } else {
         z[i] = static_cast<double>(std::find(P[i].grid.begin(), P[i].grid.end(), cur[i]) - P[i].grid.begin());

@@ -214,15 +214,6 @@ std::string FormatNumber(double x, bool integer) {
   return buf;
 }
 
-bool ToDouble(const std::string& s, double* x) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end != s.c_str() + s.size() || !std::isfinite(v)) return false;
-  *x = v;
-  return true;
-}
-
 // The value at z in [0, 1] of a range parameter.
 double RangeValue(const TuneParameter& p, double z) {
   z = std::clamp(z, 0.0, 1.0);
@@ -457,15 +448,15 @@ TunePoint BasePoint(const TuneSpace& space) {
     if (p.is_range()) {
       double x;
       // a base value outside the range (or unknown, as vo keys) starts from the nearest end / the middle
-      s = FormatNumber(ToDouble(s, &x) ? std::clamp(x, p.lo, p.hi) : RangeValue(p, 0.5), p.integer);
+      s = FormatNumber(ParseFinite(s, &x) ? std::clamp(x, p.lo, p.hi) : RangeValue(p, 0.5), p.integer);
     } else if (std::find(p.grid.begin(), p.grid.end(), s) == p.grid.end()) {
       // the numerically nearest list entry, else the first
       double x, best = kInf;
       std::string pick = p.grid.front();
-      if (ToDouble(s, &x))
+      if (ParseFinite(s, &x))
         for (const auto& g : p.grid) {
           double y;
-          if (ToDouble(g, &y) && std::abs(y - x) < best) best = std::abs(y - x), pick = g;
+          if (ParseFinite(g, &y) && std::abs(y - x) < best) best = std::abs(y - x), pick = g;
         }
       s = pick;
     }

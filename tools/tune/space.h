@@ -90,8 +90,6 @@ TunePoint BasePoint(const TuneSpace& space);
 // A number as the candidates' YAML and the reports write it: rounded to a whole number when
 // `integer`, else %.5g.
 std::string FormatNumber(double x, bool integer);
-// The whole of s as a finite number (strtod); false otherwise.
-bool ToDouble(const std::string& s, double* x);
 // The range parameter's value at z in [0, 1] (log-spaced with p.log, rounded with p.integer,
 // clamped to the range), and the coordinate of a value (its inverse).
 double RangeValue(const TuneParameter& p, double z);

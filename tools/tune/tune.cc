@@ -9,6 +9,7 @@
 #include <set>
 
 #include "sensors/common/error.h"
+#include "tools/io/csv.h"
 
 namespace gvo::tools {
 
@@ -98,10 +99,10 @@ SensitivityCurve Sensitivity(const TuneSpace& space, size_t i, const TunePoint& 
   const auto figs = scorer->Train(pts);
   SensitivityCurve c;
   double tmp;
-  for (const auto& v : vals) c.numeric = c.numeric && ToDouble(v, &tmp);
+  for (const auto& v : vals) c.numeric = c.numeric && ParseFinite(v, &tmp);
   for (size_t k = 0; k < vals.size(); ++k) {
     double x = static_cast<double>(k);
-    if (c.numeric) ToDouble(vals[k], &x);
+    if (c.numeric) ParseFinite(vals[k], &x);
     c.xs.push_back(x);
     c.labels.push_back(vals[k]);
     c.mean_pct.push_back(figs[k].ok ? figs[k].mean_pct : std::nan(""));

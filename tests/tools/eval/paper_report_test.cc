@@ -26,21 +26,6 @@ using gvo::testing::ExpectInputError;
 
 using gvo::testing::Slurp;
 
-// Critical values of Student's t, two-sided 95 % (t_{0.975, dof}): NIST/SEMATECH
-// e-Handbook of Statistical Methods, section 1.3.6.7.2, "Critical values of the
-// Student's t distribution".
-TEST(StudentT95, MatchesThePublishedTable) {
-  EXPECT_NEAR(StudentT95(1), 12.706, 1e-3);
-  EXPECT_NEAR(StudentT95(2), 4.303, 1e-3);
-  EXPECT_NEAR(StudentT95(3), 3.182, 1e-3);
-  EXPECT_NEAR(StudentT95(10), 2.228, 1e-3);
-  EXPECT_NEAR(StudentT95(14), 2.145, 1e-3);
-  EXPECT_NEAR(StudentT95(30), 2.042, 1e-3);
-  EXPECT_NEAR(StudentT95(60), 2.000, 1e-3);
-  EXPECT_NEAR(StudentT95(100), 1.984, 1e-3);
-  EXPECT_NEAR(StudentT95(100000), 1.960, 1e-3);
-}
-
 class PaperReportTest : public testing::ScratchDirTest {
  protected:
   RunFigures RunOne(const std::string& name, const std::string& body) {
