@@ -172,6 +172,14 @@ TEST_F(CliTest, EstimateBadInputExitsTwoWithAMessage) {
              "'block' is not one of");
   expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p4.yaml", "lever_arm_m: [0.6, 0]\n"), "p4.yaml:1");
   expect_bad("--dataset " + ds + " --method tdcp --params " + Write("p5.yaml", "lever_arm_m: [0.6, 0, 11]\n"), "lever_arm_m");
+  // a bad lever arm in the DATASET's meta.yaml is bad input too (the one strict reader), naming the key
+  const std::string meta_path = ds + "/meta.yaml";
+  std::string meta = gvo::ReadFileOrThrow(meta_path);
+  const size_t at = meta.find("r_rv_inv_m: [0.6,");
+  ASSERT_NE(at, std::string::npos);
+  meta.replace(at, std::string("r_rv_inv_m: [0.6,").size(), "r_rv_inv_m: [zero,");
+  std::ofstream(meta_path) << meta;
+  expect_bad("--dataset " + ds + " --method tdcp", "r_rv_inv_m");
 }
 
 }  // namespace
