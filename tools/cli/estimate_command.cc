@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/pipeline/estimate.h"
+#include "tools/pipeline/estimate_dataset.h"
 #include "estimator/baselines.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
@@ -74,68 +75,56 @@ int RunEstimateCommand(const std::vector<std::string>& args) {
   }
   if (method.empty()) throw InputError("gvo estimate: expected --method spp|doppler|tdcp|tdcp_batch|vo|tdcp+vo|tdcp+vo_tight");
   if (out.empty()) throw InputError("gvo estimate: expected --out DIR");
-  const bool fused = method == "tdcp+vo" || method == "tdcp+vo_tight";
-  if (method == "vo" && stereo.empty() && !dataset.empty()) stereo = dataset;
-  if (!stereo.empty() && !fused && method != "vo")
+  Method m;
+  if (!ParseMethod(method, &m)) throw InputError("--method: '" + method + "' is not one of: " + MethodList());
+  if (m == Method::kVo && stereo.empty() && !dataset.empty()) stereo = dataset;
+  if (!stereo.empty() && !NeedsStereo(m))
     throw InputError("--stereo: method '" + method + "' does not take stereo images; expected vo, tdcp+vo or tdcp+vo_tight");
-  if (method == "vo") {
+  EstimateInputs in;
+  Eigen::Vector3d arm = Eigen::Vector3d::Zero();
+  if (m == Method::kVo) {
     if (stereo.empty()) throw InputError("gvo estimate: --method vo expects --stereo DIR (or --dataset DIR)");
     if (!obs.empty() || !nav.empty()) throw InputError("gvo estimate: --method vo takes no GNSS input (--obs, --nav)");
-    const EstimatorParams params = params_path.empty() ? EstimatorParams{} : LoadEstimatorParams(params_path);
-    const StereoFolder folder = OpenStereoFolder(stereo);
+    in.stereo = stereo;
     // a DATASET's lever arm, so that VO is scored at the antenna as the GNSS methods
-    Eigen::Vector3d arm_vo = Eigen::Vector3d::Zero();
-    if (folder.layout == "dataset")
-      for (const fs::path& m : {fs::path(stereo) / "meta.yaml", fs::path(stereo).parent_path() / "meta.yaml"})
-        if (fs::exists(m)) {
-          arm_vo = LeverArmFromMeta(m.string());
-          break;
-        }
-    const VoRun run = RunVo(folder, params.vo, !quiet);
-    WriteVoEstimate(out, folder, run, params.vo, LeverArmOf(params, arm_vo));
-    if (!quiet)
-      std::fprintf(stderr, "gvo estimate: vo: %zu frames in %.3f s (read %.3f s, vo %.3f s: %.1f frames/s) -> %s\n",
-                   run.frames.size(), run.read_s + run.estimate_s, run.read_s, run.estimate_s,
-                   run.estimate_s > 0 ? run.frames.size() / run.estimate_s : 0.0, out.c_str());
-    return 0;
-  }
-  if (dataset.empty() == (obs.empty() && nav.empty()))
-    throw InputError("gvo estimate: expected either --dataset DIR or both --obs FILE and --nav FILE");
-  Eigen::Vector3d arm = Eigen::Vector3d::Zero();
-  if (!dataset.empty()) {
-    obs = dataset + "/gnss/obs.rnx";
-    nav = dataset + "/gnss/nav.rnx";
-    arm = LeverArmFromMeta(dataset + "/meta.yaml");
-  } else if (obs.empty() || nav.empty()) {
-    throw InputError("gvo estimate: --obs and --nav go together");
+    for (const fs::path& meta : {fs::path(stereo) / "meta.yaml", fs::path(stereo).parent_path() / "meta.yaml"})
+      if (fs::exists(meta)) {
+        arm = LeverArmFromMeta(meta.string());
+        break;
+      }
+  } else {
+    if (dataset.empty() == (obs.empty() && nav.empty()))
+      throw InputError("gvo estimate: expected either --dataset DIR or both --obs FILE and --nav FILE");
+    if (!dataset.empty()) {
+      in = DatasetInputs(dataset);
+      arm = LeverArmFromMeta(dataset + "/meta.yaml");
+    } else if (obs.empty() || nav.empty()) {
+      throw InputError("gvo estimate: --obs and --nav go together");
+    } else {
+      in.obs = obs, in.nav = nav;
+    }
+    // the fusions run VO over the images first
+    if (NeedsStereo(m)) {
+      if (!stereo.empty()) in.stereo = stereo;
+      if (in.stereo.empty()) throw InputError("gvo estimate: --method " + method + " expects --dataset DIR or --stereo DIR");
+    }
   }
   if (!arm_text.empty()) arm = ParseLeverArmArg(arm_text);
   const EstimatorParams params = params_path.empty() ? EstimatorParams{} : LoadEstimatorParams(params_path);
-  EstimateTiming timing;
-  est::TdcpStats stats;
-  // the fusions run VO over the images first
-  VoRun vo_run;
-  est::VoFusion vo;
-  if (fused) {
-    if (stereo.empty()) stereo = dataset;
-    if (stereo.empty()) throw InputError("gvo estimate: --method " + method + " expects --dataset DIR or --stereo DIR");
-    const StereoFolder folder = OpenStereoFolder(stereo);
-    if (folder.layout != "dataset")
-      throw InputError(stereo + ": --method " + method + " needs frame times in GPS time (a DATASET's stereo/frames.csv)");
-    est::VoOptions vo_options = params.vo;
-    vo_options.keep_observations = method == "tdcp+vo_tight";
-    vo_run = RunVo(folder, vo_options, !quiet);
-    vo.frames = &vo_run.frames;
-    vo.rig = folder.rig;
-  }
-  const est::Trajectory traj = Estimate(method, obs, nav, arm, params, &timing, &stats, fused ? &vo : nullptr);
-  WriteEstimate(out, traj, params, timing, stats, obs, nav);
-  if (!quiet)
+  EstimateDatasetOptions opt;
+  opt.progress = !quiet;
+  const DatasetEstimate r = RunEstimator(m, in, arm, params, out, opt);
+  if (quiet) return 0;
+  if (m == Method::kVo)
+    std::fprintf(stderr, "gvo estimate: vo: %zu frames in %.3f s (read %.3f s, vo %.3f s: %.1f frames/s) -> %s\n",
+                 r.epochs, r.read_s + r.estimate_s, r.read_s, r.estimate_s,
+                 r.estimate_s > 0 ? r.epochs / r.estimate_s : 0.0, out.c_str());
+  else
     std::fprintf(stderr,
                  "gvo estimate: %s: %zu epochs in %.3f s (read %.3f s, estimate %.3f s; per epoch median %.0f us, "
                  "p95 %.0f us) -> %s\n",
-                 traj.method.c_str(), traj.epochs.size(), timing.total_s, timing.read_s, timing.estimate_s,
-                 timing.median_update_us, timing.p95_update_us, out.c_str());
+                 method.c_str(), r.epochs, r.timing.total_s, r.timing.read_s, r.timing.estimate_s,
+                 r.timing.median_update_us, r.timing.p95_update_us, out.c_str());
   return 0;
 }
 

@@ -10,6 +10,12 @@ const std::vector<std::string>& MethodNames() {
 
 const std::string& MethodName(Method m) { return MethodNames()[static_cast<size_t>(m)]; }
 
+std::string MethodList() {
+  std::string s;
+  for (const auto& n : MethodNames()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
 bool ParseMethod(const std::string& name, Method* m) {
   const auto& names = MethodNames();
   for (size_t i = 0; i < names.size(); ++i)

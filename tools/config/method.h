@@ -11,6 +11,8 @@ enum class Method { kSpp, kDoppler, kTdcp, kTdcpBatch, kVo, kTdcpVo, kTdcpVoTigh
 // spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight: in enum order.
 const std::vector<std::string>& MethodNames();
 const std::string& MethodName(Method m);
+// "spp, doppler, ..., tdcp+vo_tight": the names for a message.
+std::string MethodList();
 // False for a name that is none of MethodNames().
 bool ParseMethod(const std::string& name, Method* m);
 

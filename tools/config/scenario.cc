@@ -1,5 +1,7 @@
 #include "tools/config/scenario.h"
 
+#include "tools/config/method.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <algorithm>
@@ -469,7 +471,7 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
   if (!n.IsSequence() || n.size() == 0)
     throw InputError(m.Error("estimators", "expected a non-empty list of methods or {method, label, params|params_file}"));
   s->estimators.clear();
-  const std::vector<std::string> methods = {"spp", "doppler", "tdcp", "tdcp_batch", "vo", "tdcp+vo", "tdcp+vo_tight"};
+  const std::vector<std::string>& methods = MethodNames();
   int i = 0;
   for (const auto& en : n) {
     const std::string path = "estimators[" + std::to_string(i++) + "]";
@@ -481,7 +483,7 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
       StrictMap em(en, m.file(), path);
       em.ReadEnum("method", &r.method, methods);
       if (r.method.empty())
-        throw InputError(em.Error("method", "expected one of: spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight"));
+        throw InputError(em.Error("method", "expected one of: " + MethodList()));
       em.Read("label", &r.label);
       em.Read("params_file", &r.params_file);
       r.params_file = Resolve(base_dir, r.params_file);
@@ -495,8 +497,7 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
         throw InputError(em.Error("params", "give params or params_file, not both"));
     }
     if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
-      throw InputError(m.ErrorAt(en, path, "'" + r.method +
-                                           "' is not one of: spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight"));
+      throw InputError(m.ErrorAt(en, path, "'" + r.method + "' is not one of: " + MethodList()));
     if (r.label.empty()) r.label = r.method;
     bool ok = r.label.size() <= 40;
     for (char c : r.label) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+');
@@ -596,7 +597,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
   ParseEstimators(m, base_dir, &s);
   // the stereo methods need the images
   for (const auto& e : s.estimators)
-    if ((e.method == "vo" || e.method == "tdcp+vo" || e.method == "tdcp+vo_tight") &&
+    if (NeedsStereo(e.method) &&
         !(s.camera.enabled && s.camera.write_images))
       throw InputError(e.where + ": method " + e.method +
                        " needs stereo images; expected camera: {enabled: true} (with write_images: true)");

@@ -11,6 +11,7 @@
 
 #include "estimator/baselines.h"
 #include "sensors/common/statistics.h"
+#include "tools/config/method.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/rinex.h"
@@ -164,7 +165,7 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
     traj = est::RunTdcpOdometry(epochs, nav, arm, params.tdcp, stats, &f);
   } else {
     throw InputError("--method: '" + method +
-                     "' is not one of: spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight");
+                     "' is not one of: " + MethodList());
   }
   const auto t2 = std::chrono::steady_clock::now();
   if (timing) {

@@ -20,6 +20,7 @@
 #include "tools/io/csv.h"
 #include "tools/dataset/dataset.h"
 #include "tools/pipeline/estimate.h"
+#include "tools/pipeline/estimate_dataset.h"
 #include "tools/pipeline/estimate_vo.h"
 #include "tools/dataset/stereo_folder.h"
 #include "tools/eval/evaluate.h"
@@ -332,9 +333,6 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
   for (size_t i = 0; i < s.estimators.size(); ++i) {
     const EstimatorRun& e = s.estimators[i];
     progress.Show(e.label, 0.0);
-    EstimateTiming timing;
-    est::TdcpStats stats;
-    const std::string obs = dataset_dir + "/gnss/obs.rnx", nav = dataset_dir + "/gnss/nav.rnx";
     const std::string dir = fs::path(stage.PathOf(e.label + "/solution.json")).parent_path().string();
     fs::remove_all(dir);
     const bool needs_vo = NeedsStereo(e.method);
@@ -359,21 +357,17 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     MethodFigures m;
     m.label = e.label;
     m.method = e.method;
-    if (e.method == "vo") {
-      WriteVoEstimate(dir, stereo, vo_run, params[i].vo, LeverArmOf(params[i], s.vehicle.r_rv_inv));
-      m.epochs = vo_run.frames.size();
-      m.estimate_s = vo_run.estimate_s;
-      m.median_update_us = PerFrameUs(vo_run, 0.5);
-    } else {
-      const est::VoFusion fusion{&vo_run.frames, stereo.rig, false};
-      const est::Trajectory traj =
-          Estimate(e.method, obs, nav, s.vehicle.r_rv_inv, params[i], &timing, &stats, needs_vo ? &fusion : nullptr);
-      // paths as seen from the run folder, which is staged elsewhere until it is complete
-      WriteEstimate(dir, traj, params[i], timing, stats, "dataset/gnss/obs.rnx", "dataset/gnss/nav.rnx");
-      m.epochs = traj.epochs.size();
-      m.estimate_s = timing.estimate_s + vo_s;
-      m.median_update_us = timing.median_update_us;
-    }
+    EstimateDatasetOptions eo;
+    if (needs_vo) eo.vo = &vo_run, eo.stereo = &stereo;
+    // paths as seen from the run folder, which is staged elsewhere until it is complete
+    eo.obs_label = "dataset/gnss/obs.rnx";
+    eo.nav_label = "dataset/gnss/nav.rnx";
+    Method method;
+    ParseMethod(e.method, &method);  // the scenario parser checked the name
+    const DatasetEstimate de = EstimateDataset(method, dataset_dir, s.vehicle.r_rv_inv, params[i], dir, eo);
+    m.epochs = de.epochs;
+    m.estimate_s = de.estimate_s + (method == Method::kVo ? 0.0 : vo_s);
+    m.median_update_us = de.median_update_us;
     folders.push_back(ReadEstimateFolder(dir));
     f.methods.push_back(m);
     progress.Show(e.label, 1.0);

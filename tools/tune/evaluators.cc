@@ -1,4 +1,5 @@
 #include "tools/config/method.h"
+#include "tools/pipeline/estimate_dataset.h"
 #include "tools/tune/evaluators.h"
 
 #include <algorithm>
@@ -94,6 +95,8 @@ std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vect
 
 TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int threads,
                                  const std::string& work_dir) {
+  Method method_id;
+  if (!ParseMethod(method, &method_id)) throw InputError("tune: '" + method + "' is not one of: " + MethodList());
   return [=](const std::vector<Candidate>& cands, const std::vector<TuneDataset>& data) {
     std::vector<std::vector<DatasetScore>> scores(cands.size(), std::vector<DatasetScore>(data.size()));
     std::vector<Truth> truths;
@@ -109,33 +112,9 @@ TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int
         try {
           const EstimatorParams& params = cands[c].params;
           std::error_code ec;
-          if (method == "vo") {
-            // as `gvo estimate --dataset D --method vo`: VO on the dataset's stereo/ PNGs
-            const StereoFolder folder = OpenStereoFolder(data[k].dir);
-            const VoRun run = RunVo(folder, params.vo, false);
-            fs::remove_all(dir, ec);
-            WriteVoEstimate(dir, folder, run, params.vo, LeverArmOf(params, data[k].r_rv_inv));
-          } else {
-            const std::string obs = data[k].dir + "/gnss/obs.rnx", nav = data[k].dir + "/gnss/nav.rnx";
-            // the fusions: VO over the images first, as `gvo estimate --dataset D --method tdcp+vo`
-            VoRun vo_run;
-            est::VoFusion fusion;
-            const bool fused = NeedsStereo(method);
-            if (fused) {
-              const StereoFolder folder = OpenStereoFolder(data[k].dir);
-              est::VoOptions vo = params.vo;
-              vo.keep_observations = method == "tdcp+vo_tight";
-              vo_run = RunVo(folder, vo, false);
-              fusion.frames = &vo_run.frames;
-              fusion.rig = folder.rig;
-            }
-            EstimateTiming timing;
-            est::TdcpStats stats;
-            const est::Trajectory traj =
-                Estimate(method, obs, nav, data[k].r_rv_inv, params, &timing, &stats, fused ? &fusion : nullptr);
-            fs::remove_all(dir, ec);
-            WriteEstimate(dir, traj, params, timing, stats, obs, nav);
-          }
+          // as `gvo estimate --dataset D --method M`
+          fs::remove_all(dir, ec);
+          EstimateDataset(method_id, data[k].dir, data[k].r_rv_inv, params, dir);
           const Evaluation ev = Evaluate(truths[k], {ReadEstimateFolder(dir)}, data[k].evaluation);
           for (const auto& s : ev.methods.front().segments)
             if (s.length_m == length_m) {

@@ -282,7 +282,7 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     if (std::find(sp.train_seeds.begin(), sp.train_seeds.end(), s) != sp.train_seeds.end())
       throw InputError(root.Error("heldout_seeds", "seed " + std::to_string(s) +
                                                         " is also a train seed; held-out seeds must be unseen"));
-  root.ReadEnum("method", &sp.method, {"spp", "doppler", "tdcp", "tdcp_batch", "vo", "tdcp+vo", "tdcp+vo_tight"});
+  root.ReadEnum("method", &sp.method, MethodNames());
   if (NeedsStereo(sp.method))
     // the stereo methods score on rendered images: the scenario's camera, as `gvo run` renders it
     for (const auto& f : sp.scenario_files)
