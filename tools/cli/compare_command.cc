@@ -102,14 +102,18 @@ int FinishCompare(const ComparePlanFile& p, const std::string& out) {
 
 }  // namespace
 
-int RunCompareCommand(const std::vector<std::string>& args) {
-  std::string baseline_arg, candidate, out, baseline_file = std::string(GVO_SOURCE_DIR) + "/scenarios/baseline.json";
+struct CompareArgs {
+  std::string baseline_arg, candidate, out, gather;
+  std::string baseline_file = std::string(GVO_SOURCE_DIR) + "/scenarios/baseline.json";
   std::vector<std::string> inputs, methods;
   std::vector<uint64_t> seeds;
-  bool update = false;
-  std::string gather;
+  bool update = false, help = false;
   CompareOptions copt;
   RunnerOptions ropt;
+};
+
+CompareArgs ParseCompareArgs(const std::vector<std::string>& args) {
+  CompareArgs c;
   auto number = [&](size_t* i, double* v) {
     if (*i + 1 >= args.size()) throw InputError(args[*i] + ": expected a number");
     const std::string t = args[++*i];
@@ -122,41 +126,87 @@ int RunCompareCommand(const std::vector<std::string>& args) {
       return args[++i];
     };
     if (a == "--help" || a == "-h") {
-      std::cout << kCompareUsage << kRunnerUsage;
-      return 0;
+      c.help = true;
+      return c;
     } else if (a == "--baseline") {
-      baseline_arg = value();
+      c.baseline_arg = value();
     } else if (a == "--candidate") {
-      candidate = value();
+      c.candidate = value();
     } else if (a == "--out") {
-      out = value();
+      c.out = value();
     } else if (a == "--seeds") {
-      seeds = SeedsUpTo(value(), "--seeds");
+      c.seeds = SeedsUpTo(value(), "--seeds");
     } else if (a == "--seed-list") {
-      seeds = ParseSeedList(value(), "--seed-list");
+      c.seeds = ParseSeedList(value(), "--seed-list");
     } else if (a == "--tolerance-rel") {
-      number(&i, &copt.tol_rel);
+      number(&i, &c.copt.tol_rel);
     } else if (a == "--tolerance-abs") {
-      number(&i, &copt.tol_abs);
+      number(&i, &c.copt.tol_abs);
     } else if (a == "--methods") {
       std::stringstream ss(value());
       std::string m;
-      while (std::getline(ss, m, ',')) methods.push_back(m);
+      while (std::getline(ss, m, ',')) c.methods.push_back(m);
     } else if (a == "--update-baseline") {
-      update = true;
+      c.update = true;
     } else if (a == "--gather") {
-      gather = value();
+      c.gather = value();
     } else if (a == "--baseline-file") {
-      baseline_file = value();
+      c.baseline_file = value();
     } else if (a == "--quiet") {
-      ropt.quiet = true;
-    } else if (ParseRunnerOption(args, &i, &ropt)) {
+      c.ropt.quiet = true;
+    } else if (ParseRunnerOption(args, &i, &c.ropt)) {
     } else if (!a.empty() && a[0] == '-') {
       throw InputError(a + ": unknown option of 'gvo compare' (see --help)");
     } else {
-      inputs.push_back(a);
+      c.inputs.push_back(a);
     }
   }
+  return c;
+}
+
+// --update-baseline: the candidate's results become the stored baseline (none may have failed).
+int WriteBaseline(const CompareArgs& c, const SweepSpec& spec, const Side& cand, const std::string& out, bool tmp_out) {
+  const std::string& candidate = c.candidate;
+  const std::string& baseline_file = c.baseline_file;
+  std::error_code ec;
+  if (!cand.failed.empty()) {
+    for (const auto& f : cand.failed) std::fprintf(stderr, "gvo compare: FAILED %s\n", f.c_str());
+    throw InputError("--update-baseline: " + std::to_string(cand.failed.size()) +
+                     " jobs failed; the baseline is left unchanged (see above)");
+  }
+  const std::string base_dir = fs::absolute(baseline_file).parent_path().string();
+  Baseline b;
+  b.params = candidate.empty() ? "" : Relative(candidate, base_dir);
+  if (!candidate.empty()) b.params_hash = cand.ok.empty() ? "" : cand.ok.front().params_hash;
+  b.seeds = c.seeds;
+  for (const auto& f : spec.scenarios) b.scenarios.push_back(Relative(f, base_dir));
+  for (JobResult r : cand.ok) {
+    r.scenario = Relative(r.scenario, base_dir);
+    r.params = b.params;
+    b.results.push_back(r);
+  }
+  WriteFileAtomically(baseline_file, BaselineJson(b).dump(2) + "\n");
+  if (tmp_out) fs::remove_all(out, ec);
+  if (!c.ropt.quiet)
+    std::fprintf(stderr, "gvo compare: wrote %s (%zu results)\n", baseline_file.c_str(), b.results.size());
+  return 0;
+}
+
+int RunCompareCommand(const std::vector<std::string>& args) {
+  CompareArgs c = ParseCompareArgs(args);
+  if (c.help) {
+    std::cout << kCompareUsage << kRunnerUsage;
+    return 0;
+  }
+  std::string& baseline_arg = c.baseline_arg;
+  std::string& candidate = c.candidate;
+  std::string& out = c.out;
+  std::vector<std::string>& inputs = c.inputs;
+  std::vector<uint64_t>& seeds = c.seeds;
+  const bool update = c.update;
+  const CompareOptions& copt = c.copt;
+  const RunnerOptions& ropt = c.ropt;
+  const std::string& gather = c.gather;
   std::string why;
   if (!copt.IsValid(&why) || !ropt.IsValid(&why)) throw InputError(why);
   if (!gather.empty()) {
@@ -203,7 +253,7 @@ int RunCompareCommand(const std::vector<std::string>& args) {
   for (const auto& in : inputs)
     for (const auto& f : ScenarioFiles(in)) spec.scenarios.push_back(fs::absolute(f).lexically_normal().string());
   spec.seeds = seeds;
-  spec.methods = methods;
+  spec.methods = c.methods;
   if (!spec.IsValid(&why)) throw InputError(why);
   if (stored) {
     std::set<std::string> have;
@@ -249,29 +299,7 @@ int RunCompareCommand(const std::vector<std::string>& args) {
   if (!ropt.quiet) std::fprintf(stderr, "gvo compare: %zu jobs through %s in %.1f s\n", all.size(), ropt.runner.c_str(), rep.wall_s);
   const Side cand = Collect(GatherResults(cand_jobs));
 
-  if (update) {
-    if (!cand.failed.empty()) {
-      for (const auto& f : cand.failed) std::fprintf(stderr, "gvo compare: FAILED %s\n", f.c_str());
-      throw InputError("--update-baseline: " + std::to_string(cand.failed.size()) +
-                       " jobs failed; the baseline is left unchanged (see above)");
-    }
-    const std::string base_dir = fs::absolute(baseline_file).parent_path().string();
-    Baseline b;
-    b.params = candidate.empty() ? "" : Relative(candidate, base_dir);
-    if (!candidate.empty()) b.params_hash = cand.ok.empty() ? "" : cand.ok.front().params_hash;
-    b.seeds = seeds;
-    for (const auto& f : spec.scenarios) b.scenarios.push_back(Relative(f, base_dir));
-    for (JobResult r : cand.ok) {
-      r.scenario = Relative(r.scenario, base_dir);
-      r.params = b.params;
-      b.results.push_back(r);
-    }
-    WriteFileAtomically(baseline_file, BaselineJson(b).dump(2) + "\n");
-    if (tmp_out) fs::remove_all(out, ec);
-    if (!ropt.quiet)
-      std::fprintf(stderr, "gvo compare: wrote %s (%zu results)\n", baseline_file.c_str(), b.results.size());
-    return 0;
-  }
+  if (update) return WriteBaseline(c, spec, cand, out, tmp_out);
   return FinishCompare(plan, out);
 }
 

@@ -149,127 +149,118 @@ plot::Series Line(const std::string& name, int color, std::vector<double> xs, st
   return s;
 }
 
-}  // namespace
+// The report's sections, one method each, over the loaded runs.
+class PaperReportWriter {
+ public:
+  PaperReportWriter(const PaperReportOptions& o, const EvaluateOptions& eo, const std::vector<Run>& runs,
+                    const std::string& out_dir)
+      : o(o), eo(eo), runs(runs), stage(out_dir, {"report.md"}) {}
 
-PaperReportSummary WritePaperReport(const std::vector<std::string>& roots, const std::string& out_dir,
-                                    const PaperReportOptions& o) {
-  if (!(o.section_m > 0 && o.step_m > 0 && o.step_m <= o.section_m && o.vo_align_m >= 0 && o.long_run_m > 0))
-    throw InputError("gvo paper-report: the section, step, alignment and long-run lengths must be positive");
-  EvaluateOptions eo;
-  eo.segment_lengths_m.clear();
-  for (double L = o.step_m; L <= o.section_m + 1e-9; L += o.step_m) eo.segment_lengths_m.push_back(L);
-  if (std::find_if(eo.segment_lengths_m.begin(), eo.segment_lengths_m.end(),
-                   [&](double L) { return std::fabs(L - o.long_run_m) < 1e-9; }) == eo.segment_lengths_m.end())
-    eo.segment_lengths_m.push_back(o.long_run_m);
-  eo.segment_spacing_m = o.section_m;
-  eo.vo_align_m = o.vo_align_m;
-  std::string why;
-  if (!eo.IsValid(&why)) throw InputError("gvo paper-report: " + why);
-
-  std::vector<Run> runs;
-  for (const auto& d : FindRunFolders(roots)) {
-    Run r = LoadRun(d, eo, o.vo_align_m);
-    if (!r.experiment.empty()) runs.push_back(std::move(r));
+  PaperReportSummary Write() {
+    Intro();
+    if (sum.comparison_runs > 0) {
+      Comparison();
+      TdcpAgainstVo();
+      SatellitesAgainstError();
+    }
+    if (sum.gps_only_runs > 0) GpsOnly();
+    Overhead();
+    if (sum.dropout_runs > 0) Dropouts();
+    WriteFileAtomically(stage.PathOf("report.md"), r.str());
+    sum.files.push_back("report.md");
+    stage.Commit();
+    return sum;
   }
-  if (runs.empty())
-    throw InputError("gvo paper-report: no comparison_*, gps_only_* or dropout_* run found under the given folders "
-                     "(expected the output of `gvo run scenarios/paper/...`)");
-  // a scenario run at several seeds (tools/studies/paper_suite.sh --seeds): label and name files by the seed
-  std::map<std::string, int> count;
-  for (const auto& run : runs) ++count[run.name];
-  for (auto& run : runs) {
-    const bool several = count[run.name] > 1;
-    run.label = several ? run.name + " (seed " + std::to_string(run.seed) + ")" : run.name;
-    run.tag = several ? run.name + "_seed" + std::to_string(run.seed) : run.name;
-  }
-  std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) {
-    return a.name != b.name ? a.name < b.name : a.seed < b.seed;
-  });
 
-  PaperReportSummary sum;
-  DatasetStaging stage(out_dir, {"report.md"});
-  auto write_plot = [&](const std::string& file, const std::string& title, const std::string& xl,
-                        const std::string& yl, const std::vector<plot::Series>& series, bool equal_aspect) {
+ private:
+  void write_plot(const std::string& file, const std::string& title, const std::string& xl, const std::string& yl,
+                  const std::vector<plot::Series>& series, bool equal_aspect) {
     plot::PlotOptions po;
     po.equal_aspect = equal_aspect;
     po.y_from_zero = !equal_aspect;
     po.x_from_zero = !equal_aspect;
     plot::LinePlot(stage.PathOf(file), title, xl, yl, series, po);
     sum.files.push_back(file);
-  };
-  std::ostringstream r;
-  r << "# The paper's experiments, regenerated\n\n"
-    << "Congram and Barfoot, \"Experimental Comparison of Visual and Single-Receiver GPS Odometry\" (PAPER.md), "
-       "against the simulated runs below. Every figure is recomputed from the estimates and the ground truth ("
-    << F(o.section_m, 0) << " m sections every " << F(o.section_m, 0) << " m of truth distance from "
-    << F(o.vo_align_m, 0) << " m into each comparison run; VO aligned in "
-    << "heading on the " << F(o.vo_align_m, 0) << " m of truth before each section, as in the paper). Means come "
-    << "with a 95 % Student t confidence interval over the sections or runs (±).\n\n";
-  r << "| experiment | runs |\n|---|---|\n";
-  for (const char* e : {"comparison", "gps_only", "dropout"}) {
-    std::string names;
-    int n = 0;
-    for (const auto& run : runs)
-      if (run.experiment == e) names += (n++ ? ", " : "") + run.label;
-    r << "| " << e << " | " << n << (n ? ": " + names : "") << " |\n";
-    (std::string(e) == "comparison" ? sum.comparison_runs : std::string(e) == "gps_only" ? sum.gps_only_runs
-                                                                                        : sum.dropout_runs) = n;
   }
 
-  // ---- Fig. 1 and the section table (comparison runs) ----
-  std::vector<std::string> labels;  // in first-seen order
-  std::map<std::string, std::string> method_of;
-  for (const auto& run : runs)
-    if (run.experiment == "comparison")
-      for (const auto& m : run.ev.methods)
-        if (!method_of.count(m.label)) labels.push_back(m.label), method_of[m.label] = m.method;
-  if (sum.comparison_runs > 0) {
-    r << "\n## Comparison: drift over " << F(o.section_m, 0) << " m sections (Fig. 1)\n\n";
-    r << "| method | 25 m mean | " << F(o.section_m, 0) << " m mean | " << F(o.section_m, 0)
-      << " m mean (m) | paper |\n|---|---|---|---|---|\n";
-    std::vector<plot::Series> fig1;
-    int color = 0;
-    for (const auto& label : labels) {
-      if (label == "spp") continue;
-      std::vector<double> xs = {0.0}, ys = {0.0};
-      std::vector<double> pct25, pct50, m50;
-      for (double L : eo.segment_lengths_m) {
-        if (L > o.section_m + 1e-9) continue;
-        std::vector<double> e;
-        for (const auto& run : runs) {
-          if (run.experiment != "comparison") continue;
-          for (const auto& m : run.ev.methods)
-            if (m.label == label)
-              for (const auto& s : m.segments)
-                if (std::fabs(s.length_m - L) < 1e-6) {
-                  e.push_back(s.error_m);
-                  if (std::fabs(L - 25.0) < 1e-6) pct25.push_back(s.error_pct);
-                  if (std::fabs(L - o.section_m) < 1e-6) pct50.push_back(s.error_pct), m50.push_back(s.error_m);
-                }
-        }
-        const MeanCi c = OfValues(e);
-        xs.push_back(L);
-        ys.push_back(c.mean);
-      }
-      const std::string& method = method_of[label];
-      const std::string paper = method == "tdcp" ? "0.57 % / 0.56 % (0.281 m)"
-                                : method == "vo"  ? "2.26 % / 2.25 % (1.127 m)"
-                                                  : "";
-      r << "| " << label << " | " << Ci(OfValues(pct25), 2, " %") << " | " << Ci(OfValues(pct50), 2, " %") << " | "
-        << Ci(OfValues(m50), 3, " m") << " | " << paper << " |\n";
-      if (method == "tdcp") sum.tdcp_50m_mean_pct = OfValues(pct50).mean, sum.sections = static_cast<int>(pct50.size());
-      if (method == "vo") sum.vo_50m_mean_pct = OfValues(pct50).mean, sum.vo_sections = static_cast<int>(pct50.size());
-      fig1.push_back(Line(label + " (n=" + std::to_string(m50.size()) + ")", color++, xs, ys));
-      fig1.back().marker = plot::Marker::kCircle;
+  // the title, the method and the runs of each experiment
+  void Intro() {
+    r << "# The paper's experiments, regenerated\n\n"
+      << "Congram and Barfoot, \"Experimental Comparison of Visual and Single-Receiver GPS Odometry\" (PAPER.md), "
+         "against the simulated runs below. Every figure is recomputed from the estimates and the ground truth ("
+      << F(o.section_m, 0) << " m sections every " << F(o.section_m, 0) << " m of truth distance from "
+      << F(o.vo_align_m, 0) << " m into each comparison run; VO aligned in "
+      << "heading on the " << F(o.vo_align_m, 0) << " m of truth before each section, as in the paper). Means come "
+      << "with a 95 % Student t confidence interval over the sections or runs (±).\n\n";
+    r << "| experiment | runs |\n|---|---|\n";
+    for (const char* e : {"comparison", "gps_only", "dropout"}) {
+      std::string names;
+      int n = 0;
+      for (const auto& run : runs)
+        if (run.experiment == e) names += (n++ ? ", " : "") + run.label;
+      r << "| " << e << " | " << n << (n ? ": " + names : "") << " |\n";
+      (std::string(e) == "comparison" ? sum.comparison_runs : std::string(e) == "gps_only" ? sum.gps_only_runs
+                                                                                          : sum.dropout_runs) = n;
     }
-    // the paper's two end points, for scale
-    plot::Series pt = Line("paper TDCP / VO at 50 m", 7, {o.section_m, o.section_m}, {0.281, 1.127});
-    pt.line = false;
-    pt.marker = plot::Marker::kCross;
-    fig1.push_back(pt);
-    write_plot("fig1_error_vs_distance.png", "Fig. 1: mean error against distance into a section", "distance (m)",
-               "mean translation error (m)", fig1, false);
-    // TDCP against VO, section by section
+  }
+
+  // Fig. 1 and the section table (comparison runs)
+  void Comparison() {
+    std::vector<std::string> labels;  // in first-seen order
+    std::map<std::string, std::string> method_of;
+    for (const auto& run : runs)
+      if (run.experiment == "comparison")
+        for (const auto& m : run.ev.methods)
+          if (!method_of.count(m.label)) labels.push_back(m.label), method_of[m.label] = m.method;
+      r << "\n## Comparison: drift over " << F(o.section_m, 0) << " m sections (Fig. 1)\n\n";
+      r << "| method | 25 m mean | " << F(o.section_m, 0) << " m mean | " << F(o.section_m, 0)
+        << " m mean (m) | paper |\n|---|---|---|---|---|\n";
+      std::vector<plot::Series> fig1;
+      int color = 0;
+      for (const auto& label : labels) {
+        if (label == "spp") continue;
+        std::vector<double> xs = {0.0}, ys = {0.0};
+        std::vector<double> pct25, pct50, m50;
+        for (double L : eo.segment_lengths_m) {
+          if (L > o.section_m + 1e-9) continue;
+          std::vector<double> e;
+          for (const auto& run : runs) {
+            if (run.experiment != "comparison") continue;
+            for (const auto& m : run.ev.methods)
+              if (m.label == label)
+                for (const auto& s : m.segments)
+                  if (std::fabs(s.length_m - L) < 1e-6) {
+                    e.push_back(s.error_m);
+                    if (std::fabs(L - 25.0) < 1e-6) pct25.push_back(s.error_pct);
+                    if (std::fabs(L - o.section_m) < 1e-6) pct50.push_back(s.error_pct), m50.push_back(s.error_m);
+                  }
+          }
+          const MeanCi c = OfValues(e);
+          xs.push_back(L);
+          ys.push_back(c.mean);
+        }
+        const std::string& method = method_of[label];
+        const std::string paper = method == "tdcp" ? "0.57 % / 0.56 % (0.281 m)"
+                                  : method == "vo"  ? "2.26 % / 2.25 % (1.127 m)"
+                                                    : "";
+        r << "| " << label << " | " << Ci(OfValues(pct25), 2, " %") << " | " << Ci(OfValues(pct50), 2, " %") << " | "
+          << Ci(OfValues(m50), 3, " m") << " | " << paper << " |\n";
+        if (method == "tdcp") sum.tdcp_50m_mean_pct = OfValues(pct50).mean, sum.sections = static_cast<int>(pct50.size());
+        if (method == "vo") sum.vo_50m_mean_pct = OfValues(pct50).mean, sum.vo_sections = static_cast<int>(pct50.size());
+        fig1.push_back(Line(label + " (n=" + std::to_string(m50.size()) + ")", color++, xs, ys));
+        fig1.back().marker = plot::Marker::kCircle;
+      }
+      // the paper's two end points, for scale
+      plot::Series pt = Line("paper TDCP / VO at 50 m", 7, {o.section_m, o.section_m}, {0.281, 1.127});
+      pt.line = false;
+      pt.marker = plot::Marker::kCross;
+      fig1.push_back(pt);
+      write_plot("fig1_error_vs_distance.png", "Fig. 1: mean error against distance into a section", "distance (m)",
+                 "mean translation error (m)", fig1, false);
+  }
+
+  // TDCP against VO, section by section
+  void TdcpAgainstVo() {
     int both = 0, tdcp_better = 0;
     for (const auto& run : runs) {
       if (run.experiment != "comparison") continue;
@@ -295,8 +286,10 @@ PaperReportSummary WritePaperReport(const std::vector<std::string>& roots, const
     else
       r << "\nThese runs have no section scored by both TDCP and VO (paper: TDCP better on 14 of 15).\n";
     r << "\n![Fig. 1](fig1_error_vs_distance.png)\n";
+  }
 
-    // ---- Fig. 8: satellites against error ----
+  // Fig. 8: satellites against error
+  void SatellitesAgainstError() {
     std::vector<double> sats, err;
     for (const auto& run : runs) {
       if (run.experiment != "comparison") continue;
@@ -325,8 +318,8 @@ PaperReportSummary WritePaperReport(const std::vector<std::string>& roots, const
       << " sections (paper: r = -0.10, a weak negative correlation).\n\n![Fig. 8](fig8_satellites_vs_error.png)\n";
   }
 
-  // ---- Fig. 6: the 250 m GPS-only runs ----
-  if (sum.gps_only_runs > 0) {
+  // Fig. 6: the 250 m GPS-only runs
+  void GpsOnly() {
     r << "\n## GPS-only runs of " << F(o.long_run_m, 0) << " m (Fig. 6)\n\n| run | distance |";
     std::vector<std::string> gl;
     for (const auto& run : runs)
@@ -372,30 +365,32 @@ PaperReportSummary WritePaperReport(const std::vector<std::string>& roots, const
                "error from the start (m)", fig6, false);
   }
 
-  // ---- Fig. 7: overhead trajectories ----
-  bool fig7_title = false;
-  for (const auto& run : runs) {
-    if (run.experiment != "comparison" && run.experiment != "gps_only") continue;
-    if (!fig7_title) r << "\n## Overhead trajectories (Fig. 7)\n\n", fig7_title = true;
-    std::vector<plot::Series> s;
-    std::vector<double> tx, ty;
-    for (const auto& p : run.ev.truth_enu) tx.push_back(p.r.x()), ty.push_back(p.r.y());
-    s.push_back(Line("truth", kGray, tx, ty));
-    int c = 0;
-    for (const auto& m : run.ev.methods) {
-      if (m.label == "spp") continue;
-      std::vector<double> xs, ys;
-      for (const auto& p : m.est_enu) xs.push_back(p.r.x()), ys.push_back(p.r.y());
-      s.push_back(Line(m.label, c++, xs, ys));
-      s.back().line_width = 1;
+  // Fig. 7: overhead trajectories
+  void Overhead() {
+    bool fig7_title = false;
+    for (const auto& run : runs) {
+      if (run.experiment != "comparison" && run.experiment != "gps_only") continue;
+      if (!fig7_title) r << "\n## Overhead trajectories (Fig. 7)\n\n", fig7_title = true;
+      std::vector<plot::Series> s;
+      std::vector<double> tx, ty;
+      for (const auto& p : run.ev.truth_enu) tx.push_back(p.r.x()), ty.push_back(p.r.y());
+      s.push_back(Line("truth", kGray, tx, ty));
+      int c = 0;
+      for (const auto& m : run.ev.methods) {
+        if (m.label == "spp") continue;
+        std::vector<double> xs, ys;
+        for (const auto& p : m.est_enu) xs.push_back(p.r.x()), ys.push_back(p.r.y());
+        s.push_back(Line(m.label, c++, xs, ys));
+        s.back().line_width = 1;
+      }
+      const std::string file = "fig7_overhead_" + run.tag + ".png";
+      write_plot(file, "Fig. 7: " + run.label + " from above (ENU)", "east (m)", "north (m)", s, true);
+      r << "![" << run.label << "](" << file << ")\n";
     }
-    const std::string file = "fig7_overhead_" + run.tag + ".png";
-    write_plot(file, "Fig. 7: " + run.label + " from above (ENU)", "east (m)", "north (m)", s, true);
-    r << "![" << run.label << "](" << file << ")\n";
   }
 
-  // ---- Fig. 9: dropouts ----
-  if (sum.dropout_runs > 0) {
+  // Fig. 9: dropouts
+  void Dropouts() {
     r << "\n## Dropouts (Fig. 9)\n\nError from the start at the end of each run (the dropout window is where the "
          "TDCP estimate had 2 satellites or fewer):\n\n| run | dropout | ";
     std::vector<std::string> dl;
@@ -462,10 +457,53 @@ PaperReportSummary WritePaperReport(const std::vector<std::string>& roots, const
     for (const auto& run : runs)
       if (run.experiment == "dropout") r << "![" << run.label << "](fig9_" << run.tag << ".png)\n";
   }
-  WriteFileAtomically(stage.PathOf("report.md"), r.str());
-  sum.files.push_back("report.md");
-  stage.Commit();
-  return sum;
+
+  const PaperReportOptions& o;
+  const EvaluateOptions& eo;
+  const std::vector<Run>& runs;
+  DatasetStaging stage;
+  PaperReportSummary sum;
+  std::ostringstream r;
+};
+
+}  // namespace
+
+PaperReportSummary WritePaperReport(const std::vector<std::string>& roots, const std::string& out_dir,
+                                    const PaperReportOptions& o) {
+  if (!(o.section_m > 0 && o.step_m > 0 && o.step_m <= o.section_m && o.vo_align_m >= 0 && o.long_run_m > 0))
+    throw InputError("gvo paper-report: the section, step, alignment and long-run lengths must be positive");
+  EvaluateOptions eo;
+  eo.segment_lengths_m.clear();
+  for (double L = o.step_m; L <= o.section_m + 1e-9; L += o.step_m) eo.segment_lengths_m.push_back(L);
+  if (std::find_if(eo.segment_lengths_m.begin(), eo.segment_lengths_m.end(),
+                   [&](double L) { return std::fabs(L - o.long_run_m) < 1e-9; }) == eo.segment_lengths_m.end())
+    eo.segment_lengths_m.push_back(o.long_run_m);
+  eo.segment_spacing_m = o.section_m;
+  eo.vo_align_m = o.vo_align_m;
+  std::string why;
+  if (!eo.IsValid(&why)) throw InputError("gvo paper-report: " + why);
+
+  std::vector<Run> runs;
+  for (const auto& d : FindRunFolders(roots)) {
+    Run r = LoadRun(d, eo, o.vo_align_m);
+    if (!r.experiment.empty()) runs.push_back(std::move(r));
+  }
+  if (runs.empty())
+    throw InputError("gvo paper-report: no comparison_*, gps_only_* or dropout_* run found under the given folders "
+                     "(expected the output of `gvo run scenarios/paper/...`)");
+  // a scenario run at several seeds (tools/studies/paper_suite.sh --seeds): label and name files by the seed
+  std::map<std::string, int> count;
+  for (const auto& run : runs) ++count[run.name];
+  for (auto& run : runs) {
+    const bool several = count[run.name] > 1;
+    run.label = several ? run.name + " (seed " + std::to_string(run.seed) + ")" : run.name;
+    run.tag = several ? run.name + "_seed" + std::to_string(run.seed) : run.name;
+  }
+  std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) {
+    return a.name != b.name ? a.name < b.name : a.seed < b.seed;
+  });
+
+  return PaperReportWriter(o, eo, runs, out_dir).Write();
 }
 
 }  // namespace gvo::tools
