@@ -1,5 +1,6 @@
 # gnss_quality/: a receiver's tracking and phase quality (gnss-stats), simulated runs
 # against a real log (gnss-compare), and the TDCP error budget.
 gvo_add_library(gvo_gnss_quality
-  SOURCES gnss_stats.cc gnss_compare.cc error_budget.cc
+  SOURCES gnss_stats.cc gnss_stats_types.cc gnss_stats_distribution.cc gnss_stats_inputs.cc
+          gnss_compare.cc error_budget.cc
   DEPS gvo_eval gvo_simulate gvo_estimator gvo_dataset nlohmann_json::nlohmann_json)
