@@ -6,6 +6,13 @@
 // ComputeGnssStats(), that takes the epochs in memory; the CLI reads RINEX
 // and a truth, calls it and writes a report folder.
 //
+// This header is the public entry: it includes the inputs (gnss_stats_inputs.h), the options
+// and the figures (gnss_stats_types.h, gnss_stats_distribution.h) and the
+// report texts (gnss_stats_json.h, gnss_stats_markdown.h, gnss_stats_plots.h); it declares
+// ComputeGnssStats and WriteGnssStats. The statistic families are internal modules beside it:
+// gnss_stats_tracking (figures 1 to 6), gnss_stats_dd (7 and the DDs across a phase gap) and
+// gnss_stats_motion (the route and the tracking by motion), sharing gnss_stats_internal.h.
+//
 // Population. A "sat-epoch" is one satellite of a scored system in one epoch
 // of est::SelectL1 (so it has a plausible pseudorange on the first signal the
 // estimators use: GPS L1 C/A, Galileo E1, BeiDou B1I). It is scored when the
@@ -97,13 +104,15 @@
 #pragma once
 
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "estimator/observables.h"
 #include "sensors/gnss/ephemeris.h"
 #include "tools/gnss_quality/gnss_stats_distribution.h"
 #include "tools/gnss_quality/gnss_stats_inputs.h"
+#include "tools/gnss_quality/gnss_stats_json.h"
+#include "tools/gnss_quality/gnss_stats_markdown.h"
+#include "tools/gnss_quality/gnss_stats_plots.h"
 #include "tools/gnss_quality/gnss_stats_types.h"
 
 namespace gvo::tools {
@@ -115,15 +124,11 @@ GnssStats ComputeGnssStats(const std::vector<est::EpochMeasurements>& epochs, co
                            const TruthSource* truth, const GnssStatsOptions& options,
                            const RawLli* raw_lli = nullptr);
 
-// stats.json and stats.md texts, and the PNG histograms {file name, bytes}.
-std::string GnssStatsJson(const GnssStats& s, const GnssStatsInputs& in);
-std::string GnssStatsMarkdown(const GnssStats& s, const GnssStatsInputs& in,
-                              const std::vector<std::string>& plots);
-std::vector<std::pair<std::string, std::string>> RenderGnssStatsPlots(const GnssStats& s);
 // Renders everything in memory, then writes the folder (staged, renamed into
 // place; an existing folder is replaced only if it holds stats.json or is empty).
 void WriteGnssStats(const std::string& out_dir, const GnssStats& s, const GnssStatsInputs& in);
 
+// The usage text of `gvo gnss-stats` (defined in tools/cli/gnss_stats_command.cc).
 extern const char* const kGnssStatsUsage;
 
 }  // namespace gvo::tools
