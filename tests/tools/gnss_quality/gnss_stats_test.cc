@@ -1,8 +1,7 @@
-// gvo gnss-stats: exact arc, LLI and DD statistics on a hand-built log, the
-// figures of two real receivers (skipped without ../shared/data/real), and the
-// CLI's exit statuses with no partial output.
+// gvo gnss-stats: exact arc, LLI and DD statistics on a hand-built log (tests/testing/gnss_stats_log.h),
+// the figures of two real receivers (skipped without ../shared/data/real), and the
+// CLI's exit statuses with no partial output. The modules' own tests: gnss_stats_*_test.cc.
 #include "tools/gnss_quality/gnss_stats.h"
-
 
 #include <cmath>
 #include <cstdio>
@@ -17,7 +16,7 @@
 #include "sensors/gnss/range_model.h"
 #include "sensors/gnss/rinex.h"
 #include "sensors/gnss/wgs84.h"
-#include "tests/testing/default_constellation.h"
+#include "tests/testing/gnss_stats_log.h"
 #include "tests/testing/scratch.h"
 #include "tests/testing/run_gvo.h"
 
@@ -26,94 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using gnss::kLambdaL1_m;
-using gnss::kSpeedOfLight_mps;
-
-// ---------------------------------------------------------------- a hand-built log
-//
-// 20 epochs at 1 s with a 3 s gap between epochs 9 and 10, a static receiver
-// with a 0.1 ms clock offset, exact GPS L1 observables (no atmosphere) of the
-// three highest satellites A, B, C and one satellite D below the mask:
-//   A: phase everywhere; LLI bit 0 at epoch 5; half-cycle bit at epochs 3 and 15
-//      -> arcs 5, 5, 10 (bit 0), 3, 2, 5, 5, 5 (any bit)
-//   B: no phase at 12 and 13, phase 0 at 17 and 3 cycles more from 18 on, with no LLI
-//      (a silent re-lock across a one-epoch gap) -> arcs 10, 2, 3, 2
-//   C: absent at 0 and 1, LLI bit 0 at its first epoch 2 -> arcs 8, 10
-struct Synthetic {
-  gnss::ObsData obs;
-  gnss::NavData nav;
-  gnss::Geodetic where;
-  Eigen::Vector3d r = Eigen::Vector3d::Zero();
-  bool have_low = false;  // D found
-};
-
-double EpochTime(int k) { return k < 10 ? k : k + 2; }
-
-Synthetic MakeSynthetic() {
-  Synthetic s;
-  const gnss::GpsTime t0(2139, 2 * 86400.0 + 10 * 3600.0 + 600.0);  // 10 min after a whole hour
-  s.nav = testing::DefaultBroadcast(t0 - 3600.0, t0 + 3600.0);
-  s.where.lat_rad = gnss::DegToRad(43.66);
-  s.where.lon_rad = gnss::DegToRad(-79.40);
-  s.where.h_m = 120.0;
-  s.r = gnss::GeodeticToEcef(s.where);
-  // the GPS satellites by elevation at t0
-  std::vector<std::pair<double, gnss::SatId>> sky;
-  for (int prn = 1; prn <= 32; ++prn) {
-    const gnss::SatId sat{gnss::System::kGps, prn};
-    const gnss::KeplerEphemeris* eph = s.nav.Find(sat, t0);
-    if (!eph) continue;
-    const auto rs = gnss::SolveRange(*eph, s.r, t0);
-    sky.push_back({gnss::AzimuthElevation(s.r, rs.sat.r_ecef_m).el_rad, sat});
-  }
-  std::sort(sky.rbegin(), sky.rend());
-  std::vector<gnss::SatId> use = {sky.at(0).second, sky.at(1).second, sky.at(2).second};
-  for (const auto& [el, sat] : sky)
-    if (el > gnss::DegToRad(3) && el < gnss::DegToRad(12)) {
-      use.push_back(sat);
-      s.have_low = true;
-      break;
-    }
-  const double clock_s = 1e-4;
-  s.obs.header.obs_types = {{'G', {"C1C", "L1C", "D1C", "S1C"}}};
-  s.obs.header.interval_s = 1.0;
-  for (int k = 0; k < 20; ++k) {
-    gnss::ObsEpoch e;
-    e.t = t0 + EpochTime(k);
-    const gnss::GpsTime t_true = e.t - clock_s;
-    for (size_t i = 0; i < use.size(); ++i) {
-      if (i == 2 && k < 2) continue;  // C absent
-      const gnss::KeplerEphemeris* eph = s.nav.Find(use[i], e.t);
-      const gnss::RangeSolution rs = gnss::SolveRange(*eph, s.r, t_true);
-      gnss::SatObs so;
-      so.sat = use[i];
-      gnss::SignalObs sig;
-      sig.code = "1C";
-      sig.pseudorange_m = rs.range_m + kSpeedOfLight_mps * (clock_s - rs.sat.clock_s);
-      // a different integer ambiguity per arc
-      const double n_cyc = 1000.0 * static_cast<double>(i + 1) + (i == 0 && k >= 5 ? 7 : 0) + (k >= 10 ? 11 : 0) +
-                           (i == 1 && k >= 18 ? 3 : 0);
-      sig.phase_cyc = (sig.pseudorange_m + n_cyc * kLambdaL1_m) / kLambdaL1_m;
-      sig.doppler_hz = -(rs.RangeRate(Eigen::Vector3d::Zero()) -
-                         kSpeedOfLight_mps * rs.sat.clock_drift_sps) / kLambdaL1_m;
-      sig.cn0_dbhz = i == 0 ? 45.0 : i == 1 ? 35.0 : i == 2 ? 40.0 : 30.0;
-      if (i == 0 && k == 5) sig.phase_lli = gnss::kLliSlip;
-      if (i == 0 && (k == 3 || k == 15)) sig.phase_lli = gnss::kLliHalfCycle;
-      if (i == 1 && (k == 12 || k == 13)) sig.phase_cyc = gnss::kNaN;
-      if (i == 1 && k == 17) sig.phase_cyc = 0.0;
-      if (i == 2 && k == 2) sig.phase_lli = gnss::kLliSlip;
-      so.signals.push_back(sig);
-      e.sats.push_back(so);
-    }
-    s.obs.epochs.push_back(e);
-  }
-  return s;
-}
-
-GnssStatsOptions ExactOptions() {
-  GnssStatsOptions o;
-  o.troposphere = false;  // the observables carry no atmosphere
-  return o;
-}
+using testing::ExactOptions;
+using testing::MakeSynthetic;
+using testing::Synthetic;
 
 TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   const Synthetic s = MakeSynthetic();
@@ -242,143 +156,6 @@ TEST(GnssStatsSynthetic, ArcsLliAndDoubleDifferencesAreExact) {
   EXPECT_EQ(st.by_elevation.at(0).sat_epochs, 20u);
 }
 
-// The C/N0 change over a lag pairs each sat-epoch with the satellite's epoch that far later. With
-// A's C/N0 rising by 1 dB per epoch (B and C constant): at 1 s, 18 + 18 + 16 pairs, A's 18 changes
-// of 1 dB; at 3 s, 15 + 15 + 13 pairs (epoch 9 pairs with 12, across the gap), A's 14 changes of
-// 3 dB within the two runs and 1 dB from epoch 9 to 10.
-TEST(GnssStatsSynthetic, Cn0ChangeOverALag) {
-  Synthetic s = MakeSynthetic();
-  for (size_t k = 0; k < s.obs.epochs.size(); ++k) s.obs.epochs[k].sats.at(0).signals.at(0).cn0_dbhz = 45.0 + k;
-  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
-  const TruthSource truth = TruthSource::Static(s.r, "test point");
-  const GnssStats g = ComputeGnssStats(epochs, s.nav, &truth, ExactOptions());
-  const SystemStats& st = g.systems.at(0);
-  ASSERT_EQ(st.cn0_change.size(), 4u);
-  EXPECT_EQ(st.cn0_change[0].pairs, 52u);
-  EXPECT_NEAR(st.cn0_change[0].rms_db, std::sqrt(18.0 / 52.0), 1e-12);
-  EXPECT_EQ(st.cn0_change[1].pairs, 43u);
-  EXPECT_NEAR(st.cn0_change[1].rms_db, std::sqrt((14.0 * 9.0 + 1.0) / 43.0), 1e-12);
-}
-
-// The motion classes of the DDs (all counted as settled here: dd_settled_age_epochs 2) with a truth
-// that stands still to t0 + 4 s, drives east at 1 m/s to the gap and then circles at 20 deg/s
-// (radius 3 m). The DDs per pair are those of ArcsLliAndDoubleDifferencesAreExact:
-//   pairs 1-4 standing: 1 + 1 + 2 + 2 = 6; pair 5 moving after a standing pair: unknown, 1;
-//   pairs 6-9 straight: 8; pair 11, the first after the gap: unknown, 2; pairs 12-19 turning: 11.
-// With C's first epoch flagged half cycle too, and its second: one arc of nine begins with bit 1,
-// which stays once (2 to 3) and clears once (3 to 4), beside A's two clears.
-TEST(GnssStatsSynthetic, MotionClassesFromAMovingTruth) {
-  Synthetic s = MakeSynthetic();
-  for (size_t k : {2u, 3u}) {
-    for (auto& so : s.obs.epochs[k].sats)
-      if (so.signals.at(0).cn0_dbhz == 40.0) so.signals.at(0).phase_lli |= gnss::kLliHalfCycle;  // C
-  }
-  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
-  const RawLli raw = RawPhaseLli(s.obs, epochs);
-  const double t0 = s.obs.epochs[0].t.SecondsSinceEpoch();
-  const gnss::LocalFrame frame(s.where);
-  std::vector<TimedPoint> truth_points;
-  for (double tau = -1.0; tau <= 23.0; tau += 0.25) {
-    Eigen::Vector3d enu = Eigen::Vector3d::Zero();
-    if (tau > 4.0) enu.x() = std::min(tau, 12.0) - 4.0;
-    if (tau > 12.0) {
-      const double th = gnss::DegToRad(20.0) * (tau - 12.0);
-      enu.x() = 8.0 + 3.0 * std::sin(th);
-      enu.y() = 3.0 * (1.0 - std::cos(th));
-    }
-    TimedPoint p;
-    p.t_s = t0 + tau;
-    p.r = frame.EcefFromEnu(enu);
-    truth_points.push_back(p);
-  }
-  const TruthSource truth = TruthSource::Trajectory(truth_points, 1.0, "test drive");
-  GnssStatsOptions o = ExactOptions();
-  o.dd_settled_age_epochs = 2;
-  const GnssStats g = ComputeGnssStats(epochs, s.nav, &truth, o, &raw);
-  const SystemStats& st = g.systems.at(0);
-  ASSERT_EQ(st.dd_m.count, 28u);
-  ASSERT_EQ(st.dd_by_motion.size(), 5u);
-  EXPECT_EQ(st.dd_by_motion[0].count, 6u);   // standing
-  EXPECT_EQ(st.dd_by_motion[1].count, 8u);   // straight
-  EXPECT_EQ(st.dd_by_motion[2].count, 0u);   // turning 2-10 deg/s
-  EXPECT_EQ(st.dd_by_motion[3].count, 11u);  // turning 10 deg/s or more
-  EXPECT_EQ(st.dd_by_motion[4].count, 3u);   // moving, no previous pair to compare
-  EXPECT_EQ(st.arcs_started, 9u);
-  EXPECT_EQ(st.arcs_started_half_cycle, 1u);
-  EXPECT_EQ(st.half_cycle_kept, 1u);
-  EXPECT_EQ(st.half_cycle_cleared, 3u);
-  EXPECT_DOUBLE_EQ(st.arcs_started_half_cycle_share, 1.0 / 9.0);
-  // the route: 18 pairs with the truth (the gap's is not one), 4 standing; moving at 1 m/s
-  // (pairs 5-9) and on the circle's 1 s chord 2 x 3 sin(10 deg) = 1.042 m (pairs 11-19); turning
-  // 0 deg/s on pairs 6-9 and 20 deg/s on pairs 12-19 (pairs 5 and 11 have no moving pair before)
-  const TruthMotion& tm = g.truth_motion;
-  EXPECT_EQ(tm.pairs, 18u);
-  EXPECT_DOUBLE_EQ(tm.standing_share, 4.0 / 18.0);
-  EXPECT_EQ(tm.speed_mps.count, 14u);
-  EXPECT_NEAR(tm.speed_mps.min, 1.0, 1e-3);
-  EXPECT_NEAR(tm.speed_mps.max, 6.0 * std::sin(gnss::DegToRad(10.0)), 1e-3);
-  EXPECT_EQ(tm.turn_dps.count, 12u);
-  EXPECT_NEAR(tm.turn_dps.min, 0.0, 0.05);
-  EXPECT_NEAR(tm.turn_dps.max, 20.0, 0.05);
-  EXPECT_DOUBLE_EQ(tm.turn_over_10_share, 8.0 / 12.0);
-}
-
-// The slow DD error is the rate over windows of consecutive DDs: a phase ramp of 2 mm/s on
-// C alone makes every window of C against its reference 2 mm/s and every window of B 0. With
-// windows of 4 epoch pairs: (A, C) over pairs 6-9 (pair 5 has B as the reference: A slips) and
-// 11-14 and 15-18 (the pair across the gap is not one, 19 is left over); (A, B) over 1-4 and
-// 6-9 (B's missing phases break it after the gap).
-TEST(GnssStatsSynthetic, SlowDoubleDifferenceErrorIsTheWindowMeanRate) {
-  Synthetic s = MakeSynthetic();
-  const double rate_mps = 0.002;
-  const gnss::SatId c = [&] {
-    for (const auto& so : s.obs.epochs.at(2).sats) {
-      bool at_0 = false;
-      for (const auto& o : s.obs.epochs.at(0).sats) at_0 |= o.sat == so.sat;
-      if (!at_0) return so.sat;
-    }
-    return gnss::SatId{};
-  }();
-  ASSERT_NE(c.prn, 0);
-  const gnss::GpsTime t0 = s.obs.epochs.front().t;
-  for (auto& e : s.obs.epochs)
-    for (auto& so : e.sats)
-      if (so.sat == c) so.signals.at(0).phase_cyc += rate_mps * (e.t - t0) / kLambdaL1_m;
-  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
-  const TruthSource truth = TruthSource::Static(s.r, "test point");
-  GnssStatsOptions o = ExactOptions();
-  o.dd_slow_window = 4;
-  const GnssStats g = ComputeGnssStats(epochs, s.nav, &truth, o);
-  const SystemStats& st = g.systems.at(0);
-  ASSERT_EQ(st.dd_slow.count, 5u);
-  EXPECT_NEAR(st.dd_slow.max, rate_mps, 1e-7);
-  EXPECT_NEAR(st.dd_slow.min, 0.0, 1e-7);
-  EXPECT_NEAR(st.dd_slow.rms, rate_mps * std::sqrt(3.0 / 5.0), 1e-7);
-  // and the 1 s DDs of C carry the ramp too, B's do not
-  EXPECT_NEAR(st.dd_m.max, rate_mps, 1e-6);
-  o.dd_slow_window = 1;
-  EXPECT_THROW(ComputeGnssStats(epochs, s.nav, &truth, o), InputError);
-}
-
-TEST(GnssStatsSynthetic, WithoutTruthTheDisplacementFitNeedsFourDds) {
-  const Synthetic s = MakeSynthetic();
-  const auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
-  GnssStatsOptions o = ExactOptions();
-  o.elevation_mask_deg = 0.0;  // A, B, C, D: at most 3 DDs
-  o.spp.elevation_mask_deg = 0.0;  // SPP on the four satellites
-  o.spp.ionosphere = o.spp.troposphere = false;
-  const GnssStats g = ComputeGnssStats(epochs, s.nav, nullptr, o);
-  const SystemStats& st = g.systems.at(0);
-  EXPECT_EQ(st.dd_mode, "post-fit");
-  EXPECT_EQ(st.dd_pairs, 0u);
-  EXPECT_TRUE(std::isnan(st.dd_m.rms));
-  EXPECT_FALSE(st.half_cycle_known);
-  EXPECT_TRUE(std::isnan(st.lli_half_cycle_rate));
-  EXPECT_EQ(g.epochs_with_spp, 18u);  // epochs 0 and 1 have 3 satellites: positions from their neighbours
-  EXPECT_EQ(g.epochs_with_position, 20u);
-  EXPECT_EQ(st.arcs.count, 9u + 2u);  // D's arcs: 10 and 10
-}
-
 TEST(GnssStatsSynthetic, InvalidOptionsAndEpochOrder) {
   const Synthetic s = MakeSynthetic();
   auto epochs = est::SelectL1(s.obs, est::SystemsOptions{});
@@ -403,16 +180,6 @@ TEST(GnssStatsSynthetic, InvalidOptionsAndEpochOrder) {
   EXPECT_NE(why.find("dd_age_edges_epochs"), std::string::npos);
   std::swap(epochs[3], epochs[4]);
   EXPECT_THROW(ComputeGnssStats(epochs, s.nav, nullptr, GnssStatsOptions{}), InputError);
-}
-
-TEST(GnssStatsSynthetic, DistributionFigures) {
-  const Distribution d = Summarise({4, -1, 3, -2, 10});
-  EXPECT_EQ(d.count, 5u);
-  EXPECT_DOUBLE_EQ(d.median, 3.0);
-  EXPECT_DOUBLE_EQ(d.median_abs, 3.0);
-  EXPECT_DOUBLE_EQ(d.p90, 7.6);  // between 4 and 10
-  EXPECT_DOUBLE_EQ(d.rms, std::sqrt(130.0 / 5.0));
-  EXPECT_TRUE(std::isnan(Summarise({}).median));
 }
 
 // ---------------------------------------------------------------- real logs
