@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "sensors/common/statistics.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "tools/dataset/dataset.h"
@@ -35,7 +36,7 @@ double ClockFromPseudoranges(const est::EpochMeasurements& m, const gnss::NavDat
     }
     if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());
-    clk = Percentile(v, 50.0);
+    clk = QuantileSorted(v, 0.5);
     *ok = true;
   }
   return clk;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 
+#include "sensors/common/statistics.h"
 #include "tools/gnss_quality/gnss_stats_distribution.h"
 
 namespace gvo::tools::gnss_stats_internal {
@@ -243,7 +244,7 @@ void SummariseDds(const SystemScope& s, const DdKeys& keys, SystemStats* out) {
   st.dd_share_gross = n_dd ? double(gross) / double(n_dd) : kNaN;
   st.dd_core_rms_m = n_dd > gross ? std::sqrt(core_sq / double(n_dd - gross)) : kNaN;
   std::sort(abs_dd.begin(), abs_dd.end());
-  st.dd_p99_abs_m = n_dd ? Percentile(abs_dd, 99.0) : kNaN;
+  st.dd_p99_abs_m = n_dd ? QuantileSorted(abs_dd, 0.99) : kNaN;
 }
 
 // slow error: over windows of consecutive epoch pairs under one reference, the sum of the

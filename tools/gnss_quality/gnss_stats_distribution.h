@@ -1,8 +1,9 @@
 // The distribution summary of the gnss-stats figures: count, mean, RMS, median, median |x|,
 // p10, p90, min and max of a set of values (tools/gnss_quality/gnss_stats.h).
 //
-// Medians of an even count are the mean of the two middle values; percentiles interpolate
-// linearly between order statistics; figures over no values are NaN.
+// The median and percentiles are gvo::Quantile's (sensors/common/statistics.h: linear
+// between order statistics, the median of an even count the mean of the two middle values);
+// figures over no values are NaN.
 #pragma once
 
 #include <cstddef>
@@ -16,9 +17,5 @@ struct Distribution {
   double mean = 0, rms = 0, median = 0, median_abs = 0, p10 = 0, p90 = 0, min = 0, max = 0;
 };
 Distribution Summarise(std::vector<double> values);
-// Linear-interpolation percentile (0..100) of sorted values; NaN when empty.
-double Percentile(const std::vector<double>& sorted, double pct);
-// The median of unsorted values (Percentile 50 after sorting); NaN when empty.
-double Median(std::vector<double> values);
 
 }  // namespace gvo::tools

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sensors/common/statistics.h"
 #include "tools/gnss_quality/gnss_stats_distribution.h"
 #include "tools/gnss_quality/gnss_stats_internal.h"
 
@@ -139,7 +140,7 @@ void DoubleDifferences(std::ostream& md, const GnssStats& s) {
     std::sort(a.begin(), a.end());
     md << "| " << SystemName(st.system) << " | " << st.dd_mode << " | " << st.dd_pairs_considered << " / "
        << st.dd_pairs << " | " << st.dd_m.count << " | " << Mm(st.dd_m.rms) << " | " << Mm(st.dd_m.median_abs)
-       << " | " << Mm(Percentile(a, 90.0)) << " / " << Mm(st.dd_p99_abs_m) << " | "
+       << " | " << Mm(QuantileSorted(a, 0.9)) << " / " << Mm(st.dd_p99_abs_m) << " | "
        << Pct(st.dd_share_over_threshold) << " | " << Pct(st.dd_share_gross) << " | " << Mm(st.dd_core_rms_m)
        << " |\n";
   }
