@@ -245,35 +245,143 @@ bool TuneSearch::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// A path of the sweep file, relative to its folder.
+std::string Resolve(const std::string& base_dir, const std::string& p) {
+  return fs::path(p).is_absolute() ? p : (fs::path(base_dir) / p).lexically_normal().string();
+}
+
+// scenarios: files or folders, resolved against the sweep file's folder.
+void ReadScenarioList(StrictMap& root, const std::string& file, const std::string& base_dir, TuneSpace* sp) {
+  YAML::Node n = root.Node("scenarios");
+  if (!n) throw InputError(file + ": scenarios: expected a list of scenario files or folders (the key is missing)");
+  std::vector<YAML::Node> entries;
+  if (n.IsScalar()) entries.push_back(n);
+  else if (n.IsSequence()) for (const auto& e : n) entries.push_back(e);
+  else throw InputError(root.Error("scenarios", "expected a list of scenario files or folders"));
+  if (entries.empty()) throw InputError(root.Error("scenarios", "expected at least one scenario file or folder"));
+  for (const auto& e : entries) {
+    if (!e.IsScalar() || e.Scalar().empty())
+      throw InputError(root.ErrorAt(e, "scenarios", "expected a scenario file or folder name"));
+    const std::string p = Resolve(base_dir, e.Scalar());
+    std::error_code ec;
+    if (!fs::exists(p, ec))
+      throw InputError(root.ErrorAt(e, "scenarios", "'" + e.Scalar() + "': no such scenario file or folder"));
+    try {
+      for (const auto& f : ScenarioFiles(p)) sp->scenario_files.push_back(f);
+    } catch (const InputError& err) {
+      throw InputError(root.ErrorAt(e, "scenarios", err.what()));
+    }
+  }
+}
+
+// search: the searches, the budget, the random seed, threads and the sensitivity levels.
+void ReadSearch(StrictMap& root, TuneSpace* sp) {
+  StrictMap s = root.Map("search");
+  if (s.Has("methods")) {
+    sp->search.methods = ReadWords(&s, "methods", "a search (grid, random or coordinate)");
+    std::set<std::string> seen;
+    for (const auto& m : sp->search.methods) {
+      if (m != "grid" && m != "random" && m != "coordinate")
+        throw InputError(s.Error("methods", "'" + m + "' is not one of: grid, random, coordinate"));
+      if (!seen.insert(m).second) throw InputError(s.Error("methods", "'" + m + "' is listed twice"));
+    }
+    if (sp->search.methods.empty()) throw InputError(s.Error("methods", "expected at least one search"));
+  }
+  s.Read("budget", &sp->search.budget, 1, 100000);
+  s.Read("seed", &sp->search.seed);
+  s.Read("threads", &sp->search.threads, 0, 256);
+  s.Read("sensitivity_points", &sp->search.sensitivity_points, 0, 100);
+  if (sp->search.sensitivity_points == 1)
+    throw InputError(s.Error("sensitivity_points", "expected 0 (no sensitivity curves) or 2..100 levels, got 1"));
+  s.Finish();
+}
+
+// One entry of parameters: its keys, name, grid or range; every value it can take must pass
+// the params parser. names and keys collect those of the entries before it.
+TuneParameter ReadParameter(const YAML::Node& pn, const std::string& file, const std::string& path, const TuneSpace& sp,
+                            const EstimatorParams& base, std::set<std::string>* names, std::set<std::string>* keys) {
+  StrictMap m(pn, file, path);
+  TuneParameter p;
+  p.where = Where(file, pn);
+  std::string key;
+  m.Read("key", &key);
+  std::vector<std::string> many = ReadWords(&m, "keys", "a dotted params key such as tdcp.robust_k");
+  if (key.empty() == many.empty())
+    throw InputError(p.where + ": " + path + ": expected exactly one of key (one params key) or keys (a list)");
+  p.keys = key.empty() ? many : std::vector<std::string>{key};
+  for (const auto& k : p.keys) {
+    KeyPath kp;
+    if (!SplitKey(k, &kp))
+      throw InputError(p.where + ": " + path + ": '" + k +
+                       "' is not a dotted params key; expected section.key or section.key[i], e.g. tdcp.robust_k, "
+                       "tdcp.qc[0], vo.frontend.max_features");
+    if (!keys->insert(k).second)
+      throw InputError(p.where + ": " + path + ": key '" + k + "' is searched by another parameter too");
+  }
+  p.name = p.keys.front();
+  m.Read("name", &p.name);
+  if (!names->insert(p.name).second)
+    throw InputError(p.where + ": " + path + ".name: '" + p.name + "' names another parameter too");
+  const bool has_grid = m.Has("grid"), has_range = m.Has("range");
+  if (has_grid == has_range)
+    throw InputError(p.where + ": " + path + ": expected exactly one of grid: [values] or range: [lo, hi]");
+  if (has_grid) {
+    YAML::Node g = m.Node("grid");
+    if (!g.IsSequence() || g.size() == 0)
+      throw InputError(m.Error("grid", "expected a non-empty list of values, e.g. [1, 2, 4]"));
+    for (const auto& e : g) {
+      if (!e.IsScalar() || e.Scalar().empty())
+        throw InputError(m.ErrorAt(e, m.Path("grid"), "expected a value (a number or a word)"));
+      if (std::find(p.grid.begin(), p.grid.end(), e.Scalar()) != p.grid.end())
+        throw InputError(m.ErrorAt(e, m.Path("grid"), "value '" + e.Scalar() + "' is listed twice"));
+      p.grid.push_back(e.Scalar());
+    }
+  } else {
+    std::vector<double> r;
+    m.ReadVector("range", &r, 2, -1e9, 1e9);
+    p.lo = r[0];
+    p.hi = r[1];
+    if (!(p.lo < p.hi)) throw InputError(m.Error("range", "expected [lo, hi] with lo < hi"));
+  }
+  m.Read("log", &p.log);
+  m.Read("integer", &p.integer);
+  if (has_grid && (p.log || p.integer))
+    throw InputError(m.Error(p.log ? "log" : "integer", "applies to a range, not to a grid"));
+  if (p.log && !(p.lo > 0.0)) throw InputError(m.Error("log", "a log range needs lo > 0"));
+  if (p.integer && (std::round(p.lo) != p.lo || std::round(p.hi) != p.hi))
+    throw InputError(m.Error("integer", "an integer range needs whole-number ends"));
+  m.Finish();
+  // every value the search may give must pass the params parser
+  std::vector<std::string> values = p.grid;
+  if (p.is_range()) values = {FormatNumber(p.lo, p.integer), FormatNumber(p.hi, p.integer)};
+  TuneSpace one = sp;
+  one.parameters = {p};
+  for (const auto& v : values) {
+    try {
+      ParseEstimatorParams(OverridesYaml(one, base, {v}), "params");
+    } catch (const InputError& err) {
+      throw InputError(p.where + ": " + path + ": value " + v + " for " + p.keys.front() +
+                       " is rejected by the params parser: " + err.what());
+    }
+  }
+  for (const auto& k : p.keys) {
+    KeyPath kp;
+    SplitKey(k, &kp);
+    if (kp.index >= 0 && BaseValueJson(base, kp).is_null())
+      throw InputError(p.where + ": " + path + ": '" + k + "': an indexed key needs a list parameter such as tdcp.qc");
+  }
+  return p;
+}
+
+}  // namespace
+
 TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const std::string& base_dir) {
   TuneSpace sp;
   sp.file = file;
   StrictMap root(ParseYaml(text, file), file, "");
-  auto resolve = [&](const std::string& p) {
-    return fs::path(p).is_absolute() ? p : (fs::path(base_dir) / p).lexically_normal().string();
-  };
-  {
-    YAML::Node n = root.Node("scenarios");
-    if (!n) throw InputError(file + ": scenarios: expected a list of scenario files or folders (the key is missing)");
-    std::vector<YAML::Node> entries;
-    if (n.IsScalar()) entries.push_back(n);
-    else if (n.IsSequence()) for (const auto& e : n) entries.push_back(e);
-    else throw InputError(root.Error("scenarios", "expected a list of scenario files or folders"));
-    if (entries.empty()) throw InputError(root.Error("scenarios", "expected at least one scenario file or folder"));
-    for (const auto& e : entries) {
-      if (!e.IsScalar() || e.Scalar().empty())
-        throw InputError(root.ErrorAt(e, "scenarios", "expected a scenario file or folder name"));
-      const std::string p = resolve(e.Scalar());
-      std::error_code ec;
-      if (!fs::exists(p, ec))
-        throw InputError(root.ErrorAt(e, "scenarios", "'" + e.Scalar() + "': no such scenario file or folder"));
-      try {
-        for (const auto& f : ScenarioFiles(p)) sp.scenario_files.push_back(f);
-      } catch (const InputError& err) {
-        throw InputError(root.ErrorAt(e, "scenarios", err.what()));
-      }
-    }
-  }
+  ReadScenarioList(root, file, base_dir, &sp);
   sp.train_seeds = ReadSeeds(&root, "train_seeds");
   if (sp.train_seeds.empty())
     throw InputError(file + ": train_seeds: expected a list of at least one seed (the seeds the search scores on)");
@@ -293,7 +401,7 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     std::string base;
     root.Read("base_params", &base);
     if (!base.empty()) {
-      sp.base_params_file = resolve(base);
+      sp.base_params_file = Resolve(base_dir, base);
       sp.base_params_yaml = ReadFileOrThrow(sp.base_params_file);
       ParseEstimatorParams(sp.base_params_yaml, sp.base_params_file);  // its own errors, with its lines
     }
@@ -304,26 +412,7 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     o.Read("worst_weight", &sp.objective.worst_weight, 0.0, 100.0);
     o.Finish();
   }
-  {
-    StrictMap s = root.Map("search");
-    if (s.Has("methods")) {
-      sp.search.methods = ReadWords(&s, "methods", "a search (grid, random or coordinate)");
-      std::set<std::string> seen;
-      for (const auto& m : sp.search.methods) {
-        if (m != "grid" && m != "random" && m != "coordinate")
-          throw InputError(s.Error("methods", "'" + m + "' is not one of: grid, random, coordinate"));
-        if (!seen.insert(m).second) throw InputError(s.Error("methods", "'" + m + "' is listed twice"));
-      }
-      if (sp.search.methods.empty()) throw InputError(s.Error("methods", "expected at least one search"));
-    }
-    s.Read("budget", &sp.search.budget, 1, 100000);
-    s.Read("seed", &sp.search.seed);
-    s.Read("threads", &sp.search.threads, 0, 256);
-    s.Read("sensitivity_points", &sp.search.sensitivity_points, 0, 100);
-    if (sp.search.sensitivity_points == 1)
-      throw InputError(s.Error("sensitivity_points", "expected 0 (no sensitivity curves) or 2..100 levels, got 1"));
-    s.Finish();
-  }
+  ReadSearch(root, &sp);
   const EstimatorParams base = BaseParams(sp);
   {
     YAML::Node list = root.Node("parameters");
@@ -334,77 +423,7 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     int i = 0;
     for (const auto& pn : list) {
       const std::string path = "parameters[" + std::to_string(i++) + "]";
-      StrictMap m(pn, file, path);
-      TuneParameter p;
-      p.where = Where(file, pn);
-      std::string key;
-      m.Read("key", &key);
-      std::vector<std::string> many = ReadWords(&m, "keys", "a dotted params key such as tdcp.robust_k");
-      if (key.empty() == many.empty())
-        throw InputError(p.where + ": " + path + ": expected exactly one of key (one params key) or keys (a list)");
-      p.keys = key.empty() ? many : std::vector<std::string>{key};
-      for (const auto& k : p.keys) {
-        KeyPath kp;
-        if (!SplitKey(k, &kp))
-          throw InputError(p.where + ": " + path + ": '" + k +
-                           "' is not a dotted params key; expected section.key or section.key[i], e.g. tdcp.robust_k, "
-                           "tdcp.qc[0], vo.frontend.max_features");
-        if (!keys.insert(k).second)
-          throw InputError(p.where + ": " + path + ": key '" + k + "' is searched by another parameter too");
-      }
-      p.name = p.keys.front();
-      m.Read("name", &p.name);
-      if (!names.insert(p.name).second)
-        throw InputError(p.where + ": " + path + ".name: '" + p.name + "' names another parameter too");
-      const bool has_grid = m.Has("grid"), has_range = m.Has("range");
-      if (has_grid == has_range)
-        throw InputError(p.where + ": " + path + ": expected exactly one of grid: [values] or range: [lo, hi]");
-      if (has_grid) {
-        YAML::Node g = m.Node("grid");
-        if (!g.IsSequence() || g.size() == 0)
-          throw InputError(m.Error("grid", "expected a non-empty list of values, e.g. [1, 2, 4]"));
-        for (const auto& e : g) {
-          if (!e.IsScalar() || e.Scalar().empty())
-            throw InputError(m.ErrorAt(e, m.Path("grid"), "expected a value (a number or a word)"));
-          if (std::find(p.grid.begin(), p.grid.end(), e.Scalar()) != p.grid.end())
-            throw InputError(m.ErrorAt(e, m.Path("grid"), "value '" + e.Scalar() + "' is listed twice"));
-          p.grid.push_back(e.Scalar());
-        }
-      } else {
-        std::vector<double> r;
-        m.ReadVector("range", &r, 2, -1e9, 1e9);
-        p.lo = r[0];
-        p.hi = r[1];
-        if (!(p.lo < p.hi)) throw InputError(m.Error("range", "expected [lo, hi] with lo < hi"));
-      }
-      m.Read("log", &p.log);
-      m.Read("integer", &p.integer);
-      if (has_grid && (p.log || p.integer))
-        throw InputError(m.Error(p.log ? "log" : "integer", "applies to a range, not to a grid"));
-      if (p.log && !(p.lo > 0.0)) throw InputError(m.Error("log", "a log range needs lo > 0"));
-      if (p.integer && (std::round(p.lo) != p.lo || std::round(p.hi) != p.hi))
-        throw InputError(m.Error("integer", "an integer range needs whole-number ends"));
-      m.Finish();
-      // every value the search may give must pass the params parser
-      std::vector<std::string> values = p.grid;
-      if (p.is_range()) values = {FormatNumber(p.lo, p.integer), FormatNumber(p.hi, p.integer)};
-      TuneSpace one = sp;
-      one.parameters = {p};
-      for (const auto& v : values) {
-        try {
-          ParseEstimatorParams(OverridesYaml(one, base, {v}), "params");
-        } catch (const InputError& err) {
-          throw InputError(p.where + ": " + path + ": value " + v + " for " + p.keys.front() +
-                           " is rejected by the params parser: " + err.what());
-        }
-      }
-      for (const auto& k : p.keys) {
-        KeyPath kp;
-        SplitKey(k, &kp);
-        if (kp.index >= 0 && BaseValueJson(base, kp).is_null())
-          throw InputError(p.where + ": " + path + ": '" + k + "': an indexed key needs a list parameter such as tdcp.qc");
-      }
-      sp.parameters.push_back(p);
+      sp.parameters.push_back(ReadParameter(pn, file, path, sp, base, &names, &keys));
     }
   }
   root.Finish();
