@@ -11,6 +11,8 @@ gvo_add_library(gvo_gnss
     gnss/rinex_fields.cc gnss/rinex_obs.cc gnss/rinex_nav.cc gnss/rinex_writer.cc
     gnss/constellation.cc gnss/range_model.cc gnss/error_process.cc
     gnss/occlusion.cc gnss/emulator.cc gnss/receiver_profile.cc gnss/phase_windup.cc
+    gnss/emulator/channels.cc gnss/emulator/satellite_truth.cc gnss/emulator/propagation.cc
+    gnss/emulator/multipath.cc gnss/emulator/signal.cc gnss/emulator/tracking.cc
   DEPS gvo_common Eigen3::Eigen)
 
 # camera/: the offscreen GL context, the MuJoCo stereo renderer and the
