@@ -223,8 +223,10 @@ void SelectCandidates(const EmulatorOptions& opt, const emulator::TruthSettings&
                       const SkyOcclusion* occlusion, const emulator::ReceiverEpoch& ep, double tt,
                       std::map<SatId, SatChannel>* channels, std::vector<Candidate>* cands) {
   cands->clear();
+  Candidate cd{nullptr, {}};  // reused: SolveTrueRange writes every field of cd.sol it keeps
   for (auto& [sat, ch] : *channels) {
-    Candidate cd{&ch, {}};
+    cd.ch = &ch;
+    cd.nlos_excess_m = 0.0;
     if (!emulator::SolveTrueRange(sat.sys, ch.truth, truth, ep, &cd.sol) ||
         !emulator::Received(opt.nlos, occlusion, ep, cd.sol.rs.u_rx_to_sat, &cd.nlos, &cd.nlos_excess_m)) {
       ch.tracking.tracking = false;
