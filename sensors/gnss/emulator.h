@@ -21,6 +21,10 @@
 // Determinism: every random stream is its own Rng, seeded by DeriveSeed from
 // StreamSeeds (per satellite streams add the satellite index). Changing one
 // stream's seed changes only that stream's samples.
+//
+// Emulate is a driver over the stages in sensors/gnss/emulator/: channels (per-satellite
+// state, seeding), satellite truth, propagation, multipath, signal and tracking, each with its
+// own header and test (docs/architecture.md, "The emulator in stages").
 #pragma once
 
 #include <cstdint>

@@ -29,6 +29,7 @@ struct ProcessArgument {
   }
 };
 
+// The receiver at one epoch, as the driver (emulator.cc) fills it before the stages run.
 struct ReceiverEpoch {
   GpsTime T;                   // the receiver's time tag
   GpsTime t;                   // the true reception time, T - bias_s
