@@ -24,7 +24,8 @@ TruthSettings::TruthSettings(const EmulatorOptions& opt)
     : orbit_factor(opt.orbit.Factor()),
       clock_factor(opt.satellite_clock.Factor()),
       blend(opt.orbit_truth == OrbitTruth::kBlend && opt.orbit.Factor() > 0.0),
-      mask_rad(DegToRad(opt.elevation_mask_deg)) {}
+      mask_rad(DegToRad(opt.elevation_mask_deg)),
+      sin_rough_mask(std::sin(mask_rad - 0.02)) {}
 
 double MaxEphemerisAge_s(System sys) { return sys == System::kGalileo ? 10800.0 : 7201.0; }
 
@@ -50,7 +51,7 @@ bool SolveTrueRange(System sys, const SatelliteTruthState& st, const TruthSettin
   // quick elevation test before the light-time solution
   const SatState rough = EvaluateEphemeris(*eph, ep.t - 0.075);
   const Eigen::Vector3d d_enu = ep.local.C_ge() * (rough.r_ecef_m - ep.r_rx);
-  if (d_enu.z() < std::sin(s.mask_rad - 0.02) * d_enu.norm()) return false;
+  if (d_enu.z() < s.sin_rough_mask * d_enu.norm()) return false;
   // broadcast residuals vary over hours: evaluate them once, at the approximate transmit time
   Eigen::Vector3d dr_orbit = Eigen::Vector3d::Zero(), dv_orbit = Eigen::Vector3d::Zero();
   double dclock_m = 0.0, dclock_rate_mps = 0.0;

@@ -36,6 +36,7 @@ struct TruthSettings {
   double clock_factor = 0.0;  // EmulatorOptions::satellite_clock.Factor()
   bool blend = false;         // OrbitTruth::kBlend with the orbit model on
   double mask_rad = 0.0;      // the elevation mask
+  double sin_rough_mask = 0.0;  // sin(mask_rad - 0.02): the quick test before the light-time solution
 };
 
 // A satellite solved at one epoch.
