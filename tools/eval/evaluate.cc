@@ -41,6 +41,98 @@ bool EvaluateOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// Pairs the estimate with the truth: every epoch with the static point, or the estimate
+// carried to the truth time stamps (along its WNOA trajectory where it has one).
+void PairWithTruth(const Evaluation& ev, const Truth& truth, const EstimateFolder& e, const EvaluateOptions& opt,
+                   MethodResult* out) {
+  MethodResult& r = *out;
+  r.interpolation = truth.is_static() ? "none" : e.has_states ? "wnoa" : "linear";
+  if (truth.is_static()) {
+    for (size_t k = 0; k < r.est_enu.size(); ++k) {
+      MatchedSample m;
+      m.t_s = r.est_enu[k].t_s;
+      m.truth_index = k;
+      m.truth = ev.truth_enu.front().r;
+      m.est = r.est_enu[k].r;
+      r.match.samples.push_back(m);
+    }
+  } else {
+    Interpolator wnoa;
+    if (e.has_states)
+      // the vehicle pose between the states, the antenna at its lever arm, into g of the evaluation
+      wnoa = [&](size_t k, double t) {
+        const Eigen::Matrix4d T_gv = Se3Inverse(est::InterpolateWnoa(e.states[k], e.states[k + 1], t).T_vg);
+        const Eigen::Vector3d antenna = T_gv.topLeftCorner<3, 3>() * e.r_rv_inv + T_gv.topRightCorner<3, 1>();
+        return ev.frame.EnuFromEcef(e.frame.EcefFromEnu(antenna));
+      };
+    r.match = InterpolateToTruth(ev.truth_enu, ev.truth_distance_m, r.est_enu, opt.max_gap_s, wnoa);
+  }
+}
+
+// An estimate in a frame of its own (VO) starts aligned: its heading over the first vo_align_m
+// of truth and its first position; its segments are aligned one by one later.
+void AlignLocalFrame(const EstimateFolder& e, const EvaluateOptions& opt, MethodResult* out, Evaluation* ev) {
+  MethodResult& r = *out;
+  std::vector<MatchedSample>& ms = r.match.samples;
+  size_t i1 = 0;
+  while (i1 + 1 < ms.size() && ms[i1].distance_m - ms.front().distance_m < opt.vo_align_m) ++i1;
+  double yaw = 0.0;
+  if (!YawAlignment(ms, 0, i1, &yaw))
+    throw InputError(e.dir + ": VO: cannot align its heading over the first " + FormatFixed(opt.vo_align_m, 1) +
+                     " m of truth (too few samples or too short)");
+  r.alignment.C = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  r.alignment.r = ms.front().truth - r.alignment.C * ms.front().est;
+  r.aligned = true;
+  for (auto& m : ms) m.est = r.alignment.Apply(m.est);
+  for (auto& p : r.est_enu) p.r = r.alignment.Apply(p.r);
+  ev->notes.push_back(r.label + ": in a frame of its own; heading aligned over the first " +
+                     FormatFixed(opt.vo_align_m, 1) + " m, each drift segment over the " +
+                     FormatFixed(opt.vo_align_m, 1) + " m before it");
+
+}
+
+// --align: the SE(3) alignment of the estimate onto the truth (Umeyama).
+void AlignSe3(const Truth& truth, const EstimateFolder& e, MethodResult* out) {
+  MethodResult& r = *out;
+  std::vector<MatchedSample>& ms = r.match.samples;
+  std::string why;
+  if (truth.is_static())
+    throw InputError("--align: the truth " + truth.path + " is a static point; an SE(3) alignment is not defined");
+  std::vector<Eigen::Vector3d> src, dst;
+  for (const auto& m : ms) src.push_back(m.est), dst.push_back(m.truth);
+  if (!UmeyamaAlignment(src, dst, false, &r.alignment, &why))
+    throw InputError("--align: " + e.dir + ": cannot align the estimate to the truth: " + why);
+  r.aligned = true;
+  for (auto& m : ms) m.est = r.alignment.Apply(m.est);
+  for (auto& p : r.est_enu) p.r = r.alignment.Apply(p.r);
+
+}
+
+// The drift of the vehicle origin: the translation of T_gv, at the states and between them.
+std::vector<DriftSummary> VehicleDrift(const Evaluation& ev, const EstimateFolder& e, const EvaluateOptions& opt,
+                                       const MethodResult& r) {
+  auto vehicle_enu = [&](const Eigen::Matrix4d& T_vg) {
+    return ev.frame.EnuFromEcef(e.frame.EcefFromEnu(Se3Inverse(T_vg).topRightCorner<3, 1>()));
+  };
+  std::vector<TimedPoint> est_vehicle;
+  for (size_t k = 0; k < e.states.size() && k < r.est_enu.size(); ++k)
+    est_vehicle.push_back({r.est_enu[k].t_s, vehicle_enu(e.states[k].T_vg)});
+  const Interpolator between = [&](size_t k, double t) {
+    return vehicle_enu(est::InterpolateWnoa(e.states[k], e.states[k + 1], t).T_vg);
+  };
+  const MatchResult mv =
+      InterpolateToTruth(ev.truth_vehicle_enu, ev.truth_distance_m, est_vehicle, opt.max_gap_s, between);
+  // a vehicle at rest has no observable heading: its segments start once it has moved
+  return SummariseSegments(ComputeSegments(mv.samples, opt.segment_lengths_m, opt.segment_spacing_m,
+                                           std::max(opt.segment_offset_m, kVehicleSettle_m)),
+                           opt.segment_lengths_m);
+
+}
+
+}  // namespace
+
 Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estimates, const EvaluateOptions& opt) {
   std::string why;
   if (!opt.IsValid(&why)) throw InputError("gvo evaluate: " + why);
@@ -83,28 +175,7 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
     r.satellites = e.satellites;
     for (const auto& p : e.antenna) r.est_enu.push_back({p.t_s, e.local_frame ? p.r : ev.frame.EnuFromEcef(p.r)});
 
-    // pair the estimate with the truth
-    r.interpolation = truth.is_static() ? "none" : e.has_states ? "wnoa" : "linear";
-    if (truth.is_static()) {
-      for (size_t k = 0; k < r.est_enu.size(); ++k) {
-        MatchedSample m;
-        m.t_s = r.est_enu[k].t_s;
-        m.truth_index = k;
-        m.truth = ev.truth_enu.front().r;
-        m.est = r.est_enu[k].r;
-        r.match.samples.push_back(m);
-      }
-    } else {
-      Interpolator wnoa;
-      if (e.has_states)
-        // the vehicle pose between the states, the antenna at its lever arm, into g of the evaluation
-        wnoa = [&](size_t k, double t) {
-          const Eigen::Matrix4d T_gv = Se3Inverse(est::InterpolateWnoa(e.states[k], e.states[k + 1], t).T_vg);
-          const Eigen::Vector3d antenna = T_gv.topLeftCorner<3, 3>() * e.r_rv_inv + T_gv.topRightCorner<3, 1>();
-          return ev.frame.EnuFromEcef(e.frame.EcefFromEnu(antenna));
-        };
-      r.match = InterpolateToTruth(ev.truth_enu, ev.truth_distance_m, r.est_enu, opt.max_gap_s, wnoa);
-    }
+    PairWithTruth(ev, truth, e, opt, &r);
     std::vector<MatchedSample>& ms = r.match.samples;
     if (ms.empty()) {
       char buf[256];
@@ -113,37 +184,9 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
       throw InputError(e.dir + "/antenna_ecef.csv: no epoch in common with the truth " + truth.path + buf);
     }
 
-    // an estimate in a frame of its own (VO) starts aligned: its heading over the first
-    // vo_align_m of truth and its first position; its segments are aligned one by one below
-    if (e.local_frame && !truth.is_static()) {
-      size_t i1 = 0;
-      while (i1 + 1 < ms.size() && ms[i1].distance_m - ms.front().distance_m < opt.vo_align_m) ++i1;
-      double yaw = 0.0;
-      if (!YawAlignment(ms, 0, i1, &yaw))
-        throw InputError(e.dir + ": VO: cannot align its heading over the first " + FormatFixed(opt.vo_align_m, 1) +
-                         " m of truth (too few samples or too short)");
-      r.alignment.C = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      r.alignment.r = ms.front().truth - r.alignment.C * ms.front().est;
-      r.aligned = true;
-      for (auto& m : ms) m.est = r.alignment.Apply(m.est);
-      for (auto& p : r.est_enu) p.r = r.alignment.Apply(p.r);
-      ev.notes.push_back(r.label + ": in a frame of its own; heading aligned over the first " +
-                         FormatFixed(opt.vo_align_m, 1) + " m, each drift segment over the " +
-                         FormatFixed(opt.vo_align_m, 1) + " m before it");
-    }
+    if (e.local_frame && !truth.is_static()) AlignLocalFrame(e, opt, &r, &ev);
 
-    // optional SE(3) alignment of the estimate onto the truth
-    if (opt.align) {
-      if (truth.is_static())
-        throw InputError("--align: the truth " + truth.path + " is a static point; an SE(3) alignment is not defined");
-      std::vector<Eigen::Vector3d> src, dst;
-      for (const auto& m : ms) src.push_back(m.est), dst.push_back(m.truth);
-      if (!UmeyamaAlignment(src, dst, false, &r.alignment, &why))
-        throw InputError("--align: " + e.dir + ": cannot align the estimate to the truth: " + why);
-      r.aligned = true;
-      for (auto& m : ms) m.est = r.alignment.Apply(m.est);
-      for (auto& p : r.est_enu) p.r = r.alignment.Apply(p.r);
-    }
+    if (opt.align) AlignSe3(truth, e, &r);
 
     // APE
     r.ape = ComputeApe(ms, false);
@@ -162,24 +205,8 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
     }
     r.drift = SummariseSegments(r.segments, opt.segment_lengths_m);
     if (e.has_states && !e.local_frame && !opt.align && ev.truth_vehicle_enu.size() == ev.truth_enu.size() &&
-        !truth.is_static()) {
-      // the vehicle origin: the translation of T_gv, at the states and between them
-      auto vehicle_enu = [&](const Eigen::Matrix4d& T_vg) {
-        return ev.frame.EnuFromEcef(e.frame.EcefFromEnu(Se3Inverse(T_vg).topRightCorner<3, 1>()));
-      };
-      std::vector<TimedPoint> est_vehicle;
-      for (size_t k = 0; k < e.states.size() && k < r.est_enu.size(); ++k)
-        est_vehicle.push_back({r.est_enu[k].t_s, vehicle_enu(e.states[k].T_vg)});
-      const Interpolator between = [&](size_t k, double t) {
-        return vehicle_enu(est::InterpolateWnoa(e.states[k], e.states[k + 1], t).T_vg);
-      };
-      const MatchResult mv =
-          InterpolateToTruth(ev.truth_vehicle_enu, ev.truth_distance_m, est_vehicle, opt.max_gap_s, between);
-      // a vehicle at rest has no observable heading: its segments start once it has moved
-      r.vehicle_drift = SummariseSegments(ComputeSegments(mv.samples, opt.segment_lengths_m, opt.segment_spacing_m,
-                                                          std::max(opt.segment_offset_m, kVehicleSettle_m)),
-                                          opt.segment_lengths_m);
-    }
+        !truth.is_static())
+      r.vehicle_drift = VehicleDrift(ev, e, opt, r);
 
     // drift from the start
     r.drift_from_start_m = DriftFromStart(ms);

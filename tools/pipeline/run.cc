@@ -263,22 +263,14 @@ class VoSink : public StereoSink {
   bool done_ = false;
 };
 
-}  // namespace
-
-RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunOptions& opt) {
-  const auto t_start = Clock::now();
-  RunFigures f;
-  f.name = s.name;
-  f.dir = out_dir;
-  // the parameters first: a bad one fails before minutes of simulation
-  std::vector<EstimatorParams> params;
-  for (const auto& e : s.estimators) params.push_back(ParamsOf(e));
-
-  // VO runs once for every stereo method with the same parameters, during the
-  // rendering (it keeps the observations the tight fusion needs; the poses do not
-  // depend on that). With camera.in_memory there are no PNGs to run another on.
+// VO runs once for every stereo method with the same parameters, during the rendering (it
+// keeps the observations the tight fusion needs; the poses do not depend on that). With
+// camera.in_memory there are no PNGs to run another on. Null without a stereo method; vo_key
+// receives the parameters it runs with.
+std::unique_ptr<VoSink> PlanVoSink(const Scenario& s, const std::vector<EstimatorParams>& params,
+                                   std::string* vo_key_out) {
   std::unique_ptr<VoSink> vo_sink;
-  std::string vo_key;
+  std::string& vo_key = *vo_key_out;
   for (size_t i = 0; i < s.estimators.size(); ++i) {
     const EstimatorRun& e = s.estimators[i];
     if (!NeedsStereo(e.method)) continue;
@@ -293,6 +285,52 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
                        "expected the same params for every stereo method (or camera.in_memory: false)");
     }
   }
+  return vo_sink;
+}
+
+// Each method's figures from the evaluation, under the scenario's labels (not the folder names).
+void FillMethodFigures(Evaluation* ev_out, RunFigures* f_out) {
+  Evaluation& ev = *ev_out;
+  RunFigures& f = *f_out;
+  for (size_t i = 0; i < ev.methods.size() && i < f.methods.size(); ++i) {
+    ev.methods[i].label = f.methods[i].label;
+    const MethodResult& mr = ev.methods[i];
+    MethodFigures& m = f.methods[i];
+    m.ape_rmse_m = mr.ape.rmse;
+    m.final_drift_m = mr.drift_from_start_final_m;
+    auto figures_of = [](const DriftSummary& ds) {
+      MethodFigures::Drift d;
+      d.length_m = ds.length_m;
+      d.count = ds.m.count;
+      d.mean_m = ds.m.mean;
+      d.median_m = ds.m.median;
+      d.max_m = ds.m.max;
+      d.mean_pct = ds.pct.mean;
+      return d;
+    };
+    for (const auto& ds : mr.drift) {
+      MethodFigures::Drift d = figures_of(ds);
+      for (const auto& seg : mr.segments)
+        if (seg.length_m == ds.length_m) d.errors_m.push_back(seg.error_m);
+      m.drift.push_back(d);
+    }
+    for (const auto& ds : mr.vehicle_drift) m.vehicle_drift.push_back(figures_of(ds));
+  }
+}
+
+}  // namespace
+
+RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunOptions& opt) {
+  const auto t_start = Clock::now();
+  RunFigures f;
+  f.name = s.name;
+  f.dir = out_dir;
+  // the parameters first: a bad one fails before minutes of simulation
+  std::vector<EstimatorParams> params;
+  for (const auto& e : s.estimators) params.push_back(ParamsOf(e));
+
+  std::string vo_key;
+  std::unique_ptr<VoSink> vo_sink = PlanVoSink(s, params, &vo_key);
 
   Progress progress(opt.progress, s.name);
   DatasetStaging stage(out_dir, {"report.md", "run.json"});
@@ -376,31 +414,7 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
   Evaluation ev = Evaluate(LoadTruth(dataset_dir), folders, s.evaluation);
   ev.truth.path = "dataset";  // relative to the run folder, as above
   for (size_t i = 0; i < ev.methods.size() && i < f.methods.size(); ++i) ev.methods[i].dir = f.methods[i].label;
-  // the labels of the scenario, not the folder names
-  for (size_t i = 0; i < ev.methods.size() && i < f.methods.size(); ++i) {
-    ev.methods[i].label = f.methods[i].label;
-    const MethodResult& mr = ev.methods[i];
-    MethodFigures& m = f.methods[i];
-    m.ape_rmse_m = mr.ape.rmse;
-    m.final_drift_m = mr.drift_from_start_final_m;
-    auto figures_of = [](const DriftSummary& ds) {
-      MethodFigures::Drift d;
-      d.length_m = ds.length_m;
-      d.count = ds.m.count;
-      d.mean_m = ds.m.mean;
-      d.median_m = ds.m.median;
-      d.max_m = ds.m.max;
-      d.mean_pct = ds.pct.mean;
-      return d;
-    };
-    for (const auto& ds : mr.drift) {
-      MethodFigures::Drift d = figures_of(ds);
-      for (const auto& seg : mr.segments)
-        if (seg.length_m == ds.length_m) d.errors_m.push_back(seg.error_m);
-      m.drift.push_back(d);
-    }
-    for (const auto& ds : mr.vehicle_drift) m.vehicle_drift.push_back(figures_of(ds));
-  }
+  FillMethodFigures(&ev, &f);
   const std::string eval_dir = fs::path(stage.PathOf("evaluation/metrics.json")).parent_path().string();
   WriteEvaluation(eval_dir, ev);
   std::vector<std::string> plots;
