@@ -224,27 +224,12 @@ bool VehicleOptions::IsValid(std::string* why) const {
   return true;
 }
 
-MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen::Vector2d& start, double yaw,
-                    double dt) {
-  MjcfModel model;
-  // The explicit velocity servo of a wheel in the air is stable while kv dt / I < 2.
-  const double wheel_inertia = v.wheel_armature_kgm2 + 0.5 * v.wheel_mass_kg * v.wheel_radius_m * v.wheel_radius_m;
-  if (v.wheel_kv * dt / wheel_inertia >= 1.5)
-    throw InputError("vehicle: wheel_kv " + N(v.wheel_kv) + " is too stiff for physics_dt_s " + N(dt) +
-                     " and a wheel inertia of " + N(wheel_inertia) +
-                     " kg m^2; expected kv * dt / inertia < 1.5 (raise wheel_armature_kgm2 or lower wheel_kv)");
-  std::ostringstream x;
-  const Eigen::Vector2d centre = 0.5 * (w.min_ing + w.max_ing);
-  const double extent = 0.5 * (w.max_ing - w.min_ing).norm();
-  x << "<mujoco model=\"gvo_campus\">\n"
-    << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
-    << "  <option timestep=\"" << N(dt) << "\" integrator=\"Euler\" gravity=\"0 0 -9.81\"/>\n"
-    // Depth precision near the cameras: see MEASURED.md (the extent sets znear and zfar).
-    << "  <statistic extent=\"" << N(std::min(extent, 100.0)) << "\" center=\"" << N(centre.x()) << " "
-    << N(centre.y()) << " 0\"/>\n"
-    << "  <visual>\n    <quality offsamples=\"0\"/>\n    <map znear=\"0.002\" zfar=\"30\"/>\n"
-    << "    <global offwidth=\"" << v.camera_width_px << "\" offheight=\"" << v.camera_height_px << "\"/>\n  </visual>\n"
-    ;
+namespace {
+
+// The skybox and the materials: the seeded procedural textures (their PNGs into model->files)
+// or MuJoCo's built-in ones.
+void WriteMaterials(const WorldOptions& w, std::ostringstream& x, MjcfModel* out) {
+  MjcfModel& model = *out;
   x << "  <asset>\n"
     << "    <texture name=\"sky\" type=\"skybox\" builtin=\"gradient\" rgb1=\"0.55 0.7 0.9\" rgb2=\"0.95 0.97 1\" "
        "width=\"256\" height=\"256\"/>\n";
@@ -277,8 +262,12 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
   }
   x << "    <material name=\"body\" rgba=\"0.85 0.75 0.1 1\"/>\n"
     << "    <material name=\"tyre\" rgba=\"0.1 0.1 0.1 1\"/>\n";
+}
 
-  // terrain tiles
+// The terrain tiles: one height field per tile (a box where it is flat), their files into
+// model->files; the hfield assets go to x, the geoms to geoms.
+void WriteTerrain(const WorldOptions& w, std::ostringstream& x, std::ostringstream& geoms, MjcfModel* out) {
+  MjcfModel& model = *out;
   std::vector<double> ex, ey;
   for (const auto& p : w.EffectivePatches()) {
     ex.push_back(p.min_ing.x());
@@ -288,7 +277,6 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
   }
   const std::vector<double> bx = Breaks(w.min_ing.x(), w.max_ing.x(), w.tile_m, ex);
   const std::vector<double> by = Breaks(w.min_ing.y(), w.max_ing.y(), w.tile_m, ey);
-  std::ostringstream geoms;
   int tile = 0;
   for (size_t j = 0; j + 1 < by.size(); ++j) {
     for (size_t i = 0; i + 1 < bx.size(); ++i, ++tile) {
@@ -345,36 +333,26 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
             << "\" material=\"" << surf.name << "\"/>\n";
     }
   }
-  x << "  </asset>\n";
-  if (!w.include_mjcf.empty()) {
-    model.include_mjcf = std::filesystem::absolute(w.include_mjcf).string();
-    x << "  <include file=\"" << model.include_mjcf << "\"/>\n";
-  }
+}
 
-  // Collision bits: the ground (conaffinity 1) meets the wheels and the
-  // chassis (contype 1); buildings (conaffinity 3) meet them and the mast
-  // (contype 2), which never touches the ground. An included MJCF keeps
-  // MuJoCo's defaults (1, 1) and meets the wheels and chassis.
-  x << "  <worldbody>\n"
-    << "    <light name=\"sun\" directional=\"true\" pos=\"0 0 50\" dir=\""
-    << (w.sun_given ? V(-w.sun_dir_ing.normalized()) : std::string("0.3 0.2 -1")) << "\" diffuse=\"0.8 0.8 0.8\" "
-       "castshadow=\"false\"/>\n"
-    << geoms.str();
-  if (w.procedural_textures) {
-    // the horizon: four visual-only walls 2 m outside the ground, 12 m high, their
-    // textured face towards the world (a box's +-y faces carry the cube image upright)
-    const Eigen::Vector2d lo = w.min_ing, hi = w.max_ing, mid = 0.5 * (lo + hi);
-    const double lx = hi.x() - lo.x() + 8.0, ly = hi.y() - lo.y() + 8.0;
-    struct Wall {
-      double x, y, len, yaw;
-    };
-    const Wall walls[4] = {{mid.x(), hi.y() + 2.5, lx, 0.0}, {mid.x(), lo.y() - 2.5, lx, kPi},
-                           {hi.x() + 2.5, mid.y(), ly, -0.5 * kPi}, {lo.x() - 2.5, mid.y(), ly, 0.5 * kPi}};
-    for (int i = 0; i < 4; ++i)
-      x << "    <geom name=\"horizon_" << i << "\" type=\"box\" pos=\"" << N(walls[i].x) << " " << N(walls[i].y) << " "
-        << N(5.0) << "\" size=\"" << N(0.5 * walls[i].len) << " 0.5 7\" euler=\"0 0 " << N(walls[i].yaw)
-        << "\" contype=\"0\" conaffinity=\"0\" group=\"" << kVisualOnlyGroup << "\" material=\"horizon\"/>\n";
-  }
+// The horizon: four visual-only walls 2 m outside the ground, 12 m high, their textured face
+// towards the world (a box's +-y faces carry the cube image upright).
+void WriteHorizon(const WorldOptions& w, std::ostringstream& x) {
+  const Eigen::Vector2d lo = w.min_ing, hi = w.max_ing, mid = 0.5 * (lo + hi);
+  const double lx = hi.x() - lo.x() + 8.0, ly = hi.y() - lo.y() + 8.0;
+  struct Wall {
+    double x, y, len, yaw;
+  };
+  const Wall walls[4] = {{mid.x(), hi.y() + 2.5, lx, 0.0}, {mid.x(), lo.y() - 2.5, lx, kPi},
+                         {hi.x() + 2.5, mid.y(), ly, -0.5 * kPi}, {lo.x() - 2.5, mid.y(), ly, 0.5 * kPi}};
+  for (int i = 0; i < 4; ++i)
+    x << "    <geom name=\"horizon_" << i << "\" type=\"box\" pos=\"" << N(walls[i].x) << " " << N(walls[i].y) << " "
+      << N(5.0) << "\" size=\"" << N(0.5 * walls[i].len) << " 0.5 7\" euler=\"0 0 " << N(walls[i].yaw)
+      << "\" contype=\"0\" conaffinity=\"0\" group=\"" << kVisualOnlyGroup << "\" material=\"horizon\"/>\n";
+}
+
+// Buildings stand on the lowest point of their footprint's corners and reach 1 m below it.
+void WriteBuildings(const WorldOptions& w, std::ostringstream& x) {
   const auto buildings = w.EffectiveBuildings();
   for (size_t i = 0; i < buildings.size(); ++i) {
     const auto& b = buildings[i];
@@ -393,8 +371,12 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
       << N(0.5 * b.size_m.y()) << " " << N(hz) << "\" euler=\"0 0 " << N(b.yaw_deg * kPi / 180.0)
       << "\" contype=\"0\" conaffinity=\"3\" material=\"facade\"/>\n";
   }
+}
 
-  // the vehicle
+// The vehicle: the chassis, the mast, the camera bar, the antenna and the cameras, and four
+// hinge wheels.
+void WriteVehicle(const WorldOptions& w, const VehicleOptions& v, const Eigen::Vector2d& start, double yaw,
+                  std::ostringstream& x) {
   const double z0 = w.HeightAt(start.x(), start.y()) + v.wheel_radius_m + 0.02;
   const double chassis_mass = v.mass_kg - 4.0 * v.wheel_mass_kg - 8.0;  // mast and sensors: 8 kg
   x << "    <body name=\"" << kVehicleBody << "\" pos=\"" << N(start.x()) << " " << N(start.y()) << " " << N(z0)
@@ -431,6 +413,54 @@ MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen:
       << "\" friction=\"0.05 0.005 0.0001\" condim=\"3\" contype=\"1\" conaffinity=\"0\" material=\"tyre\"/>\n"
       << "      </body>\n";
   }
+}
+
+}  // namespace
+
+MjcfModel BuildMjcf(const WorldOptions& w, const VehicleOptions& v, const Eigen::Vector2d& start, double yaw,
+                    double dt) {
+  MjcfModel model;
+  // The explicit velocity servo of a wheel in the air is stable while kv dt / I < 2.
+  const double wheel_inertia = v.wheel_armature_kgm2 + 0.5 * v.wheel_mass_kg * v.wheel_radius_m * v.wheel_radius_m;
+  if (v.wheel_kv * dt / wheel_inertia >= 1.5)
+    throw InputError("vehicle: wheel_kv " + N(v.wheel_kv) + " is too stiff for physics_dt_s " + N(dt) +
+                     " and a wheel inertia of " + N(wheel_inertia) +
+                     " kg m^2; expected kv * dt / inertia < 1.5 (raise wheel_armature_kgm2 or lower wheel_kv)");
+  std::ostringstream x;
+  const Eigen::Vector2d centre = 0.5 * (w.min_ing + w.max_ing);
+  const double extent = 0.5 * (w.max_ing - w.min_ing).norm();
+  x << "<mujoco model=\"gvo_campus\">\n"
+    << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
+    << "  <option timestep=\"" << N(dt) << "\" integrator=\"Euler\" gravity=\"0 0 -9.81\"/>\n"
+    // Depth precision near the cameras: see MEASURED.md (the extent sets znear and zfar).
+    << "  <statistic extent=\"" << N(std::min(extent, 100.0)) << "\" center=\"" << N(centre.x()) << " "
+    << N(centre.y()) << " 0\"/>\n"
+    << "  <visual>\n    <quality offsamples=\"0\"/>\n    <map znear=\"0.002\" zfar=\"30\"/>\n"
+    << "    <global offwidth=\"" << v.camera_width_px << "\" offheight=\"" << v.camera_height_px << "\"/>\n  </visual>\n"
+    ;
+  WriteMaterials(w, x, &model);
+
+  std::ostringstream geoms;
+  WriteTerrain(w, x, geoms, &model);
+  x << "  </asset>\n";
+  if (!w.include_mjcf.empty()) {
+    model.include_mjcf = std::filesystem::absolute(w.include_mjcf).string();
+    x << "  <include file=\"" << model.include_mjcf << "\"/>\n";
+  }
+
+  // Collision bits: the ground (conaffinity 1) meets the wheels and the
+  // chassis (contype 1); buildings (conaffinity 3) meet them and the mast
+  // (contype 2), which never touches the ground. An included MJCF keeps
+  // MuJoCo's defaults (1, 1) and meets the wheels and chassis.
+  x << "  <worldbody>\n"
+    << "    <light name=\"sun\" directional=\"true\" pos=\"0 0 50\" dir=\""
+    << (w.sun_given ? V(-w.sun_dir_ing.normalized()) : std::string("0.3 0.2 -1")) << "\" diffuse=\"0.8 0.8 0.8\" "
+       "castshadow=\"false\"/>\n"
+    << geoms.str();
+  if (w.procedural_textures) WriteHorizon(w, x);
+  WriteBuildings(w, x);
+
+  WriteVehicle(w, v, start, yaw, x);
   x << "    </body>\n  </worldbody>\n  <actuator>\n";
   for (const char* wn : kWheelNames)
     x << "    <velocity name=\"" << wn << "\" joint=\"" << wn << "\" kv=\"" << N(v.wheel_kv) << "\" ctrlrange=\""
