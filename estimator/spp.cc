@@ -98,29 +98,31 @@ void AddNormalRow(const Eigen::Vector3d& g, int c, double w, double r, Matrix* N
   }
 }
 
-}  // namespace
+constexpr double kAtmosphereReuse_m = 1.0;
+// a position and one clock per system (SatId has 7 systems)
+constexpr int kMaxUnknowns = 10;
+using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUnknowns, kMaxUnknowns>;
+using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxUnknowns, 1>;
 
-SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const SppOptions& opt,
-                     const Eigen::Vector3d* r_guess) {
-  SppSolution sol;
-  sol.t_rx = m.t_rx;
-  // satellite states at the transmit time t_rx - P/c - dts (no receiver clock needed)
-  struct Row {
-    const SatMeasurement* meas;
-    SatGeometry geo;  // geo.at_tx: the satellite not yet rotated
-    int clock_index;
-    bool active = true;
-    // where the elevation and the atmosphere were last computed: a position that moved less
-    // than kAtmosphereReuse_m since changes them by micrometres (an elevation change of
-    // 1 m / 20,000 km), so the iterations and outlier attempts that end near it reuse them
-    Eigen::Vector3d r_atmo = Eigen::Vector3d::Constant(gnss::kNaN);
-    double iono_m = 0.0, tropo_m = 0.0;
-    gnss::AzEl azel;
-  };
-  constexpr double kAtmosphereReuse_m = 1.0;
-  constexpr double kConvergedStep_m = 1.0;
+// One satellite of the solution: its state at the transmit time t_rx - P/c - dts (no
+// receiver clock needed) and what the iterations reuse.
+struct Row {
+  const SatMeasurement* meas;
+  SatGeometry geo;  // geo.at_tx: the satellite not yet rotated
+  int clock_index;
+  bool active = true;
+  // where the elevation and the atmosphere were last computed: a position that moved less
+  // than kAtmosphereReuse_m since changes them by micrometres (an elevation change of
+  // 1 m / 20,000 km), so the iterations and outlier attempts that end near it reuse them
+  Eigen::Vector3d r_atmo = Eigen::Vector3d::Constant(gnss::kNaN);
+  double iono_m = 0.0, tropo_m = 0.0;
+  gnss::AzEl azel;
+};
+
+// The satellites with an ephemeris, each with the index of its system's receiver clock.
+std::vector<Row> SppRows(const EpochMeasurements& m, const gnss::NavData& nav, std::map<gnss::System, int>* clocks) {
+  std::map<gnss::System, int>& clock_index = *clocks;
   std::vector<Row> rows;
-  std::map<gnss::System, int> clock_index;
   for (const auto& s : m.sats) {
     const gnss::KeplerEphemeris* eph = nav.Find(s.sat, m.t_rx);
     if (!eph) continue;
@@ -138,12 +140,85 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     r.clock_index = clock_index[s.sat.sys];
     rows.push_back(r);
   }
+  return rows;
+}
+
+// What one iteration needs of the epoch and the position.
+struct SppIterate {
+  const EpochMeasurements& m;
+  const gnss::NavData& nav;
+  const SppOptions& opt;
+  bool near_surface;
+  gnss::Geodetic geo;
+  gnss::LocalFrame local;
+  double mask, doy;
+  bool have_iono;
+};
+
+// The row's geometry at the position r and, near the surface, its elevation and atmosphere
+// (reused within kAtmosphereReuse_m); its design row h, weight and residual. False for a
+// satellite under the mask.
+bool LinearizeRow(const SppIterate& c, const Eigen::VectorXd& x, Row* row_out,
+                  Eigen::Ref<Eigen::RowVectorXd, 0, Eigen::InnerStride<>> h,
+                  double* weight, double* residual) {
+  Row& row = *row_out;
+  const Eigen::Vector3d r = x.head<3>();
+  const EpochMeasurements& m = c.m;
+  const gnss::NavData& nav = c.nav;
+  const SppOptions& opt = c.opt;
+  const gnss::Geodetic& geo = c.geo;
+  const gnss::LocalFrame& local = c.local;
+  const double mask = c.mask, doy = c.doy;
+  const bool have_iono = c.have_iono, near_surface = c.near_surface;
+  SatGeometry& g = row.geo;
+  g.sat_state = gnss::AtReception(g.at_tx, r);
+  const Eigen::Vector3d d = g.sat_state.r_ecef_m - r;
+  g.range_m = d.norm();
+  g.u_rx_to_sat = d / g.range_m;
+  double el = M_PI / 2;
+  g.iono_m = g.tropo_m = 0.0;
+  if (near_surface) {
+    if (!((r - row.r_atmo).norm() < kAtmosphereReuse_m)) {
+      row.r_atmo = r;
+      row.azel = gnss::AzimuthElevationEnu(local.C_ge() * g.u_rx_to_sat);
+      row.iono_m = row.tropo_m = 0.0;
+      if (row.azel.el_rad >= mask) {
+        if (have_iono)
+          row.iono_m = kSpeedOfLight_mps *
+                       gnss::KlobucharDelay(nav.gps_iono, geo, row.azel, m.t_rx.tow_s()).delay_s *
+                       gnss::IonoScaleFromL1(row.meas->wavelength_m);
+        if (opt.troposphere) row.tropo_m = gnss::SlantTroposphereDelay(row.azel.el_rad, geo.lat_rad, geo.h_m, doy);
+      }
+    }
+    g.azel = row.azel;
+    el = g.azel.el_rad;
+    if (el < mask) return false;
+    g.iono_m = row.iono_m;
+    g.tropo_m = row.tropo_m;
+  }
+  const double model = g.range_m + x[3 + row.clock_index] - kSpeedOfLight_mps * g.sat_state.clock_s +
+                       g.iono_m + g.tropo_m;
+  h.setZero();
+  h.head<3>() = -g.u_rx_to_sat.transpose();
+  h[3 + row.clock_index] = 1.0;
+  const double se = std::max(std::sin(el), 0.05);
+  const double var = opt.sigma_a_m * opt.sigma_a_m + opt.sigma_b_m * opt.sigma_b_m / (se * se);
+  *weight = 1.0 / var;
+  *residual = row.meas->pseudorange_m - model;
+  return true;
+}
+
+}  // namespace
+
+SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const SppOptions& opt,
+                     const Eigen::Vector3d* r_guess) {
+  SppSolution sol;
+  sol.t_rx = m.t_rx;
+  constexpr double kConvergedStep_m = 1.0;
+  std::map<gnss::System, int> clock_index;
+  std::vector<Row> rows = SppRows(m, nav, &clock_index);
   const int nclk = static_cast<int>(clock_index.size());
   const int nx = 3 + nclk;
-  // a position and one clock per system (SatId has 7 systems)
-  constexpr int kMaxUnknowns = 10;
-  using SmallMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUnknowns, kMaxUnknowns>;
-  using SmallVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxUnknowns, 1>;
   if (nx > kMaxUnknowns) throw std::logic_error("SolveSpp: more receiver clocks than systems");
   Eigen::VectorXd x = Eigen::VectorXd::Zero(nx);
   if (r_guess) x.head<3>() = *r_guess;
@@ -172,49 +247,18 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
       // the mask and the atmosphere only once the position is within a few km
       const bool near_surface = r.norm() > 6.0e6 && r.norm() < 7.0e6 && last_step < 5e3;
       const gnss::Geodetic geo = near_surface ? gnss::EcefToGeodetic(r) : gnss::Geodetic{};
-      const gnss::LocalFrame local = near_surface ? gnss::LocalFrame(geo) : gnss::LocalFrame();
+      const SppIterate c{m, nav, opt, near_surface, geo, near_surface ? gnss::LocalFrame(geo) : gnss::LocalFrame(),
+                         mask, doy, have_iono};
       used_rows.clear();
       ws.clear();
       rs.clear();
       for (size_t i = 0; i < rows.size(); ++i) {
         Row& row = rows[i];
         if (!row.active) continue;
-        SatGeometry& g = row.geo;
-        g.sat_state = gnss::AtReception(g.at_tx, r);
-        const Eigen::Vector3d d = g.sat_state.r_ecef_m - r;
-        g.range_m = d.norm();
-        g.u_rx_to_sat = d / g.range_m;
-        double el = M_PI / 2;
-        g.iono_m = g.tropo_m = 0.0;
-        if (near_surface) {
-          if (!((r - row.r_atmo).norm() < kAtmosphereReuse_m)) {
-            row.r_atmo = r;
-            row.azel = gnss::AzimuthElevationEnu(local.C_ge() * g.u_rx_to_sat);
-            row.iono_m = row.tropo_m = 0.0;
-            if (row.azel.el_rad >= mask) {
-              if (have_iono)
-                row.iono_m = kSpeedOfLight_mps *
-                             gnss::KlobucharDelay(nav.gps_iono, geo, row.azel, m.t_rx.tow_s()).delay_s *
-                             gnss::IonoScaleFromL1(row.meas->wavelength_m);
-              if (opt.troposphere) row.tropo_m = gnss::SlantTroposphereDelay(row.azel.el_rad, geo.lat_rad, geo.h_m, doy);
-            }
-          }
-          g.azel = row.azel;
-          el = g.azel.el_rad;
-          if (el < mask) continue;
-          g.iono_m = row.iono_m;
-          g.tropo_m = row.tropo_m;
-        }
-        const double model = g.range_m + x[3 + row.clock_index] - kSpeedOfLight_mps * g.sat_state.clock_s +
-                             g.iono_m + g.tropo_m;
-        auto h = hall.row(static_cast<Eigen::Index>(ws.size()));
-        h.setZero();
-        h.head<3>() = -g.u_rx_to_sat.transpose();
-        h[3 + row.clock_index] = 1.0;
-        const double se = std::max(std::sin(el), 0.05);
-        const double var = opt.sigma_a_m * opt.sigma_a_m + opt.sigma_b_m * opt.sigma_b_m / (se * se);
-        ws.push_back(1.0 / var);
-        rs.push_back(row.meas->pseudorange_m - model);
+        double wk, rk;
+        if (!LinearizeRow(c, x, &row, hall.row(static_cast<Eigen::Index>(ws.size())), &wk, &rk)) continue;
+        ws.push_back(wk);
+        rs.push_back(rk);
         used_rows.push_back(static_cast<int>(i));
       }
       // a clock is observed when at least one of its satellites is used
