@@ -55,6 +55,77 @@ Eigen::Vector3d UgvRecording::PointIng(double t, const Eigen::Vector3d& r_inv) c
   return s.r_vg_ing + s.q_gv * r_inv;
 }
 
+namespace {
+
+// Wheel odometry: dead reckoning from the wheel speeds and the geometric track, beside the
+// true yaw (both unwrapped: whole turns count).
+struct WheelOdometry {
+  Eigen::Vector2d r = Eigen::Vector2d::Zero();
+  double yaw = 0.0, true_yaw = 0.0;
+  bool init = false;
+  void Update(const Eigen::Vector3d& r_true, double yaw_true, double wl, double wr, double dt,
+              const VehicleOptions& veh) {
+    if (!init) {
+      r = r_true.head<2>();
+      yaw = true_yaw = yaw_true;
+      init = true;
+      return;
+    }
+    const double vo = 0.5 * veh.wheel_radius_m * (wl + wr), wo = veh.wheel_radius_m * (wr - wl) / veh.track_m;
+    r += dt * vo * Eigen::Vector2d(std::cos(yaw + 0.5 * dt * wo), std::sin(yaw + 0.5 * dt * wo));
+    yaw += dt * wo;
+    true_yaw += std::remainder(yaw_true - true_yaw, 2 * kPi);
+  }
+};
+
+// The path following figures while driving: cross-track (after the first 2 m), lateral speed
+// and forward slip (wheel speed over 0.2 m/s).
+struct DrivingStats {
+  double ct2 = 0, lat2 = 0, slip2 = 0;
+  long n_ct = 0, n_mov = 0, n_slip = 0;
+  void Add(const PathFollower& follower, double v_fwd, double v_lat, double wheel_v, UgvDiagnostics* dg) {
+    if (follower.progress_m() > 2.0) {
+      ct2 += follower.cross_track_m() * follower.cross_track_m();
+      dg->cross_track_max_m = std::max(dg->cross_track_max_m, std::fabs(follower.cross_track_m()));
+      ++n_ct;
+    }
+    lat2 += v_lat * v_lat;
+    dg->lateral_max_mps = std::max(dg->lateral_max_mps, std::fabs(v_lat));
+    ++n_mov;
+    if (std::fabs(wheel_v) > 0.2) {
+      const double sl = 1.0 - v_fwd / wheel_v;
+      slip2 += sl * sl;
+      ++n_slip;
+    }
+  }
+};
+
+// True when the run stops at t: tipped over, out of the world, or out of time (a warning for
+// each but a static path's planned end).
+bool StopsHere(const Eigen::Matrix3d& C, const Eigen::Vector3d& r, double t, double t_limit, double cos_tip,
+               bool is_static, const WorldOptions& world, const PathFollower& follower,
+               std::vector<std::string>* warnings) {
+  if (C(2, 2) < cos_tip) {
+    warnings->push_back(Fmt("the vehicle tipped over at t = %.1f s, (%.1f, %.1f) m; the run stops there", t,
+                            r.x(), r.y()));
+    return true;
+  }
+  if (!world.Contains(r.x(), r.y(), 0.0) || r.z() < world.HeightAt(r.x(), r.y()) - 2.0) {
+    warnings->push_back(
+        Fmt("the vehicle left the world at t = %.1f s, (%.1f, %.1f) m; the run stops there", t, r.x(), r.y()));
+    return true;
+  }
+  if (t >= t_limit) {
+    if (!is_static)
+      warnings->push_back(Fmt("the vehicle did not finish the path in %.0f s (%.1f of %.1f m); the run stops there",
+                              t, follower.progress_m(), follower.path_length_m()));
+    return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const PathOptions& popt,
                          const WorldOptions& world, const VehicleOptions& veh, const UgvSimOptions& opt,
                          const std::function<void(double)>& progress, UgvDiagnostics* diag) {
@@ -83,12 +154,8 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
 
   std::vector<UgvSample> samples;
   samples.reserve(static_cast<size_t>(planned / dt * 1.2) + 16);
-  // wheel odometry (dead reckoning from the wheel speeds and the geometric track)
-  Eigen::Vector2d odo_r = Eigen::Vector2d::Zero();
-  double odo_yaw = 0.0, true_yaw = 0.0;  // both unwrapped: whole turns count
-  bool odo_init = false;
-  double ct2 = 0, lat2 = 0, slip2 = 0;
-  long n_ct = 0, n_mov = 0, n_slip = 0;
+  WheelOdometry odo;
+  DrivingStats stats;
   double last_progress = 0.0, last_progress_t = 0.0, next_report = 0.0;
   Eigen::Vector3d prev_r = Eigen::Vector3d::Zero();
   for (long k = 0;; ++k) {
@@ -108,37 +175,12 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
     const double v_fwd = v_b.x(), v_lat = v_b.y(), w_z = qv[5];
     double wl = 0.5 * (d->qvel[wheel_dof[0]] + d->qvel[wheel_dof[2]]);
     double wr = 0.5 * (d->qvel[wheel_dof[1]] + d->qvel[wheel_dof[3]]);
-    if (!odo_init) {
-      odo_r = r.head<2>();
-      odo_yaw = true_yaw = yaw;
-      odo_init = true;
-    } else {
-      const double vo = 0.5 * veh.wheel_radius_m * (wl + wr), wo = veh.wheel_radius_m * (wr - wl) / veh.track_m;
-      odo_r += dt * vo * Eigen::Vector2d(std::cos(odo_yaw + 0.5 * dt * wo), std::sin(odo_yaw + 0.5 * dt * wo));
-      odo_yaw += dt * wo;
-      true_yaw += std::remainder(yaw - true_yaw, 2 * kPi);
-    }
+    odo.Update(r, yaw, wl, wr, dt, veh);
     if (progress && t >= next_report) {
       progress(std::min(1.0, t / std::max(1.0, planned)));
       next_report += 0.01 * std::max(1.0, planned);
     }
-    // checks
-    if (C(2, 2) < cos_tip) {
-      dg.warnings.push_back(Fmt("the vehicle tipped over at t = %.1f s, (%.1f, %.1f) m; the run stops there", t,
-                                r.x(), r.y()));
-      break;
-    }
-    if (!world.Contains(r.x(), r.y(), 0.0) || r.z() < world.HeightAt(r.x(), r.y()) - 2.0) {
-      dg.warnings.push_back(
-          Fmt("the vehicle left the world at t = %.1f s, (%.1f, %.1f) m; the run stops there", t, r.x(), r.y()));
-      break;
-    }
-    if (t >= t_limit) {
-      if (!is_static)
-        dg.warnings.push_back(Fmt("the vehicle did not finish the path in %.0f s (%.1f of %.1f m); the run stops there",
-                                  t, follower.progress_m(), follower.path_length_m()));
-      break;
-    }
+    if (StopsHere(C, r, t, t_limit, cos_tip, is_static, world, follower, &dg.warnings)) break;
     if (follower.arrived() && t >= follower.arrival_time_s() + popt.end_wait_s) break;
     const WheelCommand cmd = follower.Update(t, r.head<2>(), yaw, v_fwd, w_z, dt);
     if (follower.progress_m() > last_progress + 0.1) {
@@ -152,22 +194,7 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
                                 r.x(), r.y(), opt.stuck_after_s, t));
       break;
     }
-    if (driving && std::fabs(cmd.v_mps) > 0.2) {
-      if (follower.progress_m() > 2.0) {
-        ct2 += follower.cross_track_m() * follower.cross_track_m();
-        dg.cross_track_max_m = std::max(dg.cross_track_max_m, std::fabs(follower.cross_track_m()));
-        ++n_ct;
-      }
-      lat2 += v_lat * v_lat;
-      dg.lateral_max_mps = std::max(dg.lateral_max_mps, std::fabs(v_lat));
-      ++n_mov;
-      const double wheel_v = 0.5 * veh.wheel_radius_m * (wl + wr);
-      if (std::fabs(wheel_v) > 0.2) {
-        const double sl = 1.0 - v_fwd / wheel_v;
-        slip2 += sl * sl;
-        ++n_slip;
-      }
-    }
+    if (driving && std::fabs(cmd.v_mps) > 0.2) stats.Add(follower, v_fwd, v_lat, 0.5 * veh.wheel_radius_m * (wl + wr), &dg);
     // Standing (before the start, after arriving, a static path): the wheels
     // hold their angles like a brake, or the vehicle would creep down slopes
     // (the velocity servo alone is a damper).
@@ -195,13 +222,13 @@ UgvRecording SimulateUgv(const mjModel* m, const PathTrajectory& path, const Pat
   dg.realtime_factor = dg.wall_s > 0 ? dg.sim_time_s / dg.wall_s : 0.0;
   dg.progress_m = follower.progress_m();
   dg.path_length_m = follower.path_length_m();
-  dg.cross_track_rms_m = n_ct ? std::sqrt(ct2 / n_ct) : 0.0;
-  dg.lateral_rms_mps = n_mov ? std::sqrt(lat2 / n_mov) : 0.0;
-  dg.forward_slip_rms = n_slip ? std::sqrt(slip2 / n_slip) : 0.0;
+  dg.cross_track_rms_m = stats.n_ct ? std::sqrt(stats.ct2 / stats.n_ct) : 0.0;
+  dg.lateral_rms_mps = stats.n_mov ? std::sqrt(stats.lat2 / stats.n_mov) : 0.0;
+  dg.forward_slip_rms = stats.n_slip ? std::sqrt(stats.slip2 / stats.n_slip) : 0.0;
   {
     const UgvSample& e = samples.back();
-    dg.wheel_odometry_error_m = (odo_r - e.r_vg_ing.head<2>()).norm();
-    dg.wheel_odometry_heading_deg = (odo_yaw - true_yaw) * 180.0 / kPi;
+    dg.wheel_odometry_error_m = (odo.r - e.r_vg_ing.head<2>()).norm();
+    dg.wheel_odometry_heading_deg = (odo.yaw - odo.true_yaw) * 180.0 / kPi;
   }
   mj_deleteData(d);
   if (diag) *diag = dg;
