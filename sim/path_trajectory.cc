@@ -57,41 +57,67 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
     return;
   }
   if (opt.type == PathOptions::Type::kPosesFile) {
-    std::ifstream in(opt.poses_file);
-    if (!in) throw InputError(opt.poses_file + ": cannot open the poses file");
-    std::string line;
-    int n = 0;
-    double t_first = 0.0;
-    while (std::getline(in, line)) {
-      ++n;
-      // skip blank lines, comments and a header row
-      const size_t first = line.find_first_not_of(" \t\r");
-      if (first == std::string::npos || line[first] == '#' ||
-          std::isalpha(static_cast<unsigned char>(line[first])))
-        continue;
-      std::replace(line.begin(), line.end(), ',', ' ');
-      std::istringstream ss(line);
-      double t, x, y, z, yaw;
-      std::string rest;
-      if (!(ss >> t >> x >> y >> z >> yaw) || (ss >> rest))
-        throw InputError(Where(opt.poses_file, n, "expected 't_s,x_m,y_m,z_m,yaw_deg'"));
-      if (!(std::fabs(t) <= 1e10) || !(std::fabs(x) <= 1e5 && std::fabs(y) <= 1e5 && std::fabs(z) <= 1e5) ||
-          !(std::fabs(yaw) <= 1e6))
-        throw InputError(Where(opt.poses_file, n,
-                               "expected |t_s| <= 1e10, coordinates within +-100 km and |yaw_deg| <= 1e6"));
-      // times are kept relative to the first pose; compare after the shift so
-      // that they still increase strictly once shifted
-      if (timed_.empty()) t_first = t;
-      const double t_rel = t - t_first;
-      if (!timed_.empty() && !(t_rel > timed_.back().first))
-        throw InputError(Where(opt.poses_file, n, "times must increase"));
-      if (t_rel > 86400.0) throw InputError(Where(opt.poses_file, n, "the poses must span at most 86400 s"));
-      timed_.push_back({t_rel, Eigen::Vector4d(x, y, z, yaw * kPi / 180.0)});
-    }
-    if (timed_.size() < 2) throw InputError(opt.poses_file + ": needs at least 2 timed poses");
-    duration_s_ = timed_.back().first;
+    ReadPosesFile();
     return;
   }
+  const std::vector<double> waypoint_s = BuildPieces();
+  // trapezoidal speed profile from rest to rest
+  const double v = opt.speed_mps, a = opt.accel_mps2;
+  if (v * v / a <= length_m_) {
+    v_peak_ = v;
+    t_ramp_ = v / a;
+    t_cruise_ = (length_m_ - v * v / a) / v;
+  } else {
+    v_peak_ = std::sqrt(length_m_ * a);
+    t_ramp_ = v_peak_ / a;
+    t_cruise_ = 0.0;
+  }
+  duration_s_ = opt.start_wait_s + 2.0 * t_ramp_ + t_cruise_ + opt.end_wait_s;
+  if (opt.UsesSpeedProfile()) BuildSpeedProfile(waypoint_s);
+  if (opt.weave.rms_m > 0.0) BuildWeave();
+}
+
+// path.type poses_file: timed poses "t_s,x_m,y_m,z_m,yaw_deg", relative to the first.
+void PathTrajectory::ReadPosesFile() {
+  const PathOptions& opt = opt_;
+  std::ifstream in(opt.poses_file);
+  if (!in) throw InputError(opt.poses_file + ": cannot open the poses file");
+  std::string line;
+  int n = 0;
+  double t_first = 0.0;
+  while (std::getline(in, line)) {
+    ++n;
+    // skip blank lines, comments and a header row
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#' ||
+        std::isalpha(static_cast<unsigned char>(line[first])))
+      continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    double t, x, y, z, yaw;
+    std::string rest;
+    if (!(ss >> t >> x >> y >> z >> yaw) || (ss >> rest))
+      throw InputError(Where(opt.poses_file, n, "expected 't_s,x_m,y_m,z_m,yaw_deg'"));
+    if (!(std::fabs(t) <= 1e10) || !(std::fabs(x) <= 1e5 && std::fabs(y) <= 1e5 && std::fabs(z) <= 1e5) ||
+        !(std::fabs(yaw) <= 1e6))
+      throw InputError(Where(opt.poses_file, n,
+                             "expected |t_s| <= 1e10, coordinates within +-100 km and |yaw_deg| <= 1e6"));
+    // times are kept relative to the first pose; compare after the shift so
+    // that they still increase strictly once shifted
+    if (timed_.empty()) t_first = t;
+    const double t_rel = t - t_first;
+    if (!timed_.empty() && !(t_rel > timed_.back().first))
+      throw InputError(Where(opt.poses_file, n, "times must increase"));
+    if (t_rel > 86400.0) throw InputError(Where(opt.poses_file, n, "the poses must span at most 86400 s"));
+    timed_.push_back({t_rel, Eigen::Vector4d(x, y, z, yaw * kPi / 180.0)});
+  }
+  if (timed_.size() < 2) throw InputError(opt.poses_file + ": needs at least 2 timed poses");
+  duration_s_ = timed_.back().first;
+}
+
+// The waypoints as lines and fillets (pieces_, length_m_); the arc length at each waypoint.
+std::vector<double> PathTrajectory::BuildPieces() {
+  const PathOptions& opt = opt_;
   // corners: fillet each interior vertex with an arc tangent to both legs.
   // heights: each leg keeps its grade (rise over horizontal run) up to its
   // fillets, and a fillet climbs at a constant grade from one leg's height to
@@ -178,34 +204,26 @@ PathTrajectory::PathTrajectory(const PathOptions& opt) : opt_(opt) {
     s += p.length;
   }
   length_m_ = s;
-  // trapezoidal speed profile from rest to rest
-  const double v = opt.speed_mps, a = opt.accel_mps2;
-  if (v * v / a <= length_m_) {
-    v_peak_ = v;
-    t_ramp_ = v / a;
-    t_cruise_ = (length_m_ - v * v / a) / v;
-  } else {
-    v_peak_ = std::sqrt(length_m_ * a);
-    t_ramp_ = v_peak_ / a;
-    t_cruise_ = 0.0;
-  }
-  duration_s_ = opt.start_wait_s + 2.0 * t_ramp_ + t_cruise_ + opt.end_wait_s;
-  if (opt.UsesSpeedProfile()) BuildSpeedProfile(waypoint_s);
-  if (opt.weave.rms_m > 0.0) {
-    Rng rng(opt.weave.seed);
-    const int n = opt.weave.components;
-    const double a = opt.weave.rms_m * std::sqrt(2.0 / n);
-    const double l0 = std::log(opt.weave.wavelength_min_m), l1 = std::log(opt.weave.wavelength_max_m);
-    for (int i = 0; i < n; ++i) {
-      WeaveComponent c;
-      c.amplitude_m = a;
-      // log-spaced over the band, so a seed changes the phases but not the spectrum
-      c.wavenumber_rad_per_m = 2.0 * kPi / std::exp(n > 1 ? l0 + (l1 - l0) * i / (n - 1) : 0.5 * (l0 + l1));
-      c.phase_rad = rng.Uniform(0.0, 2.0 * kPi);
-      weave_.push_back(c);
-    }
+  return waypoint_s;
+}
+
+// path.weave: sinusoids in distance, log-spaced wavelengths, seeded.
+void PathTrajectory::BuildWeave() {
+  const PathOptions& opt = opt_;
+  Rng rng(opt.weave.seed);
+  const int n = opt.weave.components;
+  const double a = opt.weave.rms_m * std::sqrt(2.0 / n);
+  const double l0 = std::log(opt.weave.wavelength_min_m), l1 = std::log(opt.weave.wavelength_max_m);
+  for (int i = 0; i < n; ++i) {
+    WeaveComponent c;
+    c.amplitude_m = a;
+    // log-spaced over the band, so a seed changes the phases but not the spectrum
+    c.wavenumber_rad_per_m = 2.0 * kPi / std::exp(n > 1 ? l0 + (l1 - l0) * i / (n - 1) : 0.5 * (l0 + l1));
+    c.phase_rad = rng.Uniform(0.0, 2.0 * kPi);
+    weave_.push_back(c);
   }
 }
+
 
 Eigen::Vector3d PathTrajectory::WovenPointAt(double s) const {
   Eigen::Vector3d p, tan;

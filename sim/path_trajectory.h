@@ -113,6 +113,9 @@ class PathTrajectory {
     double amplitude_m = 0, wavenumber_rad_per_m = 0, phase_rad = 0;
   };
   std::vector<WeaveComponent> weave_;
+  void ReadPosesFile();
+  std::vector<double> BuildPieces();
+  void BuildWeave();
   void BuildSpeedProfile(const std::vector<double>& waypoint_s);
   // the speed profile with stops and curve limits: segments of constant
   // acceleration from (t, s, v) at their start (time from the end of the start wait)
