@@ -32,7 +32,7 @@ SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double 
   // of Kaplan and Hegarty, "Understanding GPS/GNSS", 3rd ed., antenna
   // chapter), plus a fading process for shadowing by what the scene does
   // not model (trees, vehicles, diffraction at building edges). A line of
-  // sight that the scene blocks is not tracked at all (as before).
+  // sight that the scene blocks is not tracked at all.
   const double cn0_nominal =
       opt.tracking.enabled
           ? opt.cn0_zenith_dbhz - (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * (1.0 - std::sin(el)) +
