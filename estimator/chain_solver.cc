@@ -369,8 +369,21 @@ double Dot(const std::vector<Vec>& a, const std::vector<Vec>& b) {
 
 }  // namespace
 
+bool ChainSolverOptions::IsValid(std::string* why) const {
+  auto tolerance = [](double x) { return std::isfinite(x) && x >= 0.0; };
+  if (max_iterations < 1) return *why = "chain solver: max_iterations must be >= 1", false;
+  if (!tolerance(function_tolerance)) return *why = "chain solver: function_tolerance must be finite and >= 0", false;
+  if (!tolerance(gradient_tolerance)) return *why = "chain solver: gradient_tolerance must be finite and >= 0", false;
+  if (!tolerance(parameter_tolerance)) return *why = "chain solver: parameter_tolerance must be finite and >= 0", false;
+  if (!(initial_radius > 0.0 && std::isfinite(initial_radius)))
+    return *why = "chain solver: initial_radius must be finite and > 0", false;
+  return true;
+}
+
 ChainSolverSummary SolveChain(const std::vector<ChainState>& states, const std::vector<ChainFactor>& factors,
                               const ChainSolverOptions& opt) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw std::invalid_argument(why);
   ChainSolverSummary sum;
   if (states.empty()) return sum;
   Chain chain(states, factors);

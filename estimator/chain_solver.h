@@ -61,6 +61,8 @@ struct ChainSolverOptions {
   double gradient_tolerance = 1e-10;    // stop when the gradient's max norm is below this
   double parameter_tolerance = 1e-8;    // stop when |step| < tol (|x| + tol)
   double initial_radius = 1e4;          // trust region radius at the start (Ceres' default)
+  // max_iterations >= 1, finite tolerances >= 0, initial_radius > 0; false with the reason.
+  bool IsValid(std::string* why) const;
 };
 
 struct ChainSolverSummary {

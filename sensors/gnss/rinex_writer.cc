@@ -1,6 +1,8 @@
 #include "sensors/gnss/rinex_writer.h"
 
 #include <algorithm>
+#include <utility>
+#include <cctype>
 #include <array>
 #include <cmath>
 #include <cstdarg>
@@ -199,7 +201,38 @@ std::string D1912(double v, const KeplerEphemeris& eph) {
 
 }  // namespace
 
+bool RinexWriteOptions::IsValid(std::string* why) const {
+  auto printable = [](const std::string& s) {
+    for (unsigned char c : s)
+      if (c < 0x20 || c > 0x7e) return false;
+    return true;
+  };
+  const std::pair<const char*, const std::string*> a20[] = {
+      {"program", &program}, {"run_by", &run_by}, {"marker_type", &marker_type}, {"observer", &observer}};
+  for (const auto& [name, v] : a20)
+    if (v->size() > 20 || !printable(*v))
+      return *why = std::string("RINEX header: ") + name + ": expected at most 20 printable characters", false;
+  if (agency.size() > 40 || !printable(agency))
+    return *why = "RINEX header: agency: expected at most 40 printable characters", false;
+  bool date_ok = date.size() >= 16 && date.size() <= 20 && date[8] == ' ' && date[15] == ' ' && printable(date);
+  for (size_t i = 0; date_ok && i < 15; ++i) date_ok = i == 8 || std::isdigit(static_cast<unsigned char>(date[i]));
+  if (!date_ok) return *why = "RINEX header: date: expected \"yyyymmdd hhmmss zone\", got '" + date + "'", false;
+  for (const auto& c : comments)
+    if (!printable(c)) return *why = "RINEX header: a comment holds a line break or a non-printable character", false;
+  return true;
+}
+
+namespace {
+
+void CheckWriteOptions(const RinexWriteOptions& opt) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw std::invalid_argument(why);
+}
+
+}  // namespace
+
 std::string FormatRinexObs(const ObsData& data, const RinexWriteOptions& opt) {
+  CheckWriteOptions(opt);
   const std::vector<SysTypes> types = ChooseTypes(data);
   const ObsHeader& h = data.header;
   std::string out;
@@ -306,6 +339,7 @@ void WriteRinexObs(const std::string& path, const ObsData& data, const RinexWrit
 }
 
 std::string FormatRinexNav(const NavData& nav, const RinexWriteOptions& opt) {
+  CheckWriteOptions(opt);
   bool gps = false, gal = false, bds = false;
   for (const auto& e : nav.ephemerides) {
     gps = gps || e.sat.sys == System::kGps;

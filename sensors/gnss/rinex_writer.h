@@ -42,6 +42,10 @@ struct RinexWriteOptions {
   std::string observer = "gvo";
   std::string agency = "gvo";
   std::vector<std::string> comments;  // one COMMENT line each (A60, cut)
+  // The header fields fit their columns (program, run_by, marker_type, observer: 20
+  // characters; agency 40), the date is "yyyymmdd hhmmss zone", and no field or comment
+  // holds a line break or a non-printable character; false with the field named.
+  bool IsValid(std::string* why) const;
 };
 
 // The RINEX 3.03 observation file of data, as text.

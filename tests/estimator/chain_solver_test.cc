@@ -218,5 +218,25 @@ TEST(ChainSolver, RejectsFactorsThatSkipAState) {
   EXPECT_THROW(SolveChain(states, factors, ChainSolverOptions{}), std::logic_error);
 }
 
+// Options out of range are refused with the field named, before any work.
+TEST(ChainSolver, RefusesOptionsOutOfRange) {
+  std::string why;
+  EXPECT_TRUE(ChainSolverOptions{}.IsValid(&why)) << why;
+  ChainSolverOptions o;
+  o.max_iterations = 0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("max_iterations"), std::string::npos);
+  o = ChainSolverOptions{};
+  o.function_tolerance = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("function_tolerance"), std::string::npos);
+  o = ChainSolverOptions{};
+  o.initial_radius = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("initial_radius"), std::string::npos);
+  const std::vector<ChainState> states(1);
+  EXPECT_THROW(SolveChain(states, {}, o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace gvo::est

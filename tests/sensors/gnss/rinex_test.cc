@@ -1261,5 +1261,26 @@ TEST(RinexRealData, Rnx2rtkpSolvesRewrittenGpsGalileoFilesIdentically) {
   EXPECT_EQ(ours, orig) << "RTKLIB solves the rewritten files differently from the originals";
 }
 
+// Header fields that would break the fixed columns are refused, naming the field.
+TEST(RinexWriter, RefusesHeaderFieldsThatBreakTheColumns) {
+  std::string why;
+  EXPECT_TRUE(RinexWriteOptions{}.IsValid(&why)) << why;
+  EXPECT_TRUE(FixedOptions().IsValid(&why)) << why;
+  RinexWriteOptions o = FixedOptions();
+  o.program = std::string(21, 'x');
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("program"), std::string::npos);
+  o = FixedOptions();
+  o.date = "2020-12-01 14:00";
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("date"), std::string::npos);
+  o = FixedOptions();
+  o.comments = {"two\nlines"};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("comment"), std::string::npos);
+  EXPECT_THROW(FormatRinexObs(ObsData{}, o), std::invalid_argument);
+  EXPECT_THROW(FormatRinexNav(NavData{}, o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace gvo::gnss
