@@ -1,7 +1,7 @@
 # estimator/: SPP, Doppler and TDCP odometry and stereo VO. Never depends on sim/.
 find_package(Ceres REQUIRED)
 gvo_add_library(gvo_estimator
-  SOURCES observables.cc spp.cc factors.cc chain_solver.cc tdcp_odometry.cc baselines.cc wnoa_interpolation.cc vo_frames.cc
+  SOURCES observables.cc spp.cc factors.cc stereo_factors.cc chain_solver.cc tdcp_odometry.cc baselines.cc wnoa_interpolation.cc vo_frames.cc
           tdcp/measurements.cc tdcp/screening.cc tdcp/window.cc tdcp/filter.cc
   DEPS gvo_gnss gvo_common Ceres::ceres)
 

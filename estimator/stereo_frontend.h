@@ -27,6 +27,7 @@
 #include <opencv2/core.hpp>
 
 #include "estimator/factors.h"
+#include "estimator/stereo_factors.h"
 
 namespace gvo::est {
 

@@ -40,6 +40,7 @@
 #include <opencv2/core.hpp>
 
 #include "estimator/factors.h"
+#include "estimator/stereo_factors.h"
 #include "estimator/stereo_frontend.h"
 #include "estimator/vo_frames.h"
 

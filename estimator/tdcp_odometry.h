@@ -33,6 +33,7 @@
 #include <string>
 
 #include "estimator/factors.h"
+#include "estimator/stereo_factors.h"
 #include "estimator/observables.h"
 #include "estimator/spp.h"
 #include "estimator/trajectory.h"

@@ -1,6 +1,7 @@
 // Every factor's Jacobian against numerical differentiation, through the one
 // shared checker (tests/testing/numeric_jacobian.h), at random states.
 #include "estimator/factors.h"
+#include "estimator/stereo_factors.h"
 
 #include <cmath>
 

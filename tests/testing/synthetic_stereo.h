@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "estimator/factors.h"
+#include "estimator/stereo_factors.h"
 
 namespace gvo::testing {
 
