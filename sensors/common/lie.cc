@@ -88,13 +88,6 @@ Matrix3d So3LeftJacobianInverse(const Vector3d& phi) {
 }
 
 Matrix3d So3RightJacobian(const Vector3d& phi) { return So3LeftJacobian(-phi); }
-Matrix3d So3RightJacobianInverse(const Vector3d& phi) { return So3LeftJacobianInverse(-phi); }
-
-Matrix3d So3Normalize(const Matrix3d& C) {
-  Eigen::Quaterniond q(C);
-  q.normalize();
-  return q.toRotationMatrix();
-}
 
 Matrix4d MakeTransform(const Matrix3d& C, const Vector3d& r) {
   Matrix4d T = Matrix4d::Identity();

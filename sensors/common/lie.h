@@ -44,9 +44,6 @@ Eigen::Matrix3d So3LeftJacobian(const Eigen::Vector3d& phi);
 Eigen::Matrix3d So3LeftJacobianInverse(const Eigen::Vector3d& phi);
 // Right Jacobians: J_r(phi) = J_l(-phi).
 Eigen::Matrix3d So3RightJacobian(const Eigen::Vector3d& phi);
-Eigen::Matrix3d So3RightJacobianInverse(const Eigen::Vector3d& phi);
-// Projects a nearly orthonormal matrix onto SO(3).
-Eigen::Matrix3d So3Normalize(const Eigen::Matrix3d& C);
 
 // SE(3).
 Eigen::Matrix4d Se3Exp(const Vector6d& xi);
