@@ -9,7 +9,7 @@
 # K = 1..N (default 1). Seed K runs every scenario with its own seed + 1000 (K - 1), so K = 1 is
 # the shipped scenarios. OUT/report/report.md and its PNGs: the paper's Fig. 1, 6, 7, 8 and 9
 # and tables, the seeds pooled (95 % intervals over sections and runs).
-# About 25 min per seed on 2 cores (rendering and VO dominate). Exits non-zero on the first failure.
+# About 5 min per seed on 2 cores (4 min 41 s measured; rendering and VO dominate). Exits non-zero on the first failure.
 set -euo pipefail
 usage="usage: tools/studies/paper_suite.sh OUT [--seeds N] [--build DIR]"
 out=${1:?$usage}
