@@ -1,6 +1,7 @@
 #include "tools/pipeline/estimate.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -264,8 +265,8 @@ void WriteEstimate(const std::string& dir, const est::Trajectory& traj, const Es
   j["timing"] = {{"total_s", timing.total_s},
                  {"read_s", timing.read_s},
                  {"estimate_s", timing.estimate_s},
-                 {"per_epoch_median_us", timing.median_update_us},
-                 {"per_epoch_p95_us", timing.p95_update_us}};
+                 {"per_epoch_median_us", std::round(timing.median_update_us * 1e3) / 1e3},  // to the ns
+                 {"per_epoch_p95_us", std::round(timing.p95_update_us * 1e3) / 1e3}};
   if (traj.method.rfind("tdcp", 0) == 0)
     j["tdcp_stats"] = {{"tdcp_factors", stats.tdcp_factors},
                        {"slips_flagged_lli", stats.slips_flagged},

@@ -148,8 +148,8 @@ void WriteVoEstimate(const std::string& dir, const StereoFolder& folder, const V
   j["parameters"] = {{"vo", VoParamsJson(o)}};
   j["timing"] = {{"read_s", run.read_s},
                  {"estimate_s", run.estimate_s},
-                 {"per_frame_median_us", PerFrameUs(run, 0.5)},
-                 {"per_frame_p95_us", PerFrameUs(run, 0.95)},
+                 {"per_frame_median_us", std::round(PerFrameUs(run, 0.5) * 1e3) / 1e3},  // to the ns
+                 {"per_frame_p95_us", std::round(PerFrameUs(run, 0.95) * 1e3) / 1e3},
                  {"frames_per_s", run.estimate_s > 0 ? run.frames.size() / run.estimate_s : 0.0}};
   WriteFileAtomically(stage.PathOf("solution.json"), j.dump(2) + "\n");
   stage.Commit();
