@@ -12,6 +12,7 @@
 #include <iostream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -401,7 +402,8 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     eo.obs_label = "dataset/gnss/obs.rnx";
     eo.nav_label = "dataset/gnss/nav.rnx";
     Method method;
-    ParseMethod(e.method, &method);  // the scenario parser checked the name
+    if (!ParseMethod(e.method, &method))  // the scenario parser checked the name
+      throw std::logic_error("gvo run: unknown method '" + e.method + "' past the scenario parser");
     const DatasetEstimate de = EstimateDataset(method, dataset_dir, s.vehicle.r_rv_inv, params[i], dir, eo);
     m.epochs = de.epochs;
     m.estimate_s = de.estimate_s + (method == Method::kVo ? 0.0 : vo_s);
