@@ -32,8 +32,6 @@ std::string ResolveScenarioPath(const std::string& base_dir, const std::string& 
 
 namespace {
 
-std::string Resolve(const std::string& base_dir, const std::string& p) { return ResolveScenarioPath(base_dir, p); }
-
 void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
   std::string type = "waypoints";
   m.ReadEnum("type", &type, {"waypoints", "static", "poses_file"});
@@ -65,7 +63,7 @@ void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
   m.Read("duration_s", &p->static_duration_s, 1.0, 86400.0);
   m.Read("heading_deg", &p->static_heading_deg, -360.0, 360.0);
   m.Read("poses_file", &p->poses_file);
-  p->poses_file = Resolve(base_dir, p->poses_file);
+  p->poses_file = ResolveScenarioPath(base_dir, p->poses_file);
   m.Read("max_lateral_accel_mps2", &p->max_lateral_accel_mps2, 0.0, 20.0);
   {
     StrictMap w = m.Map("weave");
@@ -173,7 +171,7 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
     }
   }
   w.Read("include_mjcf", &o.include_mjcf);
-  o.include_mjcf = Resolve(base_dir, o.include_mjcf);
+  o.include_mjcf = ResolveScenarioPath(base_dir, o.include_mjcf);
   o.kinematic_occlusion_given = w.Has("kinematic_occlusion");
   w.Read("kinematic_occlusion", &o.kinematic_occlusion);
   w.Finish();
@@ -236,7 +234,7 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
         throw InputError(em.Error("method", "expected one of: " + MethodList()));
       em.Read("label", &r.label);
       em.Read("params_file", &r.params_file);
-      r.params_file = Resolve(base_dir, r.params_file);
+      r.params_file = ResolveScenarioPath(base_dir, r.params_file);
       if (YAML::Node p = em.Node("params")) {
         YAML::Emitter out;
         out << p;

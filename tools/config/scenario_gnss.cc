@@ -12,8 +12,6 @@ namespace gvo::tools {
 
 namespace {
 
-std::string Resolve(const std::string& base_dir, const std::string& p) { return ResolveScenarioPath(base_dir, p); }
-
 gnss::GpsTime ParseStart(StrictMap& m, const std::string& key, const gnss::GpsTime& def) {
   std::string s;
   m.Read(key, &s);
@@ -153,9 +151,9 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
   gnss::EmulatorOptions& o = s->emulator;
   s->start = ParseStart(m, "start", s->start);
   m.Read("nav_file", &s->nav_file);
-  s->nav_file = Resolve(base_dir, s->nav_file);
+  s->nav_file = ResolveScenarioPath(base_dir, s->nav_file);
   m.Read("tle_file", &s->tle_file);
-  s->tle_file = Resolve(base_dir, s->tle_file);
+  s->tle_file = ResolveScenarioPath(base_dir, s->tle_file);
   m.Read("interval_s", &o.interval_s, 0.05, 60.0);
   m.Read("elevation_mask_deg", &o.elevation_mask_deg, -5.0, 60.0);
   if (YAML::Node n = m.Node("constellations")) {

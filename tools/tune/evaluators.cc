@@ -36,12 +36,6 @@ namespace gvo::tools {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-}  // namespace
-
 std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vector<uint64_t>& seeds,
                                          const std::string& cache_dir, bool quiet) {
   std::vector<TuneDataset> out;

@@ -42,8 +42,6 @@ std::string PointKey(const TunePoint& p) {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // A search's view of the scorer: distinct points only, at most `budget` of them.
 class BudgetedScorer {
  public:
@@ -206,6 +204,5 @@ SearchResult RunSearch(const TuneSpace& space, const std::string& method, const 
 
 // ---------------------------------------------------------------------------
 // The command.
-
 
 }  // namespace gvo::tools

@@ -25,12 +25,16 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "tools/pipeline/estimate.h"
 
 namespace gvo::tools {
+
+// The objective of a failed candidate, and the start of every search for a minimum.
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // One searched dimension: one value given to one or more params keys.
 struct TuneParameter {

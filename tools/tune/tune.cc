@@ -15,8 +15,6 @@ namespace gvo::tools {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 double SecondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
