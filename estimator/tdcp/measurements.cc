@@ -19,6 +19,22 @@ const PhaseSat* EpochData::Find(const gnss::SatId& id) const {
   return nullptr;
 }
 
+PhaseSat MakePhaseSat(const SatMeasurement& s, const gnss::KeplerEphemeris* eph, const gnss::GpsTime& t_tx,
+                      const gnss::SatState& at_tx) {
+  PhaseSat p;
+  p.sat = s.sat;
+  p.phase_cyc = s.phase_cyc;
+  p.doppler_hz = s.doppler_hz;
+  p.lambda_m = s.wavelength_m;
+  p.lli = s.lli;
+  p.half_cycle = s.half_cycle;
+  p.cn0_dbhz = s.cn0_dbhz;
+  p.eph = eph;
+  p.t_tx = t_tx;
+  p.at_tx = at_tx;
+  return p;
+}
+
 EpochData Prepare(const EpochMeasurements& m, const gnss::NavData& nav, const SppSolution& spp) {
   EpochData d;
   d.t_rx = m.t_rx;
@@ -29,18 +45,8 @@ EpochData Prepare(const EpochMeasurements& m, const gnss::NavData& nav, const Sp
     if (!std::isfinite(s.phase_cyc) || s.phase_cyc == 0.0) continue;
     const gnss::KeplerEphemeris* eph = !spp.sats.empty() ? (g ? g->eph : nullptr) : nav.Find(s.sat, m.t_rx);
     if (!eph) continue;
-    PhaseSat p;
-    p.sat = s.sat;
-    p.phase_cyc = s.phase_cyc;
-    p.doppler_hz = s.doppler_hz;
-    p.lambda_m = s.wavelength_m;
-    p.lli = s.lli;
-    p.half_cycle = s.half_cycle;
-    p.cn0_dbhz = s.cn0_dbhz;
-    p.eph = eph;
-    p.t_tx = g ? g->t_tx : gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
-    p.at_tx = g ? g->at_tx : gnss::EvaluateEphemeris(*eph, p.t_tx);
-    d.sats.push_back(p);
+    const gnss::GpsTime t_tx = g ? g->t_tx : gnss::TransmitTimeFromPseudorange(*eph, m.t_rx, s.pseudorange_m);
+    d.sats.push_back(MakePhaseSat(s, eph, t_tx, g ? g->at_tx : gnss::EvaluateEphemeris(*eph, t_tx)));
   }
   return d;
 }

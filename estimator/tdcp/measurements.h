@@ -44,6 +44,10 @@ struct PhaseSat {
   gnss::SatState at_tx;  // eph at t_tx, not rotated (the SPP's when it has one)
 };
 
+// The phase of measurement s with ephemeris eph, transmitted at t_tx, where eph gives at_tx.
+PhaseSat MakePhaseSat(const SatMeasurement& s, const gnss::KeplerEphemeris* eph, const gnss::GpsTime& t_tx,
+                      const gnss::SatState& at_tx);
+
 // The phases of one epoch, in the receiver's order.
 struct EpochData {
   gnss::GpsTime t_rx;

@@ -96,10 +96,10 @@ inline Synthetic MakeSynthetic() {
   return s;
 }
 
-// The options for exact observables (no troposphere).
+// The options for exact observables (no atmosphere).
 inline tools::GnssStatsOptions ExactOptions() {
   tools::GnssStatsOptions o;
-  o.troposphere = false;  // the observables carry no atmosphere
+  o.troposphere = o.ionosphere = false;  // the observables carry no atmosphere
   return o;
 }
 

@@ -1,82 +1,58 @@
 #include "tools/gnss_quality/error_budget.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
+#include <stdexcept>
 
-#include "sensors/gnss/constants.h"
-#include "sensors/gnss/range_model.h"
-#include "sensors/gnss/troposphere.h"
-#include "sensors/gnss/wgs84.h"
+#include "estimator/observables.h"
+#include "estimator/tdcp/measurements.h"
 
 namespace gvo::tools {
-
-namespace {
-
-struct SdTerm {
-  double sd_m;     // single (between-epoch) difference residual
-  double sd_model_m;  // the same after the standard atmosphere models
-  double el_rad;
-};
-
-// Standard-model phase delay: the troposphere (UNB3m + Niell), as the paper
-// corrected it. The ionosphere is left uncorrected, as in the paper: the ICD
-// Klobuchar form jumps by ~2 % of its amplitude at |x| = 1.57, which puts a
-// step of several centimetres into one epoch's double differences.
-double ModelledPhaseDelay(const Eigen::Vector3d& r_rx, const gnss::RangeSolution& rs,
-                          const gnss::GpsTime& t) {
-  const gnss::Geodetic g = gnss::EcefToGeodetic(r_rx);
-  const gnss::AzEl azel = gnss::AzimuthElevation(r_rx, rs.sat.r_ecef_m);
-  const double doy = gnss::FractionalDayOfYear(t);
-  return gnss::SlantTroposphereDelay(azel.el_rad, g.lat_rad, g.h_m, doy);
-}
-
-}  // namespace
 
 DdStats DoubleDifferenceStats(const Simulation& sim, const std::string& label) {
   DdStats st;
   st.source = label;
-  const auto& epochs = sim.gnss.obs.epochs;
+  const std::vector<est::EpochMeasurements> epochs = est::SelectL1(sim.gnss.obs, est::SystemsOptions{});
   const auto& truth = sim.gnss.truth;
-  const double lambda = gnss::kLambdaL1_m, c = gnss::kSpeedOfLight_mps;
-  // the model is subtracted only where the emulator put a troposphere in
-  const bool subtract_tropo = sim.scenario.emulator.troposphere.Factor() > 0.0;
+  if (epochs.size() != truth.size())
+    throw std::logic_error("error budget: " + std::to_string(epochs.size()) + " observation epochs against " +
+                           std::to_string(truth.size()) + " truth epochs");
+  // the raw residual, and the one after the models of the effects the emulator put in
+  est::tdcp::PhaseModel raw;
+  raw.troposphere = raw.ionosphere = false;
+  est::tdcp::PhaseModel modelled;
+  modelled.troposphere = sim.scenario.emulator.troposphere.Factor() > 0.0;
+  modelled.ionosphere = sim.scenario.emulator.ionosphere.Factor() > 0.0;
   double sum2 = 0.0, sum2_model = 0.0;
   for (size_t k = 1; k < epochs.size(); ++k) {
-    const auto& ea = epochs[k - 1];
-    const auto& eb = epochs[k];
     const auto& ta = truth[k - 1];
     const auto& tb = truth[k];
-    // phase of each satellite at a
-    std::map<gnss::SatId, double> phase_a;
-    for (const auto& so : ea.sats)
-      if (const auto* s = so.Find("1C"); s && std::isfinite(s->phase_cyc)) phase_a[so.sat] = s->phase_cyc;
-    std::map<char, std::vector<SdTerm>> by_system;
-    for (size_t i = 0; i < eb.sats.size(); ++i) {
-      const auto& so = eb.sats[i];
-      const auto* s = so.Find("1C");
-      auto it = phase_a.find(so.sat);
-      if (!s || it == phase_a.end() || !std::isfinite(s->phase_cyc) || (s->phase_lli & gnss::kLliSlip)) continue;
-      const auto* eph_a = sim.nav.Find(so.sat, ta.t_rx_true);
-      const auto* eph_b = sim.nav.Find(so.sat, tb.t_rx_true);
-      if (!eph_a || !eph_b) continue;
-      const gnss::RangeSolution ra = gnss::SolveRange(*eph_a, ta.r_antenna_ecef, ta.t_rx_true);
-      const gnss::RangeSolution rb = gnss::SolveRange(*eph_b, tb.r_antenna_ecef, tb.t_rx_true);
-      const double sd = lambda * (s->phase_cyc - it->second) - (rb.range_m - ra.range_m) +
-                        c * (rb.sat.clock_s - ra.sat.clock_s);
-      const double model = !subtract_tropo ? 0.0 : ModelledPhaseDelay(tb.r_antenna_ecef, rb, tb.t_rx_true) -
-                           ModelledPhaseDelay(ta.r_antenna_ecef, ra, ta.t_rx_true);
-      by_system[static_cast<char>(so.sat.sys)].push_back({sd, sd - model, tb.sats[i].el_rad});
+    const est::tdcp::EpochData a = est::tdcp::Prepare(epochs[k - 1], sim.nav, {});
+    const est::tdcp::EpochData b = est::tdcp::Prepare(epochs[k], sim.nav, {});
+    const est::tdcp::ObservableBuilder build_raw(ta.t_rx_true, tb.t_rx_true, ta.r_antenna_ecef, tb.r_antenna_ecef,
+                                                 raw, sim.nav.gps_iono);
+    const est::tdcp::ObservableBuilder build_model(ta.t_rx_true, tb.t_rx_true, ta.r_antenna_ecef,
+                                                   tb.r_antenna_ecef, modelled, sim.nav.gps_iono);
+    std::vector<est::tdcp::Observable> obs_raw, obs_model;
+    for (const est::tdcp::PhaseSat& pb : b.sats) {
+      const est::tdcp::PhaseSat* pa = a.Find(pb.sat);
+      if (!pa || pb.lli) continue;
+      est::tdcp::Observable o_raw, o_model;
+      if (!build_raw.Form(*pa, pb, &o_raw) || !build_model.Form(*pa, pb, &o_model)) continue;
+      obs_raw.push_back(o_raw);
+      obs_model.push_back(o_model);
     }
-    for (auto& [sys, terms] : by_system) {
-      if (terms.size() < 2) continue;
-      size_t ref = 0;
-      for (size_t i = 1; i < terms.size(); ++i)
-        if (terms[i].el_rad > terms[ref].el_rad) ref = i;
-      for (size_t i = 0; i < terms.size(); ++i) {
-        if (i == ref) continue;
-        const double dd = terms[i].sd_m - terms[ref].sd_m;
-        const double ddm = terms[i].sd_model_m - terms[ref].sd_model_m;
+    const auto residual = [&](const est::tdcp::Observable& o) {
+      return est::tdcp::GeometryFreeResidual(o, ta.r_antenna_ecef, tb.r_antenna_ecef);
+    };
+    const auto groups_model = est::tdcp::GroupBySystem(obs_model);
+    for (const auto& [sys, g] : est::tdcp::GroupBySystem(obs_raw)) {
+      const est::tdcp::SystemGroup& gm = groups_model.at(sys);  // the same satellites in the same order
+      for (size_t i = 0; i < g.list.size(); ++i) {
+        if (i == g.reference) continue;
+        const double dd = residual(*g.list[i]) - residual(*g.list[g.reference]);
+        const double ddm = residual(*gm.list[i]) - residual(*gm.list[g.reference]);
         sum2 += dd * dd;
         sum2_model += ddm * ddm;
         st.max_abs_m = std::max(st.max_abs_m, std::fabs(dd));

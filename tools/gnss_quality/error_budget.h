@@ -2,15 +2,16 @@
 // effect on the between-epoch, between-satellite double difference of L1
 // carrier phase, the observable of TDCP odometry.
 //
-// For consecutive epochs a, b and satellites k and a reference r (the highest
-// common satellite of the same system), the residual is
+// For consecutive epochs a, b, a satellite k and the reference r of its system (the TDCP
+// estimator's observable and reference rule, est::tdcp::ObservableBuilder and ReferenceOf:
+// the highest elevation at b), the residual is
 //   DD = [lambda (L_b - L_a) - (rho_b - rho_a) + c (dts_b - dts_a)]_k - [...]_r
-// with rho and dts from the *broadcast* ephemeris at the true antenna
-// positions and true reception times: what an estimator with perfect position
-// knowledge would see. A second figure subtracts the UNB3m + Niell
-// troposphere model from each phase first. Satellites with a loss-of-lock flag at b are left out,
-// as an estimator would (cycle slips therefore show only through undetected
-// slips, of which the emulator makes none).
+// with rho and dts from a's *broadcast* ephemeris at the true antenna positions and true
+// reception times: what an estimator with perfect position knowledge would see. A second
+// figure subtracts the estimator's models of the effects that the emulator put in first: the
+// troposphere (UNB3m + Niell) and the ionosphere (Klobuchar, its day term jump-free).
+// Satellites with a loss-of-lock flag at b are left out, as an estimator would (cycle slips
+// therefore show only through undetected slips, of which the emulator makes none).
 #pragma once
 
 #include <string>
@@ -26,9 +27,8 @@ struct DdStats {
   long count = 0;       // double differences
   double rms_m = 0.0;
   double max_abs_m = 0.0;
-  // the same after subtracting the troposphere model an estimator applies
-  // (UNB3m + Niell) when the simulation has a troposphere; the ionosphere is
-  // left uncorrected, as in the paper
+  // the same after subtracting the estimator's troposphere and ionosphere models where the
+  // simulation has the effect
   double modelled_rms_m = 0.0;
   double modelled_max_abs_m = 0.0;
 };

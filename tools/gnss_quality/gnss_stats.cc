@@ -148,7 +148,7 @@ std::vector<std::vector<SatGeo>> SatelliteGeometry(const std::vector<est::EpochM
       if (g.eph && c.has_position) {
         g.range = gnss::SolveRange(*g.eph, c.r, c.t_true);
         g.el_rad = gnss::AzimuthElevation(c.r, g.range.sat.r_ecef_m).el_rad;
-        g.tropo_m = Tropo(options, c.r, g.el_rad, c.t_true);
+        g.phase = est::tdcp::MakePhaseSat(m, g.eph, g.range.t_tx, gnss::EvaluateEphemeris(*g.eph, g.range.t_tx));
         g.ok = true;
       }
       geo[k].push_back(g);
@@ -220,9 +220,13 @@ GnssStats ComputeGnssStats(const std::vector<est::EpochMeasurements>& epochs, co
 
   const std::vector<PairMotion> motion = truth ? TruthPairMotion(ctx, max_gap_s) : std::vector<PairMotion>(ctx.size());
   const double mask = gnss::DegToRad(options.elevation_mask_deg);
+  est::tdcp::PhaseModel phase_model;
+  phase_model.troposphere = options.troposphere;
+  phase_model.ionosphere = options.ionosphere;
+  phase_model.elevation_mask_rad = mask;
   for (gnss::System s : options.systems)
-    out.systems.push_back(
-        ScoreSystem({s, epochs, ctx, geo, truth, motion, options, max_gap_s, raw_lli != nullptr, mask}));
+    out.systems.push_back(ScoreSystem({s, epochs, ctx, geo, truth, motion, options, max_gap_s, raw_lli != nullptr,
+                                       mask, phase_model, nav.gps_iono}));
 
   // the route from the truth: speed and turn rate over consecutive epoch pairs
   if (truth) out.truth_motion = SummariseRoute(motion);

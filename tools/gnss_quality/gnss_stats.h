@@ -58,17 +58,20 @@
 //    the velocity and the drift (needs >= 5). Post-fit residuals, m/s.
 // 7. 1 s double-difference phase residual: for consecutive epochs a, b (gap
 //    <= gap_factor x median), satellites above the mask at a and b with a
-//    valid phase at both and no LLI bit 0 at b. Single difference per
-//    satellite: lambda (L_b - L_a) - (rho_b - rho_a) + c (dts_b - dts_a)
-//    - (T_b - T_a), with rho from the ephemeris valid at a (for both epochs),
-//    solved for the light time at the true reception times (receiver time
-//    tag minus the receiver clock, estimated from the pseudoranges), with
-//    the Earth's rotation, and T the UNB3m + Niell slant delay (ionosphere
-//    change not modelled). The satellite of highest elevation at a is the
-//    reference; DD = SD - SD_ref. With a truth, rho uses the truth antenna
+//    valid phase at both and no LLI bit 0 at b. The single difference per
+//    satellite is the TDCP estimator's observable (est::tdcp::ObservableBuilder):
+//    lambda (L_b - L_a) - (rho_b - rho_a) + c (dts_b - dts_a) - (T_b - T_a)
+//    + (I_b - I_a), with rho and dts from the ephemeris valid at a (for both
+//    epochs), the satellites at their geometric transmit times for the true
+//    reception times (receiver time tag minus the receiver clock, estimated
+//    from the pseudoranges) rotated into the ECEF frame of reception, T the
+//    UNB3m + Niell slant delay and I the Klobuchar phase advance (jump-free
+//    day term; the options `troposphere` and `ionosphere`). The reference is
+//    the estimator's (est::tdcp::ReferenceOf: the highest elevation at b);
+//    DD = SD - SD_ref. With a truth, rho uses the truth antenna
 //    positions at a and b ("truth"; only epoch pairs where the truth covers
-//    both). Without one, rho uses the SPP position at a and the displacement
-//    a -> b is fitted by least squares to the DDs themselves (needs >= 4
+//    both). Without one, rho uses the SPP position at a and the antenna at b
+//    is fitted by least squares to the DDs themselves (needs >= 4
 //    DDs; "post-fit": the residuals are smaller than against a truth).
 //    RMS, median |DD|, share of |DD| > dd_threshold_m, DDs per epoch pair
 //    (mean over pairs with at least one DD).

@@ -16,36 +16,43 @@ namespace gvo::tools::gnss_stats_internal {
 
 namespace {
 
-// The phase change of one satellite from a to b minus its geometric range
-// change, satellite clock and troposphere change, with the receiver at rb for
-// b (the ephemeris of a for both): the single difference whose difference
-// between two satellites cancels the receiver clock.
-double SingleDifference(const SatGeo& a, const SatGeo& b, const EpochContext& B, const Eigen::Vector3d& rb,
-                        const GnssStatsOptions& o, Eigen::Vector3d* u_b) {
-  gnss::RangeSolution rsb;
-  double tb;
-  if (b.eph == a.eph && rb == B.r) {
-    rsb = b.range;
-    tb = b.tropo_m;
-  } else {
-    rsb = gnss::SolveRange(*a.eph, rb, B.t_true);
-    const gnss::AzEl ae = gnss::AzimuthElevation(rb, rsb.sat.r_ecef_m);
-    tb = Tropo(o, rb, ae.el_rad, B.t_true);
-  }
-  if (u_b) *u_b = rsb.u_rx_to_sat;
-  return b.m->wavelength_m * (b.m->phase_cyc - a.m->phase_cyc) - (rsb.range_m - a.range.range_m) +
-         kC * (rsb.sat.clock_s - a.range.sat.clock_s) - (tb - a.tropo_m);
-}
+using est::tdcp::Observable;
 
-// One satellite over an epoch pair: above the mask with a valid phase at a and b, no LLI bit 0 at b.
+// One satellite over an epoch pair, with its time-differenced phase (the TDCP estimator's
+// observable: est::tdcp::ObservableBuilder).
 struct Pair {
   const SatGeo* a;
   const SatGeo* b;
+  Observable obs;
 };
 
-double Single(const Pair& p, const EpochContext& B, const Eigen::Vector3d& rb, const GnssStatsOptions& o,
-              Eigen::Vector3d* u_b) {
-  return SingleDifference(*p.a, *p.b, B, rb, o, u_b);
+// Its single difference with the receiver at r_a and r_b: the receiver clock change and the errors.
+double Single(const Pair& p, const Eigen::Vector3d& r_a, const Eigen::Vector3d& r_b) {
+  return est::tdcp::GeometryFreeResidual(p.obs, r_a, r_b);
+}
+
+// The observables from epoch ka to kb of the candidate satellites (a phase at both, no LLI
+// bit 0 at kb) that the builder accepts (the mask at both epochs, a current ephemeris), the
+// reference first (est::tdcp::ReferenceOf: the highest elevation at kb), the others in
+// kb's order.
+std::vector<Pair> FormPairs(const SystemScope& s, size_t ka, size_t kb,
+                            const std::vector<std::pair<const SatGeo*, const SatGeo*>>& candidates) {
+  const EpochContext& A = s.ctx[ka];
+  const EpochContext& B = s.ctx[kb];
+  const est::tdcp::ObservableBuilder builder(A.t_true, B.t_true, A.r, B.r, s.phase_model, s.iono);
+  std::vector<Pair> formed;
+  for (const auto& [ga, gb] : candidates) {
+    Pair p{ga, gb, {}};
+    if (builder.Form(ga->phase, gb->phase, &p.obs)) formed.push_back(p);
+  }
+  if (formed.size() < 2) return formed;
+  std::vector<const Observable*> list;
+  for (const Pair& p : formed) list.push_back(&p.obs);
+  const size_t ref = est::tdcp::ReferenceOf(list);
+  std::vector<Pair> pairs{formed[ref]};
+  for (size_t i = 0; i < formed.size(); ++i)
+    if (i != ref) pairs.push_back(formed[i]);
+  return pairs;
 }
 
 // The weakest C/N0 of a satellite's two phases (NaN if one is missing).
@@ -65,36 +72,30 @@ struct DdKeys {
   size_t total = 0;  // DDs
 };
 
-// The satellites of the pair k-1 -> k, the reference first (highest elevation at a); fewer
-// than 2 are not sorted.
+// The satellites of the pair k-1 -> k, the reference first.
 std::vector<Pair> PairsOfEpoch(const SystemScope& s, size_t k) {
   std::map<gnss::SatId, const SatGeo*> at_a;
   for (const SatGeo& g : s.geo[k - 1])
-    if (g.m->sat.sys == s.sys && g.ok && g.el_rad >= s.mask && ValidPhase(*g.m)) at_a[g.m->sat] = &g;
-  std::vector<Pair> pairs;
+    if (g.m->sat.sys == s.sys && g.ok && ValidPhase(*g.m)) at_a[g.m->sat] = &g;
+  std::vector<std::pair<const SatGeo*, const SatGeo*>> candidates;
   for (const SatGeo& g : s.geo[k]) {
-    if (g.m->sat.sys != s.sys || !g.ok || g.el_rad < s.mask || !ValidPhase(*g.m) || g.m->lli) continue;
+    if (g.m->sat.sys != s.sys || !g.ok || !ValidPhase(*g.m) || g.m->lli) continue;
     auto it = at_a.find(g.m->sat);
-    if (it != at_a.end()) pairs.push_back({it->second, &g});
+    if (it != at_a.end()) candidates.push_back({it->second, &g});
   }
-  if (pairs.size() < 2) return pairs;
-  // the reference: highest elevation at a
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-    if (x.a->el_rad != y.a->el_rad) return x.a->el_rad > y.a->el_rad;
-    return x.a->m->sat < y.a->m->sat;
-  });
-  return pairs;
+  return FormPairs(s, k - 1, k, candidates);
 }
 
 // With a truth: the DDs with the receiver at the truth at b, each also kept in by_pair.
 void TruthDds(const SystemScope& s, size_t k, const std::vector<Pair>& pairs, DdSeries* by_pair,
               std::vector<double>* out) {
+  const EpochContext& A = s.ctx[k - 1];
   const EpochContext& B = s.ctx[k];
   std::vector<double>& dd = *out;
   const size_t n = pairs.size() - 1;
-  const double ref = Single(pairs[0], B, B.r, s.o, nullptr);
+  const double ref = Single(pairs[0], A.r, B.r);
   for (size_t i = 0; i < n; ++i) {
-    dd[i] = Single(pairs[i + 1], B, B.r, s.o, nullptr) - ref;
+    dd[i] = Single(pairs[i + 1], A.r, B.r) - ref;
     (*by_pair)[{pairs[0].a->m->sat, pairs[i + 1].a->m->sat}].push_back({k, dd[i]});
   }
 }
@@ -103,38 +104,29 @@ void TruthDds(const SystemScope& s, size_t k, const std::vector<Pair>& pairs, Dd
 // 4 DDs or a failed fit.
 bool PostFitDds(const SystemScope& s, size_t k, const std::vector<Pair>& pairs, std::vector<double>* out) {
   const EpochContext& A = s.ctx[k - 1];
-  const EpochContext& B = s.ctx[k];
   std::vector<double>& dd = *out;
   const size_t n = pairs.size() - 1;
   if (n < 4) return false;
-  // fit the displacement a -> b to the DDs (Gauss-Newton, converges in 2-3 steps)
-  Eigen::Vector3d dx = Eigen::Vector3d::Zero();
-  bool ok = true;
+  // fit the antenna at b to the DDs (Gauss-Newton from the position at a; 2-3 steps)
+  Eigen::Vector3d rb = A.r;
   for (int it = 0; it < 4; ++it) {
-    const Eigen::Vector3d rb = A.r + dx;
-    Eigen::Vector3d u_ref, u;
-    const double ref = Single(pairs[0], B, rb, s.o, &u_ref);
+    const double ref = Single(pairs[0], A.r, rb);
+    const Eigen::Vector3d u_ref = (pairs[0].obs.s_b - rb).normalized();
     Eigen::MatrixXd H(n, 3);
     Eigen::VectorXd y(n);
     for (size_t i = 0; i < n; ++i) {
-      y[i] = Single(pairs[i + 1], B, rb, s.o, &u) - ref;
-      // d(rho_i - rho_ref)/d rb = -(u_i - u_ref), so d y_i / d rb = u_i - u_ref
-      H.row(i) = (u - u_ref).transpose();
-      dd[i] = y[i];
+      y[i] = Single(pairs[i + 1], A.r, rb) - ref;
+      // d(-rho_i + rho_ref)/d rb = u_i - u_ref (u: the unit vector from the receiver to the satellite)
+      H.row(i) = ((pairs[i + 1].obs.s_b - rb).normalized() - u_ref).transpose();
     }
     const Eigen::Vector3d step = H.colPivHouseholderQr().solve(y);
-    if (!step.allFinite()) {
-      ok = false;
-      break;
-    }
-    dx -= step;
+    if (!step.allFinite()) return false;
+    rb -= step;
     if (step.norm() < 1e-6) break;
   }
-  if (!ok) return false;
-  // residuals at the final displacement
-  const Eigen::Vector3d rb = A.r + dx;
-  const double ref = Single(pairs[0], B, rb, s.o, nullptr);
-  for (size_t i = 0; i < n; ++i) dd[i] = Single(pairs[i + 1], B, rb, s.o, nullptr) - ref;
+  // residuals at the final position
+  const double ref = Single(pairs[0], A.r, rb);
+  for (size_t i = 0; i < n; ++i) dd[i] = Single(pairs[i + 1], A.r, rb) - ref;
   return true;
 }
 
@@ -306,34 +298,29 @@ void ScoreAcrossPhaseGap(const SystemScope& s, SystemStats* st) {
     if (s.ctx[k - 1].t_s - A.t_s > s.max_gap_s || B.t_s - s.ctx[k - 1].t_s > s.max_gap_s) continue;
     if (!A.from_truth || !B.from_truth) continue;
     const auto pa = PhaseAt(s, k - 2, true), pm = PhaseAt(s, k - 1, false), pb = PhaseAt(s, k, true);
-    const SatGeo* ref_a = nullptr;
-    const SatGeo* ref_b = nullptr;
     std::vector<std::pair<const SatGeo*, const SatGeo*>> gap, cont;
     for (const auto& [sat, gb] : pb) {
       auto ia = pa.find(sat);
       if (ia == pa.end() || gb->m->lli) continue;
       auto im = pm.find(sat);
-      if (im == pm.end()) {
+      if (im == pm.end())
         gap.push_back({ia->second, gb});
-      } else if (!im->second->m->lli && im->second->ok && im->second->el_rad >= s.mask) {
+      else if (!im->second->m->lli && im->second->ok && im->second->el_rad >= s.mask)
         cont.push_back({ia->second, gb});
-        if (!ref_a || ia->second->el_rad > ref_a->el_rad) {
-          ref_a = ia->second;
-          ref_b = gb;
-        }
-      }
     }
-    if (!ref_a || gap.empty()) continue;
-    const double ref = SingleDifference(*ref_a, *ref_b, B, B.r, o, nullptr);
-    for (const auto& [ga, gb] : gap) {
-      const double d = SingleDifference(*ga, *gb, B, B.r, o, nullptr) - ref;
+    if (gap.empty()) continue;
+    // the reference among the satellites tracked throughout (the reference rule over k-2 -> k)
+    const std::vector<Pair> through = FormPairs(s, k - 2, k, cont);
+    if (through.empty()) continue;
+    const double ref = Single(through[0], A.r, B.r);
+    for (const Pair& p : FormPairs(s, k - 2, k, gap)) {
+      const double d = Single(p, A.r, B.r) - ref;
       gap_dd.push_back(d);
-      const double lambda = gb->m->wavelength_m;
+      const double lambda = p.b->m->wavelength_m;
       const double n = std::round(d / lambda);
       if (n != 0.0 && std::fabs(d - n * lambda) <= o.dd_threshold_m) ++whole_cycles;
     }
-    for (const auto& [ca, cb] : cont)
-      if (ca != ref_a) cont_dd.push_back(SingleDifference(*ca, *cb, B, B.r, o, nullptr) - ref);
+    for (size_t i = 1; i < through.size(); ++i) cont_dd.push_back(Single(through[i], A.r, B.r) - ref);
   }
   st->gap_dd_m = Summarise(gap_dd);
   st->gap_dd_share_over_threshold = ShareOver(gap_dd, o.dd_threshold_m);

@@ -13,10 +13,10 @@
 #include <Eigen/Core>
 
 #include "estimator/observables.h"
+#include "estimator/tdcp/measurements.h"
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ephemeris.h"
 #include "sensors/gnss/range_model.h"
-#include "sensors/gnss/troposphere.h"
 #include "sensors/gnss/wgs84.h"
 #include "tools/gnss_quality/gnss_stats_inputs.h"
 #include "tools/gnss_quality/gnss_stats_types.h"
@@ -46,16 +46,9 @@ struct SatGeo {
   bool ok = false;                  // ephemeris and position known
   gnss::RangeSolution range;
   double el_rad = 0.0;
-  double tropo_m = 0.0;
   int raw_lli = 0;
+  est::tdcp::PhaseSat phase;        // with ok: the phase at the geometric transmit time, for the DDs
 };
-
-// The UNB3m + Niell slant delay at r (0 when the options leave the troposphere out).
-inline double Tropo(const GnssStatsOptions& o, const Eigen::Vector3d& r, double el, const gnss::GpsTime& t) {
-  if (!o.troposphere) return 0.0;
-  const gnss::Geodetic g = gnss::EcefToGeodetic(r);
-  return gnss::SlantTroposphereDelay(el, g.lat_rad, g.h_m, gnss::FractionalDayOfYear(t));
-}
 
 // The bin of x among increasing lower edges: the last edge at or below x (the first bin also
 // takes what lies below it).
@@ -95,6 +88,8 @@ struct SystemScope {
   double max_gap_s;                              // an epoch pair breaks at a longer gap
   bool have_raw;                                 // raw LLI digits given
   double mask;                                   // elevation mask (rad)
+  const est::tdcp::PhaseModel& phase_model;      // the DDs' phase model (mask included)
+  const gnss::KlobucharParams& iono;             // the navigation data's GPS coefficients
 };
 
 // The key of a system in stats.json and in the plot names: "G", "E", "C".

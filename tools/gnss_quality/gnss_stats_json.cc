@@ -48,6 +48,7 @@ nlohmann::json OptionsJson(const GnssStatsOptions& o) {
           {"cn0_lags_s", o.cn0_lags_s},
           {"dd_settled_age_epochs", o.dd_settled_age_epochs},
           {"troposphere", o.troposphere},
+          {"ionosphere", o.ionosphere},
           {"elevation_bins_deg", o.elevation_bins_deg}};
 }
 

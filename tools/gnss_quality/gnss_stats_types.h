@@ -37,8 +37,11 @@ struct GnssStatsOptions {
   int dd_settled_age_epochs = 6;
   // Lags of the C/N0 change statistic (s, positive).
   std::vector<double> cn0_lags_s = {1.0, 3.0, 10.0, 30.0};
-  // Model the troposphere change (UNB3m + Niell) in the DD.
+  // Model the troposphere change (UNB3m + Niell) and the ionosphere's (Klobuchar with the
+  // navigation data's GPS coefficients, its day term jump-free) in the DD, as the TDCP
+  // estimator does by default (est::tdcp::ObservableBuilder).
   bool troposphere = true;
+  bool ionosphere = true;
   // Edges of the elevation bins of the tables (degrees, increasing, 0 to 90).
   std::vector<double> elevation_bins_deg = {0.0, 15.0, 30.0, 45.0, 60.0, 90.0};
   // The SPP used for positions and the receiver clock where there is no truth.
