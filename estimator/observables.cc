@@ -6,13 +6,11 @@
 
 namespace gvo::est {
 
-bool SystemsOptions::IsValid(std::string* why) const {
-  if (!gps && !galileo && !beidou) {
-    *why = "at least one of gps, galileo and beidou must be enabled";
-    return false;
-  }
-  return true;
+void SystemsOptions::Check(Checker c) const {
+  c.Require("gps", gps || galileo || beidou, "at least one of gps, galileo and beidou must be enabled");
 }
+
+bool SystemsOptions::IsValid(std::string* why) const { return IsValidBy(*this, "systems", why); }
 
 namespace {
 // Pseudoranges outside 15 000 to 45 000 km are not from a GPS, Galileo or

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "sensors/common/validation.h"
 #include "sensors/gnss/observation.h"
 
 namespace gvo::est {
@@ -19,6 +20,8 @@ struct SystemsOptions {
   bool gps = true;
   bool galileo = true;
   bool beidou = true;
+  // The ranges, each key by name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

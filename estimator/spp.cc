@@ -16,21 +16,18 @@ namespace gvo::est {
 
 using gnss::kSpeedOfLight_mps;
 
-bool SppOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    *why = m;
-    return false;
-  };
-  if (!(elevation_mask_deg >= -5 && elevation_mask_deg <= 60)) return fail("spp.elevation_mask_deg must be in [-5, 60]");
-  if (!(sigma_a_m > 0 && sigma_a_m <= 100 && sigma_b_m >= 0 && sigma_b_m <= 100))
-    return fail("spp.sigma_a_m must be in (0, 100] and spp.sigma_b_m in [0, 100]");
-  if (!(doppler_sigma_mps > 0 && doppler_sigma_mps <= 100)) return fail("spp.doppler_sigma_mps must be in (0, 100]");
-  if (!(outlier_probability > 0.5 && outlier_probability < 1.0)) return fail("spp.outlier_probability must be in (0.5, 1)");
-  if (!(max_iterations >= 2 && max_iterations <= 100)) return fail("spp.max_iterations must be in [2, 100]");
-  if (!(max_pdop > 1 && max_pdop <= 1000)) return fail("spp.max_pdop must be in (1, 1000]");
-  if (!(cn0_ref_dbhz >= 0 && cn0_ref_dbhz <= 60)) return fail("spp.cn0_ref_dbhz must be in [0, 60]");
-  return true;
+void SppOptions::Check(Checker c) const {
+  c.Range("elevation_mask_deg", elevation_mask_deg, "[-5, 60]");
+  c.Range("sigma_a_m", sigma_a_m, "(0, 100]");
+  c.Range("sigma_b_m", sigma_b_m, "[0, 100]");
+  c.Range("doppler_sigma_mps", doppler_sigma_mps, "(0, 100]");
+  c.Range("outlier_probability", outlier_probability, "(0.5, 1)");
+  c.Range("max_iterations", max_iterations, "[2, 100]");
+  c.Range("max_pdop", max_pdop, "(1, 1000]");
+  c.Range("cn0_ref_dbhz", cn0_ref_dbhz, "[0, 60]");
 }
+
+bool SppOptions::IsValid(std::string* why) const { return IsValidBy(*this, "spp", why); }
 
 namespace {
 // Standard normal quantile by bisection on the exact CDF.

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 
 #include "estimator/observables.h"
+#include "sensors/common/validation.h"
 #include "sensors/gnss/ephemeris.h"
 #include "sensors/gnss/range_model.h"
 #include "sensors/gnss/wgs84.h"
@@ -42,6 +43,8 @@ struct SppOptions {
   // Doppler weights: below this C/N0 a range rate's sigma grows as 10^((ref - C/N0)/20)
   // (0 = elevation weighting only)
   double cn0_ref_dbhz = 40.0;
+  // The ranges, each key by name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

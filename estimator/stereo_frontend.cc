@@ -11,27 +11,23 @@
 
 namespace gvo::est {
 
-bool FrontEndOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (max_features < 8 || max_features > 20000) return fail("frontend.max_features must be in [8, 20000]");
-  if (!(gftt_quality > 0.0 && gftt_quality < 1.0)) return fail("frontend.gftt_quality must be in (0, 1)");
-  if (!(min_distance_px >= 1.0 && min_distance_px <= 200.0)) return fail("frontend.min_distance_px must be in [1, 200]");
-  if (klt_window_px < 5 || klt_window_px > 101 || klt_window_px % 2 == 0)
-    return fail("frontend.klt_window_px must be odd, in [5, 101]");
-  if (klt_levels < 0 || klt_levels > 8) return fail("frontend.klt_levels must be in [0, 8]");
-  if (!(fb_max_px > 0.0 && fb_max_px <= 20.0)) return fail("frontend.fb_max_px must be in (0, 20]");
-  if (ncc_half_px < 2 || ncc_half_px > 20) return fail("frontend.ncc_half_px must be in [2, 20]");
-  if (!(ncc_min > 0.0 && ncc_min < 1.0)) return fail("frontend.ncc_min must be in (0, 1)");
-  if (!(ncc_unique >= 0.0 && ncc_unique < 1.0)) return fail("frontend.ncc_unique must be in [0, 1)");
-  if (!(min_depth_m > 0.01 && min_depth_m < 100.0)) return fail("frontend.min_depth_m must be in (0.01, 100)");
-  if (!(predicted_band_px >= 1.0 && predicted_band_px <= 100.0))
-    return fail("frontend.predicted_band_px must be in [1, 100]");
-  if (border_px < 0 || border_px > 100) return fail("frontend.border_px must be in [0, 100]");
-  return true;
+void FrontEndOptions::Check(Checker c) const {
+  c.Range("max_features", max_features, "[8, 20000]");
+  c.Range("gftt_quality", gftt_quality, "(0, 1)");
+  c.Range("min_distance_px", min_distance_px, "[1, 200]");
+  c.Range("klt_window_px", klt_window_px, "[5, 101]");
+  c.Require("klt_window_px", klt_window_px % 2 == 1, "expected an odd number of pixels");
+  c.Range("klt_levels", klt_levels, "[0, 8]");
+  c.Range("fb_max_px", fb_max_px, "(0, 20]");
+  c.Range("ncc_half_px", ncc_half_px, "[2, 20]");
+  c.Range("ncc_min", ncc_min, "(0, 1)");
+  c.Range("ncc_unique", ncc_unique, "[0, 1)");
+  c.Range("min_depth_m", min_depth_m, "(0.01, 100)");
+  c.Range("predicted_band_px", predicted_band_px, "[1, 100]");
+  c.Range("border_px", border_px, "[0, 100]");
 }
+
+bool FrontEndOptions::IsValid(std::string* why) const { return IsValidBy(*this, "frontend", why); }
 
 StereoFrontEnd::StereoFrontEnd(const StereoRig& rig, const FrontEndOptions& o) : rig_(rig), o_(o) {
   std::string why;

@@ -28,6 +28,7 @@
 
 #include "estimator/factors.h"
 #include "estimator/stereo_factors.h"
+#include "sensors/common/validation.h"
 
 namespace gvo::est {
 
@@ -44,6 +45,8 @@ struct FrontEndOptions {
   double min_depth_m = 0.7;          // nearest point searched in stereo (sets the disparity range)
   double predicted_band_px = 6.0;    // half-width of the search around a predicted disparity
   int border_px = 8;                 // corners this close to the edge are not used
+  // The ranges, each key by name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

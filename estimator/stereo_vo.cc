@@ -16,38 +16,30 @@ using Eigen::Matrix3d;
 using Eigen::Matrix4d;
 using Eigen::Vector3d;
 
-bool VoOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!frontend.IsValid(why)) return false;
-  if (!(sigma_px > 0.0 && sigma_px < 100.0)) return fail("sigma_px must be in (0, 100)");
-  if (!(dcs_k > 0.0 && dcs_k < 1000.0)) return fail("dcs_k must be in (0, 1000)");
-  if (!(outlier_sigma > 0.0 && outlier_sigma < 1e6)) return fail("outlier_sigma must be in (0, 1e6)");
-  if (ransac_iterations < 1 || ransac_iterations > 100000) return fail("ransac_iterations must be in [1, 100000]");
-  if (!(ransac_threshold_px > 0.0 && ransac_threshold_px < 100.0))
-    return fail("ransac_threshold_px must be in (0, 100)");
-  if (min_inliers < 6 || min_inliers > 10000) return fail("min_inliers must be in [6, 10000]");
-  if (min_features < 6 || min_features > 10000) return fail("min_features must be in [6, 10000]");
-  if (!(min_disparity_px >= 0.1 && min_disparity_px < 100.0)) return fail("min_disparity_px must be in [0.1, 100)");
-  if (!(max_depth_m > 0.5 && max_depth_m < 1e4)) return fail("max_depth_m must be in (0.5, 1e4)");
-  if (pose_iterations < 1 || pose_iterations > 100) return fail("pose_iterations must be in [1, 100]");
-  if (window_keyframes < 2 || window_keyframes > 100) return fail("window_keyframes must be in [2, 100]");
-  if (ba_iterations < 0 || ba_iterations > 1000) return fail("ba_iterations must be in [0, 1000]");
-  if (!(keyframe_distance_m > 0.0 && keyframe_distance_m < 100.0))
-    return fail("keyframe_distance_m must be in (0, 100)");
-  if (!(keyframe_angle_deg > 0.0 && keyframe_angle_deg < 180.0)) return fail("keyframe_angle_deg must be in (0, 180)");
-  if (!(keyframe_tracked_fraction >= 0.0 && keyframe_tracked_fraction <= 1.0))
-    return fail("keyframe_tracked_fraction must be in [0, 1]");
-  if (!(keyframe_max_interval_s > 0.0 && keyframe_max_interval_s < 1e4))
-    return fail("keyframe_max_interval_s must be in (0, 1e4)");
-  for (int i = 0; i < 6; ++i)
-    if (!(qc[i] > 0.0 && std::isfinite(qc[i]))) return fail("qc entries must be > 0");
-  if (!(max_speed_mps > 0.0)) return fail("max_speed_mps must be > 0");
-  if (!(max_rate_radps > 0.0)) return fail("max_rate_radps must be > 0");
-  return true;
+void VoOptions::Check(Checker c) const {
+  frontend.Check(c.Scope("frontend"));
+  c.Range("sigma_px", sigma_px, "(0, 100)");
+  c.Range("dcs_k", dcs_k, "(0, 1000)");
+  c.Range("outlier_sigma", outlier_sigma, "(0, 1e6)");
+  c.Range("ransac_iterations", ransac_iterations, "[1, 100000]");
+  c.Range("ransac_threshold_px", ransac_threshold_px, "(0, 100)");
+  c.Range("min_inliers", min_inliers, "[6, 10000]");
+  c.Range("min_features", min_features, "[6, 10000]");
+  c.Range("min_disparity_px", min_disparity_px, "[0.1, 100)");
+  c.Range("max_depth_m", max_depth_m, "(0.5, 1e4)");
+  c.Range("pose_iterations", pose_iterations, "[1, 100]");
+  c.Range("window_keyframes", window_keyframes, "[2, 100]");
+  c.Range("ba_iterations", ba_iterations, "[0, 1000]");
+  c.Range("keyframe_distance_m", keyframe_distance_m, "(0, 100)");
+  c.Range("keyframe_angle_deg", keyframe_angle_deg, "(0, 180)");
+  c.Range("keyframe_tracked_fraction", keyframe_tracked_fraction, "[0, 1]");
+  c.Range("keyframe_max_interval_s", keyframe_max_interval_s, "(0, 1e4)");
+  for (int i = 0; i < 6; ++i) c.Range("qc", qc[i], "(0, inf)");
+  c.Range("max_speed_mps", max_speed_mps, "(0, inf)");
+  c.Range("max_rate_radps", max_rate_radps, "(0, inf)");
 }
+
+bool VoOptions::IsValid(std::string* why) const { return IsValidBy(*this, "", why); }
 
 namespace {
 

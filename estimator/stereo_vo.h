@@ -43,6 +43,7 @@
 #include "estimator/stereo_factors.h"
 #include "estimator/stereo_frontend.h"
 #include "estimator/vo_frames.h"
+#include "sensors/common/validation.h"
 
 namespace gvo::est {
 
@@ -69,6 +70,8 @@ struct VoOptions {
   double max_speed_mps = 40.0;          // a faster frame-to-frame motion is rejected
   double max_rate_radps = 3.0;          // and so is a faster rotation
   bool keep_observations = false;       // keep each frame's stereo observations (tight fusion)
+  // The ranges, each key by name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

@@ -31,6 +31,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "estimator/factors.h"
 #include "estimator/stereo_factors.h"
@@ -39,14 +40,27 @@
 #include "estimator/trajectory.h"
 #include "estimator/vo_frames.h"
 #include "sensors/common/lie.h"
+#include "sensors/common/validation.h"
 #include "sensors/gnss/ephemeris.h"
 
 namespace gvo::est {
 
+// The robust loss on the TDCP (and Doppler and VO) factors.
+enum class RobustLoss { kDcs, kCauchy, kHuber, kNone };
+const std::vector<std::string>& RobustLossNames();  // dcs, cauchy, huber, none
+// The double differences' covariance (TdcpOptions::dd_covariance).
+enum class DdCovariance { kFull, kDiagonal };
+const std::vector<std::string>& DdCovarianceNames();  // full, diagonal
+// The window's solver and, with Ceres, its linear solver.
+enum class WindowSolver { kNative, kCeres };
+const std::vector<std::string>& WindowSolverNames();  // native, ceres
+enum class LinearSolver { kDenseNormalCholesky, kSparseNormalCholesky, kDenseQr };
+const std::vector<std::string>& LinearSolverNames();  // dense_normal_cholesky, sparse_normal_cholesky, dense_qr
+
 struct TdcpOptions {
   double window_s = 10.0;            // sliding window length
   double tdcp_sigma_m = 0.03;        // double-difference sigma
-  std::string robust = "cauchy";     // dcs | cauchy | huber | none (Cauchy(2): the authors' later choice)
+  RobustLoss robust = RobustLoss::kCauchy;  // Cauchy(2): the authors' later choice
   // kernel width, in sigmas: 1 ranks first of 21 variants on the simulated ublox drives and on
   // UrbanNav, and changes nothing on the survey drives (docs/field.md, Cauchy k = 1)
   double robust_k = 1.0;
@@ -58,7 +72,7 @@ struct TdcpOptions {
   // full (the correlation kept, as the receiver clock change eliminated per system and epoch
   // pair, with the robust loss on each satellite: TdcpClockFreeFactor). Full is not the
   // default: on the simulated field drives and the Nagoya log it was worse (docs/field.md).
-  std::string dd_covariance = "diagonal";
+  DdCovariance dd_covariance = DdCovariance::kDiagonal;
   // C/N0 weighting: below this C/N0 a satellite's phase sigma grows as 10^((ref - C/N0)/20)
   // (0 = off, every satellite tdcp_sigma_m / sqrt 2)
   double cn0_ref_dbhz = 40.0;
@@ -105,11 +119,11 @@ struct TdcpOptions {
   int gnc_steps = 0;
   // The window's solver: native (Dogleg on the block-tridiagonal chain, estimator/chain_solver.h)
   // or ceres (Ceres' Dogleg with linear_solver); the batch smoother always uses Ceres
-  std::string solver = "native";
+  WindowSolver solver = WindowSolver::kNative;
   // native solver: stop when the cost changes by less than this fraction (the 50 m drift on
   // the UrbanNav drive moved by 4 mm from 1e-6, with 43 % fewer iterations)
   double function_tolerance = 1e-4;
-  std::string linear_solver = "sparse_normal_cholesky";  // or dense_normal_cholesky, dense_qr (solver: ceres)
+  LinearSolver linear_solver = LinearSolver::kSparseNormalCholesky;  // solver: ceres
   double start_speed_mps = 0.3;      // Doppler speed that marks the start of motion
   // Heading re-initialisation: after this long driving backwards faster than start_speed_mps,
   // the window is turned half a turn and driven forwards (0 = reversing is allowed)
@@ -148,6 +162,8 @@ struct TdcpOptions {
   bool batch = false;                // also solve the whole run at the end
   int batch_iterations = 50;
   SppOptions spp;
+  // The ranges, each key by name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

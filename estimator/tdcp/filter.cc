@@ -202,7 +202,7 @@ int Filter::AddEpoch(const EpochData& a, const EpochData& b, const SppSolution& 
   while (states.size() > 2 && (states.back().t - states.front().t) > opt_.window_s + 1e-6) window_.MarginalizeOldest();
   window_.Solve();
   // a clock-free group loses one satellite per pass: up to three passes
-  const int passes = opt_.dd_covariance == "full" ? 3 : 1;
+  const int passes = opt_.dd_covariance == DdCovariance::kFull ? 3 : 1;
   for (int pass = 0; pass < passes && RejectOutliers(&n_new, stats); ++pass) window_.Solve();
   CheckReversing(dt, stats);
   return used;
@@ -483,7 +483,7 @@ int Filter::AddTdcp(const EpochData& a, const EpochData& b, long ia, long ib, do
   for (const auto& [sys, group] : GroupBySystem(obs)) {
     const std::vector<const Observable*>& list = group.list;
     if (list.size() < 2) continue;
-    if (opt_.dd_covariance == "full") {
+    if (opt_.dd_covariance == DdCovariance::kFull) {
       std::vector<TdcpPhaseChange> sats;
       for (const Observable* c : list) sats.push_back({c->s_a, c->s_b, c->sd_m, c->sigma_m});
       AddClockFreeGroup(std::make_shared<TdcpClockFreeGroup>(geo_, ra, std::move(sats), window_.loss()), ia, ib, stats);

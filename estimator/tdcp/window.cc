@@ -66,8 +66,8 @@ void MarginalSystem::Prior(Matrix12d* R, Vector12d* b) const {
 }
 
 Window::Window(const TdcpOptions& opt) : opt_(opt) {
-  if (opt_.robust != "none") loss_.reset(new ceres::LossFunctionWrapper(MakeLoss(opt_.robust_k), ceres::TAKE_OWNERSHIP));
-  use_ceres_ = opt_.solver == "ceres";
+  if (opt_.robust != RobustLoss::kNone) loss_.reset(new ceres::LossFunctionWrapper(MakeLoss(opt_.robust_k), ceres::TAKE_OWNERSHIP));
+  use_ceres_ = opt_.solver == WindowSolver::kCeres;
   if (use_ceres_) problem_ = std::make_unique<ceres::Problem>(ProblemOptions(true));
 }
 
@@ -129,17 +129,25 @@ double Window::AbsResidual(const WindowFactor& f) {
 }
 
 ceres::LossFunction* Window::MakeLoss(double k) const {
-  if (opt_.robust == "dcs") return new DcsLoss(k);
-  if (opt_.robust == "cauchy") return new ceres::CauchyLoss(k);
-  return new ceres::HuberLoss(k);
+  switch (opt_.robust) {
+    case RobustLoss::kDcs:
+      return new DcsLoss(k);
+    case RobustLoss::kCauchy:
+      return new ceres::CauchyLoss(k);
+    case RobustLoss::kHuber:
+      return new ceres::HuberLoss(k);
+    case RobustLoss::kNone:
+      break;
+  }
+  throw std::logic_error("Window::MakeLoss: no loss for robust: none");
 }
 
 void Window::SolveCeres(int iterations, ceres::Problem* problem) const {
   ceres::Solver::Options so;
   so.trust_region_strategy_type = ceres::DOGLEG;
-  so.linear_solver_type = opt_.linear_solver == "dense_qr"                 ? ceres::DENSE_QR
-                          : opt_.linear_solver == "sparse_normal_cholesky" ? ceres::SPARSE_NORMAL_CHOLESKY
-                                                                           : ceres::DENSE_NORMAL_CHOLESKY;
+  so.linear_solver_type = opt_.linear_solver == LinearSolver::kDenseQr                 ? ceres::DENSE_QR
+                          : opt_.linear_solver == LinearSolver::kSparseNormalCholesky ? ceres::SPARSE_NORMAL_CHOLESKY
+                                                                                      : ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = iterations;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;

@@ -313,7 +313,7 @@ TEST(TdcpOdometry, ResidualTestRejectsOutliersAfterTheWindowFills) {
       found = true;
     }
   ASSERT_TRUE(found);
-  opt.dd_covariance = "full";
+  opt.dd_covariance = DdCovariance::kFull;
   TdcpStats clean_stats;
   Estimate(sim, opt, &clean_stats, &obs);
   int spikes = 0;
@@ -337,7 +337,7 @@ TEST(TdcpOdometry, ResidualTestRejectsOutliersAfterTheWindowFills) {
   // the reference (then the spike spoils every double difference of the epoch, and they are
   // rejected too)
   TdcpOptions diag = opt;
-  diag.dd_covariance = "diagonal";
+  diag.dd_covariance = DdCovariance::kDiagonal;
   TdcpStats diag_stats;
   const Drift diag_dirty = Score(sim, Estimate(sim, diag, &diag_stats, &obs));
   std::printf("diagonal: %ld rejected, 50 m drift %.3f m\n", diag_stats.rejected, diag_dirty.mean_50m);
@@ -361,7 +361,7 @@ TEST(TdcpOdometry, ChainSolverAndCeresGiveTheSameTrajectory) {
   // the same filter, two independent solvers
   const auto sim = Simulate("");
   TdcpOptions native, ceres_opt;
-  ceres_opt.solver = "ceres";
+  ceres_opt.solver = WindowSolver::kCeres;
   native.function_tolerance = 1e-8;
   const Trajectory a = Estimate(sim, native), b = Estimate(sim, ceres_opt);
   ASSERT_EQ(a.epochs.size(), b.epochs.size());
@@ -495,8 +495,8 @@ TEST(TdcpOdometry, PublishedImplementationSimplificationsCostWhatTheGeometryPred
   TdcpOptions opt;
   opt.troposphere = opt.ionosphere = false;  // the emulated sky has no atmosphere here
   opt.spp.troposphere = opt.spp.ionosphere = false;
-  opt.dd_covariance = "full";
-  opt.robust = "none";
+  opt.dd_covariance = DdCovariance::kFull;
+  opt.robust = RobustLoss::kNone;
   opt.cn0_ref_dbhz = 0;
   opt.zupt_speed_mps = 0;
   opt.prescreen_sigma = 0;
@@ -575,13 +575,13 @@ TEST(TdcpOdometry, OptionsAreValidated) {
   TdcpOptions o;
   std::string why;
   EXPECT_TRUE(o.IsValid(&why)) << why;
-  o.robust = "tukey";
+  o.robust_k = 0.0;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("tdcp.robust"), std::string::npos);
+  EXPECT_EQ(why, "tdcp.robust_k: value 0 is out of range (0, 100]");
   o = TdcpOptions();
-  o.dd_covariance = "block";
+  o.spp.max_pdop = 1.0;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("tdcp.dd_covariance"), std::string::npos);
+  EXPECT_EQ(why, "spp.max_pdop: value 1 is out of range (1, 1000]");
   o = TdcpOptions();
   o.level_sigma_rad = -0.1;
   EXPECT_FALSE(o.IsValid(&why));

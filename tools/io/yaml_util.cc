@@ -1,7 +1,9 @@
 #include "tools/io/yaml_util.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -112,6 +114,24 @@ void StrictMap::Read(const std::string& key, int* v, int lo, int hi) {
   *v = static_cast<int>(x);
 }
 
+void StrictMap::Read(const std::string& key, double* v) {
+  YAML::Node n = Get(key);
+  if (!n) return;
+  double x;
+  if (!n.IsScalar() || !YAML::convert<double>::decode(n, x) || !std::isfinite(x))
+    throw InputError(Error(key, "expected a number"));
+  *v = x;
+}
+
+void StrictMap::Read(const std::string& key, int* v) {
+  YAML::Node n = Get(key);
+  if (!n) return;
+  long long x;
+  if (!n.IsScalar() || !YAML::convert<long long>::decode(n, x) || x < INT_MIN || x > INT_MAX)
+    throw InputError(Error(key, "expected a whole number"));
+  *v = static_cast<int>(x);
+}
+
 void StrictMap::Read(const std::string& key, uint64_t* v) {
   YAML::Node n = Get(key);
   if (!n) return;
@@ -175,6 +195,40 @@ void StrictMap::ReadVector(const std::string& key, std::vector<double>* v, size_
     out.push_back(x);
   }
   *v = out;
+}
+
+void StrictMap::ReadVector(const std::string& key, std::vector<double>* v, size_t len) {
+  ReadVector(key, v, len, -std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+}
+
+void StrictMap::Throw(const Violation& v) const {
+  // the node of the key path, as deep as the file has it
+  YAML::Node n = node_;
+  bool found = true;
+  size_t start = 0;
+  while (start <= v.key.size()) {
+    const size_t dot = std::min(v.key.find('.', start), v.key.size());
+    const std::string part = v.key.substr(start, dot - start);
+    if (n && n.IsMap() && n[part]) {
+      n = n[part];
+    } else {
+      found = false;
+      break;
+    }
+    start = dot + 1;
+  }
+  const std::string path = Path(v.key);
+  if (found && !v.interval.empty()) {
+    const Interval in = ParseInterval(v.interval);
+    if (n.IsScalar()) throw InputError(ErrorAt(n, path, "value " + n.Scalar() + " is out of range " + v.interval));
+    if (n.IsSequence())
+      for (const auto& e : n) {
+        double x;
+        if (e.IsScalar() && YAML::convert<double>::decode(e, x) && !in.Contains(x))
+          throw InputError(ErrorAt(e, path, "value " + e.Scalar() + " is out of range " + v.interval));
+      }
+  }
+  throw InputError(found ? ErrorAt(n, path, v.message) : Where(file_, LineOf(node_), path + ": " + v.message));
 }
 
 StrictMap StrictMap::Map(const std::string& key) {

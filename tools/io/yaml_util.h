@@ -16,6 +16,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sensors/common/enum_names.h"
+#include "sensors/common/validation.h"
+
 namespace gvo::tools {
 
 class StrictMap {
@@ -26,13 +29,25 @@ class StrictMap {
   bool Has(const std::string& key) const;
   void Read(const std::string& key, double* v, double lo, double hi);
   void Read(const std::string& key, int* v, int lo, int hi);
+  // Any finite number, any whole number: for options whose ranges their Check states
+  // (sensors/common/validation.h); the reader then reports a violation with Throw.
+  void Read(const std::string& key, double* v);
+  void Read(const std::string& key, int* v);
   void Read(const std::string& key, uint64_t* v);
   void Read(const std::string& key, bool* v);
   void Read(const std::string& key, std::string* v);
   // One of the allowed words.
   void ReadEnum(const std::string& key, std::string* v, const std::vector<std::string>& allowed);
+  // One of the names of an enum, stored as the value of that index (sensors/common/enum_names.h).
+  template <class E>
+  void ReadEnum(const std::string& key, E* v, const std::vector<std::string>& names) {
+    std::string name;
+    ReadEnum(key, &name, names);
+    if (!name.empty()) EnumFromName(name, names, v);
+  }
   // A list of numbers of fixed (n > 0) or any (n = 0) length.
   void ReadVector(const std::string& key, std::vector<double>* v, size_t n, double lo, double hi);
+  void ReadVector(const std::string& key, std::vector<double>* v, size_t n);  // any finite numbers
   // A nested mapping (empty if absent).
   StrictMap Map(const std::string& key);
   // A raw node for lists of mappings; marks the key as used.
@@ -40,6 +55,10 @@ class StrictMap {
   // Throws on the first key that was never read.
   void Finish() const;
 
+  // Throws the violation of an options Check whose keys are relative to this mapping, as
+  // "FILE:LINE: PATH.KEY: value TEXT is out of range I" (the value as the file wrote it)
+  // or "FILE:LINE: PATH.KEY: message".
+  [[noreturn]] void Throw(const Violation& v) const;
   // "FILE:LINE: PATH.KEY: message"
   std::string Error(const std::string& key, const std::string& message) const;
   std::string ErrorAt(const YAML::Node& node, const std::string& key_path, const std::string& message) const;

@@ -44,67 +44,67 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
   {
     StrictMap s = root.Map("spp");
     est::SppOptions& o = p.tdcp.spp;
-    s.Read("elevation_mask_deg", &o.elevation_mask_deg, -5, 60);
+    s.Read("elevation_mask_deg", &o.elevation_mask_deg);
     s.Read("ionosphere", &o.ionosphere);
     s.Read("troposphere", &o.troposphere);
-    s.Read("sigma_a_m", &o.sigma_a_m, 1e-3, 100);
-    s.Read("sigma_b_m", &o.sigma_b_m, 0, 100);
-    s.Read("doppler_sigma_mps", &o.doppler_sigma_mps, 1e-4, 100);
-    s.Read("outlier_probability", &o.outlier_probability, 0.5, 0.999999);
-    s.Read("max_iterations", &o.max_iterations, 2, 100);
-    s.Read("max_pdop", &o.max_pdop, 1.01, 1000);
+    s.Read("sigma_a_m", &o.sigma_a_m);
+    s.Read("sigma_b_m", &o.sigma_b_m);
+    s.Read("doppler_sigma_mps", &o.doppler_sigma_mps);
+    s.Read("outlier_probability", &o.outlier_probability);
+    s.Read("max_iterations", &o.max_iterations);
+    s.Read("max_pdop", &o.max_pdop);
     s.Read("cn0_ref_dbhz", &o.cn0_ref_dbhz, 0, 60);
     s.Finish();
   }
   {
     StrictMap s = root.Map("tdcp");
     est::TdcpOptions& o = p.tdcp;
-    s.Read("window_s", &o.window_s, 1, 600);
-    s.Read("tdcp_sigma_m", &o.tdcp_sigma_m, 1e-5, 10);
-    s.ReadEnum("robust", &o.robust, {"dcs", "cauchy", "huber", "none"});
-    s.Read("robust_k", &o.robust_k, 1e-3, 100);
-    s.Read("elevation_mask_deg", &o.elevation_mask_deg, -5, 60);
-    s.Read("slip_threshold_cyc", &o.slip_threshold_cyc, 1e-3, 1000);
+    s.Read("window_s", &o.window_s);
+    s.Read("tdcp_sigma_m", &o.tdcp_sigma_m);
+    s.ReadEnum("robust", &o.robust, est::RobustLossNames());
+    s.Read("robust_k", &o.robust_k);
+    s.Read("elevation_mask_deg", &o.elevation_mask_deg);
+    s.Read("slip_threshold_cyc", &o.slip_threshold_cyc);
     s.Read("troposphere", &o.troposphere);
     s.Read("ionosphere", &o.ionosphere);
     s.Read("satellite_clock_drift", &o.satellite_clock_drift);
     s.Read("light_time", &o.light_time);
-    s.Read("nhc_sigma_y_mps", &o.nhc_sigma_y_mps, 1e-6, 100);
-    s.Read("nhc_sigma_z_mps", &o.nhc_sigma_z_mps, 1e-6, 100);
-    s.Read("nhc_sigma_roll_radps", &o.nhc_sigma_roll_radps, 1e-6, 100);
-    s.Read("nhc_sigma_pitch_radps", &o.nhc_sigma_pitch_radps, 1e-6, 100);
-    s.Read("level_sigma_rad", &o.level_sigma_rad, 0, 10);
-    s.Read("level_deadband", &o.level_deadband, 0, 0.999);
+    s.Read("nhc_sigma_y_mps", &o.nhc_sigma_y_mps);
+    s.Read("nhc_sigma_z_mps", &o.nhc_sigma_z_mps);
+    s.Read("nhc_sigma_roll_radps", &o.nhc_sigma_roll_radps);
+    s.Read("nhc_sigma_pitch_radps", &o.nhc_sigma_pitch_radps);
+    s.Read("level_sigma_rad", &o.level_sigma_rad);
+    s.Read("level_deadband", &o.level_deadband);
     std::vector<double> qc;
-    s.ReadVector("qc", &qc, 6, 1e-9, 1e4);
+    s.ReadVector("qc", &qc, 6);
     for (size_t i = 0; i < qc.size(); ++i) o.qc[static_cast<int>(i)] = qc[i];
-    s.Read("max_iterations", &o.max_iterations, 1, 100);
-    s.ReadEnum("solver", &o.solver, {"native", "ceres"});
-    s.Read("function_tolerance", &o.function_tolerance, 1e-12, 0.5);
-    s.ReadEnum("linear_solver", &o.linear_solver, {"dense_normal_cholesky", "sparse_normal_cholesky", "dense_qr"});
-    s.Read("start_speed_mps", &o.start_speed_mps, 1e-3, 10);
-    s.Read("zupt_speed_mps", &o.zupt_speed_mps, 0, 1);
-    s.Read("doppler_sigma_mps", &o.doppler_sigma_mps, 0, 100);
+    s.Read("max_iterations", &o.max_iterations);
+    s.ReadEnum("solver", &o.solver, est::WindowSolverNames());
+    s.Read("function_tolerance", &o.function_tolerance);
+    s.ReadEnum("linear_solver", &o.linear_solver, est::LinearSolverNames());
+    s.Read("start_speed_mps", &o.start_speed_mps);
+    s.Read("zupt_speed_mps", &o.zupt_speed_mps);
+    s.Read("doppler_sigma_mps", &o.doppler_sigma_mps);
     s.Read("doppler_geometry", &o.doppler_geometry);
-    s.Read("zupt_sigma_mps", &o.zupt_sigma_mps, 1e-6, 10);
-    s.Read("zupt_sigma_radps", &o.zupt_sigma_radps, 1e-6, 10);
-    s.Read("batch_iterations", &o.batch_iterations, 1, 1000);
-    s.Read("reject_sigma", &o.reject_sigma, 1e-3, 1e6);
-    s.ReadEnum("dd_covariance", &o.dd_covariance, {"full", "diagonal"});
-    s.Read("anchor_time_constant_s", &o.anchor_time_constant_s, 1, 1e6);
+    s.Read("zupt_sigma_mps", &o.zupt_sigma_mps);
+    s.Read("zupt_sigma_radps", &o.zupt_sigma_radps);
+    s.Read("batch_iterations", &o.batch_iterations);
+    s.Read("reject_sigma", &o.reject_sigma);
+    s.ReadEnum("dd_covariance", &o.dd_covariance, est::DdCovarianceNames());
+    s.Read("anchor_time_constant_s", &o.anchor_time_constant_s);
     s.Read("cn0_ref_dbhz", &o.cn0_ref_dbhz, 0, 60);
     s.Read("elevation_weighting", &o.elevation_weighting);
-    s.Read("prescreen_sigma", &o.prescreen_sigma, 0, 1e6);
-    s.Read("prescreen_along_m", &o.prescreen_along_m, 1e-3, 1e3);
-    s.Read("prescreen_cross_m", &o.prescreen_cross_m, 1e-3, 1e3);
-    s.Read("gnc_steps", &o.gnc_steps, 0, 10);
-    s.Read("reverse_reinit_s", &o.reverse_reinit_s, 0, 1e4);
-    s.Read("reinit_sigma_pos_m", &o.reinit_sigma_pos_m, 1e-4, 100);
-    s.Read("vo_sigma_frac", &o.vo_sigma_frac, 1e-6, 10);
-    s.Read("vo_sigma_min_m", &o.vo_sigma_min_m, 1e-6, 100);
-    s.Read("vo_sigma_rad", &o.vo_sigma_rad, 1e-6, 10);
-    s.Read("vo_pixel_sigma", &o.vo_pixel_sigma, 1e-3, 100);
-    s.Read("vo_max_landmarks", &o.vo_max_landmarks, 1, 10000);
+    s.Read("prescreen_sigma", &o.prescreen_sigma);
+    s.Read("prescreen_along_m", &o.prescreen_along_m);
+    s.Read("prescreen_cross_m", &o.prescreen_cross_m);
+    s.Read("gnc_steps", &o.gnc_steps);
+    s.Read("reverse_reinit_s", &o.reverse_reinit_s);
+    s.Read("reinit_sigma_pos_m", &o.reinit_sigma_pos_m);
+    s.Read("vo_sigma_frac", &o.vo_sigma_frac);
+    s.Read("vo_sigma_min_m", &o.vo_sigma_min_m);
+    s.Read("vo_sigma_rad", &o.vo_sigma_rad);
+    s.Read("vo_pixel_sigma", &o.vo_pixel_sigma);
+    s.Read("vo_max_landmarks", &o.vo_max_landmarks);
     s.Finish();
   }
   {
@@ -112,9 +112,13 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     ReadVoOptions(&s, &p.vo);
   }
   root.Finish();
-  std::string why;
-  if (!p.systems.IsValid(&why) || !p.tdcp.IsValid(&why)) throw InputError(file + ": " + why);
-  if (!p.vo.IsValid(&why)) throw InputError(file + ": vo: " + why);
+  // the ranges: the options' own (one statement each), reported at the key's line
+  Checker check;
+  p.systems.Check(check.Scope("systems"));
+  p.tdcp.spp.Check(check.Scope("spp"));
+  p.tdcp.Check(check.Scope("tdcp"));
+  p.vo.Check(check.Scope("vo"));
+  if (!check.ok()) root.Throw(check.first());
   return p;
 }
 
@@ -195,7 +199,7 @@ nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
         {"max_iterations", t.spp.max_iterations}, {"max_pdop", t.spp.max_pdop},
         {"cn0_ref_dbhz", t.spp.cn0_ref_dbhz}}},
       {"tdcp",
-       {{"window_s", t.window_s}, {"tdcp_sigma_m", t.tdcp_sigma_m}, {"robust", t.robust}, {"robust_k", t.robust_k},
+       {{"window_s", t.window_s}, {"tdcp_sigma_m", t.tdcp_sigma_m}, {"robust", EnumName(t.robust, est::RobustLossNames())}, {"robust_k", t.robust_k},
         {"elevation_mask_deg", t.elevation_mask_deg}, {"slip_threshold_cyc", t.slip_threshold_cyc},
         {"troposphere", t.troposphere}, {"ionosphere", t.ionosphere},
         {"satellite_clock_drift", t.satellite_clock_drift}, {"light_time", t.light_time}, {"nhc_sigma_y_mps", t.nhc_sigma_y_mps},
@@ -203,10 +207,10 @@ nlohmann::ordered_json ParamsJson(const EstimatorParams& params) {
         {"nhc_sigma_pitch_radps", t.nhc_sigma_pitch_radps}, {"level_sigma_rad", t.level_sigma_rad},
         {"level_deadband", t.level_deadband},
         {"qc", {t.qc[0], t.qc[1], t.qc[2], t.qc[3], t.qc[4], t.qc[5]}}, {"max_iterations", t.max_iterations},
-        {"solver", t.solver}, {"function_tolerance", t.function_tolerance}, {"linear_solver", t.linear_solver}, {"start_speed_mps", t.start_speed_mps},
+        {"solver", EnumName(t.solver, est::WindowSolverNames())}, {"function_tolerance", t.function_tolerance}, {"linear_solver", EnumName(t.linear_solver, est::LinearSolverNames())}, {"start_speed_mps", t.start_speed_mps},
         {"zupt_speed_mps", t.zupt_speed_mps}, {"doppler_sigma_mps", t.doppler_sigma_mps},
         {"doppler_geometry", t.doppler_geometry}, {"zupt_sigma_mps", t.zupt_sigma_mps},
-        {"zupt_sigma_radps", t.zupt_sigma_radps}, {"reject_sigma", t.reject_sigma}, {"dd_covariance", t.dd_covariance},
+        {"zupt_sigma_radps", t.zupt_sigma_radps}, {"reject_sigma", t.reject_sigma}, {"dd_covariance", EnumName(t.dd_covariance, est::DdCovarianceNames())},
         {"anchor_time_constant_s", t.anchor_time_constant_s}, {"cn0_ref_dbhz", t.cn0_ref_dbhz},
         {"elevation_weighting", t.elevation_weighting}, {"prescreen_sigma", t.prescreen_sigma}, {"prescreen_along_m", t.prescreen_along_m},
         {"prescreen_cross_m", t.prescreen_cross_m}, {"gnc_steps", t.gnc_steps},

@@ -33,7 +33,7 @@ TEST(EstimatorParams, ReleasedCodeIsThePublishedEstimatorWithTwoSimplifications)
   EXPECT_FALSE(released.tdcp.satellite_clock_drift);
   EXPECT_FALSE(released.tdcp.light_time);
   // the paper's settings (PAPER.md: DCS k = 2, tdcp_cov 0.001, shipped Qc, GPS only)
-  EXPECT_EQ(published.tdcp.robust, "dcs");
+  EXPECT_EQ(published.tdcp.robust, est::RobustLoss::kDcs);
   EXPECT_NEAR(published.tdcp.tdcp_sigma_m * published.tdcp.tdcp_sigma_m, 0.001, 1e-5);
   EXPECT_EQ(published.tdcp.qc[5], 1.0);
   EXPECT_FALSE(published.tdcp.ionosphere);

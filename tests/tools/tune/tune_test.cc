@@ -73,7 +73,7 @@ TEST_F(TuneTest, CandidatesAreTheBaseParamsWithTheOverridesThroughTheParamsParse
   EXPECT_EQ(d.robust_k, 1.0);
   const EstimatorParams p = CandidateParams(sp, {"4", "0.05", "0.3", "dcs", "12"});
   EXPECT_EQ(p.tdcp.robust_k, 4.0);
-  EXPECT_EQ(p.tdcp.robust, "dcs");
+  EXPECT_EQ(p.tdcp.robust, est::RobustLoss::kDcs);
   EXPECT_EQ(p.tdcp.window_s, 12.0);
   EXPECT_EQ(p.tdcp.nhc_sigma_y_mps, 0.3);
   EXPECT_EQ(p.tdcp.nhc_sigma_z_mps, 0.3);
