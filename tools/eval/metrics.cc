@@ -16,15 +16,9 @@ namespace gvo::tools {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kCoincident_s = 1e-6;  // an estimate epoch this close to a truth time is that time
 constexpr double kDistanceEps_m = 1e-3;  // "reaches start + L" within 1 mm (the truth resolution)
 
 double Horizontal(const Eigen::Vector3d& v) { return std::hypot(v.x(), v.y()); }
-
-Eigen::Vector3d Lerp(const TimedPoint& a, const TimedPoint& b, double t) {
-  const double u = (t - a.t_s) / (b.t_s - a.t_s);
-  return a.r + u * (b.r - a.r);
-}
 
 // First index in [from, m.size()) whose key is >= value (keys non-decreasing).
 template <typename Key>
@@ -113,29 +107,20 @@ MatchResult InterpolateToTruth(const std::vector<TimedPoint>& truth, const std::
   MatchResult r;
   for (size_t k = 0; k < truth.size(); ++k) {
     const double t = truth[k].t_s;
-    if (est.empty() || t < est.front().t_s - kCoincident_s || t > est.back().t_s + kCoincident_s) {
-      ++r.outside_span;
+    const TimeLocation loc = LocateTime(est, t, max_gap_s);
+    if (loc.kind == TimeLocation::kOutside || loc.kind == TimeLocation::kInGap) {
+      ++(loc.kind == TimeLocation::kOutside ? r.outside_span : r.in_gap);
       continue;
     }
-    // est[hi] is the first epoch after t, est[hi - 1] the last at or before it
-    const size_t hi = std::upper_bound(est.begin(), est.end(), t,
-                                       [](double v, const TimedPoint& p) { return v < p.t_s; }) -
-                      est.begin();
     MatchedSample m;
     m.t_s = t;
     m.truth_index = k;
     m.distance_m = dist[k];
     m.truth = truth[k].r;
-    if (hi > 0 && t - est[hi - 1].t_s <= kCoincident_s) {
-      m.est = est[hi - 1].r;
-    } else if (hi < est.size() && est[hi].t_s - t <= kCoincident_s) {
-      m.est = est[hi].r;
-    } else if (hi > 0 && hi < est.size() && est[hi].t_s - est[hi - 1].t_s <= max_gap_s) {
-      m.est = between ? between(hi - 1, t) : Lerp(est[hi - 1], est[hi], t);
-    } else {
-      ++r.in_gap;
-      continue;
-    }
+    if (loc.kind == TimeLocation::kAt)
+      m.est = est[loc.k].r;
+    else
+      m.est = between ? between(loc.k, t) : Lerp(est[loc.k], est[loc.k + 1], t);
     r.samples.push_back(m);
   }
   return r;

@@ -43,24 +43,7 @@ bool TruthSource::PositionAt(double t_s, Eigen::Vector3d* r) const {
     *r = samples_[0].r;
     return true;
   }
-  constexpr double kEdge = 1e-6;  // a time on a sample within 1 us takes it
-  if (t_s < samples_.front().t_s - kEdge || t_s > samples_.back().t_s + kEdge) return false;
-  auto it = std::lower_bound(samples_.begin(), samples_.end(), t_s,
-                             [](const TimedPoint& p, double t) { return p.t_s < t; });
-  if (it == samples_.end()) {
-    *r = samples_.back().r;
-    return true;
-  }
-  if (std::fabs(it->t_s - t_s) <= kEdge || it == samples_.begin()) {
-    *r = it->r;
-    return true;
-  }
-  const TimedPoint& b = *it;
-  const TimedPoint& a = *(it - 1);
-  if (b.t_s - a.t_s > max_gap_s_) return false;
-  const double f = (t_s - a.t_s) / (b.t_s - a.t_s);
-  *r = a.r + f * (b.r - a.r);
-  return true;
+  return PositionAtTime(samples_, t_s, max_gap_s_, r);
 }
 
 bool TruthSource::VelocityAt(double t_s, Eigen::Vector3d* v) const {
