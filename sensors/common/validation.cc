@@ -55,18 +55,18 @@ Checker Checker::Scope(const std::string& prefix) const {
   return c;
 }
 
-void Checker::Fail(Violation v) {
+void Checker::Fail(Violation v) const {
   if (!first_->has_value()) *first_ = std::move(v);
 }
 
-void Checker::Range(const std::string& key, double v, const std::string& spec) {
+void Checker::Range(const std::string& key, double v, const std::string& spec) const {
   if (ParseInterval(spec).Contains(v)) return;
   std::ostringstream m;
   m << "value " << v << " is out of range " << spec;
   Fail({Key(key), m.str(), spec});
 }
 
-void Checker::Require(const std::string& key, bool ok, const std::string& message) {
+void Checker::Require(const std::string& key, bool ok, const std::string& message) const {
   if (!ok) Fail({Key(key), message, ""});
 }
 

@@ -38,9 +38,9 @@ class Checker {
   // A checker that records into this one, with "prefix." before each key.
   Checker Scope(const std::string& prefix) const;
   // v must lie in the interval spec.
-  void Range(const std::string& key, double v, const std::string& spec);
+  void Range(const std::string& key, double v, const std::string& spec) const;
   // ok must hold; message says what was expected.
-  void Require(const std::string& key, bool ok, const std::string& message);
+  void Require(const std::string& key, bool ok, const std::string& message) const;
   bool ok() const { return !first_->has_value(); }
   // The first violation (only when !ok()).
   const Violation& first() const { return **first_; }
@@ -49,7 +49,7 @@ class Checker {
 
  private:
   std::string Key(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
-  void Fail(Violation v);
+  void Fail(Violation v) const;
   std::shared_ptr<std::optional<Violation>> first_;
   std::string prefix_;
 };

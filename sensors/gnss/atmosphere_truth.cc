@@ -215,18 +215,16 @@ ThinShellPierce ThinShellPiercePoint(const Geodetic& rx, const AzEl& azel, doubl
   return out;
 }
 
-bool TecFieldOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    *why = m;
-    return false;
-  };
-  if (!(vtec_night_tecu >= 0.0 && vtec_night_tecu <= vtec_day_tecu && vtec_day_tecu <= 300.0))
-    return fail("ionosphere TEC field needs 0 <= vtec_night_tecu <= vtec_day_tecu <= 300");
-  if (!(peak_local_time_h >= 0.0 && peak_local_time_h <= 24.0)) return fail("peak_local_time_h must be in [0, 24]");
-  if (!(shell_height_m >= 100e3 && shell_height_m <= 1000e3)) return fail("shell_height_km must be in [100, 1000]");
-  if (!(tid_fraction >= 0.0 && tid_fraction <= 0.5)) return fail("tid_fraction must be in [0, 0.5]");
-  return true;
+void TecFieldOptions::Check(Checker c) const {
+  c.Range("vtec_day_tecu", vtec_day_tecu, "[0, 300]");
+  c.Range("vtec_night_tecu", vtec_night_tecu, "[0, 300]");
+  c.Require("vtec_night_tecu", vtec_night_tecu <= vtec_day_tecu, "expected at most vtec_day_tecu");
+  c.Range("peak_local_time_h", peak_local_time_h, "[0, 24]");
+  c.Range("shell_height_km", shell_height_m / 1000.0, "[100, 1000]");
+  c.Range("tid_fraction", tid_fraction, "[0, 0.5]");
 }
+
+bool TecFieldOptions::IsValid(std::string* why) const { return IsValidBy(*this, "", why); }
 
 TecField::TecField(const TecFieldOptions& opt, Rng* rng) : opt_(opt) {
   constexpr int kWaves = 3;

@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "sensors/common/rng.h"
+#include "sensors/common/validation.h"
 #include "sensors/gnss/troposphere.h"
 #include "sensors/gnss/wgs84.h"
 
@@ -89,6 +90,8 @@ struct TecFieldOptions {
   double peak_local_time_h = 14.0; // local (solar) time of the daily peak, h
   double shell_height_m = 350e3;   // thin-shell height, m
   double tid_fraction = 0.03;      // RMS of the travelling disturbances, share of the vertical TEC
+  // The ranges, each key by its scenario name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

@@ -47,112 +47,105 @@ void EmulatorOptions::DisableAllErrors() {
   phase_windup = false;
 }
 
-namespace {
-
-bool Check(bool ok, const char* msg, std::string* why) {
-  if (!ok) *why = msg;
-  return ok;
+void TrackingOptions::Check(Checker c) const {
+  c.Range("fading_sigma_db", fading_sigma_db, "[0, 30]");
+  c.Range("fading_period_min_s", fading_period_min_s, "(0, 86400]");
+  c.Range("fading_period_max_s", fading_period_max_s, "(0, 86400]");
+  c.Require("fading_period_max_s", fading_period_max_s >= fading_period_min_s, "expected at least fading_period_min_s");
+  c.Range("fading_speed_ref_mps", fading_speed_ref_mps, "[0, 100]");
+  c.Range("fading_time_rate", fading_time_rate, "[0, 1]");
+  c.Range("motion_loss_db", motion_loss_db, "[0, 30]");
+  c.Range("motion_lock_loss_hz", motion_lock_loss_hz, "[0, 100]");
+  c.Range("motion_loss_speed_mps", motion_loss_speed_mps, "(0, 100]");
+  c.Range("lock_loss_max_hz", lock_loss_max_hz, "[0, 100]");
+  c.Range("lock_loss_cn0_dbhz", lock_loss_cn0_dbhz, "[0, 60]");
+  c.Range("lock_loss_width_db", lock_loss_width_db, "(0, 20]");
+  c.Range("reacquire_min_s", reacquire_min_s, "[0, 3600]");
+  c.Range("reacquire_mean_s", reacquire_mean_s, "[0, 3600]");
+  c.Require("reacquire_mean_s", reacquire_mean_s >= reacquire_min_s, "expected at least reacquire_min_s");
+  c.Range("phase_min_cn0_dbhz", phase_min_cn0_dbhz, "[0, 60]");
+  c.Range("pull_in_sigma_mps", pull_in_sigma_mps, "[0, 10]");
+  c.Range("pull_in_tau_s", pull_in_tau_s, "(0, 3600]");
+  c.Range("pull_in_settle_s", pull_in_settle_s, "(0, 3600]");
+  c.Range("relock_share", relock_share, "[0, 1]");
+  c.Range("restart_lli_share", restart_lli_share, "[0, 1]");
+  c.Range("half_cycle_min_s", half_cycle_min_s, "[0, 3600]");
+  c.Range("half_cycle_rate", half_cycle_rate, "(0, 1]");
+  c.Range("half_cycle_shift_probability", half_cycle_shift_probability, "[0, 1]");
+  c.Range("undetected_slip_rate", undetected_slip_rate, "[0, 1]");
+  c.Range("adr_reset_rate", adr_reset_rate, "[0, 1]");
+  c.Range("duty_cycle_off_share", duty_cycle_off_share, "[0, 1)");
+  c.Range("clock_jumps_per_hour", clock_jumps_per_hour, "[0, 3600]");
+  c.Range("clock_jump_max_s", clock_jump_max_s, "[0, 0.01]");
 }
 
-bool ScaleOk(const ErrorSwitch& s) { return s.scale >= 0.0 && s.scale <= 100.0; }
+bool TrackingOptions::IsValid(std::string* why) const { return IsValidBy(*this, "tracking", why); }
 
-}  // namespace
+void NlosOptions::Check(Checker c) const { c.Range("reflection_loss_db", reflection_loss_db, "[0, 40]"); }
 
-bool TrackingOptions::IsValid(std::string* why) const {
-  auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
-  return Check(in(fading_sigma_db, 0, 30), "tracking.fading_sigma_db must be in [0, 30]", why) &&
-         Check(fading_period_min_s > 0 && fading_period_min_s <= fading_period_max_s && fading_period_max_s <= 86400,
-               "tracking fading periods must satisfy 0 < min <= max <= 86400", why) &&
-         Check(in(fading_speed_ref_mps, 0, 100), "tracking.fading_speed_ref_mps must be in [0, 100]", why) &&
-         Check(in(fading_time_rate, 0, 1), "tracking.fading_time_rate must be in [0, 1]", why) &&
-         Check(in(motion_loss_db, 0, 30), "tracking.motion_loss_db must be in [0, 30]", why) &&
-         Check(in(motion_lock_loss_hz, 0, 100), "tracking.motion_lock_loss_hz must be in [0, 100]", why) &&
-         Check(motion_loss_speed_mps > 0 && motion_loss_speed_mps <= 100,
-               "tracking.motion_loss_speed_mps must be in (0, 100]", why) &&
-         Check(in(lock_loss_max_hz, 0, 100), "tracking.lock_loss_max_hz must be in [0, 100]", why) &&
-         Check(in(lock_loss_cn0_dbhz, 0, 60), "tracking.lock_loss_cn0_dbhz must be in [0, 60]", why) &&
-         Check(lock_loss_width_db > 0 && lock_loss_width_db <= 20, "tracking.lock_loss_width_db must be in (0, 20]",
-               why) &&
-         Check(reacquire_min_s >= 0 && reacquire_mean_s >= reacquire_min_s && reacquire_mean_s <= 3600,
-               "tracking re-acquisition must satisfy 0 <= reacquire_min_s <= reacquire_mean_s <= 3600", why) &&
-         Check(in(phase_min_cn0_dbhz, 0, 60), "tracking.phase_min_cn0_dbhz must be in [0, 60]", why) &&
-         Check(in(pull_in_sigma_mps, 0, 10), "tracking.pull_in_sigma_mps must be in [0, 10]", why) &&
-         Check(pull_in_tau_s > 0 && pull_in_tau_s <= 3600, "tracking.pull_in_tau_s must be in (0, 3600]", why) &&
-         Check(pull_in_settle_s > 0 && pull_in_settle_s <= 3600, "tracking.pull_in_settle_s must be in (0, 3600]",
-               why) &&
-         Check(in(relock_share, 0, 1), "tracking.relock_share must be in [0, 1]", why) &&
-         Check(in(restart_lli_share, 0, 1), "tracking.restart_lli_share must be in [0, 1]", why) &&
-         Check(in(half_cycle_min_s, 0, 3600), "tracking.half_cycle_min_s must be in [0, 3600]", why) &&
-         Check(half_cycle_rate > 0 && half_cycle_rate <= 1, "tracking.half_cycle_rate must be in (0, 1]", why) &&
-         Check(in(half_cycle_shift_probability, 0, 1), "tracking.half_cycle_shift_probability must be in [0, 1]", why) &&
-         Check(in(undetected_slip_rate, 0, 1), "tracking.undetected_slip_rate must be in [0, 1]", why) &&
-         Check(in(adr_reset_rate, 0, 1), "tracking.adr_reset_rate must be in [0, 1]", why) &&
-         Check(duty_cycle_off_share >= 0 && duty_cycle_off_share < 1, "tracking.duty_cycle_off_share must be in [0, 1)",
-               why) &&
-         Check(in(clock_jumps_per_hour, 0, 3600), "tracking.clock_jumps_per_hour must be in [0, 3600]", why) &&
-         Check(in(clock_jump_max_s, 0, 1e-2), "tracking.clock_jump_max_s must be in [0, 0.01]", why);
+bool NlosOptions::IsValid(std::string* why) const { return IsValidBy(*this, "nlos", why); }
+
+void EmulatorOptions::Check(Checker c) const {
+  c.Range("interval_s", interval_s, "[0.05, 60]");
+  c.Range("elevation_mask_deg", elevation_mask_deg, "[-5, 60]");
+  c.Require("constellations", use_gps || use_galileo, "at least one of gps and galileo must be used");
+  const std::pair<const char*, const ErrorSwitch*> switches[] = {
+      {"receiver_clock", &receiver_clock}, {"orbit", &orbit}, {"satellite_clock", &satellite_clock},
+      {"troposphere", &troposphere},       {"ionosphere", &ionosphere}, {"multipath", &multipath},
+      {"noise", &noise},                   {"cycle_slips", &cycle_slips}};
+  const Checker errors = c.Scope("errors");
+  for (const auto& [name, sw] : switches) errors.Scope(name).Range("scale", sw->scale, "[0, 100]");
+  clock.Check(errors.Scope("receiver_clock"));
+  Checker e = errors.Scope("orbit");
+  e.Range("radial_sigma_m", orbit_radial_sigma_m, "[0, 100]");
+  e.Range("along_sigma_m", orbit_along_sigma_m, "[0, 100]");
+  e.Range("cross_sigma_m", orbit_cross_sigma_m, "[0, 100]");
+  errors.Scope("satellite_clock").Range("sigma_m", sat_clock_sigma_m, "[0, 100]");
+  e = errors.Scope("troposphere");
+  e.Range("wet_residual_sigma_m", tropo_wet_residual_sigma_m, "[0, 0.5]");
+  e.Range("relative_humidity", tropo_relative_humidity, "[0, 1]");
+  e = errors.Scope("ionosphere");
+  e.Range("residual_fraction", iono_residual_fraction, "[0, 1]");
+  e.Range("residual_sat_fraction", iono_residual_sat_fraction, "[0, 1]");
+  tec_field.Check(e);
+  e = errors.Scope("multipath");
+  e.Range("code_sigma_m", mp_code_sigma_m, "[0, 50]");
+  e.Range("phase_alpha", mp_phase_alpha, "[0, 1)");
+  e.Range("elevation_scale_deg", mp_elevation_scale_deg, "(0, 90]");
+  e.Range("reflector_height_m", mp_reflector_height_m, "(0, 100]");
+  e.Range("wall_alpha", mp_wall_alpha, "[0, 1)");
+  e.Range("body_alpha", mp_body_alpha, "[0, 1)");
+  e.Range("body_distance_m", mp_body_distance_m, "(0, 10]");
+  e.Range("speed_ref_mps", mp_speed_ref_mps, "[0, 100]");
+  e.Range("period_min_s", mp_period_min_s, "(0, 86400]");
+  e.Range("period_max_s", mp_period_max_s, "(0, 86400]");
+  e.Require("period_max_s", mp_period_max_s >= mp_period_min_s, "expected at least period_min_s");
+  e = errors.Scope("noise");
+  e.Range("cn0_zenith_dbhz", cn0_zenith_dbhz, "[20, 60]");
+  e.Range("cn0_horizon_dbhz", cn0_horizon_dbhz, "[20, 60]");
+  e.Require("cn0_zenith_dbhz", cn0_zenith_dbhz >= cn0_horizon_dbhz, "expected at least cn0_horizon_dbhz");
+  e.Range("cn0_sigma_db", cn0_sigma_db, "[0, 10]");
+  e.Range("dll_bandwidth_hz", dll_bandwidth_hz, "(0, 10]");
+  e.Range("correlator_spacing_chips", correlator_spacing_chips, "(0, 1]");
+  e.Range("pll_bandwidth_hz", pll_bandwidth_hz, "(0, 50]");
+  e.Range("fll_bandwidth_hz", fll_bandwidth_hz, "(0, 50]");
+  e.Range("integration_time_s", integration_time_s, "[0.001, 0.02]");
+  e = errors.Scope("cycle_slips");
+  e.Range("per_hour", slips_per_hour, "[0, 3600]");
+  e.Range("weak_cn0_dbhz", weak_cn0_dbhz, "[0, 60]");
+  e.Range("min_cn0_dbhz", min_cn0_dbhz, "[0, 60]");
+  e.Require("min_cn0_dbhz", min_cn0_dbhz <= weak_cn0_dbhz, "expected at most weak_cn0_dbhz");
+  tracking.Check(c.Scope("tracking"));
+  nlos.Check(c.Scope("nlos"));
+  for (size_t i = 0; i < dropouts.size(); ++i) {
+    const Checker d = c.Scope("dropouts[" + std::to_string(i) + "]");
+    d.Range("start_s", dropouts[i].start_s, "[0, 86400]");
+    d.Range("duration_s", dropouts[i].duration_s, "(0, 86400]");
+    d.Range("keep", dropouts[i].keep, "[0, 64]");
+  }
 }
 
-bool NlosOptions::IsValid(std::string* why) const {
-  return Check(reflection_loss_db >= 0 && reflection_loss_db <= 40, "nlos.reflection_loss_db must be in [0, 40]", why);
-}
-
-bool EmulatorOptions::IsValid(std::string* why) const {
-  for (const ErrorSwitch* s : {&receiver_clock, &orbit, &satellite_clock, &troposphere, &ionosphere,
-                               &multipath, &noise, &cycle_slips})
-    if (!ScaleOk(*s)) return Check(false, "every error scale must be in [0, 100]", why);
-  if (!clock.IsValid(why)) return false;
-  if (!tracking.IsValid(why)) return false;
-  if (!nlos.IsValid(why)) return false;
-  if (iono_truth == IonoTruth::kTecField && !tec_field.IsValid(why)) return false;
-  if (!(tropo_relative_humidity >= 0.0 && tropo_relative_humidity <= 1.0))
-    return Check(false, "troposphere relative_humidity must be in [0, 1]", why);
-  return Check(interval_s >= 0.05 && interval_s <= 60.0, "interval_s must be in [0.05, 60]", why) &&
-         Check(elevation_mask_deg >= -5.0 && elevation_mask_deg <= 60.0,
-               "elevation_mask_deg must be in [-5, 60]", why) &&
-         Check(use_gps || use_galileo, "at least one of gps and galileo must be used", why) &&
-         Check(orbit_radial_sigma_m >= 0 && orbit_radial_sigma_m <= 100 && orbit_along_sigma_m >= 0 &&
-                   orbit_along_sigma_m <= 100 && orbit_cross_sigma_m >= 0 && orbit_cross_sigma_m <= 100,
-               "orbit sigmas must be in [0, 100] m", why) &&
-         Check(sat_clock_sigma_m >= 0 && sat_clock_sigma_m <= 100, "sat_clock_sigma_m must be in [0, 100]", why) &&
-         Check(tropo_wet_residual_sigma_m >= 0 && tropo_wet_residual_sigma_m <= 0.5,
-               "tropo_wet_residual_sigma_m must be in [0, 0.5]", why) &&
-         Check(iono_residual_fraction >= 0 && iono_residual_fraction <= 1 && iono_residual_sat_fraction >= 0 &&
-                   iono_residual_sat_fraction <= 1,
-               "ionosphere residual fractions must be in [0, 1]", why) &&
-         Check(mp_code_sigma_m >= 0 && mp_code_sigma_m <= 50, "mp_code_sigma_m must be in [0, 50]", why) &&
-         Check(mp_phase_alpha >= 0 && mp_phase_alpha < 1, "mp_phase_alpha must be in [0, 1)", why) &&
-         Check(mp_elevation_scale_deg > 0 && mp_elevation_scale_deg <= 90,
-               "mp_elevation_scale_deg must be in (0, 90]", why) &&
-         Check(mp_wall_alpha >= 0 && mp_wall_alpha < 1, "mp_wall_alpha must be in [0, 1)", why) &&
-         Check(mp_body_alpha >= 0 && mp_body_alpha < 1, "mp_body_alpha must be in [0, 1)", why) &&
-         Check(mp_speed_ref_mps >= 0 && mp_speed_ref_mps <= 100, "mp_speed_ref_mps must be in [0, 100]", why) &&
-         Check(mp_body_distance_m > 0 && mp_body_distance_m <= 10, "mp_body_distance_m must be in (0, 10]", why) &&
-         Check(mp_reflector_height_m > 0 && mp_reflector_height_m <= 100,
-               "mp_reflector_height_m must be in (0, 100]", why) &&
-         Check(mp_period_min_s > 0 && mp_period_max_s >= mp_period_min_s && mp_period_max_s <= 86400,
-               "multipath periods must satisfy 0 < min <= max <= 86400", why) &&
-         Check(cn0_zenith_dbhz >= cn0_horizon_dbhz && cn0_horizon_dbhz >= 20 && cn0_zenith_dbhz <= 60,
-               "C/N0 must satisfy 20 <= horizon <= zenith <= 60 dB-Hz", why) &&
-         Check(cn0_sigma_db >= 0 && cn0_sigma_db <= 10, "cn0_sigma_db must be in [0, 10]", why) &&
-         Check(dll_bandwidth_hz > 0 && dll_bandwidth_hz <= 10, "dll_bandwidth_hz must be in (0, 10]", why) &&
-         Check(correlator_spacing_chips > 0 && correlator_spacing_chips <= 1,
-               "correlator_spacing_chips must be in (0, 1]", why) &&
-         Check(pll_bandwidth_hz > 0 && pll_bandwidth_hz <= 50, "pll_bandwidth_hz must be in (0, 50]", why) &&
-         Check(fll_bandwidth_hz > 0 && fll_bandwidth_hz <= 50, "fll_bandwidth_hz must be in (0, 50]", why) &&
-         Check(integration_time_s >= 0.001 && integration_time_s <= 0.02,
-               "integration_time_s must be in [0.001, 0.02]", why) &&
-         Check(slips_per_hour >= 0 && slips_per_hour <= 3600, "slips_per_hour must be in [0, 3600]", why) &&
-         Check(min_cn0_dbhz >= 0 && min_cn0_dbhz <= weak_cn0_dbhz, "min_cn0_dbhz must be in [0, weak_cn0_dbhz]", why) &&
-         [&] {
-           for (const auto& d : dropouts)
-             if (!(d.start_s >= 0 && d.duration_s > 0 && d.keep >= 0 && d.keep <= 64)) {
-               *why = "a dropout needs start_s >= 0, duration_s > 0 and 0 <= keep <= 64";
-               return false;
-             }
-           return true;
-         }();
-}
+bool EmulatorOptions::IsValid(std::string* why) const { return IsValidBy(*this, "gnss", why); }
 
 namespace {
 

@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "sensors/common/validation.h"
 #include "sensors/gnss/atmosphere_truth.h"
 #include "sensors/gnss/ephemeris.h"
 #include "sensors/gnss/error_process.h"
@@ -192,6 +193,8 @@ struct TrackingOptions {
   double duty_cycle_off_share = 0.0;  // share of epochs with no phase at all, [0, 1)
   double clock_jumps_per_hour = 0.0;  // receiver clock discontinuities
   double clock_jump_max_s = 1e-3;     // their size: uniform in +-this, s
+  // The ranges, each key by its scenario name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 
@@ -217,6 +220,8 @@ struct NlosOptions {
   bool enabled = false;             // off: a blocked line of sight is not tracked (survey)
   double reflection_loss_db = 8.0;  // C/N0 loss of the reflected signal against a direct one, dB
   bool switch_keeps_lock = false;   // a path switch steps the phase (no LLI) instead of restarting it
+  // The ranges, each key by its scenario name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 
@@ -312,6 +317,8 @@ struct EmulatorOptions {
 
   // Turns every error off (orbits and clocks exact, no atmosphere, no noise).
   void DisableAllErrors();
+  // The ranges, each key by its scenario name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

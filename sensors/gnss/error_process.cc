@@ -70,33 +70,17 @@ void ClockOptions::SetClockClass(ClockClass c) {
   millisecond_jumps = c == ClockClass::kTcxoJumps;
 }
 
-bool ClockOptions::IsValid(std::string* why) const {
-  if (!(h0 >= 0.0 && h0 < 1e-15)) {
-    *why = "h0 must be in [0, 1e-15)";
-    return false;
-  }
-  if (!(hm2 >= 0.0 && hm2 < 1e-15)) {
-    *why = "hm2 must be in [0, 1e-15)";
-    return false;
-  }
-  if (!(initial_bias_max_s >= 0.0 && initial_bias_max_s <= 1e-3)) {
-    *why = "initial_bias_max_s must be in [0, 1e-3]";
-    return false;
-  }
-  if (!(initial_drift_sigma >= 0.0 && initial_drift_sigma <= 1e-5)) {
-    *why = "initial_drift_sigma must be in [0, 1e-5]";
-    return false;
-  }
-  if (!(steering_time_constant_s >= 1.0 && steering_time_constant_s <= 86400.0)) {
-    *why = "steering_time_constant_s must be in [1, 86400]";
-    return false;
-  }
-  if (clock_class == ClockClass::kTcxoSteered && millisecond_jumps) {
-    *why = "millisecond_jumps cannot be combined with class tcxo_steered";
-    return false;
-  }
-  return true;
+void ClockOptions::Check(Checker c) const {
+  c.Range("h0", h0, "[0, 1e-15)");
+  c.Range("hm2", hm2, "[0, 1e-15)");
+  c.Range("initial_bias_max_s", initial_bias_max_s, "[0, 1e-3]");
+  c.Range("initial_drift_sigma", initial_drift_sigma, "[0, 1e-5]");
+  c.Range("steering_time_constant_s", steering_time_constant_s, "[1, 86400]");
+  c.Require("millisecond_jumps", !(clock_class == ClockClass::kTcxoSteered && millisecond_jumps),
+            "millisecond_jumps cannot be combined with class tcxo_steered");
 }
+
+bool ClockOptions::IsValid(std::string* why) const { return IsValidBy(*this, "", why); }
 
 ReceiverClock::ReceiverClock(const ClockOptions& opt, Rng rng) : opt_(opt), rng_(rng) {
   bias_s_ = rng_.Uniform(-opt_.initial_bias_max_s, opt_.initial_bias_max_s);

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "sensors/common/rng.h"
+#include "sensors/common/validation.h"
 
 namespace gvo::gnss {
 
@@ -79,6 +80,8 @@ struct ClockOptions {
   // ed., Table 9.1: TCXO h0 2e-19, h_-2 2e-20; OCXO h0 2e-25, h_-2 6e-25),
   // and millisecond_jumps for tcxo_jumps (false otherwise).
   void SetClockClass(ClockClass c);
+  // The ranges, each key by its scenario name (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

@@ -355,9 +355,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
     for (const auto& e : s.estimators) labels.push_back(e.label);
     s.gates = ParseGates(&m, labels, s.evaluation.segment_lengths_m);
   }
-  m.Finish();
-  std::string why;
-  if (!s.emulator.IsValid(&why)) throw InputError(file + ": gnss: " + why);
+  m.Finish();  // the emulator's ranges were checked by ParseGnss
   SetScenarioSeed(&s, s.seed);
   return s;
 }

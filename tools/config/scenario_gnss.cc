@@ -34,7 +34,7 @@ gnss::GpsTime ParseStart(StrictMap& m, const std::string& key, const gnss::GpsTi
 
 void ReadSwitch(StrictMap& m, gnss::ErrorSwitch* s) {
   m.Read("enabled", &s->enabled);
-  m.Read("scale", &s->scale, 0.0, 100.0);
+  m.Read("scale", &s->scale);
 }
 
 // A `truth` key: one of names, stored as the enum of that index.
@@ -59,87 +59,87 @@ void ParseErrors(StrictMap m, gnss::EmulatorOptions* o) {
       gnss::ClockClass c;
       if (gnss::ClockClassFromName(name, &c)) o->clock.SetClockClass(c);
     }
-    e.Read("h0", &o->clock.h0, 0.0, 1e-15);
-    e.Read("hm2", &o->clock.hm2, 0.0, 1e-15);
-    e.Read("initial_bias_max_s", &o->clock.initial_bias_max_s, 0.0, 1e-3);
-    e.Read("initial_drift_sigma", &o->clock.initial_drift_sigma, 0.0, 1e-5);
+    e.Read("h0", &o->clock.h0);
+    e.Read("hm2", &o->clock.hm2);
+    e.Read("initial_bias_max_s", &o->clock.initial_bias_max_s);
+    e.Read("initial_drift_sigma", &o->clock.initial_drift_sigma);
     e.Read("millisecond_jumps", &o->clock.millisecond_jumps);
-    e.Read("steering_time_constant_s", &o->clock.steering_time_constant_s, 1.0, 86400.0);
+    e.Read("steering_time_constant_s", &o->clock.steering_time_constant_s);
     e.Finish();
   }
   {
     StrictMap e = m.Map("orbit");
     ReadSwitch(e, &o->orbit);
-    e.Read("radial_sigma_m", &o->orbit_radial_sigma_m, 0.0, 100.0);
-    e.Read("along_sigma_m", &o->orbit_along_sigma_m, 0.0, 100.0);
-    e.Read("cross_sigma_m", &o->orbit_cross_sigma_m, 0.0, 100.0);
+    e.Read("radial_sigma_m", &o->orbit_radial_sigma_m);
+    e.Read("along_sigma_m", &o->orbit_along_sigma_m);
+    e.Read("cross_sigma_m", &o->orbit_cross_sigma_m);
     ReadTruth(e, gnss::OrbitTruthNames(), &o->orbit_truth);
     e.Finish();
   }
   {
     StrictMap e = m.Map("satellite_clock");
     ReadSwitch(e, &o->satellite_clock);
-    e.Read("sigma_m", &o->sat_clock_sigma_m, 0.0, 100.0);
+    e.Read("sigma_m", &o->sat_clock_sigma_m);
     e.Finish();
   }
   {
     StrictMap e = m.Map("troposphere");
     ReadSwitch(e, &o->troposphere);
-    e.Read("wet_residual_sigma_m", &o->tropo_wet_residual_sigma_m, 0.0, 0.5);
+    e.Read("wet_residual_sigma_m", &o->tropo_wet_residual_sigma_m);
     ReadTruth(e, gnss::TropoTruthNames(), &o->tropo_truth);
-    e.Read("relative_humidity", &o->tropo_relative_humidity, 0.0, 1.0);
+    e.Read("relative_humidity", &o->tropo_relative_humidity);
     e.Finish();
   }
   {
     StrictMap e = m.Map("ionosphere");
     ReadSwitch(e, &o->ionosphere);
-    e.Read("residual_fraction", &o->iono_residual_fraction, 0.0, 1.0);
-    e.Read("residual_sat_fraction", &o->iono_residual_sat_fraction, 0.0, 1.0);
+    e.Read("residual_fraction", &o->iono_residual_fraction);
+    e.Read("residual_sat_fraction", &o->iono_residual_sat_fraction);
     ReadTruth(e, gnss::IonoTruthNames(), &o->iono_truth);
     gnss::TecFieldOptions& f = o->tec_field;
-    e.Read("vtec_day_tecu", &f.vtec_day_tecu, 0.0, 300.0);
-    e.Read("vtec_night_tecu", &f.vtec_night_tecu, 0.0, 300.0);
-    e.Read("peak_local_time_h", &f.peak_local_time_h, 0.0, 24.0);
+    e.Read("vtec_day_tecu", &f.vtec_day_tecu);
+    e.Read("vtec_night_tecu", &f.vtec_night_tecu);
+    e.Read("peak_local_time_h", &f.peak_local_time_h);
     double shell_km = f.shell_height_m / 1000.0;
-    e.Read("shell_height_km", &shell_km, 100.0, 1000.0);
+    e.Read("shell_height_km", &shell_km);
     f.shell_height_m = shell_km * 1000.0;
-    e.Read("tid_fraction", &f.tid_fraction, 0.0, 0.5);
+    e.Read("tid_fraction", &f.tid_fraction);
     e.Finish();
   }
   {
     StrictMap e = m.Map("multipath");
     ReadSwitch(e, &o->multipath);
-    e.Read("code_sigma_m", &o->mp_code_sigma_m, 0.0, 50.0);
-    e.Read("phase_alpha", &o->mp_phase_alpha, 0.0, 0.99);
-    e.Read("elevation_scale_deg", &o->mp_elevation_scale_deg, 1.0, 90.0);
-    e.Read("reflector_height_m", &o->mp_reflector_height_m, 0.01, 100.0);
-    e.Read("wall_alpha", &o->mp_wall_alpha, 0.0, 0.99);
-    e.Read("body_alpha", &o->mp_body_alpha, 0.0, 0.99);
-    e.Read("body_distance_m", &o->mp_body_distance_m, 0.05, 10.0);
-    e.Read("speed_ref_mps", &o->mp_speed_ref_mps, 0.0, 100.0);
-    e.Read("period_min_s", &o->mp_period_min_s, 0.5, 86400.0);
-    e.Read("period_max_s", &o->mp_period_max_s, 0.5, 86400.0);
+    e.Read("code_sigma_m", &o->mp_code_sigma_m);
+    e.Read("phase_alpha", &o->mp_phase_alpha);
+    e.Read("elevation_scale_deg", &o->mp_elevation_scale_deg);
+    e.Read("reflector_height_m", &o->mp_reflector_height_m);
+    e.Read("wall_alpha", &o->mp_wall_alpha);
+    e.Read("body_alpha", &o->mp_body_alpha);
+    e.Read("body_distance_m", &o->mp_body_distance_m);
+    e.Read("speed_ref_mps", &o->mp_speed_ref_mps);
+    e.Read("period_min_s", &o->mp_period_min_s);
+    e.Read("period_max_s", &o->mp_period_max_s);
     e.Finish();
   }
   {
     StrictMap e = m.Map("noise");
     ReadSwitch(e, &o->noise);
-    e.Read("cn0_zenith_dbhz", &o->cn0_zenith_dbhz, 20.0, 60.0);
-    e.Read("cn0_horizon_dbhz", &o->cn0_horizon_dbhz, 20.0, 60.0);
-    e.Read("cn0_sigma_db", &o->cn0_sigma_db, 0.0, 10.0);
-    e.Read("dll_bandwidth_hz", &o->dll_bandwidth_hz, 0.01, 10.0);
-    e.Read("correlator_spacing_chips", &o->correlator_spacing_chips, 0.01, 1.0);
-    e.Read("pll_bandwidth_hz", &o->pll_bandwidth_hz, 0.1, 50.0);
-    e.Read("fll_bandwidth_hz", &o->fll_bandwidth_hz, 0.1, 50.0);
-    e.Read("integration_time_s", &o->integration_time_s, 0.001, 0.02);
+    e.Read("cn0_zenith_dbhz", &o->cn0_zenith_dbhz);
+    e.Read("cn0_horizon_dbhz", &o->cn0_horizon_dbhz);
+    e.Read("cn0_sigma_db", &o->cn0_sigma_db);
+    e.Read("dll_bandwidth_hz", &o->dll_bandwidth_hz);
+    e.Read("correlator_spacing_chips", &o->correlator_spacing_chips);
+    e.Read("pll_bandwidth_hz", &o->pll_bandwidth_hz);
+    e.Read("fll_bandwidth_hz", &o->fll_bandwidth_hz);
+    e.Read("integration_time_s", &o->integration_time_s);
     e.Finish();
   }
   {
     StrictMap e = m.Map("cycle_slips");
     ReadSwitch(e, &o->cycle_slips);
-    e.Read("per_hour", &o->slips_per_hour, 0.0, 3600.0);
-    e.Read("weak_cn0_dbhz", &o->weak_cn0_dbhz, 0.0, 60.0);
-    e.Read("min_cn0_dbhz", &o->min_cn0_dbhz, 0.0, 60.0);
+    e.Read("per_hour", &o->slips_per_hour);
+    e.Read("weak_cn0_dbhz", &o->weak_cn0_dbhz);
+    e.Read("min_cn0_dbhz", &o->min_cn0_dbhz);
     e.Finish();
   }
   m.Finish();
@@ -154,8 +154,8 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
   s->nav_file = ResolveScenarioPath(base_dir, s->nav_file);
   m.Read("tle_file", &s->tle_file);
   s->tle_file = ResolveScenarioPath(base_dir, s->tle_file);
-  m.Read("interval_s", &o.interval_s, 0.05, 60.0);
-  m.Read("elevation_mask_deg", &o.elevation_mask_deg, -5.0, 60.0);
+  m.Read("interval_s", &o.interval_s);
+  m.Read("elevation_mask_deg", &o.elevation_mask_deg);
   if (YAML::Node n = m.Node("constellations")) {
     if (!n.IsSequence() || n.size() == 0)
       throw InputError(m.Error("constellations", "expected a non-empty list of gps, galileo"));
@@ -178,42 +178,42 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     StrictMap t = m.Map("tracking");
     gnss::TrackingOptions& k = o.tracking;
     t.Read("enabled", &k.enabled);
-    t.Read("fading_sigma_db", &k.fading_sigma_db, 0.0, 30.0);
-    t.Read("fading_period_min_s", &k.fading_period_min_s, 0.1, 86400.0);
-    t.Read("fading_period_max_s", &k.fading_period_max_s, 0.1, 86400.0);
-    t.Read("fading_speed_ref_mps", &k.fading_speed_ref_mps, 0.0, 100.0);
-    t.Read("fading_time_rate", &k.fading_time_rate, 0.0, 1.0);
-    t.Read("motion_loss_db", &k.motion_loss_db, 0.0, 30.0);
-    t.Read("motion_loss_speed_mps", &k.motion_loss_speed_mps, 0.01, 100.0);
-    t.Read("motion_lock_loss_hz", &k.motion_lock_loss_hz, 0.0, 100.0);
-    t.Read("lock_loss_max_hz", &k.lock_loss_max_hz, 0.0, 100.0);
-    t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz, 0.0, 60.0);
-    t.Read("lock_loss_width_db", &k.lock_loss_width_db, 0.01, 20.0);
-    t.Read("reacquire_min_s", &k.reacquire_min_s, 0.0, 3600.0);
-    t.Read("reacquire_mean_s", &k.reacquire_mean_s, 0.0, 3600.0);
-    t.Read("phase_min_cn0_dbhz", &k.phase_min_cn0_dbhz, 0.0, 60.0);
-    t.Read("pull_in_sigma_mps", &k.pull_in_sigma_mps, 0.0, 10.0);
-    t.Read("pull_in_tau_s", &k.pull_in_tau_s, 0.01, 3600.0);
-    t.Read("pull_in_settle_s", &k.pull_in_settle_s, 0.01, 3600.0);
-    t.Read("relock_share", &k.relock_share, 0.0, 1.0);
-    t.Read("restart_lli_share", &k.restart_lli_share, 0.0, 1.0);
+    t.Read("fading_sigma_db", &k.fading_sigma_db);
+    t.Read("fading_period_min_s", &k.fading_period_min_s);
+    t.Read("fading_period_max_s", &k.fading_period_max_s);
+    t.Read("fading_speed_ref_mps", &k.fading_speed_ref_mps);
+    t.Read("fading_time_rate", &k.fading_time_rate);
+    t.Read("motion_loss_db", &k.motion_loss_db);
+    t.Read("motion_loss_speed_mps", &k.motion_loss_speed_mps);
+    t.Read("motion_lock_loss_hz", &k.motion_lock_loss_hz);
+    t.Read("lock_loss_max_hz", &k.lock_loss_max_hz);
+    t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz);
+    t.Read("lock_loss_width_db", &k.lock_loss_width_db);
+    t.Read("reacquire_min_s", &k.reacquire_min_s);
+    t.Read("reacquire_mean_s", &k.reacquire_mean_s);
+    t.Read("phase_min_cn0_dbhz", &k.phase_min_cn0_dbhz);
+    t.Read("pull_in_sigma_mps", &k.pull_in_sigma_mps);
+    t.Read("pull_in_tau_s", &k.pull_in_tau_s);
+    t.Read("pull_in_settle_s", &k.pull_in_settle_s);
+    t.Read("relock_share", &k.relock_share);
+    t.Read("restart_lli_share", &k.restart_lli_share);
     t.Read("half_cycle", &k.half_cycle);
-    t.Read("half_cycle_rate", &k.half_cycle_rate, 0.001, 1.0);
-    t.Read("half_cycle_min_s", &k.half_cycle_min_s, 0.0, 3600.0);
-    t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability, 0.0, 1.0);
+    t.Read("half_cycle_rate", &k.half_cycle_rate);
+    t.Read("half_cycle_min_s", &k.half_cycle_min_s);
+    t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability);
     t.Read("half_cycle_shift_lli", &k.half_cycle_shift_lli);
-    t.Read("undetected_slip_rate", &k.undetected_slip_rate, 0.0, 1.0);
-    t.Read("adr_reset_rate", &k.adr_reset_rate, 0.0, 1.0);
-    t.Read("duty_cycle_off_share", &k.duty_cycle_off_share, 0.0, 0.99);
-    t.Read("clock_jumps_per_hour", &k.clock_jumps_per_hour, 0.0, 3600.0);
-    t.Read("clock_jump_max_s", &k.clock_jump_max_s, 0.0, 0.01);
+    t.Read("undetected_slip_rate", &k.undetected_slip_rate);
+    t.Read("adr_reset_rate", &k.adr_reset_rate);
+    t.Read("duty_cycle_off_share", &k.duty_cycle_off_share);
+    t.Read("clock_jumps_per_hour", &k.clock_jumps_per_hour);
+    t.Read("clock_jump_max_s", &k.clock_jump_max_s);
     t.Finish();
   }
   m.Read("phase_windup", &o.phase_windup);
   {
     StrictMap n = m.Map("nlos");
     n.Read("enabled", &o.nlos.enabled);
-    n.Read("reflection_loss_db", &o.nlos.reflection_loss_db, 0.0, 40.0);
+    n.Read("reflection_loss_db", &o.nlos.reflection_loss_db);
     n.Read("switch_keeps_lock", &o.nlos.switch_keeps_lock);
     n.Finish();
   }
@@ -243,9 +243,9 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
       for (const auto& dn : drops) {
         StrictMap dm(dn, m.file(), m.Path("dropouts") + "[" + std::to_string(i++) + "]");
         gnss::Dropout d;
-        dm.Read("start_s", &d.start_s, 0.0, 86400.0);
-        dm.Read("duration_s", &d.duration_s, 0.001, 86400.0);
-        dm.Read("keep", &d.keep, 0, 64);
+        dm.Read("start_s", &d.start_s);
+        dm.Read("duration_s", &d.duration_s);
+        dm.Read("keep", &d.keep);
         dm.Finish();
         o.dropouts.push_back(d);
       }
@@ -265,6 +265,10 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     sm.Finish();
   }
   m.Finish();
+  // the emulator's ranges (one statement each), reported at the key's line
+  Checker check;
+  o.Check(check);
+  if (!check.ok()) m.Throw(check.first());
 }
 
 }  // namespace gvo::tools

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -203,14 +204,24 @@ void StrictMap::ReadVector(const std::string& key, std::vector<double>* v, size_
 
 void StrictMap::Throw(const Violation& v) const {
   // the node of the key path, as deep as the file has it
-  YAML::Node n = node_;
+  YAML::Node n;
+  n.reset(node_);
   bool found = true;
   size_t start = 0;
   while (start <= v.key.size()) {
     const size_t dot = std::min(v.key.find('.', start), v.key.size());
-    const std::string part = v.key.substr(start, dot - start);
-    if (n && n.IsMap() && n[part]) {
-      n = n[part];
+    std::string part = v.key.substr(start, dot - start);
+    // "name[i]": the i-th entry of the list under name
+    long index = -1;
+    const size_t bracket = part.find('[');
+    if (bracket != std::string::npos && part.back() == ']') {
+      index = std::strtol(part.c_str() + bracket + 1, nullptr, 10);
+      part = part.substr(0, bracket);
+    }
+    if (n && n.IsMap() && n[part] && (index < 0 || (n[part].IsSequence() && index < long(n[part].size())))) {
+      // reset rebinds n; n = ... would assign into the document (yaml-cpp's reference semantics)
+      const YAML::Node next = index < 0 ? n[part] : n[part][static_cast<size_t>(index)];
+      n.reset(next);
     } else {
       found = false;
       break;

@@ -208,7 +208,7 @@ TEST(EmulatorOptions, Validation) {
   EXPECT_TRUE(o.IsValid(&why)) << why;
   o.mp_phase_alpha = 1.2;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("mp_phase_alpha"), std::string::npos);
+  EXPECT_EQ(why, "gnss.errors.multipath.phase_alpha: value 1.2 is out of range [0, 1)");
   o = EmulatorOptions();
   o.use_gps = o.use_galileo = false;
   EXPECT_FALSE(o.IsValid(&why));

@@ -463,7 +463,7 @@ TEST(ScenarioErrors, WrongTypes) {
   ExpectError("gnss: {errors: {receiver_clock: {millisecond_jumps: [1]}}}\n",
               "test.yaml:1: gnss.errors.receiver_clock.millisecond_jumps: expected true or false");
   ExpectError("gnss:\n  errors: 3\n", "test.yaml:2: gnss.errors: expected a mapping");
-  ExpectError("gnss:\n  dropouts:\n    - {keep: 1.5}\n", "test.yaml:3: gnss.dropouts[0].keep: expected a whole number in [0, 64]");
+  ExpectError("gnss:\n  dropouts:\n    - {keep: 1.5}\n", "test.yaml:3: gnss.dropouts[0].keep: expected a whole number");
 }
 
 TEST(ScenarioErrors, OutOfRangeNumbers) {
@@ -481,14 +481,14 @@ TEST(ScenarioErrors, OutOfRangeNumbers) {
   ExpectError("gnss: {interval_s: 0.01}\n", "test.yaml:1: gnss.interval_s: value 0.01 is out of range [0.05, 60]");
   ExpectError("gnss: {elevation_mask_deg: 61}\n", "test.yaml:1: gnss.elevation_mask_deg: value 61 is out of range");
   ExpectError("gnss:\n  errors:\n    noise:\n      scale: 101\n", "test.yaml:4: gnss.errors.noise.scale: value 101 is out of range [0, 100]");
-  ExpectError("gnss: {errors: {multipath: {phase_alpha: 1}}}\n", "test.yaml:1: gnss.errors.multipath.phase_alpha: value 1 is out of range [0, 0.99]");
+  ExpectError("gnss: {errors: {multipath: {phase_alpha: 1}}}\n", "test.yaml:1: gnss.errors.multipath.phase_alpha: value 1 is out of range [0, 1)");
   ExpectError("gnss: {errors: {receiver_clock: {h0: 1e-14}}}\n", "test.yaml:1: gnss.errors.receiver_clock.h0: value 1e-14 is out of range");
   ExpectError("gnss: {errors: {noise: {integration_time_s: 0.1}}}\n", "test.yaml:1: gnss.errors.noise.integration_time_s: value 0.1 is out of range");
   ExpectError("truth: {rate_hz: 0}\n", "test.yaml:1: truth.rate_hz: value 0 is out of range [0.1, 1000]");
   // ranges that join two keys are checked after parsing, naming the section
-  ExpectError("gnss: {errors: {noise: {cn0_zenith_dbhz: 40, cn0_horizon_dbhz: 45}}}\n", "test.yaml: gnss: C/N0 must satisfy");
-  ExpectError("gnss: {errors: {cycle_slips: {weak_cn0_dbhz: 30, min_cn0_dbhz: 31}}}\n", "test.yaml: gnss: min_cn0_dbhz");
-  ExpectError("gnss: {errors: {multipath: {period_min_s: 100, period_max_s: 50}}}\n", "test.yaml: gnss: multipath periods");
+  ExpectError("gnss: {errors: {noise: {cn0_zenith_dbhz: 40, cn0_horizon_dbhz: 45}}}\n", "test.yaml:1: gnss.errors.noise.cn0_zenith_dbhz: expected at least cn0_horizon_dbhz");
+  ExpectError("gnss: {errors: {cycle_slips: {weak_cn0_dbhz: 30, min_cn0_dbhz: 31}}}\n", "test.yaml:1: gnss.errors.cycle_slips.min_cn0_dbhz: expected at most weak_cn0_dbhz");
+  ExpectError("gnss: {errors: {multipath: {period_min_s: 100, period_max_s: 50}}}\n", "test.yaml:1: gnss.errors.multipath.period_max_s: expected at least period_min_s");
 }
 
 TEST(ScenarioErrors, BadStartTimes) {
@@ -615,11 +615,12 @@ TEST(ScenarioErrors, TruthModelsAndClockClassesNameTheKey) {
               "test.yaml:3: gnss.errors.troposphere.relative_humidity: value 1.5 is out of range [0, 1]");
   ExpectError("gnss:\n  errors:\n    receiver_clock: {steering_time_constant_s: 0.5}\n",
               "test.yaml:3: gnss.errors.receiver_clock.steering_time_constant_s: value 0.5 is out of range [1, 86400]");
-  // joined checks name the section
+  // joined checks name the later key, at its line
   ExpectError("gnss:\n  errors:\n    ionosphere: {truth: tec_field, vtec_day_tecu: 5, vtec_night_tecu: 8}\n",
-              "test.yaml: gnss: ", {"vtec_night_tecu <= vtec_day_tecu"});
+              "test.yaml:3: gnss.errors.ionosphere.vtec_night_tecu: ", {"expected at most vtec_day_tecu"});
   ExpectError("gnss:\n  errors:\n    receiver_clock: {class: tcxo_steered, millisecond_jumps: true}\n",
-              "test.yaml: gnss: ", {"millisecond_jumps cannot be combined with class tcxo_steered"});
+              "test.yaml:3: gnss.errors.receiver_clock.millisecond_jumps: ",
+              {"millisecond_jumps cannot be combined with class tcxo_steered"});
 }
 
 TEST(ScenarioErrors, BadSeedOverrides) {
