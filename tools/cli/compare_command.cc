@@ -114,53 +114,15 @@ struct CompareArgs {
 
 CompareArgs ParseCompareArgs(const std::vector<std::string>& args) {
   CompareArgs c;
-  auto number = [&](size_t* i, double* v) {
-    if (*i + 1 >= args.size()) throw InputError(args[*i] + ": expected a number");
-    const std::string t = args[++*i];
-    if (!ParseFinite(t, v)) throw InputError(args[*i - 1] + ": expected a number, got '" + t + "'");
-  };
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      c.help = true;
-      return c;
-    } else if (a == "--baseline") {
-      c.baseline_arg = value();
-    } else if (a == "--candidate") {
-      c.candidate = value();
-    } else if (a == "--out") {
-      c.out = value();
-    } else if (a == "--seeds") {
-      c.seeds = SeedsUpTo(value(), "--seeds");
-    } else if (a == "--seed-list") {
-      c.seeds = ParseSeedList(value(), "--seed-list");
-    } else if (a == "--tolerance-rel") {
-      number(&i, &c.copt.tol_rel);
-    } else if (a == "--tolerance-abs") {
-      number(&i, &c.copt.tol_abs);
-    } else if (a == "--methods") {
-      std::stringstream ss(value());
-      std::string m;
-      while (std::getline(ss, m, ',')) c.methods.push_back(m);
-    } else if (a == "--update-baseline") {
-      c.update = true;
-    } else if (a == "--gather") {
-      c.gather = value();
-    } else if (a == "--baseline-file") {
-      c.baseline_file = value();
-    } else if (a == "--quiet") {
-      c.ropt.quiet = true;
-    } else if (ParseRunnerOption(args, &i, &c.ropt)) {
-    } else if (!a.empty() && a[0] == '-') {
-      throw InputError(a + ": unknown option of 'gvo compare' (see --help)");
-    } else {
-      c.inputs.push_back(a);
-    }
-  }
+  ArgParser p("gvo compare", std::string(kCompareUsage) + kRunnerUsage);
+  p.Value("--baseline", &c.baseline_arg).Value("--candidate", &c.candidate).Value("--out", &c.out);
+  p.Value("--seeds", [&c](const std::string& as, const std::string& text) { c.seeds = SeedsUpTo(text, as); });
+  p.Value("--seed-list", [&c](const std::string& as, const std::string& text) { c.seeds = ParseSeedList(text, as); });
+  p.Number("--tolerance-rel", &c.copt.tol_rel).Number("--tolerance-abs", &c.copt.tol_abs).List("--methods", &c.methods);
+  p.Flag("--update-baseline", &c.update).Value("--gather", &c.gather).Value("--baseline-file", &c.baseline_file);
+  p.Flag("--quiet", &c.ropt.quiet).Positionals(&c.inputs);
+  AddRunnerOptions(&p, &c.ropt);
+  c.help = !p.Parse(args);
   return c;
 }
 
@@ -194,10 +156,7 @@ int WriteBaseline(const CompareArgs& c, const SweepSpec& spec, const Side& cand,
 
 int RunCompareCommand(const std::vector<std::string>& args) {
   CompareArgs c = ParseCompareArgs(args);
-  if (c.help) {
-    std::cout << kCompareUsage << kRunnerUsage;
-    return 0;
-  }
+  if (c.help) return 0;  // the usage is printed
   std::string& baseline_arg = c.baseline_arg;
   std::string& candidate = c.candidate;
   std::string& out = c.out;

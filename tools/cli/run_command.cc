@@ -1,5 +1,6 @@
 // run command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 #include "tools/cli/runner_option.h"
 
 #include <unistd.h>
@@ -79,36 +80,15 @@ int RunRunCommand(const std::vector<std::string>& args) {
   RunnerOptions ropt;
   std::vector<uint64_t> seeds;
   std::vector<std::string> methods;
-  bool runner_given = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--help" || args[i] == "-h") {
-      std::cout << kRunUsage << kRunnerUsage;
-      return 0;
-    } else if (args[i] == "--seeds" || args[i] == "--seed-list") {
-      if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value after " + args[i]);
-      seeds = args[i] == "--seeds" ? SeedsUpTo(args[i + 1], args[i]) : ParseSeedList(args[i + 1], args[i]);
-      ++i;
-    } else if (args[i] == "--methods") {
-      if (i + 1 >= args.size()) throw InputError("--methods: expected labels a,b after --methods");
-      std::stringstream ss(args[++i]);
-      std::string m;
-      while (std::getline(ss, m, ',')) methods.push_back(m);
-    } else if (args[i] == "--params") {
-      if (i + 1 >= args.size()) throw InputError("--params: expected a file after --params");
-      params = args[++i];
-    } else if (ParseRunnerOption(args, &i, &ropt)) {
-      runner_given = true;
-    } else if (args[i] == "--out") {
-      if (i + 1 >= args.size()) throw InputError("--out: expected a folder after --out");
-      out = args[++i];
-    } else if (args[i] == "--quiet") {
-      opt.quiet = true;
-    } else if (!args[i].empty() && args[i][0] == '-') {
-      throw InputError(args[i] + ": unknown option of 'gvo run'; expected --out DIR or --quiet");
-    } else {
-      inputs.push_back(args[i]);
-    }
-  }
+  const auto seeds_arg = [&seeds](const std::string& as, const std::string& text) {
+    seeds = as == "--seeds" ? SeedsUpTo(text, as) : ParseSeedList(text, as);
+  };
+  ArgParser p("gvo run", std::string(kRunUsage) + kRunnerUsage);
+  p.Positionals(&inputs).Value("--seeds", seeds_arg).Value("--seed-list", seeds_arg).List("--methods", &methods);
+  p.Value("--params", &params).Value("--out", &out).Flag("--quiet", &opt.quiet);
+  AddRunnerOptions(&p, &ropt);
+  if (!p.Parse(args)) return 0;
+  const bool runner_given = RunnerOptionGiven(p);
   const bool default_run = inputs.empty();
   if (default_run) inputs.push_back(std::string(GVO_SOURCE_DIR) + "/scenarios/default.yaml");
   if (seeds.empty() && (runner_given || !methods.empty() || !params.empty()))

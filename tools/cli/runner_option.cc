@@ -1,33 +1,9 @@
 // runner option (tools/cli)
 #include "tools/cli/runner_option.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-#include <algorithm>
-#include <cctype>
-#include <cerrno>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
-#include <limits>
-#include <map>
 #include <sstream>
-#include <stdexcept>
-#include <thread>
 
-#include "tools/batch/jobs.h"
-#include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
-#include "sensors/common/rng.h"
-#include "tools/pipeline/run.h"
-#include "tools/config/scenario.h"
 
 namespace gvo::tools {
 
@@ -42,36 +18,33 @@ const char* const kRunnerUsage =
     "                      run them elsewhere, then 'gvo gather DIR'\n"
     "  --gvo EXE           the gvo binary the jobs run (default: this one)\n";
 
-bool ParseRunnerOption(const std::vector<std::string>& args, size_t* i, RunnerOptions* opt) {
-  const std::string& a = args[*i];
-  auto value = [&]() -> std::string {
-    if (*i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
-    return args[++*i];
-  };
-  if (a == "--runner") {
-    opt->runner = value();
-  } else if (a == "-j" || a == "--jobs") {
-    const std::string v = value();
-    char* end = nullptr;
-    const long n = std::strtol(v.c_str(), &end, 10);
-    if (v.empty() || *end != '\0' || n < 0 || n > 4096) throw InputError(a + ": expected 0 to 4096 jobs, got '" + v + "'");
-    opt->jobs = static_cast<int>(n);
-  } else if (a == "--parallel-args") {
-    std::stringstream ss(value());
+namespace {
+
+const char* const kRunnerOptionNames[] = {"--runner", "--jobs", "--parallel-args", "--sbatch-arg", "--emit-only",
+                                          "--gvo"};
+
+}  // namespace
+
+void AddRunnerOptions(ArgParser* p, RunnerOptions* opt) {
+  p->Value("--runner", &opt->runner);
+  p->WholeNumber("--jobs", &opt->jobs, 0, 4096).Alias("-j", "--jobs");
+  p->Value("--parallel-args", [opt](const std::string&, const std::string& text) {
+    std::stringstream ss(text);
     std::string w;
     while (ss >> w) opt->parallel_args.push_back(w);
-  } else if (a == "--sbatch-arg") {
-    const std::string v = value();
-    if (v.find_first_of("\n\r") != std::string::npos) throw InputError("--sbatch-arg: expected one line");
-    opt->sbatch_args.push_back(v);
-  } else if (a == "--emit-only") {
-    opt->emit_only = true;
-  } else if (a == "--gvo") {
-    opt->gvo_exe = value();
-  } else {
-    return false;
-  }
-  return true;
+  });
+  p->Value("--sbatch-arg", [opt](const std::string& as, const std::string& text) {
+    if (text.find_first_of("\n\r") != std::string::npos) throw InputError(as + ": expected one line");
+    opt->sbatch_args.push_back(text);
+  });
+  p->Flag("--emit-only", &opt->emit_only);
+  p->Value("--gvo", &opt->gvo_exe);
+}
+
+bool RunnerOptionGiven(const ArgParser& p) {
+  for (const char* name : kRunnerOptionNames)
+    if (p.Given(name)) return true;
+  return false;
 }
 
 }  // namespace gvo::tools

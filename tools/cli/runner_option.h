@@ -5,14 +5,16 @@
 #include <vector>
 
 #include "tools/batch/jobs.h"
+#include "tools/cli/args.h"
 
 namespace gvo::tools {
 
-// Reads one runner option at args[*i] (advancing *i past its value) into opt;
-// false if args[*i] is not one. The options: --runner pool|parallel|slurm,
-// -j N (--jobs N), --parallel-args "ARGS" (split at spaces), --sbatch-arg OPT
-// (repeatable), --emit-only, --gvo EXE. Throws InputError for a missing or bad value.
-bool ParseRunnerOption(const std::vector<std::string>& args, size_t* i, RunnerOptions* opt);
+// Declares the runner options on p, read into *opt: --runner pool|parallel|slurm,
+// -j N (--jobs N, 0 to 4096), --parallel-args "ARGS" (split at spaces), --sbatch-arg OPT
+// (repeatable, one line), --emit-only, --gvo EXE.
+void AddRunnerOptions(ArgParser* p, RunnerOptions* opt);
+// Whether the last p->Parse met one of them.
+bool RunnerOptionGiven(const ArgParser& p);
 // The usage lines of those options.
 extern const char* const kRunnerUsage;
 

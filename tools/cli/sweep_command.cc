@@ -1,5 +1,6 @@
 // sweep command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 #include "tools/cli/runner_option.h"
 
 #include <algorithm>
@@ -47,24 +48,10 @@ const char* const kGatherUsage =
 int RunSweepCommand(const std::vector<std::string>& args) {
   std::string file, out;
   RunnerOptions opt;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--help" || args[i] == "-h") {
-      std::cout << kSweepUsage << kRunnerUsage;
-      return 0;
-    } else if (args[i] == "--out") {
-      if (i + 1 >= args.size()) throw InputError("--out: expected a folder after --out");
-      out = args[++i];
-    } else if (args[i] == "--quiet") {
-      opt.quiet = true;
-    } else if (ParseRunnerOption(args, &i, &opt)) {
-    } else if (!args[i].empty() && args[i][0] == '-') {
-      throw InputError(args[i] + ": unknown option of 'gvo sweep' (see --help)");
-    } else if (file.empty()) {
-      file = args[i];
-    } else {
-      throw InputError(args[i] + ": unexpected argument; 'gvo sweep' takes one sweep file");
-    }
-  }
+  ArgParser p("gvo sweep", std::string(kSweepUsage) + kRunnerUsage);
+  p.Positional(&file, "one sweep file").Value("--out", &out).Flag("--quiet", &opt.quiet);
+  AddRunnerOptions(&p, &opt);
+  if (!p.Parse(args)) return 0;
   if (file.empty() || out.empty()) throw InputError("gvo sweep: expected SWEEP.yaml and --out DIR (see --help)");
   std::string why;
   if (!opt.IsValid(&why)) throw InputError(why);
@@ -74,20 +61,9 @@ int RunSweepCommand(const std::vector<std::string>& args) {
 int RunGatherCommand(const std::vector<std::string>& args) {
   std::string dir;
   bool quiet = false;
-  for (const auto& a : args) {
-    if (a == "--help" || a == "-h") {
-      std::cout << kGatherUsage;
-      return 0;
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else if (!a.empty() && a[0] == '-') {
-      throw InputError(a + ": unknown option of 'gvo gather' (see --help)");
-    } else if (dir.empty()) {
-      dir = a;
-    } else {
-      throw InputError(a + ": unexpected argument; 'gvo gather' takes one folder");
-    }
-  }
+  ArgParser p("gvo gather", kGatherUsage);
+  p.Positional(&dir, "one folder").Flag("--quiet", &quiet);
+  if (!p.Parse(args)) return 0;
   if (dir.empty()) throw InputError("gvo gather: expected a sweep folder (see --help)");
   const std::string manifest = dir + "/jobs.json";
   std::error_code ec;

@@ -1,5 +1,6 @@
 // tune command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 #include "tools/cli/runner_option.h"
 
 #include <cstdio>
@@ -30,33 +31,13 @@ const char* const kTuneUsage =
 
 int RunTuneCommand(const std::vector<std::string>& args) {
   std::string space_path, out, cache;
-  bool quiet = false, runner_given = false;
+  bool quiet = false;
   RunnerOptions runner;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* v) {
-      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
-      *v = args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kTuneUsage << kRunnerUsage;
-      return 0;
-    } else if (ParseRunnerOption(args, &i, &runner)) {
-      runner_given = true;
-    } else if (a == "--out") {
-      value(&out);
-    } else if (a == "--cache") {
-      value(&cache);
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else if (!a.empty() && a[0] == '-') {
-      throw InputError(a + ": unknown option of 'gvo tune'; expected --out DIR, --cache DIR or --quiet");
-    } else if (space_path.empty()) {
-      space_path = a;
-    } else {
-      throw InputError(a + ": unexpected argument; 'gvo tune' takes one sweep file");
-    }
-  }
+  ArgParser p("gvo tune", std::string(kTuneUsage) + kRunnerUsage);
+  p.Positional(&space_path, "one sweep file").Value("--out", &out).Value("--cache", &cache).Flag("--quiet", &quiet);
+  AddRunnerOptions(&p, &runner);
+  if (!p.Parse(args)) return 0;
+  const bool runner_given = RunnerOptionGiven(p);
   if (space_path.empty()) throw InputError("gvo tune: expected a sweep file SPACE.yaml (see --help)");
   if (out.empty()) throw InputError("gvo tune: expected --out DIR (see --help)");
   const TuneSpace space = LoadTuneSpace(space_path);
