@@ -1,5 +1,6 @@
 // estimate command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 
 #include <chrono>
 #include <cstdio>
@@ -53,26 +54,11 @@ Eigen::Vector3d LeverArmFromMeta(const std::string& meta_path) {
 int RunEstimateCommand(const std::vector<std::string>& args) {
   std::string dataset, obs, nav, method, params_path, out, arm_text, stereo;
   bool quiet = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* v) {
-      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
-      *v = args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--dataset") value(&dataset);
-    else if (a == "--obs") value(&obs);
-    else if (a == "--nav") value(&nav);
-    else if (a == "--method") value(&method);
-    else if (a == "--stereo") value(&stereo);
-    else if (a == "--params") value(&params_path);
-    else if (a == "--out") value(&out);
-    else if (a == "--lever-arm") value(&arm_text);
-    else if (a == "--quiet") quiet = true;
-    else throw InputError(a + ": unknown argument of 'gvo estimate' (see --help)");
-  }
+  ArgParser p("gvo estimate", kUsage);
+  p.Value("--dataset", &dataset).Value("--obs", &obs).Value("--nav", &nav).Value("--method", &method);
+  p.Value("--stereo", &stereo).Value("--params", &params_path).Value("--out", &out).Value("--lever-arm", &arm_text);
+  p.Flag("--quiet", &quiet);
+  if (!p.Parse(args)) return 0;
   if (method.empty()) throw InputError("gvo estimate: expected --method spp|doppler|tdcp|tdcp_batch|vo|tdcp+vo|tdcp+vo_tight");
   if (out.empty()) throw InputError("gvo estimate: expected --out DIR");
   Method m;

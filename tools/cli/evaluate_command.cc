@@ -1,5 +1,6 @@
 // evaluate command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -45,58 +46,23 @@ const char* const kEvaluateUsage =
     "                   left, z up; m). Default: the truth point is the antenna\n"
     "  --quiet          print nothing on success\n";
 
-namespace {
-
-double ParseNumberArg(const std::string& opt, const std::string& v) {
-  double x;
-  if (!ParseFinite(Trim(v), &x)) throw InputError(opt + ": expected a number, got '" + v + "'");
-  return x;
-}
-
-}  // namespace
-
 int RunEvaluateCommand(const std::vector<std::string>& args) {
   std::vector<std::string> estimate_dirs;
   std::string truth_path, out;
   EvaluateOptions opt;
   bool quiet = false;
   std::optional<Eigen::Vector3d> lever_arm;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a + " (see --help)");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kEvaluateUsage;
-      return 0;
-    } else if (a == "--estimate") {
-      estimate_dirs.push_back(value());
-    } else if (a == "--truth") {
-      if (!truth_path.empty()) throw InputError("--truth: given twice; expected one ground truth");
-      truth_path = value();
-    } else if (a == "--out") {
-      out = value();
-    } else if (a == "--segments") {
-      opt.segment_lengths_m.clear();
-      const std::string v = value();
-      for (const std::string& f : SplitComma(v)) opt.segment_lengths_m.push_back(ParseNumberArg("--segments", f));
-    } else if (a == "--spacing") {
-      opt.segment_spacing_m = ParseNumberArg(a, value());
-    } else if (a == "--offset") {
-      opt.segment_offset_m = ParseNumberArg(a, value());
-    } else if (a == "--max-gap") {
-      opt.max_gap_s = ParseNumberArg(a, value());
-    } else if (a == "--lever-arm") {
-      lever_arm = ParseLeverArmArg(value());
-    } else if (a == "--align") {
-      opt.align = true;
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else {
-      throw InputError(a + ": unknown argument of 'gvo evaluate' (see --help)");
-    }
-  }
+  ArgParser p("gvo evaluate", kEvaluateUsage);
+  p.Repeated("--estimate", &estimate_dirs).ValueOnce("--truth", &truth_path, "one ground truth").Value("--out", &out);
+  p.Value("--segments", [&opt](const std::string& as, const std::string& text) {
+    opt.segment_lengths_m.clear();
+    for (const std::string& f : SplitComma(text)) opt.segment_lengths_m.push_back(ParseNumberArg(as, f));
+  });
+  p.Number("--spacing", &opt.segment_spacing_m).Number("--offset", &opt.segment_offset_m);
+  p.Number("--max-gap", &opt.max_gap_s);
+  p.Value("--lever-arm", [&lever_arm](const std::string&, const std::string& text) { lever_arm = ParseLeverArmArg(text); });
+  p.Flag("--align", &opt.align).Flag("--quiet", &quiet);
+  if (!p.Parse(args)) return 0;
   if (estimate_dirs.empty()) throw InputError("gvo evaluate: expected --estimate DIR (see --help)");
   if (truth_path.empty()) throw InputError("gvo evaluate: expected --truth DATASET or --truth FILE (see --help)");
   if (out.empty()) throw InputError("gvo evaluate: expected --out DIR (see --help)");

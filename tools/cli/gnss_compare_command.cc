@@ -1,5 +1,6 @@
 // gnss compare command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 
 #include <nlohmann/json.hpp>
 #include <algorithm>
@@ -59,23 +60,10 @@ json ReadStats(const std::string& path) {
 int RunGnssCompareCommand(const std::vector<std::string>& args) {
   std::string real_arg, sim_arg, system = "G", tol_text, out;
   bool quiet = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* v) {
-      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
-      *v = args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kGnssCompareUsage;
-      return 0;
-    } else if (a == "--real") value(&real_arg);
-    else if (a == "--sim") value(&sim_arg);
-    else if (a == "--system") value(&system);
-    else if (a == "--tolerance") value(&tol_text);
-    else if (a == "--out") value(&out);
-    else if (a == "--quiet") quiet = true;
-    else throw InputError(a + ": unknown argument of 'gvo gnss-compare' (see --help)");
-  }
+  ArgParser p("gvo gnss-compare", kGnssCompareUsage);
+  p.Value("--real", &real_arg).Value("--sim", &sim_arg).Value("--system", &system);
+  p.Value("--tolerance", &tol_text).Value("--out", &out).Flag("--quiet", &quiet);
+  if (!p.Parse(args)) return 0;
   if (real_arg.empty()) throw InputError("--real: required (a gvo gnss-stats stats.json)");
   if (sim_arg.empty()) throw InputError("--sim: required (one or more gvo gnss-stats stats.json, comma-separated)");
   if (out.empty()) throw InputError("--out: required");

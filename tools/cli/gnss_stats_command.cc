@@ -1,5 +1,6 @@
 // gnss stats command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 
 #include <algorithm>
 #include <cctype>
@@ -59,27 +60,13 @@ constexpr double kTruthMaxGapS = 2.5;
 
 int RunGnssStatsCommand(const std::vector<std::string>& args) {
   std::string dataset, obs_path, nav_arg, truth_arg, system = "G", mask_text, arm_text, out;
-  bool quiet = false, truth_given = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&](std::string* v) {
-      if (i + 1 >= args.size()) throw InputError(a + ": expected a value after " + a);
-      *v = args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kGnssStatsUsage;
-      return 0;
-    } else if (a == "--obs") value(&obs_path);
-    else if (a == "--nav") value(&nav_arg);
-    else if (a == "--dataset") value(&dataset);
-    else if (a == "--truth") value(&truth_arg), truth_given = true;
-    else if (a == "--system") value(&system);
-    else if (a == "--mask") value(&mask_text);
-    else if (a == "--lever-arm") value(&arm_text);
-    else if (a == "--out") value(&out);
-    else if (a == "--quiet") quiet = true;
-    else throw InputError(a + ": unknown argument of 'gvo gnss-stats' (see --help)");
-  }
+  bool quiet = false;
+  ArgParser p("gvo gnss-stats", kGnssStatsUsage);
+  p.Value("--obs", &obs_path).Value("--nav", &nav_arg).Value("--dataset", &dataset).Value("--truth", &truth_arg);
+  p.Value("--system", &system).Value("--mask", &mask_text).Value("--lever-arm", &arm_text).Value("--out", &out);
+  p.Flag("--quiet", &quiet);
+  if (!p.Parse(args)) return 0;
+  const bool truth_given = p.Given("--truth");
   if (out.empty()) throw InputError("gvo gnss-stats: expected --out DIR");
   if (dataset.empty() == (obs_path.empty() && nav_arg.empty()))
     throw InputError("gvo gnss-stats: expected either --dataset DIR or both --obs FILE and --nav FILE");

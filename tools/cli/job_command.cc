@@ -1,5 +1,6 @@
 // job command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -48,40 +49,12 @@ const char* const kJobUsage =
 
 int RunJobCommand(const std::vector<std::string>& args) {
   Job job;
-  bool keep = false, have_seed = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw InputError(args[i] + ": expected a value");
-      return args[++i];
-    };
-    if (args[i] == "--help" || args[i] == "-h") {
-      std::cout << kJobUsage;
-      return 0;
-    } else if (args[i] == "--scenario") {
-      job.scenario = value();
-    } else if (args[i] == "--seed") {
-      const std::string v = value();
-      char* end = nullptr;
-      errno = 0;
-      const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
-      if (v.empty() || v[0] == '-' || *end != '\0' || errno != 0)
-        throw InputError("--seed: expected a whole number >= 0, got '" + v + "'");
-      job.seed = n;
-      have_seed = true;
-    } else if (args[i] == "--params") {
-      job.params = value();
-    } else if (args[i] == "--methods") {
-      std::stringstream ss(value());
-      std::string m;
-      while (std::getline(ss, m, ',')) job.methods.push_back(m);
-    } else if (args[i] == "--out") {
-      job.out = value();
-    } else if (args[i] == "--keep-run") {
-      keep = true;
-    } else {
-      throw InputError(args[i] + ": unknown argument of 'gvo job' (see --help)");
-    }
-  }
+  bool keep = false;
+  ArgParser p("gvo job", kJobUsage);
+  p.Value("--scenario", &job.scenario).WholeNumber("--seed", &job.seed, 0, std::numeric_limits<uint64_t>::max());
+  p.Value("--params", &job.params).List("--methods", &job.methods).Value("--out", &job.out).Flag("--keep-run", &keep);
+  if (!p.Parse(args)) return 0;
+  const bool have_seed = p.Given("--seed");
   if (job.scenario.empty() || job.out.empty() || !have_seed)
     throw InputError("gvo job: expected --scenario S.yaml --seed N --out DIR (see --help)");
   std::string why;

@@ -1,5 +1,6 @@
 // paper report command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 
 #include <algorithm>
 #include <cmath>
@@ -34,21 +35,9 @@ int RunPaperReportCommand(const std::vector<std::string>& args) {
   std::vector<std::string> roots;
   std::string out;
   bool quiet = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--help" || args[i] == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (args[i] == "--out") {
-      if (i + 1 >= args.size()) throw InputError("--out: expected a folder after --out");
-      out = args[++i];
-    } else if (args[i] == "--quiet") {
-      quiet = true;
-    } else if (!args[i].empty() && args[i][0] == '-') {
-      throw InputError(args[i] + ": unknown option of 'gvo paper-report'; expected --out DIR or --quiet");
-    } else {
-      roots.push_back(args[i]);
-    }
-  }
+  ArgParser p("gvo paper-report", kUsage);
+  p.Positionals(&roots).Value("--out", &out).Flag("--quiet", &quiet);
+  if (!p.Parse(args)) return 0;
   if (roots.empty()) throw InputError("gvo paper-report: expected one or more `gvo run` output folders (see --help)");
   if (out.empty()) throw InputError("gvo paper-report: expected --out DIR (see --help)");
   const PaperReportSummary s = WritePaperReport(roots, out);

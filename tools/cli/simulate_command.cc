@@ -1,5 +1,6 @@
 // simulate command (tools/cli)
 #include "tools/cli/commands.h"
+#include "tools/cli/args.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -28,23 +29,9 @@ constexpr const char* kSimulateUsage =
 int RunSimulateCommand(const std::vector<std::string>& args) {
   std::string scenario_path, out;
   bool quiet = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--help" || args[i] == "-h") {
-      std::cout << kSimulateUsage;
-      return 0;
-    } else if (args[i] == "--out") {
-      if (i + 1 >= args.size()) throw InputError("--out: expected a folder after --out");
-      out = args[++i];
-    } else if (args[i] == "--quiet") {
-      quiet = true;
-    } else if (!args[i].empty() && args[i][0] == '-') {
-      throw InputError(args[i] + ": unknown option of 'gvo simulate'; expected --out DIR or --quiet");
-    } else if (scenario_path.empty()) {
-      scenario_path = args[i];
-    } else {
-      throw InputError(args[i] + ": unexpected argument; 'gvo simulate' takes one scenario file");
-    }
-  }
+  ArgParser p("gvo simulate", kSimulateUsage);
+  p.Positional(&scenario_path, "one scenario file").Value("--out", &out).Flag("--quiet", &quiet);
+  if (!p.Parse(args)) return 0;
   if (scenario_path.empty()) throw InputError("gvo simulate: expected a scenario file (see --help)");
   if (out.empty()) throw InputError("gvo simulate: expected --out DIR (see --help)");
   const Scenario scenario = LoadScenario(scenario_path);
