@@ -8,7 +8,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 
 namespace gvo::est {
 

@@ -9,8 +9,8 @@
 #include <Eigen/Dense>
 
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/ionosphere.h"
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/ionosphere.h"
+#include "sensors/gnss/models/troposphere.h"
 
 namespace gvo::est {
 

@@ -25,7 +25,7 @@
 #include "estimator/observables.h"
 #include "sensors/common/validation.h"
 #include "sensors/gnss/ephemeris.h"
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 #include "sensors/gnss/wgs84.h"
 
 namespace gvo::est {

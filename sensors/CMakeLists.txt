@@ -6,13 +6,16 @@ gvo_add_library(gvo_common
   SOURCES common/atomic_file.cc common/lie.cc common/png_io.cc common/rng.cc common/statistics.cc common/validation.cc
   DEPS Eigen3::Eigen PNG::PNG Boost::headers)
 
+# gnss/: the types (time, frames, ephemerides, observations), models/ (the published
+# atmosphere, range and wind-up models the estimators share), rinex/ (reading and writing),
+# emulator/ (the receiver emulator: constellation, error processes, occlusion, its stages)
 gvo_add_library(gvo_gnss
   SOURCES
     gnss/gps_time.cc gnss/wgs84.cc gnss/observation.cc gnss/ephemeris.cc
-    gnss/ionosphere.cc gnss/troposphere.cc gnss/atmosphere_truth.cc
-    gnss/rinex_fields.cc gnss/rinex_obs.cc gnss/rinex_nav.cc gnss/rinex_writer.cc
-    gnss/constellation.cc gnss/range_model.cc gnss/error_process.cc
-    gnss/occlusion.cc gnss/emulator.cc gnss/receiver_profile.cc gnss/phase_windup.cc
+    gnss/models/ionosphere.cc gnss/models/troposphere.cc gnss/models/range_model.cc gnss/models/phase_windup.cc
+    gnss/rinex/rinex_fields.cc gnss/rinex/rinex_obs.cc gnss/rinex/rinex_nav.cc gnss/rinex/rinex_writer.cc
+    gnss/emulator/emulator.cc gnss/emulator/constellation.cc gnss/emulator/error_process.cc
+    gnss/emulator/atmosphere_truth.cc gnss/emulator/occlusion.cc gnss/emulator/receiver_profile.cc
     gnss/emulator/channels.cc gnss/emulator/satellite_truth.cc gnss/emulator/propagation.cc
     gnss/emulator/multipath.cc gnss/emulator/signal.cc gnss/emulator/tracking.cc
   DEPS gvo_common Eigen3::Eigen)

@@ -23,8 +23,8 @@
 
 #include <Eigen/Core>
 
+#include "sensors/gnss/emulator/occlusion.h"
 #include "sensors/gnss/gps_time.h"
-#include "sensors/gnss/occlusion.h"
 #include "sensors/gnss/wgs84.h"
 
 namespace gvo::sim {

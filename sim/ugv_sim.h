@@ -25,7 +25,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "sensors/gnss/occlusion.h"
+#include "sensors/gnss/emulator/occlusion.h"
 #include "sensors/gnss/wgs84.h"
 #include "sim/mjcf_world.h"
 #include "sim/path_follower.h"

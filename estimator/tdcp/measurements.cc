@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/ionosphere.h"
-#include "sensors/gnss/range_model.h"
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/ionosphere.h"
+#include "sensors/gnss/models/range_model.h"
+#include "sensors/gnss/models/troposphere.h"
 
 namespace gvo::est::tdcp {
 

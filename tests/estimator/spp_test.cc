@@ -228,7 +228,7 @@ TEST(SolveSpp, DefaultErrorBudgetIsMetreLevel) {
 TEST(SolveSpp, AtmosphereModelsMatchTheEmulator) {
   // Only the modelled atmosphere (no residuals): UNB3m + Niell and Klobuchar
   // as the emulator applies them. The emulator's "true" Klobuchar uses the
-  // smooth day term (sensors/gnss/ionosphere.h), a few cm from the ICD form.
+  // smooth day term (sensors/gnss/models/ionosphere.h), a few cm from the ICD form.
   const SimData& d = Simulated(kAtmosphereStatic);
   double with2 = 0.0, without2 = 0.0;
   int n = 0;

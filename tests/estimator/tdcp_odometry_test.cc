@@ -14,7 +14,7 @@
 #include "sensors/common/rng.h"
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ephemeris.h"
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/synthetic_stereo.h"
 #include "tools/config/scenario.h"

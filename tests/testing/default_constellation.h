@@ -6,7 +6,7 @@
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/rng.h"
-#include "sensors/gnss/constellation.h"
+#include "sensors/gnss/emulator/constellation.h"
 
 namespace gvo::testing {
 

@@ -9,8 +9,8 @@
 #include <Eigen/Core>
 
 #include "sensors/gnss/constants.h"
+#include "sensors/gnss/models/range_model.h"
 #include "sensors/gnss/observation.h"
-#include "sensors/gnss/range_model.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
 #include "tools/gnss_quality/gnss_stats.h"

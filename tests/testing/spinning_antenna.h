@@ -6,8 +6,8 @@
 
 #include <Eigen/Geometry>
 
+#include "sensors/gnss/emulator/occlusion.h"
 #include "sensors/gnss/gps_time.h"
-#include "sensors/gnss/occlusion.h"
 #include "sensors/gnss/wgs84.h"
 
 namespace gvo::testing {

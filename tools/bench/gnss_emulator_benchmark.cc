@@ -7,9 +7,9 @@
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/rng.h"
-#include "sensors/gnss/constellation.h"
-#include "sensors/gnss/emulator.h"
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/emulator/constellation.h"
+#include "sensors/gnss/emulator/emulator.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "sensors/gnss/wgs84.h"
 #include "tools/config/scenario.h"
 

@@ -10,17 +10,17 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "tools/pipeline/estimate.h"
-#include "tools/pipeline/estimate_dataset.h"
 #include "estimator/baselines.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
-#include "sensors/gnss/rinex.h"
-#include "tools/io/csv.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "tools/dataset/dataset.h"
-#include "tools/pipeline/estimate_vo.h"
 #include "tools/eval/truth.h"
+#include "tools/io/csv.h"
 #include "tools/io/yaml_util.h"
+#include "tools/pipeline/estimate.h"
+#include "tools/pipeline/estimate_dataset.h"
+#include "tools/pipeline/estimate_vo.h"
 
 namespace fs = std::filesystem;
 

@@ -14,17 +14,17 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "tools/gnss_quality/gnss_stats.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/range_model.h"
-#include "sensors/gnss/rinex.h"
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/range_model.h"
+#include "sensors/gnss/models/troposphere.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "sensors/gnss/wgs84.h"
-#include "tools/io/csv.h"
 #include "tools/dataset/dataset.h"
 #include "tools/eval/plot.h"
+#include "tools/gnss_quality/gnss_stats.h"
+#include "tools/io/csv.h"
 
 namespace fs = std::filesystem;
 

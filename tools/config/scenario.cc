@@ -13,7 +13,7 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
-#include "sensors/gnss/receiver_profile.h"
+#include "sensors/gnss/emulator/receiver_profile.h"
 #include "tools/io/yaml_util.h"
 
 namespace gvo::tools {

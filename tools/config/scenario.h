@@ -14,15 +14,15 @@
 #include <Eigen/Core>
 
 #include "sensors/camera/stereo_renderer.h"
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
+#include "sensors/gnss/emulator/occlusion.h"
 #include "sensors/gnss/gps_time.h"
-#include "sensors/gnss/occlusion.h"
 #include "sensors/gnss/wgs84.h"
-#include "tools/eval/evaluate.h"
-#include "tools/eval/gates.h"
 #include "sim/mjcf_world.h"
 #include "sim/path_trajectory.h"
 #include "sim/ugv_sim.h"
+#include "tools/eval/evaluate.h"
+#include "tools/eval/gates.h"
 
 namespace gvo::tools {
 

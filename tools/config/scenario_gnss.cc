@@ -6,7 +6,7 @@
 
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
-#include "sensors/gnss/receiver_profile.h"
+#include "sensors/gnss/emulator/receiver_profile.h"
 
 namespace gvo::tools {
 

@@ -16,7 +16,7 @@
 #include "estimator/tdcp/measurements.h"
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ephemeris.h"
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 #include "sensors/gnss/wgs84.h"
 #include "tools/gnss_quality/gnss_stats_inputs.h"
 #include "tools/gnss_quality/gnss_stats_types.h"

@@ -11,16 +11,16 @@
 #include <nlohmann/json.hpp>
 
 #include "estimator/baselines.h"
-#include "sensors/common/statistics.h"
-#include "tools/config/method.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
-#include "sensors/gnss/rinex.h"
-#include "tools/io/csv.h"
+#include "sensors/common/statistics.h"
+#include "sensors/gnss/rinex/rinex.h"
+#include "tools/config/method.h"
 #include "tools/dataset/dataset.h"
-#include "tools/pipeline/estimate_vo.h"
 #include "tools/eval/truth.h"
+#include "tools/io/csv.h"
 #include "tools/io/yaml_util.h"
+#include "tools/pipeline/estimate_vo.h"
 
 namespace gvo::tools {
 

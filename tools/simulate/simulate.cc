@@ -17,8 +17,8 @@
 #include "sensors/common/error.h"
 #include "sensors/common/png_io.h"
 #include "sensors/common/rng.h"
-#include "sensors/gnss/constellation.h"
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/emulator/constellation.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "sim/path_trajectory.h"
 #include "sim/ugv_sim.h"
 

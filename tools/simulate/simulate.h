@@ -6,10 +6,10 @@
 #include <string>
 #include <vector>
 
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/wgs84.h"
-#include "tools/dataset/dataset.h"
 #include "tools/config/scenario.h"
+#include "tools/dataset/dataset.h"
 #include "tools/simulate/stereo_pipeline.h"
 
 namespace gvo::tools {

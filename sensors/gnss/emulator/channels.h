@@ -8,13 +8,13 @@
 
 #include <map>
 
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
+#include "sensors/gnss/emulator/error_process.h"
 #include "sensors/gnss/emulator/multipath.h"
 #include "sensors/gnss/emulator/propagation.h"
 #include "sensors/gnss/emulator/satellite_truth.h"
 #include "sensors/gnss/emulator/signal.h"
 #include "sensors/gnss/emulator/tracking.h"
-#include "sensors/gnss/error_process.h"
 
 namespace gvo::gnss::emulator {
 

@@ -14,10 +14,10 @@
 
 #include <Eigen/Core>
 
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/emulator/epoch.h"
+#include "sensors/gnss/emulator/error_process.h"
 #include "sensors/gnss/emulator/satellite_truth.h"
-#include "sensors/gnss/error_process.h"
 
 namespace gvo::gnss::emulator {
 

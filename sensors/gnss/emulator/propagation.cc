@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/ionosphere.h"
-#include "sensors/gnss/phase_windup.h"
+#include "sensors/gnss/models/ionosphere.h"
+#include "sensors/gnss/models/phase_windup.h"
 
 namespace gvo::gnss::emulator {
 

@@ -13,12 +13,12 @@
 // rates of the random processes analytic.
 #pragma once
 
-#include "sensors/gnss/atmosphere_truth.h"
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/atmosphere_truth.h"
+#include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/emulator/epoch.h"
+#include "sensors/gnss/emulator/error_process.h"
 #include "sensors/gnss/emulator/satellite_truth.h"
-#include "sensors/gnss/error_process.h"
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/troposphere.h"
 
 namespace gvo::gnss::emulator {
 

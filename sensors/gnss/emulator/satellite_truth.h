@@ -13,10 +13,10 @@
 
 #include <Eigen/Core>
 
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/emulator/epoch.h"
-#include "sensors/gnss/error_process.h"
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/emulator/error_process.h"
+#include "sensors/gnss/models/range_model.h"
 #include "sensors/gnss/wgs84.h"
 
 namespace gvo::gnss::emulator {

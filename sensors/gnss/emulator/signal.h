@@ -19,8 +19,8 @@
 #pragma once
 
 #include "sensors/common/rng.h"
-#include "sensors/gnss/emulator.h"
-#include "sensors/gnss/error_process.h"
+#include "sensors/gnss/emulator/emulator.h"
+#include "sensors/gnss/emulator/error_process.h"
 
 namespace gvo::gnss::emulator {
 

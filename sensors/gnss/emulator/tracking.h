@@ -17,7 +17,7 @@
 #include <cstdint>
 
 #include "sensors/common/rng.h"
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/emulator/epoch.h"
 
 namespace gvo::gnss::emulator {

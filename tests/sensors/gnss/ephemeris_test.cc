@@ -12,9 +12,9 @@
 #include <map>
 
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/rinex_nav.h"
-#include "tests/testing/scratch.h"
+#include "sensors/gnss/rinex/rinex_nav.h"
 #include "tests/testing/numeric_jacobian.h"
+#include "tests/testing/scratch.h"
 
 namespace gvo::gnss {
 namespace {
@@ -190,7 +190,7 @@ TEST(Ephemeris, IndexedFindMatchesTheScan) {
 #include <cstdlib>
 #include <filesystem>
 
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "tests/testing/scratch.h"
 
 namespace gvo::gnss {

@@ -13,12 +13,12 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/range_model.h"
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/models/range_model.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/gnss_stats_log.h"
-#include "tests/testing/scratch.h"
 #include "tests/testing/run_gvo.h"
+#include "tests/testing/scratch.h"
 
 namespace gvo::tools {
 namespace {

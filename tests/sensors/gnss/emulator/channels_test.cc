@@ -10,8 +10,8 @@
 
 #include <gtest/gtest.h>
 
-#include "sensors/gnss/receiver_profile.h"
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/emulator/receiver_profile.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "tests/sensors/gnss/emulator/fixture.h"
 
 namespace gvo::gnss {

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
 

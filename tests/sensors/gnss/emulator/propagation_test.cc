@@ -9,12 +9,12 @@
 
 #include <gtest/gtest.h>
 
-#include "sensors/gnss/atmosphere_truth.h"
 #include "sensors/gnss/constants.h"
+#include "sensors/gnss/emulator/atmosphere_truth.h"
 #include "sensors/gnss/emulator/channels.h"
-#include "sensors/gnss/ionosphere.h"
-#include "sensors/gnss/range_model.h"
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/ionosphere.h"
+#include "sensors/gnss/models/range_model.h"
+#include "sensors/gnss/models/troposphere.h"
 #include "tests/sensors/gnss/emulator/fixture.h"
 
 namespace gvo::gnss {

@@ -12,7 +12,7 @@
 
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/emulator/channels.h"
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/rinex/rinex.h"
 #include "tests/sensors/gnss/emulator/fixture.h"
 #include "tests/testing/scratch.h"
 

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 #include "tests/sensors/gnss/emulator/fixture.h"
 
 namespace gvo::gnss {

@@ -1,4 +1,4 @@
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/troposphere.h"
 
 #include <algorithm>
 #include <cmath>

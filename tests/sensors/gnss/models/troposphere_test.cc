@@ -4,7 +4,7 @@
 // - Niell mapping functions from RTKLIB's unit test (test/utest/t_atmos.c,
 //   utest4, tropmapf with the NMF), which uses the ellipsoidal height and a
 //   fractional day of year.
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/troposphere.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sensors/gnss/constellation.h"
+#include "sensors/gnss/emulator/constellation.h"
 
 #include <cmath>
 #include <cstdio>
@@ -11,7 +11,7 @@
 
 #include "sensors/common/error.h"
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/rinex_nav.h"
+#include "sensors/gnss/rinex/rinex_nav.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
 #include "tests/testing/scratch.h"

@@ -1,4 +1,4 @@
-#include "sensors/gnss/error_process.h"
+#include "sensors/gnss/emulator/error_process.h"
 
 #include <algorithm>
 #include <cmath>

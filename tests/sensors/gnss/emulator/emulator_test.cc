@@ -1,7 +1,7 @@
 // The emulator as a whole (the driver over its stages, emulator/*_test.cc test each stage):
 // exactness with errors off, signs, the receiver clock, mask, occlusion and dropouts, the
 // documented error sizes and the options' validation.
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 
 #include <cmath>
 #include <map>
@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/sensors/gnss/emulator/fixture.h"
 

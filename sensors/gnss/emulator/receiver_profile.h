@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 
 namespace gvo::gnss {
 

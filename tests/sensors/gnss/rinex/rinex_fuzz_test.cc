@@ -19,7 +19,7 @@
 
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/rinex/rinex.h"
 
 namespace gvo::gnss {
 namespace {

@@ -1,4 +1,4 @@
-#include "sensors/gnss/rinex_writer.h"
+#include "sensors/gnss/rinex/rinex_writer.h"
 
 #include <algorithm>
 #include <utility>
@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "sensors/common/atomic_file.h"
-#include "sensors/gnss/rinex_fields.h"
+#include "sensors/gnss/rinex/rinex_fields.h"
 
 namespace gvo::gnss {
 namespace {

@@ -1,4 +1,4 @@
-#include "sensors/gnss/receiver_profile.h"
+#include "sensors/gnss/emulator/receiver_profile.h"
 
 namespace gvo::gnss {
 

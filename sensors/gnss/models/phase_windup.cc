@@ -1,4 +1,4 @@
-#include "sensors/gnss/phase_windup.h"
+#include "sensors/gnss/models/phase_windup.h"
 
 #include <algorithm>
 #include <cmath>

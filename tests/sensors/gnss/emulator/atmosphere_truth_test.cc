@@ -1,6 +1,6 @@
 // The emulator's own atmosphere (atmosphere_truth.h) against published
 // reference values. None of these tests calls the estimator's models.
-#include "sensors/gnss/atmosphere_truth.h"
+#include "sensors/gnss/emulator/atmosphere_truth.h"
 
 #include <cmath>
 

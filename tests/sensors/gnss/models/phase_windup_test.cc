@@ -1,6 +1,6 @@
 // Phase wind-up (Wu et al. 1993) against the model's published special case,
 // and its path through the emulator into phase and Doppler.
-#include "sensors/gnss/phase_windup.h"
+#include "sensors/gnss/models/phase_windup.h"
 
 #include <cmath>
 #include <map>
@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "sensors/gnss/constants.h"
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/wgs84.h"
 #include "tests/testing/default_constellation.h"
 #include "tests/testing/spinning_antenna.h"

@@ -1,4 +1,4 @@
-#include "sensors/gnss/rinex_obs.h"
+#include "sensors/gnss/rinex/rinex_obs.h"
 
 #include <algorithm>
 #include <cctype>
@@ -7,7 +7,7 @@
 #include <string_view>
 
 #include "sensors/common/atomic_file.h"
-#include "sensors/gnss/rinex_fields.h"
+#include "sensors/gnss/rinex/rinex_fields.h"
 
 namespace gvo::gnss {
 namespace {

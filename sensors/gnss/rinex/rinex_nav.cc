@@ -1,11 +1,11 @@
-#include "sensors/gnss/rinex_nav.h"
+#include "sensors/gnss/rinex/rinex_nav.h"
 
 #include <array>
 #include <cmath>
 #include <string_view>
 
 #include "sensors/common/atomic_file.h"
-#include "sensors/gnss/rinex_fields.h"
+#include "sensors/gnss/rinex/rinex_fields.h"
 
 namespace gvo::gnss {
 namespace {

@@ -41,7 +41,7 @@
 
 #include "sensors/common/rng.h"
 #include "sensors/common/validation.h"
-#include "sensors/gnss/troposphere.h"
+#include "sensors/gnss/models/troposphere.h"
 #include "sensors/gnss/wgs84.h"
 
 namespace gvo::gnss {

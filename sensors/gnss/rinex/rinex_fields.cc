@@ -1,4 +1,4 @@
-#include "sensors/gnss/rinex_fields.h"
+#include "sensors/gnss/rinex/rinex_fields.h"
 
 #include <charconv>
 #include <cmath>

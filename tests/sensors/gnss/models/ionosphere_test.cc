@@ -1,7 +1,7 @@
 // Klobuchar against RTKLIB's unit test (tomojitakasu/RTKLIB test/utest/t_atmos.c,
 // utest1; docs/reference_values.md section 1). The algorithm is IS-GPS-200
 // 20.3.3.5.2.5.
-#include "sensors/gnss/ionosphere.h"
+#include "sensors/gnss/models/ionosphere.h"
 
 #include <gtest/gtest.h>
 

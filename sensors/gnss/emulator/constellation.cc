@@ -1,4 +1,4 @@
-#include "sensors/gnss/constellation.h"
+#include "sensors/gnss/emulator/constellation.h"
 
 #include <cmath>
 #include <cstdlib>

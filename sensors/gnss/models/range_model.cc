@@ -1,4 +1,4 @@
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 
 #include <cmath>
 

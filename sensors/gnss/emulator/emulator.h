@@ -33,11 +33,11 @@
 #include <vector>
 
 #include "sensors/common/validation.h"
-#include "sensors/gnss/atmosphere_truth.h"
+#include "sensors/gnss/emulator/atmosphere_truth.h"
+#include "sensors/gnss/emulator/error_process.h"
+#include "sensors/gnss/emulator/occlusion.h"
 #include "sensors/gnss/ephemeris.h"
-#include "sensors/gnss/error_process.h"
 #include "sensors/gnss/observation.h"
-#include "sensors/gnss/occlusion.h"
 
 namespace gvo::gnss {
 

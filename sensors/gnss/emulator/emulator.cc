@@ -1,4 +1,4 @@
-#include "sensors/gnss/emulator.h"
+#include "sensors/gnss/emulator/emulator.h"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/emulator/channels.h"
-#include "sensors/gnss/range_model.h"
+#include "sensors/gnss/models/range_model.h"
 #include "sensors/gnss/wgs84.h"
 
 namespace gvo::gnss {

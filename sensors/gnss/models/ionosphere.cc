@@ -1,4 +1,4 @@
-#include "sensors/gnss/ionosphere.h"
+#include "sensors/gnss/models/ionosphere.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "sensors/gnss/occlusion.h"
+#include "sensors/gnss/emulator/occlusion.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "sensors/gnss/atmosphere_truth.h"
+#include "sensors/gnss/emulator/atmosphere_truth.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 // Tests of the RINEX readers and writers: hand-written snippets of RINEX
 // 2.11, 3.03 and 3.04, round trips through the writers, error messages, the
 // real recorded files (when present) and RTKLIB reading what we write.
-#include "sensors/gnss/rinex.h"
+#include "sensors/gnss/rinex/rinex.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
