@@ -1,4 +1,4 @@
-// The TDCP filter's policy (RunTdcpOdometry, estimator/tdcp_odometry.h): the order in which
+// The TDCP filter's policy (RunTdcpOdometry, estimator/tdcp/tdcp_odometry.h): the order in which
 // each epoch is processed (SPP and the Doppler velocity, the new state's prediction, the
 // motion, standstill, Doppler and VO factors, the epoch pair's screened TDCP factors,
 // marginalisation, the solve and the outlier passes, the reversing check), the
@@ -13,8 +13,8 @@
 #include <Eigen/Core>
 
 #include "estimator/tdcp/measurements.h"
+#include "estimator/tdcp/tdcp_odometry.h"
 #include "estimator/tdcp/window.h"
-#include "estimator/tdcp_odometry.h"
 
 namespace gvo::est::tdcp {
 

@@ -26,8 +26,8 @@
 
 #include <Eigen/Core>
 
-#include "estimator/observables.h"
-#include "estimator/spp.h"
+#include "estimator/gnss/observables.h"
+#include "estimator/gnss/spp.h"
 #include "sensors/gnss/ephemeris.h"
 #include "sensors/gnss/gps_time.h"
 #include "sensors/gnss/wgs84.h"

@@ -1,5 +1,5 @@
 // The TDCP filter's sliding window: its states (pose T_vg and body velocity w, see
-// estimator/factors.h), the factors between them, and the Gaussian prior on its first state.
+// estimator/graph/factors.h), the factors between them, and the Gaussian prior on its first state.
 // Factors of any type enter through the one Factor interface, with their blocks named by
 // state id. The window is solved by the block-tridiagonal chain solver (solver: native) or by
 // one ceres::Problem kept for the life of the window (solver: ceres; fast removal on: states
@@ -24,9 +24,9 @@
 
 #include <ceres/ceres.h>
 
-#include "estimator/chain_solver.h"
-#include "estimator/factors.h"
-#include "estimator/tdcp_odometry.h"
+#include "estimator/graph/chain_solver.h"
+#include "estimator/graph/factors.h"
+#include "estimator/tdcp/tdcp_odometry.h"
 
 namespace gvo::est::tdcp {
 

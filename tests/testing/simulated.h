@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "estimator/observables.h"
-#include "estimator/spp.h"
+#include "estimator/gnss/observables.h"
+#include "estimator/gnss/spp.h"
 #include "tools/config/scenario.h"
 #include "tools/simulate/simulate.h"
 

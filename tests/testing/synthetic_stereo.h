@@ -15,8 +15,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "estimator/factors.h"
-#include "estimator/stereo_factors.h"
+#include "estimator/graph/factors.h"
+#include "estimator/graph/stereo_factors.h"
 
 namespace gvo::testing {
 

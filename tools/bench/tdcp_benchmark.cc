@@ -2,8 +2,8 @@
 // baselines, on the one-hour emulated drive (scenarios/one_hour_drive.yaml).
 #include <benchmark/benchmark.h>
 
-#include "estimator/baselines.h"
-#include "estimator/tdcp_odometry.h"
+#include "estimator/gnss/baselines.h"
+#include "estimator/tdcp/tdcp_odometry.h"
 #include "tools/config/scenario.h"
 #include "tools/simulate/simulate.h"
 

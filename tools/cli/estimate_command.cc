@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
-#include "estimator/baselines.h"
+#include "estimator/gnss/baselines.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/gnss/rinex/rinex.h"

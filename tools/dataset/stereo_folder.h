@@ -24,8 +24,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "estimator/factors.h"
-#include "estimator/stereo_factors.h"
+#include "estimator/graph/factors.h"
+#include "estimator/graph/stereo_factors.h"
 
 namespace gvo::tools {
 

@@ -6,7 +6,7 @@
 // velocities, written by TDCP) lies beside DIR/trajectory.tum, the folder also
 // carries the estimator's continuous-time trajectory: its states, ENU frame and
 // lever arm, from which the evaluation interpolates with the WNOA posterior
-// mean (estimator/wnoa_interpolation.h).
+// mean (estimator/graph/wnoa_interpolation.h).
 //
 // Errors: bad input throws gvo::InputError naming the file, the line and the
 // expected form.
@@ -18,7 +18,7 @@
 
 #include <Eigen/Core>
 
-#include "estimator/wnoa_interpolation.h"
+#include "estimator/graph/wnoa_interpolation.h"
 #include "sensors/gnss/wgs84.h"
 #include "tools/eval/timed_point.h"
 

@@ -22,7 +22,7 @@
 // with the estimator's continuous-time trajectory where it has one: when
 // states.csv (body velocities, written by TDCP) lies beside trajectory.tum,
 // the WNOA posterior mean on SE(3) between consecutive states
-// (estimator/wnoa_interpolation.h) gives the vehicle pose T_gv(t), and the
+// (estimator/graph/wnoa_interpolation.h) gives the vehicle pose T_gv(t), and the
 // antenna is T_gv(t) r_rv_inv, with the lever arm and ENU origin of
 // solution.json ("wnoa"). Otherwise the antenna positions are interpolated
 // linearly ("linear"). metrics.json names the interpolation of each method.

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "estimator/observables.h"
+#include "estimator/gnss/observables.h"
 #include "estimator/tdcp/measurements.h"
 
 namespace gvo::tools {

@@ -109,7 +109,7 @@
 #include <string>
 #include <vector>
 
-#include "estimator/observables.h"
+#include "estimator/gnss/observables.h"
 #include "sensors/gnss/ephemeris.h"
 #include "tools/gnss_quality/gnss_stats_distribution.h"
 #include "tools/gnss_quality/gnss_stats_inputs.h"

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "estimator/observables.h"
+#include "estimator/gnss/observables.h"
 #include "sensors/gnss/observation.h"
 #include "tools/eval/evaluate.h"
 

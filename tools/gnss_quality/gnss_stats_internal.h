@@ -12,7 +12,7 @@
 
 #include <Eigen/Core>
 
-#include "estimator/observables.h"
+#include "estimator/gnss/observables.h"
 #include "estimator/tdcp/measurements.h"
 #include "sensors/gnss/constants.h"
 #include "sensors/gnss/ephemeris.h"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "estimator/spp.h"
+#include "estimator/gnss/spp.h"
 #include "sensors/gnss/observation.h"
 #include "tools/gnss_quality/gnss_stats_distribution.h"
 

@@ -19,11 +19,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "estimator/observables.h"
-#include "estimator/spp.h"
-#include "estimator/stereo_vo.h"
-#include "estimator/tdcp_odometry.h"
+#include "estimator/gnss/observables.h"
+#include "estimator/gnss/spp.h"
+#include "estimator/tdcp/tdcp_odometry.h"
 #include "estimator/trajectory.h"
+#include "estimator/vo/stereo_vo.h"
 
 namespace gvo::tools {
 

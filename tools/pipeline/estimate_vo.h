@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "estimator/stereo_vo.h"
+#include "estimator/vo/stereo_vo.h"
 #include "tools/dataset/stereo_folder.h"
 #include "tools/io/yaml_util.h"
 

@@ -1,4 +1,4 @@
-#include "estimator/spp.h"
+#include "estimator/gnss/spp.h"
 
 #include <algorithm>
 #include <array>

@@ -39,9 +39,9 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "estimator/factors.h"
-#include "estimator/stereo_factors.h"
-#include "estimator/stereo_frontend.h"
+#include "estimator/graph/factors.h"
+#include "estimator/graph/stereo_factors.h"
+#include "estimator/vo/stereo_frontend.h"
 #include "estimator/vo_frames.h"
 #include "sensors/common/validation.h"
 

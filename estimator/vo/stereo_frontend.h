@@ -26,8 +26,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
-#include "estimator/factors.h"
-#include "estimator/stereo_factors.h"
+#include "estimator/graph/factors.h"
+#include "estimator/graph/stereo_factors.h"
 #include "sensors/common/validation.h"
 
 namespace gvo::est {

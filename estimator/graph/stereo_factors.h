@@ -1,5 +1,5 @@
 // The stereo factors of VO and of the tight TDCP+VO fusion, on the one Factor interface of
-// estimator/factors.h: the rectified rig, a landmark's stereo reprojection, and a landmark
+// estimator/graph/factors.h: the rectified rig, a landmark's stereo reprojection, and a landmark
 // seen from two states with the point eliminated.
 #pragma once
 
@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "estimator/factors.h"
+#include "estimator/graph/factors.h"
 
 namespace gvo::est {
 

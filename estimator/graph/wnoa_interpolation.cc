@@ -1,4 +1,4 @@
-#include "estimator/wnoa_interpolation.h"
+#include "estimator/graph/wnoa_interpolation.h"
 
 #include <cmath>
 #include <stdexcept>

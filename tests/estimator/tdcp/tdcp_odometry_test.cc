@@ -1,6 +1,6 @@
 // TDCP odometry on emulated drives: accuracy with white noise only, static
 // stability, dropouts, injected slips and outliers, heading initialisation.
-#include "estimator/tdcp_odometry.h"
+#include "estimator/tdcp/tdcp_odometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "estimator/baselines.h"
+#include "estimator/gnss/baselines.h"
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
 #include "sensors/gnss/constants.h"

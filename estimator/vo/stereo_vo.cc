@@ -1,4 +1,4 @@
-#include "estimator/stereo_vo.h"
+#include "estimator/vo/stereo_vo.h"
 
 #include <algorithm>
 #include <chrono>

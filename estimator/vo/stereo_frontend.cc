@@ -1,4 +1,4 @@
-#include "estimator/stereo_frontend.h"
+#include "estimator/vo/stereo_frontend.h"
 
 #include <algorithm>
 #include <chrono>

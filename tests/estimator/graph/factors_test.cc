@@ -1,14 +1,14 @@
 // Every factor's Jacobian against numerical differentiation, through the one
 // shared checker (tests/testing/numeric_jacobian.h), at random states.
-#include "estimator/factors.h"
-#include "estimator/stereo_factors.h"
+#include "estimator/graph/factors.h"
+#include "estimator/graph/stereo_factors.h"
 
 #include <cmath>
 
 #include <Eigen/Cholesky>
 #include <gtest/gtest.h>
 
-#include "estimator/wnoa_interpolation.h"
+#include "estimator/graph/wnoa_interpolation.h"
 #include "sensors/common/rng.h"
 #include "tests/testing/numeric_jacobian.h"
 #include "tests/testing/synthetic_stereo.h"

@@ -1,4 +1,4 @@
-#include "estimator/observables.h"
+#include "estimator/gnss/observables.h"
 
 #include <cmath>
 

@@ -3,7 +3,7 @@
 // default error budget; outlier rejection, degenerate epochs, single-system
 // solutions, the seed and the elevation mask. ChiSquareQuantile against a
 // printed table.
-#include "estimator/spp.h"
+#include "estimator/gnss/spp.h"
 
 #include <algorithm>
 #include <cmath>

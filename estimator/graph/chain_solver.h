@@ -25,7 +25,7 @@
 
 #include <ceres/loss_function.h>
 
-#include "estimator/factors.h"
+#include "estimator/graph/factors.h"
 
 namespace gvo::est {
 

@@ -1,4 +1,4 @@
-#include "estimator/stereo_factors.h"
+#include "estimator/graph/stereo_factors.h"
 
 #include <cmath>
 

@@ -2,7 +2,7 @@
 // on random windows of WNOA, nonholonomic, zero-velocity and prior factors, with and
 // without a robust loss; its evaluation caches against solving without them; and its
 // contract on the chain structure.
-#include "estimator/chain_solver.h"
+#include "estimator/graph/chain_solver.h"
 
 #include <cmath>
 #include <memory>

@@ -10,8 +10,8 @@
 
 #include <vector>
 
-#include "estimator/observables.h"
-#include "estimator/spp.h"
+#include "estimator/gnss/observables.h"
+#include "estimator/gnss/spp.h"
 #include "estimator/trajectory.h"
 
 namespace gvo::est {

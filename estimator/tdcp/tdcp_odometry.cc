@@ -1,6 +1,6 @@
 // RunTdcpOdometry and the options' check; the filter itself is estimator/tdcp/ (filter.h:
 // the policy; measurements.h, screening.h, window.h: its modules).
-#include "estimator/tdcp_odometry.h"
+#include "estimator/tdcp/tdcp_odometry.h"
 
 #include <string>
 

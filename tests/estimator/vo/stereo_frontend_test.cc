@@ -2,7 +2,7 @@
 // synthetic_stereo.h): a textured wall parallel to the image has the disparity
 // f B / Z everywhere (Hartley and Zisserman 2004, sec. 11.1), and a sideways
 // step of the camera by s moves every point by -f s / Z pixels.
-#include "estimator/stereo_frontend.h"
+#include "estimator/vo/stereo_frontend.h"
 
 #include <algorithm>
 #include <cmath>

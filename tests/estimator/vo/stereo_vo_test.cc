@@ -2,7 +2,7 @@
 // a camera drives toward a textured wall at 16 Hz; the truth is the camera
 // position that drew each pair. The real-image check (KITTI) is in
 // tests/tools/real_data_test.cc.
-#include "estimator/stereo_vo.h"
+#include "estimator/vo/stereo_vo.h"
 
 #include <cmath>
 #include <iostream>

@@ -1,4 +1,4 @@
-#include "estimator/factors.h"
+#include "estimator/graph/factors.h"
 
 #include <algorithm>
 #include <array>

@@ -1,7 +1,7 @@
 // WNOA posterior-mean interpolation: exact for a constant twist, the
 // endpoints, the GP posterior-mean formula it stands for, and a circle driven
 // at a varying speed, against linear interpolation.
-#include "estimator/wnoa_interpolation.h"
+#include "estimator/graph/wnoa_interpolation.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -10,7 +10,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
-#include "estimator/factors.h"
+#include "estimator/graph/factors.h"
 #include "sensors/common/rng.h"
 
 namespace gvo::est {

@@ -1,4 +1,4 @@
-#include "estimator/baselines.h"
+#include "estimator/gnss/baselines.h"
 
 #include <chrono>
 #include <cmath>

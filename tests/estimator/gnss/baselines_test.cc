@@ -2,7 +2,7 @@
 // follows the true displacement, SPP is noisier epoch to epoch than Doppler
 // drifts, the trajectories' frames, times, poses and lever arm are
 // consistent, and unusable data is an InputError.
-#include "estimator/baselines.h"
+#include "estimator/gnss/baselines.h"
 
 #include <algorithm>
 #include <cmath>

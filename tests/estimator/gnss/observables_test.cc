@@ -1,6 +1,6 @@
 // SelectL1: which system and signal the estimators see, and which epochs and
 // satellites are left out. Every ObsData here is written by hand.
-#include "estimator/observables.h"
+#include "estimator/gnss/observables.h"
 
 #include <cmath>
 #include <limits>

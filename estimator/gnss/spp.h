@@ -22,7 +22,7 @@
 
 #include <Eigen/Core>
 
-#include "estimator/observables.h"
+#include "estimator/gnss/observables.h"
 #include "sensors/common/validation.h"
 #include "sensors/gnss/ephemeris.h"
 #include "sensors/gnss/models/range_model.h"

@@ -33,10 +33,10 @@
 #include <string>
 #include <vector>
 
-#include "estimator/factors.h"
-#include "estimator/stereo_factors.h"
-#include "estimator/observables.h"
-#include "estimator/spp.h"
+#include "estimator/gnss/observables.h"
+#include "estimator/gnss/spp.h"
+#include "estimator/graph/factors.h"
+#include "estimator/graph/stereo_factors.h"
 #include "estimator/trajectory.h"
 #include "estimator/vo_frames.h"
 #include "sensors/common/lie.h"
@@ -117,7 +117,7 @@ struct TdcpOptions {
   // width at robust_k * 2^n for n = gnc_steps .. 1 (0 = one solve at robust_k), so that a poor
   // initial guess cannot leave every phase in the kernel's flat tail
   int gnc_steps = 0;
-  // The window's solver: native (Dogleg on the block-tridiagonal chain, estimator/chain_solver.h)
+  // The window's solver: native (Dogleg on the block-tridiagonal chain, estimator/graph/chain_solver.h)
   // or ceres (Ceres' Dogleg with linear_solver); the batch smoother always uses Ceres
   WindowSolver solver = WindowSolver::kNative;
   // native solver: stop when the cost changes by less than this fraction (the 50 m drift on

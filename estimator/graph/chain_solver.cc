@@ -1,4 +1,4 @@
-#include "estimator/chain_solver.h"
+#include "estimator/graph/chain_solver.h"
 
 #include <algorithm>
 #include <array>
