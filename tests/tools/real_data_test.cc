@@ -51,7 +51,9 @@ class RealDataTest : public ::testing::Test {
                   EstimatorParams params = EstimatorParams{}) {
     EstimateTiming timing;
     est::TdcpStats stats;
-    const auto traj = Estimate(method, obs, nav, Eigen::Vector3d::Zero(), params, &timing, &stats);
+    Method m;
+    EXPECT_TRUE(ParseMethod(method, &m)) << method;
+    const auto traj = Estimate(m, obs, nav, Eigen::Vector3d::Zero(), params, &timing, &stats);
     const std::string out = (tmp_ / (tag + "_" + method)).string();
     WriteEstimate(out, traj, params, timing, stats, obs, nav);
     return out;

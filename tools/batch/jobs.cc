@@ -91,7 +91,7 @@ Scenario JobScenario(const Job& job) {
       for (const auto& e : s.estimators)
         if (!hit && e.label == want) hit = &e;
       for (const auto& e : s.estimators)
-        if (!hit && e.method == want) hit = &e;
+        if (!hit && MethodName(e.method) == want) hit = &e;
       if (!hit) {
         std::vector<std::string> labels;
         for (const auto& e : s.estimators) labels.push_back(e.label);

@@ -61,7 +61,7 @@ int RunTuneCommand(const std::vector<std::string>& args) {
       for (const auto& e : LoadScenario(f).estimators) listed = listed || e.method == space.method;
       if (!listed)
         throw InputError("gvo tune: --runner: a job runs the estimators its scenario lists, and " + f +
-                         " lists no " + space.method + "; expected " + space.method +
+                         " lists no " + MethodName(space.method) + "; expected " + MethodName(space.method) +
                          " in its estimators (or no --runner: the in-process evaluator)");
     }
   DatasetStaging stage(out, {"report.md"});

@@ -219,19 +219,18 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
   if (!n.IsSequence() || n.size() == 0)
     throw InputError(m.Error("estimators", "expected a non-empty list of methods or {method, label, params|params_file}"));
   s->estimators.clear();
-  const std::vector<std::string>& methods = MethodNames();
   int i = 0;
   for (const auto& en : n) {
     const std::string path = "estimators[" + std::to_string(i++) + "]";
     EstimatorRun r;
     r.where = Where(m.file(), en.Mark().line + 1, path);
     if (en.IsScalar()) {
-      r.method = en.Scalar();
+      if (!ParseMethod(en.Scalar(), &r.method))
+        throw InputError(m.ErrorAt(en, path, "'" + en.Scalar() + "' is not one of: " + MethodList()));
     } else {
       StrictMap em(en, m.file(), path);
-      em.ReadEnum("method", &r.method, methods);
-      if (r.method.empty())
-        throw InputError(em.Error("method", "expected one of: " + MethodList()));
+      if (!em.Has("method")) throw InputError(em.Error("method", "expected one of: " + MethodList()));
+      em.ReadEnum("method", &r.method, MethodNames());
       em.Read("label", &r.label);
       em.Read("params_file", &r.params_file);
       r.params_file = ResolveScenarioPath(base_dir, r.params_file);
@@ -244,9 +243,7 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
       if (!r.params_file.empty() && !r.params_yaml.empty())
         throw InputError(em.Error("params", "give params or params_file, not both"));
     }
-    if (std::find(methods.begin(), methods.end(), r.method) == methods.end())
-      throw InputError(m.ErrorAt(en, path, "'" + r.method + "' is not one of: " + MethodList()));
-    if (r.label.empty()) r.label = r.method;
+    if (r.label.empty()) r.label = MethodName(r.method);
     bool ok = r.label.size() <= 40;
     for (char c : r.label) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '+');
     if (!ok) throw InputError(m.ErrorAt(en, path + ".label", "expected 1 to 40 letters, digits, '_', '-' or '+'"));
@@ -347,7 +344,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
   for (const auto& e : s.estimators)
     if (NeedsStereo(e.method) &&
         !(s.camera.enabled && s.camera.write_images))
-      throw InputError(e.where + ": method " + e.method +
+      throw InputError(e.where + ": method " + MethodName(e.method) +
                        " needs stereo images; expected camera: {enabled: true} (with write_images: true)");
   ParseEvaluation(m.Map("evaluation"), &s);
   {

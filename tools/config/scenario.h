@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include "tools/config/method.h"
 #include "sensors/camera/stereo_renderer.h"
 #include "sensors/gnss/emulator/emulator.h"
 #include "sensors/gnss/emulator/occlusion.h"
@@ -29,8 +30,8 @@ namespace gvo::tools {
 // One estimator run of `gvo run`: a method, a label for its folder, and
 // parameters (a params file, or YAML text written inline in the scenario).
 struct EstimatorRun {
-  std::string method;        // spp, doppler, tdcp, tdcp_batch
-  std::string label;         // output folder name; defaults to the method
+  Method method = Method::kTdcp;
+  std::string label;         // output folder name; defaults to the method's name
   std::string params_file;   // resolved path, or empty
   std::string params_yaml;   // inline parameters as YAML text, or empty
   std::string where;         // "FILE:LINE: estimators[i]" for errors
@@ -66,8 +67,8 @@ struct Scenario {
   // vehicle's camera field of view and image size
   camera::StereoCameraOptions camera;
   // gvo run
-  std::vector<EstimatorRun> estimators = {{"spp", "spp", "", "", ""}, {"doppler", "doppler", "", "", ""},
-                                          {"tdcp", "tdcp", "", "", ""}};
+  std::vector<EstimatorRun> estimators = {{Method::kSpp, "spp", "", "", ""}, {Method::kDoppler, "doppler", "", "", ""},
+                                          {Method::kTdcp, "tdcp", "", "", ""}};
   EvaluateOptions evaluation;  // evaluation.* keys; validated when parsed
   std::vector<Gate> gates;     // gates: metric thresholds checked by `gvo run` (tools/eval/gates.h)
 };

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -126,7 +127,7 @@ EstimatorParams LoadEstimatorParams(const std::string& path) {
   return ParseEstimatorParams(ReadFileOrThrow(path), path);
 }
 
-est::Trajectory Estimate(const std::string& method, const std::string& obs_path, const std::string& nav_path,
+est::Trajectory Estimate(Method method, const std::string& obs_path, const std::string& nav_path,
                          const Eigen::Vector3d& r_rv_inv, const EstimatorParams& params, EstimateTiming* timing,
                          est::TdcpStats* stats, const est::VoFusion* vo) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -150,27 +151,27 @@ est::Trajectory Estimate(const std::string& method, const std::string& obs_path,
   if (with_eph == 0)
     throw InputError(nav_path + ": no ephemeris matches the observations of " + obs_path +
                      "; expected GPS or Galileo broadcast ephemerides covering " + epochs.front().t_rx.ToString());
-  const bool fused = method == "tdcp+vo" || method == "tdcp+vo_tight";
-  if ((method == "tdcp" || method == "tdcp_batch" || fused) && with_phase == 0)
-    throw InputError(obs_path + ": no L1 carrier phase; method " + method + " expects L1C observations");
+  const bool fused = method == Method::kTdcpVo || method == Method::kTdcpVoTight;
+  if ((method == Method::kTdcp || method == Method::kTdcpBatch || fused) && with_phase == 0)
+    throw InputError(obs_path + ": no L1 carrier phase; method " + MethodName(method) + " expects L1C observations");
   const auto t1 = std::chrono::steady_clock::now();
   est::Trajectory traj;
-  if (method == "spp") {
+  if (method == Method::kSpp) {
     traj = est::RunSppTrajectory(epochs, nav, arm, params.tdcp.spp);
-  } else if (method == "doppler") {
+  } else if (method == Method::kDoppler) {
     traj = est::RunDopplerTrajectory(epochs, nav, arm, params.tdcp.spp);
-  } else if (method == "tdcp" || method == "tdcp_batch") {
+  } else if (method == Method::kTdcp || method == Method::kTdcpBatch) {
     est::TdcpOptions o = params.tdcp;
-    o.batch = method == "tdcp_batch";
+    o.batch = method == Method::kTdcpBatch;
     traj = est::RunTdcpOdometry(epochs, nav, arm, o, stats);
   } else if (fused) {
-    if (!vo || !vo->frames) throw InputError("--method " + method + ": expected stereo images (a DATASET with stereo/)");
+    if (!vo || !vo->frames)
+      throw InputError("--method " + MethodName(method) + ": expected stereo images (a DATASET with stereo/)");
     est::VoFusion f = *vo;
-    f.tight = method == "tdcp+vo_tight";
+    f.tight = method == Method::kTdcpVoTight;
     traj = est::RunTdcpOdometry(epochs, nav, arm, params.tdcp, stats, &f);
   } else {
-    throw InputError("--method: '" + method +
-                     "' is not one of: " + MethodList());
+    throw std::logic_error("Estimate: method " + MethodName(method) + " is not a GNSS estimator");
   }
   const auto t2 = std::chrono::steady_clock::now();
   if (timing) {

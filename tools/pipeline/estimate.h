@@ -24,6 +24,7 @@
 #include "estimator/tdcp/tdcp_odometry.h"
 #include "estimator/trajectory.h"
 #include "estimator/vo/stereo_vo.h"
+#include "tools/config/method.h"
 
 namespace gvo::tools {
 
@@ -52,7 +53,7 @@ struct EstimateTiming {
 };
 
 // Runs `method` (spp, doppler, tdcp, tdcp_batch; tdcp+vo and tdcp+vo_tight with `vo`).
-est::Trajectory Estimate(const std::string& method, const std::string& obs_path, const std::string& nav_path,
+est::Trajectory Estimate(Method method, const std::string& obs_path, const std::string& nav_path,
                          const Eigen::Vector3d& r_rv_inv, const EstimatorParams& params, EstimateTiming* timing,
                          est::TdcpStats* stats, const est::VoFusion* vo = nullptr);
 

@@ -51,7 +51,7 @@ DatasetEstimate RunEstimator(Method method, const EstimateInputs& in, const Eige
   std::optional<est::VoFusion> fusion;
   if (vo) fusion = est::VoFusion{&vo->frames, folder->rig, false};
   const est::Trajectory traj =
-      Estimate(MethodName(method), obs, nav, r_rv_inv, params, &r.timing, &stats, fusion ? &*fusion : nullptr);
+      Estimate(method, obs, nav, r_rv_inv, params, &r.timing, &stats, fusion ? &*fusion : nullptr);
   WriteEstimate(out_dir, traj, params, r.timing, stats, opt.obs_label.empty() ? obs : opt.obs_label,
                 opt.nav_label.empty() ? nav : opt.nav_label);
   r.epochs = traj.epochs.size();

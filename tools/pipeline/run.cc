@@ -395,15 +395,13 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     }
     MethodFigures m;
     m.label = e.label;
-    m.method = e.method;
+    m.method = MethodName(e.method);
     EstimateDatasetOptions eo;
     if (needs_vo) eo.vo = &vo_run, eo.stereo = &stereo;
     // paths as seen from the run folder, which is staged elsewhere until it is complete
     eo.obs_label = "dataset/gnss/obs.rnx";
     eo.nav_label = "dataset/gnss/nav.rnx";
-    Method method;
-    if (!ParseMethod(e.method, &method))  // the scenario parser checked the name
-      throw std::logic_error("gvo run: unknown method '" + e.method + "' past the scenario parser");
+    const Method method = e.method;
     const DatasetEstimate de = EstimateDataset(method, dataset_dir, s.vehicle.r_rv_inv, params[i], dir, eo);
     m.epochs = de.epochs;
     m.estimate_s = de.estimate_s + (method == Method::kVo ? 0.0 : vo_s);

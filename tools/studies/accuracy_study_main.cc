@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
     const tools::Scenario base = tools::LoadScenario(scenario_path);
     const fs::path root = out.empty() ? fs::temp_directory_path() / ("gvo_study_" + std::to_string(::getpid())) : fs::path(out);
     fs::create_directories(root);
-    const std::vector<std::string> methods = {"spp", "doppler", "tdcp"};
+    const std::vector<tools::Method> methods = {tools::Method::kSpp, tools::Method::kDoppler, tools::Method::kTdcp};
     std::map<std::string, std::map<double, std::vector<double>>> drift;  // method -> length -> per-run means
     std::printf("| run | start | satellites (min/median/max) | method | 25 m (m) | 50 m (m) | 250 m (m) |\n|---|---|---|---|---:|---:|---:|\n");
     for (int k = 0; k < seeds; ++k) {
@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
         est::TdcpStats stats;
         const auto traj = tools::Estimate(m, run + "/dataset/gnss/obs.rnx", run + "/dataset/gnss/nav.rnx",
                                           s.vehicle.r_rv_inv, params, &timing, &stats);
-        tools::WriteEstimate(run + "/" + m, traj, params, timing, stats, "obs.rnx", "nav.rnx");
-        folders.push_back(tools::ReadEstimateFolder(run + "/" + m));
+        tools::WriteEstimate(run + "/" + tools::MethodName(m), traj, params, timing, stats, "obs.rnx", "nav.rnx");
+        folders.push_back(tools::ReadEstimateFolder(run + "/" + tools::MethodName(m)));
       }
       tools::EvaluateOptions eo;
       eo.segment_lengths_m = {25.0, 50.0, 250.0};
@@ -92,9 +92,10 @@ int main(int argc, char** argv) {
         if (std::isfinite(x)) s += x, ++n;
       return n ? s / n : NAN;
     };
-    for (const auto& m : methods) {
-      const double a = avg(drift[m][25.0]), b = avg(drift[m][50.0]), c = avg(drift[m][250.0]);
-      std::printf("| %s | %.3f (%.2f %%) | %.3f (%.2f %%) | %.3f (%.2f %%) |\n", m.c_str(), a, a / 0.25, b, b / 0.5, c, c / 2.5);
+    for (const tools::Method m : methods) {
+      const std::string& name = tools::MethodName(m);
+      const double a = avg(drift[name][25.0]), b = avg(drift[name][50.0]), c = avg(drift[name][250.0]);
+      std::printf("| %s | %.3f (%.2f %%) | %.3f (%.2f %%) | %.3f (%.2f %%) |\n", name.c_str(), a, a / 0.25, b, b / 0.5, c, c / 2.5);
     }
     std::printf("\nDoppler / TDCP at 250 m: %.2f\n", avg(drift["doppler"][250.0]) / avg(drift["tdcp"][250.0]));
     if (out.empty()) fs::remove_all(root);

@@ -50,7 +50,7 @@ std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vect
       if (camera) {
         // the scenario's camera, PNGs on disk (VO reads them as `gvo estimate --dataset D --method vo`);
         // the world's textures follow the seed, as ParseScenario and `gvo job` derive them
-        if (!s.camera.enabled) throw InputError(file + ": method " + space.method + " needs camera: {enabled: true}");
+        if (!s.camera.enabled) throw InputError(file + ": method " + MethodName(space.method) + " needs camera: {enabled: true}");
         s.camera.in_memory = false;
       } else {
         s.camera.enabled = false;
@@ -87,10 +87,9 @@ std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vect
   return out;
 }
 
-TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int threads,
+TuneEvaluator InProcessEvaluator(Method method, double length_m, int threads,
                                  const std::string& work_dir) {
-  Method method_id;
-  if (!ParseMethod(method, &method_id)) throw InputError("tune: '" + method + "' is not one of: " + MethodList());
+  const Method method_id = method;
   return [=](const std::vector<Candidate>& cands, const std::vector<TuneDataset>& data) {
     std::vector<std::vector<DatasetScore>> scores(cands.size(), std::vector<DatasetScore>(data.size()));
     std::vector<Truth> truths;
@@ -135,7 +134,7 @@ TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int
   };
 }
 
-TuneEvaluator JobRunnerEvaluator(const std::string& method, double length_m, const RunnerOptions& runner,
+TuneEvaluator JobRunnerEvaluator(Method method, double length_m, const RunnerOptions& runner,
                                  const std::string& work_dir) {
   auto batch = std::make_shared<int>(0);
   return [=](const std::vector<Candidate>& cands, const std::vector<TuneDataset>& data) {
@@ -150,7 +149,7 @@ TuneEvaluator JobRunnerEvaluator(const std::string& method, double length_m, con
         j.scenario = d.scenario;
         j.seed = d.seed;
         j.params = params;
-        j.methods = {method};
+        j.methods = {MethodName(method)};
         j.out = dir + "/jobs/c" + std::to_string(c) + "/" + d.name;
         jobs.push_back(j);
       }
@@ -168,7 +167,7 @@ TuneEvaluator JobRunnerEvaluator(const std::string& method, double length_m, con
         continue;
       }
       for (const auto& m : o.result.methods) {
-        if (m.label != method && m.method != method) continue;
+        if (m.label != MethodName(method) && m.method != MethodName(method)) continue;
         auto it = m.segments_m.find(key);
         if (it == m.segments_m.end()) break;
         for (double e : it->second) {
@@ -178,7 +177,7 @@ TuneEvaluator JobRunnerEvaluator(const std::string& method, double length_m, con
         break;
       }
       sc.ok = !sc.drift_m.empty();
-      if (!sc.ok) sc.error = o.job.out + "/result.json: no segment of " + FormatNumber(length_m, false) + " m for " + method;
+      if (!sc.ok) sc.error = o.job.out + "/result.json: no segment of " + FormatNumber(length_m, false) + " m for " + MethodName(method);
     }
     return scores;
   };

@@ -50,7 +50,7 @@ using TuneEvaluator = std::function<std::vector<std::vector<DatasetScore>>(
 // `gvo estimate --method tdcp+vo`; every estimate is scored by Evaluate with the scenario's
 // evaluation options, as `gvo run` scores it (VO: aligned over evaluation.vo_align_m before
 // each section, sections from evaluation.segment_offset_m).
-TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int threads,
+TuneEvaluator InProcessEvaluator(Method method, double length_m, int threads,
                                  const std::string& work_dir);
 // The same scores through a job runner (tools/batch/jobs.h: a local process pool, GNU parallel or
 // a Slurm array): one `gvo job` per (candidate, dataset), each simulating its scenario at the
@@ -58,7 +58,7 @@ TuneEvaluator InProcessEvaluator(const std::string& method, double length_m, int
 // stereo method must be among the scenario's estimators: the job runs those). Each
 // batch the search asks for is one job list. The scores equal InProcessEvaluator's when the
 // scenario's evaluation already holds length_m (tune_test).
-TuneEvaluator JobRunnerEvaluator(const std::string& method, double length_m, const RunnerOptions& runner,
+TuneEvaluator JobRunnerEvaluator(Method method, double length_m, const RunnerOptions& runner,
                                  const std::string& work_dir);
 
 // Pooled over datasets: the figures of one candidate.

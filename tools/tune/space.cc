@@ -393,7 +393,7 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     // the stereo methods score on rendered images: the scenario's camera, as `gvo run` renders it
     for (const auto& f : sp.scenario_files)
       if (!LoadScenario(f).camera.enabled)
-        throw InputError(root.Error("method", "method " + sp.method + " needs stereo images, but the scenario " + f +
+        throw InputError(root.Error("method", "method " + MethodName(sp.method) + " needs stereo images, but the scenario " + f +
                                                   " has no camera; expected camera: {enabled: true} in it"));
   {
     std::string base;

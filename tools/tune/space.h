@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/config/method.h"
 #include "tools/pipeline/estimate.h"
 
 namespace gvo::tools {
@@ -67,7 +68,7 @@ struct TuneSpace {
   std::string file;
   std::vector<std::string> scenario_files;  // resolved, in order
   std::vector<uint64_t> train_seeds, heldout_seeds;
-  std::string method = "tdcp";
+  Method method = Method::kTdcp;
   std::string base_params_file;  // resolved, or empty
   std::string base_params_yaml;  // its text (or "")
   TuneObjective objective;

@@ -260,7 +260,7 @@ TEST_F(TuneTest, VoKeysAreTheParamsFilesVoSectionAndBadOnesNameTheFileAndLine) {
                 "  - {key: vo.sigma_px, range: [0.2, 3], log: true}\n"
                 "  - {key: 'vo.qc[5]', range: [0.01, 2], log: true}\n"
                 "  - {key: vo.window_keyframes, grid: [4, 8, 12]}\n"));
-  EXPECT_EQ(sp.method, "vo");
+  EXPECT_EQ(sp.method, Method::kVo);
   // the base point is the in-code VoOptions
   const est::VoOptions d;
   EXPECT_EQ(BasePoint(sp), (TunePoint{std::to_string(d.frontend.max_features), "0.7", "0.2",
