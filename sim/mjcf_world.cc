@@ -135,47 +135,47 @@ std::vector<Building> WorldOptions::EffectiveBuildings() const {
   return layout == "campus" ? CampusBuildings() : std::vector<Building>{};
 }
 
-bool WorldOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (layout != "campus" && layout != "open" && layout != "urban_canyon")
-    return fail("world.layout must be campus, urban_canyon or open");
-  if (!Finite(min_ing) || !Finite(max_ing) || (max_ing - min_ing).minCoeff() < 10.0 ||
-      (max_ing - min_ing).maxCoeff() > 5000.0)
-    return fail("world extent: max must exceed min by 10 m to 5 km on both axes");
-  if (!(tile_m >= 2.0 && tile_m <= 500.0)) return fail("world.tile_m must be in [2, 500]");
-  if (!(urban.street_width_m >= 8.0 && urban.street_width_m <= 60.0))
-    return fail("world.urban.street_width_m must be in [8, 60]");
-  if (!(urban.height_min_m >= 1.0 && urban.height_min_m <= urban.height_max_m && urban.height_max_m <= 500.0))
-    return fail("world.urban: expected 1 <= height_min_m <= height_max_m <= 500");
-  if (!(terrain_cell_m >= 0.25 && terrain_cell_m <= tile_m)) return fail("world.terrain.cell_m must be in [0.25, tile_m]");
-  if (!(terrain_amplitude_m >= 0.0 && terrain_amplitude_m <= 20.0))
-    return fail("world.terrain.amplitude_m must be in [0, 20]");
-  if (!(terrain_wavelength_m >= 5.0 && terrain_wavelength_m <= 10000.0))
-    return fail("world.terrain.wavelength_m must be in [5, 10000]");
+void WorldOptions::Check(Checker c) const {
+  c.Require("layout", layout == "campus" || layout == "open" || layout == "urban_canyon",
+            "'" + layout + "' is not one of: campus, urban_canyon, open");
+  c.Require("max_m", Finite(min_ing) && Finite(max_ing) && (max_ing - min_ing).minCoeff() >= 10.0 &&
+                         (max_ing - min_ing).maxCoeff() <= 5000.0,
+            "expected the extent max_m - min_m to be 10 m to 5 km on both axes");
+  c.Range("tile_m", tile_m, "[2, 500]");
+  const Checker u = c.Scope("urban");
+  u.Range("street_width_m", urban.street_width_m, "[8, 60]");
+  u.Range("height_min_m", urban.height_min_m, "[1, 500]");
+  u.Range("height_max_m", urban.height_max_m, "[1, 500]");
+  u.Require("height_max_m", urban.height_max_m >= urban.height_min_m, "expected at least height_min_m");
+  const Checker t = c.Scope("terrain");
+  t.Range("amplitude_m", terrain_amplitude_m, "[0, 20]");
+  t.Range("wavelength_m", terrain_wavelength_m, "[5, 10000]");
+  t.Range("cell_m", terrain_cell_m, "[0.25, inf)");
+  t.Require("cell_m", terrain_cell_m <= tile_m, "expected at most tile_m");
+  std::string names;
+  for (const auto& k : KnownSurfaces()) names += (names.empty() ? "" : ", ") + k.name;
   auto known = [](const std::string& s) {
     for (const auto& k : KnownSurfaces())
       if (k.name == s) return true;
     return false;
   };
-  if (!known(default_surface)) return fail("world.surface '" + default_surface + "' is not pavement, grass or snow_grass");
+  c.Require("surface", known(default_surface), "'" + default_surface + "' is not one of: " + names);
   for (size_t i = 0; i < patches.size(); ++i) {
+    const Checker pc = c.Scope("patches[" + std::to_string(i) + "]");
     const auto& p = patches[i];
-    if (!Finite(p.min_ing) || !Finite(p.max_ing) || (p.max_ing - p.min_ing).minCoeff() <= 0.0)
-      return fail("world.patches[" + std::to_string(i) + "]: max must exceed min on both axes");
-    if (!known(p.surface))
-      return fail("world.patches[" + std::to_string(i) + "].surface '" + p.surface +
-                  "' is not pavement, grass or snow_grass");
+    pc.Require("max_m", Finite(p.min_ing) && Finite(p.max_ing) && (p.max_ing - p.min_ing).minCoeff() > 0.0,
+               "expected max_m greater than min_m on both axes");
+    pc.Require("surface", known(p.surface), "'" + p.surface + "' is not one of: " + names);
   }
   for (size_t i = 0; i < buildings.size(); ++i) {
+    const Checker bc = c.Scope("buildings[" + std::to_string(i) + "]");
     const auto& b = buildings[i];
-    if (!Finite(b.centre_ing) || !(b.size_m.minCoeff() >= 0.5) || !(b.size_m.maxCoeff() <= 1000.0))
-      return fail("world.buildings[" + std::to_string(i) + "]: sizes must be in [0.5, 1000] m");
+    bc.Require("centre_m", Finite(b.centre_ing), "expected a finite point");
+    for (int k = 0; k < 3; ++k) bc.Range("size_m", b.size_m[k], "[0.5, 1000]");
   }
-  return true;
 }
+
+bool WorldOptions::IsValid(std::string* why) const { return IsValidBy(*this, "world", why); }
 
 double WorldOptions::HeightAt(double x, double y) const {
   if (terrain_amplitude_m <= 0.0) return 0.0;
@@ -200,29 +200,28 @@ bool WorldOptions::Contains(double x, double y, double margin) const {
          y <= max_ing.y() - margin;
 }
 
-bool VehicleOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(mass_kg >= 10.0 && mass_kg <= 20000.0)) return fail("vehicle.mass_kg must be in [10, 20000]");
-  if (!(wheel_mass_kg > 0.0 && 4.0 * wheel_mass_kg < 0.8 * mass_kg))
-    return fail("vehicle.wheel_mass_kg must be positive and the four wheels under 80 % of the mass");
-  if (!(wheelbase_m >= 0.2 && wheelbase_m <= 10.0)) return fail("vehicle.wheelbase_m must be in [0.2, 10]");
-  if (!(track_m >= 0.2 && track_m <= 10.0)) return fail("vehicle.track_m must be in [0.2, 10]");
-  if (!(wheel_radius_m >= 0.05 && wheel_radius_m <= 2.0)) return fail("vehicle.wheel_radius_m must be in [0.05, 2]");
-  if (!(wheel_width_m >= 0.02 && wheel_width_m < track_m)) return fail("vehicle.wheel_width_m must be in [0.02, track)");
-  if (!(chassis_half_m.minCoeff() > 0.01)) return fail("vehicle chassis sizes must be positive");
-  if (!(wheel_armature_kgm2 >= 0.0 && wheel_armature_kgm2 <= 1000.0))
-    return fail("vehicle.wheel_armature_kgm2 must be in [0, 1000]");
-  if (!(wheel_kv > 0.0 && wheel_torque_max_nm > 0.0 && wheel_speed_max_radps > 0.0))
-    return fail("vehicle wheel gains and limits must be positive");
-  if (!(camera_baseline_m > 0.0 && camera_baseline_m < 5.0)) return fail("camera baseline must be in (0, 5) m");
-  if (!(camera_fovy_deg > 1.0 && camera_fovy_deg < 170.0)) return fail("camera fovy must be in (1, 170) deg");
-  if (!(camera_width_px >= 16 && camera_width_px <= 4096 && camera_height_px >= 16 && camera_height_px <= 4096))
-    return fail("camera image size must be in [16, 4096] px");
-  return true;
+void VehicleOptions::Check(Checker c) const {
+  c.Range("mass_kg", mass_kg, "[10, 20000]");
+  c.Range("wheel_mass_kg", wheel_mass_kg, "(0, inf)");
+  c.Require("wheel_mass_kg", 4.0 * wheel_mass_kg < 0.8 * mass_kg, "expected the four wheels under 80 % of mass_kg");
+  c.Range("wheelbase_m", wheelbase_m, "[0.2, 10]");
+  c.Range("track_m", track_m, "[0.2, 10]");
+  c.Range("wheel_radius_m", wheel_radius_m, "[0.05, 2]");
+  c.Range("wheel_armature_kgm2", wheel_armature_kgm2, "[0, 1000]");
+  c.Range("wheel_kv", wheel_kv, "(0, inf)");
+  c.Range("wheel_torque_max_nm", wheel_torque_max_nm, "(0, inf)");
+  // not scenario keys (the camera ones follow camera:)
+  c.Range("wheel_width_m", wheel_width_m, "[0.02, inf)");
+  c.Require("wheel_width_m", wheel_width_m < track_m, "expected less than track_m");
+  c.Require("chassis_half_m", chassis_half_m.minCoeff() > 0.01, "expected each half-size over 0.01 m");
+  c.Range("wheel_speed_max_radps", wheel_speed_max_radps, "(0, inf)");
+  c.Range("camera_baseline_m", camera_baseline_m, "(0, 5)");
+  c.Range("camera_fovy_deg", camera_fovy_deg, "(1, 170)");
+  c.Range("camera_width_px", camera_width_px, "[16, 4096]");
+  c.Range("camera_height_px", camera_height_px, "[16, 4096]");
 }
+
+bool VehicleOptions::IsValid(std::string* why) const { return IsValidBy(*this, "vehicle", why); }
 
 namespace {
 

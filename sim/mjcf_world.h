@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include "sensors/common/validation.h"
 #include "sim/world_textures.h"
 
 struct mjModel_;
@@ -106,6 +107,8 @@ struct WorldOptions {
   bool sun_given = false;
   Eigen::Vector3d sun_dir_ing{0.0, 0.0, 1.0};
   bool KinematicOcclusion() const { return kinematic_occlusion_given ? kinematic_occlusion : layout == "urban_canyon"; }
+  // The ranges, each key by its scenario name under world: (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
   // The buildings of the run: the layout's or the given ones.
   std::vector<Building> EffectiveBuildings() const;
@@ -158,6 +161,8 @@ struct VehicleOptions {
   double wheel_kv = 2500.0;                         // velocity actuator gain (N m s/rad)
   double wheel_torque_max_nm = 1500.0;
   double wheel_speed_max_radps = 12.0;
+  // The ranges, each key by its scenario name under vehicle: (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

@@ -11,22 +11,20 @@ constexpr double kStep = 0.05;  // polyline spacing (m)
 constexpr double kPi = 3.14159265358979323846;
 }
 
-bool FollowerOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(lookahead_m >= 0.2 && lookahead_m <= 50.0)) return fail("follower.lookahead_m must be in [0.2, 50]");
-  if (!(lookahead_time_s >= 0.0 && lookahead_time_s <= 20.0)) return fail("follower.lookahead_time_s must be in [0, 20]");
-  if (!(yaw_rate_kp >= 0.0 && yaw_rate_kp <= 20.0 && yaw_rate_ki >= 0.0 && yaw_rate_ki <= 50.0 && speed_ki >= 0.0 &&
-        speed_ki <= 50.0))
-    return fail("follower gains must be in [0, 20] (kp) and [0, 50] (ki)");
-  if (!(skid_factor >= 1.0 && skid_factor <= 5.0)) return fail("follower.skid_factor must be in [1, 5]");
-  if (!(max_yaw_rate_radps > 0.0 && max_yaw_rate_radps <= 5.0)) return fail("follower.max_yaw_rate_radps must be in (0, 5]");
-  if (!(creep_mps > 0.0 && creep_mps <= 1.0)) return fail("follower.creep_mps must be in (0, 1]");
-  if (!(arrive_m > 0.0 && arrive_m <= 2.0)) return fail("follower.arrive_m must be in (0, 2]");
-  return true;
+void FollowerOptions::Check(Checker c) const {
+  c.Range("lookahead_m", lookahead_m, "[0.2, 50]");
+  c.Range("lookahead_time_s", lookahead_time_s, "[0, 20]");
+  c.Range("yaw_rate_kp", yaw_rate_kp, "[0, 20]");
+  c.Range("yaw_rate_ki", yaw_rate_ki, "[0, 50]");
+  c.Range("speed_ki", speed_ki, "[0, 50]");
+  c.Range("skid_factor", skid_factor, "[1, 5]");
+  // not scenario keys
+  c.Range("max_yaw_rate_radps", max_yaw_rate_radps, "(0, 5]");
+  c.Range("creep_mps", creep_mps, "(0, 1]");
+  c.Range("arrive_m", arrive_m, "(0, 2]");
 }
+
+bool FollowerOptions::IsValid(std::string* why) const { return IsValidBy(*this, "vehicle.follower", why); }
 
 PathFollower::PathFollower(const PathTrajectory* path, const PathOptions& popt, const FollowerOptions& opt,
                            double track_m, double wheel_radius_m)

@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "sensors/common/validation.h"
 #include "sim/path_trajectory.h"
 
 namespace gvo::sim {
@@ -39,6 +40,8 @@ struct FollowerOptions {
   double max_yaw_rate_radps = 1.0;
   double creep_mps = 0.05;        // least speed while the path is not done
   double arrive_m = 0.05;         // done within this of the path's end
+  // The ranges, each key by its scenario name under vehicle.follower: (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

@@ -11,34 +11,34 @@
 
 namespace gvo::sim {
 
-bool PathOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    *why = m;
-    return false;
-  };
-  if (type == Type::kWaypoints && waypoints.size() < 2) return fail("path.waypoints needs at least 2 points");
-  if (!(speed_mps > 0.0 && speed_mps <= 30.0)) return fail("path.speed_mps must be in (0, 30]");
-  if (!(accel_mps2 > 0.0 && accel_mps2 <= 10.0)) return fail("path.accel_mps2 must be in (0, 10]");
-  if (!(turn_radius_m >= 0.0 && turn_radius_m <= 1000.0)) return fail("path.turn_radius_m must be in [0, 1000]");
-  if (!(start_wait_s >= 0.0 && start_wait_s <= 3600.0)) return fail("path.start_wait_s must be in [0, 3600]");
-  if (!(end_wait_s >= 0.0 && end_wait_s <= 3600.0)) return fail("path.end_wait_s must be in [0, 3600]");
-  if (!(static_duration_s > 0.0 && static_duration_s <= 86400.0))
-    return fail("path.duration_s must be in (0, 86400]");
-  if (type == Type::kPosesFile && poses_file.empty()) return fail("path.poses_file must name a file");
-  if (!(max_lateral_accel_mps2 >= 0.0 && max_lateral_accel_mps2 <= 20.0))
-    return fail("path.max_lateral_accel_mps2 must be in [0, 20]");
-  if (!(weave.rms_m >= 0.0 && weave.rms_m <= 5.0)) return fail("path.weave.rms_m must be in [0, 5]");
-  if (!(weave.wavelength_min_m >= 1.0 && weave.wavelength_max_m >= weave.wavelength_min_m &&
-        weave.wavelength_max_m <= 100000.0))
-    return fail("path.weave wavelengths must satisfy 1 <= wavelength_min_m <= wavelength_max_m <= 100000");
-  if (weave.components < 1 || weave.components > 64) return fail("path.weave.components must be in [1, 64]");
-  for (const auto& st : stops) {
-    if (st.waypoint < 1 || st.waypoint + 1 >= static_cast<int>(waypoints.size()))
-      return fail("path.stops[].waypoint must be an interior waypoint (1 to the number of waypoints - 2)");
-    if (!(st.wait_s >= 0.0 && st.wait_s <= 3600.0)) return fail("path.stops[].wait_s must be in [0, 3600]");
+void PathOptions::Check(Checker c) const {
+  c.Require("waypoints", type != Type::kWaypoints || waypoints.size() >= 2, "expected at least 2 points");
+  c.Range("speed_mps", speed_mps, "(0, 30]");
+  c.Range("accel_mps2", accel_mps2, "(0, 10]");
+  c.Range("turn_radius_m", turn_radius_m, "[0, 1000]");
+  c.Range("start_wait_s", start_wait_s, "[0, 3600]");
+  c.Range("end_wait_s", end_wait_s, "[0, 3600]");
+  c.Range("duration_s", static_duration_s, "(0, 86400]");
+  c.Require("poses_file", type != Type::kPosesFile || !poses_file.empty(),
+            "expected a file of timed poses when path.type is poses_file");
+  c.Range("max_lateral_accel_mps2", max_lateral_accel_mps2, "[0, 20]");
+  const Checker w = c.Scope("weave");
+  w.Range("rms_m", weave.rms_m, "[0, 5]");
+  w.Range("wavelength_min_m", weave.wavelength_min_m, "[1, 100000]");
+  w.Range("wavelength_max_m", weave.wavelength_max_m, "[1, 100000]");
+  w.Require("wavelength_max_m", weave.wavelength_max_m >= weave.wavelength_min_m, "expected at least wavelength_min_m");
+  w.Range("components", weave.components, "[1, 64]");
+  const int last_interior = static_cast<int>(waypoints.size()) - 2;
+  for (size_t i = 0; i < stops.size(); ++i) {
+    const Checker st = c.Scope("stops[" + std::to_string(i) + "]");
+    st.Require("waypoint", stops[i].waypoint >= 1 && stops[i].waypoint <= last_interior,
+               "value " + std::to_string(stops[i].waypoint) + " is not an interior waypoint (1 to " +
+                   std::to_string(last_interior) + ", the number of waypoints - 2)");
+    st.Range("wait_s", stops[i].wait_s, "[0, 3600]");
   }
-  return true;
 }
+
+bool PathOptions::IsValid(std::string* why) const { return IsValidBy(*this, "path", why); }
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;

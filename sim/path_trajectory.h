@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "sensors/common/validation.h"
 #include "sensors/gnss/gps_time.h"
 #include "sensors/gnss/occlusion.h"
 #include "sensors/gnss/wgs84.h"
@@ -77,6 +78,8 @@ struct PathOptions {
   double max_lateral_accel_mps2 = 0.0;  // 0: no limit
   PathWeave weave;                       // kinematic waypoint paths only
   bool UsesSpeedProfile() const { return !stops.empty() || max_lateral_accel_mps2 > 0.0; }
+  // The ranges, each key by its scenario name under path: (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

@@ -26,17 +26,15 @@ int Id(const mjModel* m, mjtObj type, const char* name) {
 }
 }  // namespace
 
-bool UgvSimOptions::IsValid(std::string* why) const {
-  if (!(physics_dt_s >= 1e-4 && physics_dt_s <= 0.01)) {
-    if (why) *why = "vehicle.physics_dt_s must be in [0.0001, 0.01]";
-    return false;
-  }
-  if (!(tip_angle_deg > 5.0 && tip_angle_deg < 90.0 && stuck_after_s > 1.0 && timeout_factor >= 1.0)) {
-    if (why) *why = "vehicle: tip angle in (5, 90) deg, stuck time over 1 s, timeout factor at least 1";
-    return false;
-  }
-  return follower.IsValid(why);
+void UgvSimOptions::Check(Checker c) const {
+  c.Range("physics_dt_s", physics_dt_s, "[0.0001, 0.01]");
+  c.Range("tip_angle_deg", tip_angle_deg, "(5, 90)");
+  c.Range("stuck_after_s", stuck_after_s, "(1, inf)");
+  c.Range("timeout_factor", timeout_factor, "[1, inf)");  // not a scenario key
+  follower.Check(c.Scope("follower"));
 }
+
+bool UgvSimOptions::IsValid(std::string* why) const { return IsValidBy(*this, "vehicle", why); }
 
 UgvSample UgvRecording::PoseAt(double t) const {
   if (samples_.empty()) return {};

@@ -42,6 +42,8 @@ struct UgvSimOptions {
   double tip_angle_deg = 45.0;    // a body tilted further than this has tipped over
   double stuck_after_s = 20.0;    // no progress for this long while driving: stuck
   double timeout_factor = 3.0;    // give up after factor x the planned duration + 60 s
+  // The ranges, each key by its scenario name under vehicle: (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 

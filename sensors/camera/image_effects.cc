@@ -8,21 +8,16 @@
 
 namespace gvo::camera {
 
-bool ImageEffectsOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(full_well_e >= 10.0 && full_well_e <= 1e7)) return fail("camera.effects.full_well_e must be in [10, 1e7]");
-  if (!(read_noise_e >= 0.0 && read_noise_e <= 1000.0)) return fail("camera.effects.read_noise_e must be in [0, 1000]");
-  if (!(exposure_sigma_log2 >= 0.0 && exposure_sigma_log2 <= 3.0))
-    return fail("camera.effects.exposure_sigma_log2 must be in [0, 3]");
-  if (!(exposure_tau_s >= 0.05 && exposure_tau_s <= 1000.0)) return fail("camera.effects.exposure_tau_s must be in [0.05, 1000]");
-  if (!(vignetting_strength >= 0.0 && vignetting_strength <= 1.0))
-    return fail("camera.effects.vignetting_strength must be in [0, 1]");
-  if (!(exposure_time_s > 0.0 && exposure_time_s <= 0.1)) return fail("camera.effects.exposure_time_s must be in (0, 0.1]");
-  return true;
+void ImageEffectsOptions::Check(Checker c) const {
+  c.Range("full_well_e", full_well_e, "[10, 1e7]");
+  c.Range("read_noise_e", read_noise_e, "[0, 1000]");
+  c.Range("exposure_sigma_log2", exposure_sigma_log2, "[0, 3]");
+  c.Range("exposure_tau_s", exposure_tau_s, "[0.05, 1000]");
+  c.Range("vignetting_strength", vignetting_strength, "[0, 1]");
+  c.Range("exposure_time_s", exposure_time_s, "(0, 0.1]");
 }
+
+bool ImageEffectsOptions::IsValid(std::string* why) const { return IsValidBy(*this, "camera.effects", why); }
 
 ImageEffects::ImageEffects(const ImageEffectsOptions& o, uint64_t base_seed, int camera)
     : o_(o),

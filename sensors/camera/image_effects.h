@@ -28,6 +28,7 @@
 #include <opencv2/core.hpp>
 
 #include "sensors/common/rng.h"
+#include "sensors/common/validation.h"
 
 namespace gvo::camera {
 
@@ -42,6 +43,8 @@ struct ImageEffectsOptions {
   double vignetting_strength = 1.0;   // 0 none .. 1 the full cos^4 law
   bool motion_blur = false;           // stretch along the image motion
   double exposure_time_s = 0.008;     // shutter time for the blur
+  // The ranges, each key by its scenario name under camera.effects: (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
   bool Any() const { return noise || exposure || vignetting || motion_blur; }
 };

@@ -57,19 +57,17 @@ bool StereoRendererOptions::IsValid(std::string* why) const {
   return gl.IsValid(why);
 }
 
-bool StereoCameraOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& m) {
-    if (why) *why = m;
-    return false;
-  };
-  if (!(rate_hz >= 0.1 && rate_hz <= 100.0)) return fail("camera.rate_hz must be in [0.1, 100]");
-  if (!(width_px >= 16 && width_px <= 4096 && height_px >= 16 && height_px <= 4096))
-    return fail("camera.width_px and camera.height_px must be in [16, 4096]");
-  if (!(hfov_deg >= 10.0 && hfov_deg <= 150.0)) return fail("camera.hfov_deg must be in [10, 150]");
-  if (!(sun_azimuth_deg >= -360.0 && sun_azimuth_deg <= 360.0)) return fail("camera.sun_azimuth_deg must be in [-360, 360]");
-  if (!(sun_elevation_deg >= 1.0 && sun_elevation_deg <= 90.0)) return fail("camera.sun_elevation_deg must be in [1, 90]");
-  return effects.IsValid(why);
+void StereoCameraOptions::Check(Checker c) const {
+  c.Range("rate_hz", rate_hz, "[0.1, 100]");
+  c.Range("width_px", width_px, "[16, 4096]");
+  c.Range("height_px", height_px, "[16, 4096]");
+  c.Range("hfov_deg", hfov_deg, "[10, 150]");
+  c.Range("sun_azimuth_deg", sun_azimuth_deg, "[-360, 360]");
+  c.Range("sun_elevation_deg", sun_elevation_deg, "[1, 90]");
+  effects.Check(c.Scope("effects"));
 }
+
+bool StereoCameraOptions::IsValid(std::string* why) const { return IsValidBy(*this, "camera", why); }
 
 double StereoCameraOptions::FovyDeg() const {
   constexpr double kPi = 3.14159265358979323846;

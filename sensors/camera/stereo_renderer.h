@@ -83,6 +83,8 @@ struct StereoCameraOptions {
   bool sun = false;                  // light the world from the sun direction below (else the fixed default light)
   double sun_azimuth_deg = 135.0;    // from north towards east
   double sun_elevation_deg = 35.0;   // above the horizon
+  // The ranges, each key by its scenario name under camera: (sensors/common/validation.h).
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
   // MuJoCo's vertical field of view for hfov_deg at this size (square pixels).
   double FovyDeg() const;

@@ -439,6 +439,31 @@ TEST(MjcfWorld, WorldOptionsIsValidRejectsOutOfRange) {
   }
 }
 
+// The Check names each key as the scenario does, under world: and vehicle:.
+TEST(MjcfWorld, ChecksNameTheScenarioKeys) {
+  std::string why;
+  WorldOptions w;
+  w.terrain_cell_m = w.tile_m + 1.0;
+  EXPECT_FALSE(w.IsValid(&why));
+  EXPECT_EQ(why, "world.terrain.cell_m: expected at most tile_m");
+  w = WorldOptions();
+  w.buildings = {Building{{0, 0}, {10.0, 10.0, 2000.0}, 0.0}};
+  EXPECT_FALSE(w.IsValid(&why));
+  EXPECT_EQ(why, "world.buildings[0].size_m: value 2000 is out of range [0.5, 1000]");
+  w = WorldOptions();
+  w.patches = {{{0, 0}, {1, 1}, "mud"}};
+  EXPECT_FALSE(w.IsValid(&why));
+  EXPECT_EQ(why, "world.patches[0].surface: 'mud' is not one of: pavement, grass, snow_grass");
+  VehicleOptions v;
+  v.wheel_mass_kg = 0.2 * v.mass_kg;
+  EXPECT_FALSE(v.IsValid(&why));
+  EXPECT_EQ(why, "vehicle.wheel_mass_kg: expected the four wheels under 80 % of mass_kg");
+  v = VehicleOptions();
+  v.wheel_width_m = v.track_m;
+  EXPECT_FALSE(v.IsValid(&why));
+  EXPECT_EQ(why, "vehicle.wheel_width_m: expected less than track_m");
+}
+
 TEST(MjcfWorld, VehicleOptionsIsValidRejectsOutOfRange) {
   std::string why;
   EXPECT_TRUE(VehicleOptions().IsValid(&why)) << why;
@@ -458,9 +483,9 @@ TEST(MjcfWorld, VehicleOptionsIsValidRejectsOutOfRange) {
       {"width over track", [](VehicleOptions* v) { v->wheel_width_m = v->track_m; }, "wheel_width_m"},
       {"chassis", [](VehicleOptions* v) { v->chassis_half_m.y() = 0.0; }, "chassis"},
       {"armature", [](VehicleOptions* v) { v->wheel_armature_kgm2 = -1.0; }, "armature"},
-      {"kv", [](VehicleOptions* v) { v->wheel_kv = 0.0; }, "gains"},
-      {"torque", [](VehicleOptions* v) { v->wheel_torque_max_nm = -5.0; }, "gains"},
-      {"speed", [](VehicleOptions* v) { v->wheel_speed_max_radps = 0.0; }, "gains"},
+      {"kv", [](VehicleOptions* v) { v->wheel_kv = 0.0; }, "vehicle.wheel_kv: value 0 is out of range (0, inf)"},
+      {"torque", [](VehicleOptions* v) { v->wheel_torque_max_nm = -5.0; }, "vehicle.wheel_torque_max_nm"},
+      {"speed", [](VehicleOptions* v) { v->wheel_speed_max_radps = 0.0; }, "vehicle.wheel_speed_max_radps"},
       {"baseline", [](VehicleOptions* v) { v->camera_baseline_m = 0.0; }, "baseline"},
       {"fovy", [](VehicleOptions* v) { v->camera_fovy_deg = 175.0; }, "fovy"},
   };
@@ -626,7 +651,7 @@ TEST(MjcfWorld, UrbanCanyonStreetWidthAndHeights) {
   w.urban.street_width_m = 20.0;
   w.urban.height_min_m = 50.0;
   EXPECT_FALSE(w.IsValid(&why));
-  EXPECT_NE(why.find("height_min_m <= height_max_m"), std::string::npos);
+  EXPECT_EQ(why, "world.urban.height_max_m: expected at least height_min_m");
 }
 
 }  // namespace

@@ -239,6 +239,11 @@ TEST(PathFollower, OptionsIsValid) {
   o.arrive_m = 0.0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("arrive_m"), std::string::npos) << why;
+  // each key as the scenario names it, with its range
+  o = FollowerOptions();
+  o.yaw_rate_ki = 60.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "vehicle.follower.yaw_rate_ki: value 60 is out of range [0, 50]");
 }
 
 }  // namespace

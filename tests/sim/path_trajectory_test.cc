@@ -330,7 +330,7 @@ TEST(PathTrajectory, WeaveOffsetsThePathAndTheHeadingFollowsIt) {
   o.weave.rms_m = 0.3;
   o.weave.wavelength_max_m = 10.0;
   EXPECT_FALSE(o.IsValid(&why));
-  EXPECT_NE(why.find("path.weave"), std::string::npos);
+  EXPECT_EQ(why, "path.weave.wavelength_max_m: expected at least wavelength_min_m");
 }
 
 TEST(PathTrajectory, StaticPose) {
@@ -394,6 +394,16 @@ TEST(PathTrajectory, BadWaypointsThrowInputError) {
   o = PathOptions();
   o.type = PathOptions::Type::kPosesFile;
   ExpectInputError([&] { PathTrajectory p(o); }, {"path.poses_file"});
+  // the options' Check, each key as the scenario names it
+  o = PathOptions();
+  o.stops = {{3, 1.0}, {4, 1.0}};
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "path.stops[1].waypoint: value 4 is not an interior waypoint (1 to 3, the number of waypoints - 2)");
+  o = PathOptions();
+  o.static_duration_s = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "path.duration_s: value 0 is out of range (0, 86400]");
 }
 
 TEST_F(PosesFileTest, BadPosesFilesThrowInputErrorWithTheLine) {

@@ -13,6 +13,7 @@
 #include "tools/eval/evaluate.h"
 #include "sensors/common/error.h"
 #include "sensors/common/lie.h"
+#include "sensors/common/validation.h"
 #include "tools/io/csv.h"
 #include "tools/eval/report.h"
 
@@ -66,8 +67,22 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   if (estimate_dirs.empty()) throw InputError("gvo evaluate: expected --estimate DIR (see --help)");
   if (truth_path.empty()) throw InputError("gvo evaluate: expected --truth DATASET or --truth FILE (see --help)");
   if (out.empty()) throw InputError("gvo evaluate: expected --out DIR (see --help)");
-  std::string why;
-  if (!opt.IsValid(&why)) throw InputError("gvo evaluate: " + why);
+  {
+    // the options' ranges, named by the flag that set the value
+    Checker check;
+    opt.Check(check);
+    if (!check.ok()) {
+      const std::string& key = check.first().key;
+      const std::pair<const char*, const char*> flags[] = {{"segment_lengths_m", "--segments"},
+                                                           {"segment_spacing_m", "--spacing"},
+                                                           {"segment_offset_m", "--offset"},
+                                                           {"max_gap_s", "--max-gap"}};
+      std::string name = "evaluation." + key;
+      for (const auto& [k, flag] : flags)
+        if (key.rfind(k, 0) == 0) name = flag;
+      throw InputError("gvo evaluate: " + name + ": " + check.first().message);
+    }
+  }
 
   Truth truth = LoadTruth(truth_path);
   if (lever_arm) ApplyAlongTrackLeverArm(&truth, *lever_arm, "--lever-arm");

@@ -20,26 +20,23 @@ namespace fs = std::filesystem;
 // The travel after which the vehicle drift is scored (MethodResult::vehicle_drift).
 constexpr double kVehicleSettle_m = 5.0;
 
-bool EvaluateOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& w) {
-    if (why) *why = w;
-    return false;
-  };
-  if (segment_lengths_m.empty()) return fail("segment lengths: expected at least one length");
-  for (double L : segment_lengths_m)
-    if (!(L > 0 && L <= 1e6)) return fail("segment lengths: each must be in (0, 1e6] m, got " + FormatFixed(L, 3));
-  if (std::set<double>(segment_lengths_m.begin(), segment_lengths_m.end()).size() != segment_lengths_m.size())
-    return fail("segment lengths: a length is given twice");
-  if (!(segment_spacing_m >= 0.1 && segment_spacing_m <= 1e6))
-    return fail("segment spacing: expected a value in [0.1, 1e6] m, got " + FormatFixed(segment_spacing_m, 3));
-  if (!(segment_offset_m >= 0 && segment_offset_m <= 1e6))
-    return fail("segment offset: expected a value in [0, 1e6] m, got " + FormatFixed(segment_offset_m, 3));
-  if (!(max_gap_s > 0 && max_gap_s <= 3600)) return fail("max gap: expected a value in (0, 3600] s");
-  if (!(rpe_delta_s > 0 && rpe_delta_s <= 1e5)) return fail("RPE delta: expected a time in (0, 1e5] s");
-  if (!(rpe_delta_m > 0 && rpe_delta_m <= 1e6)) return fail("RPE delta: expected a distance in (0, 1e6] m");
-  if (!(vo_align_m >= 1 && vo_align_m <= 1e4)) return fail("VO alignment: expected a distance in [1, 1e4] m");
-  return true;
+void EvaluateOptions::Check(Checker c) const {
+  c.Require("segment_lengths_m", !segment_lengths_m.empty(), "expected at least one length");
+  for (size_t i = 0; i < segment_lengths_m.size(); ++i)
+    c.Range("segment_lengths_m[" + std::to_string(i) + "]", segment_lengths_m[i], "(0, 1e6]");
+  c.Require("segment_lengths_m",
+            std::set<double>(segment_lengths_m.begin(), segment_lengths_m.end()).size() == segment_lengths_m.size(),
+            "a length is given twice");
+  c.Range("segment_spacing_m", segment_spacing_m, "[0.1, 1e6]");
+  c.Range("segment_offset_m", segment_offset_m, "[0, 1e6]");
+  c.Range("vo_align_m", vo_align_m, "[1, 1e4]");
+  // not scenario keys
+  c.Range("max_gap_s", max_gap_s, "(0, 3600]");
+  c.Range("rpe_delta_s", rpe_delta_s, "(0, 1e5]");
+  c.Range("rpe_delta_m", rpe_delta_m, "(0, 1e6]");
 }
+
+bool EvaluateOptions::IsValid(std::string* why) const { return IsValidBy(*this, "evaluation", why); }
 
 namespace {
 

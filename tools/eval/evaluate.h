@@ -45,6 +45,7 @@
 #include <string>
 #include <vector>
 
+#include "sensors/common/validation.h"
 #include "sensors/gnss/wgs84.h"
 #include "tools/eval/estimate_folder.h"
 #include "tools/eval/metrics.h"
@@ -65,7 +66,9 @@ struct EvaluateOptions {
   // VO (an estimate in its own frame): heading alignment over this much truth before each
   // segment (and before the first sample, for the other metrics), as the paper's 10 m
   double vo_align_m = 10.0;
-  // True if usable; otherwise says why.
+  // The ranges, each key by its scenario name under evaluation: (sensors/common/validation.h).
+  void Check(Checker c) const;
+  // True if usable; otherwise says why ("evaluation.KEY: ...").
   bool IsValid(std::string* why) const;
 };
 

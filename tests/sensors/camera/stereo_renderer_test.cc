@@ -184,6 +184,22 @@ TEST_F(Rendered, DepthMapsMatchTheWallAndTheDiscs) {
   }
 }
 
+// The scenario's camera: options name each key as the scenario does, with its range.
+TEST(StereoCameraOptions, CheckNamesTheScenarioKeys) {
+  std::string why;
+  EXPECT_TRUE(StereoCameraOptions().IsValid(&why)) << why;
+  StereoCameraOptions o;
+  o.hfov_deg = 5.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "camera.hfov_deg: value 5 is out of range [10, 150]");
+  o = StereoCameraOptions();
+  o.effects.vignetting_strength = 1.5;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_EQ(why, "camera.effects.vignetting_strength: value 1.5 is out of range [0, 1]");
+  EXPECT_FALSE(o.effects.IsValid(&why));
+  EXPECT_EQ(why, "camera.effects.vignetting_strength: value 1.5 is out of range [0, 1]");
+}
+
 TEST(StereoRenderer, RejectsAModelWithoutTheCamerasOrATooSmallBuffer) {
   ModelPtr m = testing::LoadXml(testing::StereoSceneXml(Eigen::Vector3d::Zero(), 0.0));
   StereoRendererOptions o;

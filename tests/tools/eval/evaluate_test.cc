@@ -603,9 +603,11 @@ TEST_F(EvaluateTest, BadArgumentsAndNoPartialOutput) {
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--segments", "25,x"}); },
                    "--segments", {"number"});
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--spacing", "0"}); },
-                   "gvo evaluate", {"spacing"});
+                   "gvo evaluate: --spacing: value 0 is out of range [0.1, 1e6]", {});
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--segments", "-5"}); },
-                   "gvo evaluate", {"segment lengths"});
+                   "gvo evaluate: --segments: value -5 is out of range (0, 1e6]", {});
+  ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--segments", "25,25"}); },
+                   "gvo evaluate: --segments: a length is given twice", {});
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--lever-arm", "1,2"}); },
                    "--lever-arm", {"X,Y,Z"});
   ExpectInputError([&] { RunEvaluateCommand({"--estimate", Path("est"), "--truth", ds, "--out", out, "--lever-arm", "1,0,0"}); },
