@@ -55,22 +55,22 @@ void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
       p->waypoints.push_back(w);
     }
   }
-  m.Read("speed_mps", &p->speed_mps, 0.01, 30.0);
-  m.Read("accel_mps2", &p->accel_mps2, 0.01, 10.0);
-  m.Read("turn_radius_m", &p->turn_radius_m, 0.0, 1000.0);
-  m.Read("start_wait_s", &p->start_wait_s, 0.0, 3600.0);
-  m.Read("end_wait_s", &p->end_wait_s, 0.0, 3600.0);
-  m.Read("duration_s", &p->static_duration_s, 1.0, 86400.0);
+  m.Read("speed_mps", &p->speed_mps);
+  m.Read("accel_mps2", &p->accel_mps2);
+  m.Read("turn_radius_m", &p->turn_radius_m);
+  m.Read("start_wait_s", &p->start_wait_s);
+  m.Read("end_wait_s", &p->end_wait_s);
+  m.Read("duration_s", &p->static_duration_s);
   m.Read("heading_deg", &p->static_heading_deg, -360.0, 360.0);
   m.Read("poses_file", &p->poses_file);
   p->poses_file = ResolveScenarioPath(base_dir, p->poses_file);
-  m.Read("max_lateral_accel_mps2", &p->max_lateral_accel_mps2, 0.0, 20.0);
+  m.Read("max_lateral_accel_mps2", &p->max_lateral_accel_mps2);
   {
     StrictMap w = m.Map("weave");
-    w.Read("rms_m", &p->weave.rms_m, 0.0, 5.0);
-    w.Read("wavelength_min_m", &p->weave.wavelength_min_m, 1.0, 100000.0);
-    w.Read("wavelength_max_m", &p->weave.wavelength_max_m, 1.0, 100000.0);
-    w.Read("components", &p->weave.components, 1, 64);
+    w.Read("rms_m", &p->weave.rms_m);
+    w.Read("wavelength_min_m", &p->weave.wavelength_min_m);
+    w.Read("wavelength_max_m", &p->weave.wavelength_max_m);
+    w.Read("components", &p->weave.components);
     w.Finish();
   }
   if (YAML::Node n = m.Node("stops")) {
@@ -80,17 +80,17 @@ void ParsePath(StrictMap m, const std::string& base_dir, sim::PathOptions* p) {
       StrictMap sm(sn, m.file(), m.Path("stops") + "[" + std::to_string(i++) + "]");
       sim::PathStop st;
       if (!sm.Has("waypoint")) throw InputError(sm.Error("waypoint", "expected the index of an interior waypoint"));
-      sm.Read("waypoint", &st.waypoint, 1, 100000);
-      sm.Read("wait_s", &st.wait_s, 0.0, 3600.0);
+      sm.Read("waypoint", &st.waypoint);
+      sm.Read("wait_s", &st.wait_s);
       sm.Finish();
       p->stops.push_back(st);
     }
   }
   m.Finish();
-  if (p->type == sim::PathOptions::Type::kPosesFile && p->poses_file.empty())
-    throw InputError(m.Error("poses_file", "expected a file of timed poses when path.type is poses_file"));
-  std::string why;
-  if (!p->IsValid(&why)) throw InputError(m.file() + ": " + why);
+  // the path's ranges (one statement each), reported at the key's line
+  Checker check;
+  p->Check(check);
+  if (!check.ok()) m.Throw(check.first());
 }
 
 Eigen::Vector2d ReadXy(StrictMap& m, const std::string& key, const Eigen::Vector2d& def) {
@@ -114,22 +114,22 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
   w.ReadEnum("layout", &o.layout, {"campus", "urban_canyon", "open"});
   {
     StrictMap u = w.Map("urban");
-    u.Read("street_width_m", &o.urban.street_width_m, 8.0, 60.0);
-    u.Read("height_min_m", &o.urban.height_min_m, 1.0, 500.0);
-    u.Read("height_max_m", &o.urban.height_max_m, 1.0, 500.0);
+    u.Read("street_width_m", &o.urban.street_width_m);
+    u.Read("height_min_m", &o.urban.height_min_m);
+    u.Read("height_max_m", &o.urban.height_max_m);
     u.Finish();
   }
   o.min_ing = ReadXy(w, "min_m", o.min_ing);
   o.max_ing = ReadXy(w, "max_m", o.max_ing);
-  w.Read("tile_m", &o.tile_m, 2.0, 500.0);
+  w.Read("tile_m", &o.tile_m);
   std::vector<std::string> surfaces;
   for (const auto& k : sim::KnownSurfaces()) surfaces.push_back(k.name);
   w.ReadEnum("surface", &o.default_surface, surfaces);
   {
     StrictMap t = w.Map("terrain");
-    t.Read("amplitude_m", &o.terrain_amplitude_m, 0.0, 20.0);
-    t.Read("wavelength_m", &o.terrain_wavelength_m, 5.0, 10000.0);
-    t.Read("cell_m", &o.terrain_cell_m, 0.25, 50.0);
+    t.Read("amplitude_m", &o.terrain_amplitude_m);
+    t.Read("wavelength_m", &o.terrain_wavelength_m);
+    t.Read("cell_m", &o.terrain_cell_m);
     t.Finish();
   }
   if (YAML::Node n = w.Node("patches")) {
@@ -146,8 +146,6 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
       p.max_ing = ReadXy(pm, "max_m", p.max_ing);
       pm.ReadEnum("surface", &p.surface, surfaces);
       pm.Finish();
-      if ((p.max_ing - p.min_ing).minCoeff() <= 0.0)
-        throw InputError(pm.Error("max_m", "expected max_m greater than min_m on both axes"));
       o.patches.push_back(p);
     }
   }
@@ -163,7 +161,7 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
         throw InputError(bm.Error("centre_m", "expected centre_m: [x, y] and size_m: [length, width, height]"));
       b.centre_ing = ReadXy(bm, "centre_m", b.centre_ing);
       std::vector<double> size;
-      bm.ReadVector("size_m", &size, 3, 0.5, 1000.0);
+      bm.ReadVector("size_m", &size, 3);
       b.size_m = Eigen::Vector3d(size[0], size[1], size[2]);
       bm.Read("yaw_deg", &b.yaw_deg, -360.0, 360.0);
       bm.Finish();
@@ -175,8 +173,9 @@ void ParseWorld(StrictMap w, const std::string& base_dir, Scenario* s) {
   o.kinematic_occlusion_given = w.Has("kinematic_occlusion");
   w.Read("kinematic_occlusion", &o.kinematic_occlusion);
   w.Finish();
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(w.file() + ": " + why);
+  Checker check;
+  o.Check(check);
+  if (!check.ok()) w.Throw(check.first());
 }
 
 void ParseVehicle(StrictMap v, Scenario* s) {
@@ -185,32 +184,81 @@ void ParseVehicle(StrictMap v, Scenario* s) {
   if (!arm.empty()) s->vehicle.r_rv_inv = Eigen::Vector3d(arm[0], arm[1], arm[2]);
   v.ReadEnum("dynamics", &s->dynamics, {"mujoco", "kinematic"});
   sim::VehicleOptions& o = s->vehicle;
-  v.Read("mass_kg", &o.mass_kg, 10.0, 20000.0);
-  v.Read("wheel_mass_kg", &o.wheel_mass_kg, 0.1, 1000.0);
-  v.Read("wheelbase_m", &o.wheelbase_m, 0.2, 10.0);
-  v.Read("track_m", &o.track_m, 0.2, 10.0);
-  v.Read("wheel_radius_m", &o.wheel_radius_m, 0.05, 2.0);
-  v.Read("wheel_kv", &o.wheel_kv, 1.0, 1e6);
-  v.Read("wheel_torque_max_nm", &o.wheel_torque_max_nm, 0.001, 1e6);
-  v.Read("wheel_armature_kgm2", &o.wheel_armature_kgm2, 0.0, 1000.0);
-  v.Read("mast_height_m", &o.mast_height_m, 0.0, 10.0);
-  v.Read("physics_dt_s", &s->ugv.physics_dt_s, 1e-4, 0.01);
-  v.Read("tip_angle_deg", &s->ugv.tip_angle_deg, 6.0, 89.0);
-  v.Read("stuck_after_s", &s->ugv.stuck_after_s, 2.0, 3600.0);
+  v.Read("mass_kg", &o.mass_kg);
+  v.Read("wheel_mass_kg", &o.wheel_mass_kg);
+  v.Read("wheelbase_m", &o.wheelbase_m);
+  v.Read("track_m", &o.track_m);
+  v.Read("wheel_radius_m", &o.wheel_radius_m);
+  v.Read("wheel_kv", &o.wheel_kv);
+  v.Read("wheel_torque_max_nm", &o.wheel_torque_max_nm);
+  v.Read("wheel_armature_kgm2", &o.wheel_armature_kgm2);
+  v.Read("mast_height_m", &o.mast_height_m, 0.0, 10.0);  // VehicleOptions does not check it
+  v.Read("physics_dt_s", &s->ugv.physics_dt_s);
+  v.Read("tip_angle_deg", &s->ugv.tip_angle_deg);
+  v.Read("stuck_after_s", &s->ugv.stuck_after_s);
   {
     StrictMap f = v.Map("follower");
     sim::FollowerOptions& fo = s->ugv.follower;
-    f.Read("lookahead_m", &fo.lookahead_m, 0.2, 50.0);
-    f.Read("lookahead_time_s", &fo.lookahead_time_s, 0.0, 20.0);
-    f.Read("yaw_rate_kp", &fo.yaw_rate_kp, 0.0, 20.0);
-    f.Read("yaw_rate_ki", &fo.yaw_rate_ki, 0.0, 50.0);
-    f.Read("speed_ki", &fo.speed_ki, 0.0, 50.0);
-    f.Read("skid_factor", &fo.skid_factor, 1.0, 5.0);
+    f.Read("lookahead_m", &fo.lookahead_m);
+    f.Read("lookahead_time_s", &fo.lookahead_time_s);
+    f.Read("yaw_rate_kp", &fo.yaw_rate_kp);
+    f.Read("yaw_rate_ki", &fo.yaw_rate_ki);
+    f.Read("speed_ki", &fo.speed_ki);
+    f.Read("skid_factor", &fo.skid_factor);
     f.Finish();
   }
   v.Finish();
-  std::string why;
-  if (!o.IsValid(&why) || !s->ugv.IsValid(&why)) throw InputError(v.file() + ": " + why);
+  // the vehicle's and the physics' ranges (the follower's under follower.)
+  Checker check;
+  o.Check(check);
+  s->ugv.Check(check);
+  if (!check.ok()) v.Throw(check.first());
+}
+
+void ParseCamera(StrictMap c, Scenario* s) {
+  camera::StereoCameraOptions& o = s->camera;
+  c.Read("enabled", &o.enabled);
+  c.Read("rate_hz", &o.rate_hz);
+  c.Read("width_px", &o.width_px);
+  c.Read("height_px", &o.height_px);
+  c.Read("hfov_deg", &o.hfov_deg);
+  c.Read("write_images", &o.write_images);
+  c.Read("in_memory", &o.in_memory);
+  c.Read("sun", &o.sun);
+  c.Read("sun_azimuth_deg", &o.sun_azimuth_deg);
+  c.Read("sun_elevation_deg", &o.sun_elevation_deg);
+  {
+    StrictMap e = c.Map("effects");
+    camera::ImageEffectsOptions& fx = o.effects;
+    e.Read("noise", &fx.noise);
+    e.Read("full_well_e", &fx.full_well_e);
+    e.Read("read_noise_e", &fx.read_noise_e);
+    e.Read("exposure", &fx.exposure);
+    e.Read("exposure_sigma_log2", &fx.exposure_sigma_log2);
+    e.Read("exposure_tau_s", &fx.exposure_tau_s);
+    e.Read("vignetting", &fx.vignetting);
+    e.Read("vignetting_strength", &fx.vignetting_strength);
+    e.Read("motion_blur", &fx.motion_blur);
+    e.Read("exposure_time_s", &fx.exposure_time_s);
+    e.Finish();
+  }
+  c.Finish();
+  // the camera's ranges (the effects' under effects.)
+  Checker check;
+  o.Check(check);
+  if (!check.ok()) c.Throw(check.first());
+  if (o.enabled) {
+    s->world.procedural_textures = true;
+    s->world.texture_seed = DeriveSeed(s->seed, "world_textures");  // SetScenarioSeed keeps it so
+    if (o.sun) {
+      const double az = o.sun_azimuth_deg * 3.14159265358979323846 / 180.0, el = o.sun_elevation_deg * 3.14159265358979323846 / 180.0;
+      s->world.sun_given = true;
+      s->world.sun_dir_ing = Eigen::Vector3d(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
+    }
+    s->vehicle.camera_fovy_deg = o.FovyDeg();
+    s->vehicle.camera_width_px = o.width_px;
+    s->vehicle.camera_height_px = o.height_px;
+  }
 }
 
 void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
@@ -260,15 +308,16 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
 void ParseEvaluation(StrictMap e, Scenario* s) {
   EvaluateOptions& o = s->evaluation;
   std::vector<double> lengths;
-  e.ReadVector("segment_lengths_m", &lengths, 0, 1.0, 1e5);
+  e.ReadVector("segment_lengths_m", &lengths, 0);
   if (!lengths.empty()) o.segment_lengths_m = lengths;
-  e.Read("segment_spacing_m", &o.segment_spacing_m, 0.5, 1e5);
-  e.Read("segment_offset_m", &o.segment_offset_m, 0.0, 1e5);
+  e.Read("segment_spacing_m", &o.segment_spacing_m);
+  e.Read("segment_offset_m", &o.segment_offset_m);
   e.Read("align", &o.align);
-  e.Read("vo_align_m", &o.vo_align_m, 1, 1e4);
+  e.Read("vo_align_m", &o.vo_align_m);
   e.Finish();
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(e.file() + ": evaluation: " + why);
+  Checker check;
+  o.Check(check);
+  if (!check.ok()) e.Throw(check.first());
 }
 
 }  // namespace
@@ -298,50 +347,7 @@ Scenario ParseScenario(const std::string& text, const std::string& file, const s
     t.Read("rtk_noise", &s.truth_rtk_noise);
     t.Finish();
   }
-  {
-    StrictMap c = m.Map("camera");
-    camera::StereoCameraOptions& o = s.camera;
-    c.Read("enabled", &o.enabled);
-    c.Read("rate_hz", &o.rate_hz, 0.1, 100.0);
-    c.Read("width_px", &o.width_px, 16, 4096);
-    c.Read("height_px", &o.height_px, 16, 4096);
-    c.Read("hfov_deg", &o.hfov_deg, 10.0, 150.0);
-    c.Read("write_images", &o.write_images);
-    c.Read("in_memory", &o.in_memory);
-    c.Read("sun", &o.sun);
-    c.Read("sun_azimuth_deg", &o.sun_azimuth_deg, -360.0, 360.0);
-    c.Read("sun_elevation_deg", &o.sun_elevation_deg, 1.0, 90.0);
-    {
-      StrictMap e = c.Map("effects");
-      camera::ImageEffectsOptions& fx = o.effects;
-      e.Read("noise", &fx.noise);
-      e.Read("full_well_e", &fx.full_well_e, 10.0, 1e7);
-      e.Read("read_noise_e", &fx.read_noise_e, 0.0, 1000.0);
-      e.Read("exposure", &fx.exposure);
-      e.Read("exposure_sigma_log2", &fx.exposure_sigma_log2, 0.0, 3.0);
-      e.Read("exposure_tau_s", &fx.exposure_tau_s, 0.05, 1000.0);
-      e.Read("vignetting", &fx.vignetting);
-      e.Read("vignetting_strength", &fx.vignetting_strength, 0.0, 1.0);
-      e.Read("motion_blur", &fx.motion_blur);
-      e.Read("exposure_time_s", &fx.exposure_time_s, 1e-5, 0.1);
-      e.Finish();
-    }
-    c.Finish();
-    std::string why;
-    if (!o.IsValid(&why)) throw InputError(file + ": " + why);
-    if (o.enabled) {
-      s.world.procedural_textures = true;
-      s.world.texture_seed = DeriveSeed(s.seed, "world_textures");  // SetScenarioSeed keeps it so
-      if (o.sun) {
-        const double az = o.sun_azimuth_deg * 3.14159265358979323846 / 180.0, el = o.sun_elevation_deg * 3.14159265358979323846 / 180.0;
-        s.world.sun_given = true;
-        s.world.sun_dir_ing = Eigen::Vector3d(std::cos(el) * std::sin(az), std::cos(el) * std::cos(az), std::sin(el));
-      }
-      s.vehicle.camera_fovy_deg = o.FovyDeg();
-      s.vehicle.camera_width_px = o.width_px;
-      s.vehicle.camera_height_px = o.height_px;
-    }
-  }
+  ParseCamera(m.Map("camera"), &s);
   ParseEstimators(m, base_dir, &s);
   // the stereo methods need the images
   for (const auto& e : s.estimators)

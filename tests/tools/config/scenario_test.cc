@@ -449,7 +449,7 @@ TEST(ScenarioErrors, WrongTypes) {
   ExpectError("name: 'a \"quoted\" name'\n", "test.yaml:1: name: expected 1 to 60 printable");
   ExpectError("name: \"\"\n", "test.yaml:1: name: expected 1 to 60 printable");
   ExpectError("world: 5\n", "test.yaml:1: world: expected a mapping");
-  ExpectError("path:\n  speed_mps: fast\n", "test.yaml:2: path.speed_mps: expected a number in [0.01, 30]");
+  ExpectError("path:\n  speed_mps: fast\n", "test.yaml:2: path.speed_mps: expected a number");
   ExpectError("path: {speed_mps: .nan}\n", "test.yaml:1: path.speed_mps: expected a number");
   ExpectError("path: {type: spiral}\n", "test.yaml:1: path.type: 'spiral' is not one of: waypoints, static, poses_file");
   ExpectError("path: {waypoints: [[0, 0]]}\n", "test.yaml:1: path.waypoints: expected a list of at least 2 points");
@@ -467,11 +467,11 @@ TEST(ScenarioErrors, WrongTypes) {
 }
 
 TEST(ScenarioErrors, OutOfRangeNumbers) {
-  ExpectError("path:\n  speed_mps: 31\n", "test.yaml:2: path.speed_mps: value 31 is out of range [0.01, 30]");
-  ExpectError("path: {accel_mps2: 0}\n", "test.yaml:1: path.accel_mps2: value 0 is out of range [0.01, 10]");
+  ExpectError("path:\n  speed_mps: 31\n", "test.yaml:2: path.speed_mps: value 31 is out of range (0, 30]");
+  ExpectError("path: {accel_mps2: 0}\n", "test.yaml:1: path.accel_mps2: value 0 is out of range (0, 10]");
   ExpectError("path: {turn_radius_m: -1}\n", "test.yaml:1: path.turn_radius_m: value -1 is out of range");
   ExpectError("path: {start_wait_s: 3601}\n", "test.yaml:1: path.start_wait_s: value 3601 is out of range");
-  ExpectError("path: {duration_s: 0.5}\n", "test.yaml:1: path.duration_s: value 0.5 is out of range [1, 86400]");
+  ExpectError("path: {duration_s: 0}\n", "test.yaml:1: path.duration_s: value 0 is out of range (0, 86400]");
   ExpectError("path: {heading_deg: 400}\n", "test.yaml:1: path.heading_deg: value 400 is out of range [-360, 360]");
   ExpectError("path:\n  waypoints: [[0, 0], [1e6, 0]]\n", "test.yaml:2: path.waypoints: expected a coordinate in metres within +-100 km");
   ExpectError("world:\n  origin: {lat_deg: 90}\n", "test.yaml:2: world.origin.lat_deg: value 90 is out of range [-89, 89]");
