@@ -13,8 +13,8 @@ namespace gvo::sim {
 
 void PathOptions::Check(Checker c) const {
   c.Require("waypoints", type != Type::kWaypoints || waypoints.size() >= 2, "expected at least 2 points");
-  c.Range("speed_mps", speed_mps, "(0, 30]");
-  c.Range("accel_mps2", accel_mps2, "(0, 10]");
+  c.Range("speed_mps", speed_mps, "[0.001, 30]");  // slower has no end in a day
+  c.Range("accel_mps2", accel_mps2, "[0.001, 10]");
   c.Range("turn_radius_m", turn_radius_m, "[0, 1000]");
   c.Range("start_wait_s", start_wait_s, "[0, 3600]");
   c.Range("end_wait_s", end_wait_s, "[0, 3600]");

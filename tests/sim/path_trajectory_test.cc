@@ -387,7 +387,7 @@ TEST(PathTrajectory, BadWaypointsThrowInputError) {
   ExpectInputError([&] { PathTrajectory p(o); }, {"path.waypoints", "at least 2"});
   o = PathOptions();
   o.speed_mps = 0.0;
-  ExpectInputError([&] { PathTrajectory p(o); }, {"path.speed_mps", "(0, 30]"});
+  ExpectInputError([&] { PathTrajectory p(o); }, {"path.speed_mps", "[0.001, 30]"});
   o = PathOptions();
   o.accel_mps2 = -1.0;
   ExpectInputError([&] { PathTrajectory p(o); }, {"path.accel_mps2"});

@@ -467,8 +467,8 @@ TEST(ScenarioErrors, WrongTypes) {
 }
 
 TEST(ScenarioErrors, OutOfRangeNumbers) {
-  ExpectError("path:\n  speed_mps: 31\n", "test.yaml:2: path.speed_mps: value 31 is out of range (0, 30]");
-  ExpectError("path: {accel_mps2: 0}\n", "test.yaml:1: path.accel_mps2: value 0 is out of range (0, 10]");
+  ExpectError("path:\n  speed_mps: 31\n", "test.yaml:2: path.speed_mps: value 31 is out of range [0.001, 30]");
+  ExpectError("path: {accel_mps2: 0}\n", "test.yaml:1: path.accel_mps2: value 0 is out of range [0.001, 10]");
   ExpectError("path: {turn_radius_m: -1}\n", "test.yaml:1: path.turn_radius_m: value -1 is out of range");
   ExpectError("path: {start_wait_s: 3601}\n", "test.yaml:1: path.start_wait_s: value 3601 is out of range");
   ExpectError("path: {duration_s: 0}\n", "test.yaml:1: path.duration_s: value 0 is out of range (0, 86400]");
