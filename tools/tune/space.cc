@@ -225,23 +225,28 @@ double RangeCoordinate(const TuneParameter& p, double x) {
   return p.log ? (std::log(x) - std::log(p.lo)) / (std::log(p.hi) - std::log(p.lo)) : (x - p.lo) / (p.hi - p.lo);
 }
 
-bool TuneObjective::IsValid(std::string* why) const {
-  if (!(length_m >= 1.0 && length_m <= 1e5)) return *why = "objective.length_m must be in [1, 1e5]", false;
-  if (!(worst_weight >= 0.0 && worst_weight <= 100.0)) return *why = "objective.worst_weight must be in [0, 100]", false;
-  return true;
+void TuneObjective::Check(Checker c) const {
+  c.Range("length_m", length_m, "[1, 1e5]");
+  c.Range("worst_weight", worst_weight, "[0, 100]");
 }
 
-bool TuneSearch::IsValid(std::string* why) const {
-  if (methods.empty()) return *why = "search.methods is empty", false;
-  for (const auto& m : methods)
-    if (m != "grid" && m != "random" && m != "coordinate")
-      return *why = "search.methods: '" + m + "' is not one of: grid, random, coordinate", false;
-  if (budget < 1 || budget > 100000) return *why = "search.budget must be in [1, 100000]", false;
-  if (threads < 0 || threads > 256) return *why = "search.threads must be in [0, 256]", false;
-  if (sensitivity_points != 0 && (sensitivity_points < 2 || sensitivity_points > 100))
-    return *why = "search.sensitivity_points must be 0 (no sensitivity curves) or in [2, 100]", false;
-  return true;
+bool TuneObjective::IsValid(std::string* why) const { return IsValidBy(*this, "objective", why); }
+
+void TuneSearch::Check(Checker c) const {
+  c.Require("methods", !methods.empty(), "expected at least one search");
+  std::set<std::string> seen;
+  for (const auto& m : methods) {
+    c.Require("methods", m == "grid" || m == "random" || m == "coordinate",
+              "'" + m + "' is not one of: grid, random, coordinate");
+    c.Require("methods", seen.insert(m).second, "'" + m + "' is listed twice");
+  }
+  c.Range("budget", budget, "[1, 100000]");
+  c.Range("threads", threads, "[0, 256]");
+  c.Range("sensitivity_points", sensitivity_points, "[0, 100]");
+  c.Require("sensitivity_points", sensitivity_points != 1, "expected 0 (no sensitivity curves) or 2..100 levels, got 1");
 }
+
+bool TuneSearch::IsValid(std::string* why) const { return IsValidBy(*this, "search", why); }
 
 namespace {
 
@@ -277,23 +282,15 @@ void ReadScenarioList(StrictMap& root, const std::string& file, const std::strin
 // search: the searches, the budget, the random seed, threads and the sensitivity levels.
 void ReadSearch(StrictMap& root, TuneSpace* sp) {
   StrictMap s = root.Map("search");
-  if (s.Has("methods")) {
-    sp->search.methods = ReadWords(&s, "methods", "a search (grid, random or coordinate)");
-    std::set<std::string> seen;
-    for (const auto& m : sp->search.methods) {
-      if (m != "grid" && m != "random" && m != "coordinate")
-        throw InputError(s.Error("methods", "'" + m + "' is not one of: grid, random, coordinate"));
-      if (!seen.insert(m).second) throw InputError(s.Error("methods", "'" + m + "' is listed twice"));
-    }
-    if (sp->search.methods.empty()) throw InputError(s.Error("methods", "expected at least one search"));
-  }
-  s.Read("budget", &sp->search.budget, 1, 100000);
+  if (s.Has("methods")) sp->search.methods = ReadWords(&s, "methods", "a search (grid, random or coordinate)");
+  s.Read("budget", &sp->search.budget);
   s.Read("seed", &sp->search.seed);
-  s.Read("threads", &sp->search.threads, 0, 256);
-  s.Read("sensitivity_points", &sp->search.sensitivity_points, 0, 100);
-  if (sp->search.sensitivity_points == 1)
-    throw InputError(s.Error("sensitivity_points", "expected 0 (no sensitivity curves) or 2..100 levels, got 1"));
+  s.Read("threads", &sp->search.threads);
+  s.Read("sensitivity_points", &sp->search.sensitivity_points);
   s.Finish();
+  Checker check;
+  sp->search.Check(check);
+  if (!check.ok()) s.Throw(check.first());
 }
 
 // One entry of parameters: its keys, name, grid or range; every value it can take must pass
@@ -406,9 +403,12 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
   }
   {
     StrictMap o = root.Map("objective");
-    o.Read("length_m", &sp.objective.length_m, 1.0, 1e5);
-    o.Read("worst_weight", &sp.objective.worst_weight, 0.0, 100.0);
+    o.Read("length_m", &sp.objective.length_m);
+    o.Read("worst_weight", &sp.objective.worst_weight);
     o.Finish();
+    Checker check;
+    sp.objective.Check(check);
+    if (!check.ok()) o.Throw(check.first());
   }
   ReadSearch(root, &sp);
   const EstimatorParams base = BaseParams(sp);
@@ -434,9 +434,7 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
                        " points, more than the budget of " + std::to_string(sp.search.budget) +
                        "; expected a larger budget or shorter lists");
   }
-  std::string why;
-  if (!sp.objective.IsValid(&why) || !sp.search.IsValid(&why)) throw InputError(file + ": " + why);
-  return sp;
+  return sp;  // the objective's and the search's ranges were checked where they were read
 }
 
 TuneSpace LoadTuneSpace(const std::string& path) {

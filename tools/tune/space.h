@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "sensors/common/validation.h"
 #include "tools/config/method.h"
 #include "tools/pipeline/estimate.h"
 
@@ -52,6 +53,7 @@ struct TuneParameter {
 struct TuneObjective {
   double length_m = 50.0;     // segment length L
   double worst_weight = 0.0;  // objective = mean % + worst_weight * max %
+  void Check(Checker c) const;  // the ranges, each key by name
   bool IsValid(std::string* why) const;
 };
 
@@ -61,6 +63,7 @@ struct TuneSearch {
   uint64_t seed = 1;        // random search
   int threads = 0;          // 0: one per core
   int sensitivity_points = 7;  // per range parameter; 0: no sensitivity curves
+  void Check(Checker c) const;  // the ranges, each key by name
   bool IsValid(std::string* why) const;
 };
 
