@@ -90,10 +90,10 @@ int RunGnssStatsCommand(const std::vector<std::string>& args) {
     else throw InputError("--system: expected G, E, C or all, got '" + system + "'");
   }
   if (!mask_text.empty()) {
-    double m;
-    if (!ParseFinite(Trim(mask_text), &m) || m < 0 || m > 80)
-      throw InputError("--mask: expected an elevation in degrees from 0 to 80, got '" + mask_text + "'");
-    opt.elevation_mask_deg = m;
+    opt.elevation_mask_deg = ParseNumberArg("--mask", mask_text);
+    Checker check;  // its range: GnssStatsOptions::Check
+    opt.Check(check);
+    if (!check.ok() && check.first().key == "elevation_mask_deg") throw InputError("--mask: " + check.first().message);
   }
   GnssStatsInputs in;
   in.obs = obs_path;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "estimator/gnss/spp.h"
+#include "sensors/common/validation.h"
 #include "sensors/gnss/observation.h"
 #include "tools/gnss_quality/gnss_stats_distribution.h"
 
@@ -46,7 +47,9 @@ struct GnssStatsOptions {
   std::vector<double> elevation_bins_deg = {0.0, 15.0, 30.0, 45.0, 60.0, 90.0};
   // The SPP used for positions and the receiver clock where there is no truth.
   est::SppOptions spp;
-  // True if usable; otherwise says why.
+  // The ranges, each key by name (sensors/common/validation.h); IsValid: true if usable,
+  // otherwise says why.
+  void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
 
