@@ -38,152 +38,168 @@ std::string TimeAxisLabel(double t_ref) {
   return "time since GPS week " + std::to_string(t.week()) + " tow " + FormatFixed(t.tow_s(), 1) + " (s)";
 }
 
+using Plots = std::vector<std::pair<std::string, std::string>>;
+const plot::Color kTruthColor{0, 0, 0};
+
+// overhead.png: truth and every estimate, east vs north, equal aspect
+void OverheadPlot(const Evaluation& ev, Plots* plots) {
+  using plot::Series;
+  Plots& out = *plots;
+  std::vector<Series> s;
+  Series truth;
+  truth.name = ev.truth.is_static() ? "truth (static point)" : "truth";
+  truth.color = kTruthColor;
+  for (const auto& p : ev.truth_enu) truth.xs.push_back(p.r.x()), truth.ys.push_back(p.r.y());
+  if (ev.truth.is_static()) truth.line = false, truth.marker = plot::Marker::kCross;
+  s.push_back(truth);
+  for (size_t i = 0; i < ev.methods.size(); ++i) {
+    const MethodResult& m = ev.methods[i];
+    Series e;
+    e.name = m.label;
+    e.color = plot::PaletteColor(static_cast<int>(i));
+    for (size_t k = 0; k < m.est_enu.size(); ++k) {
+      if (k > 0 && m.est_enu[k].t_s - m.est_enu[k - 1].t_s > ev.options.max_gap_s)
+        e.xs.push_back(kNaN), e.ys.push_back(kNaN);  // break the line at a gap
+      e.xs.push_back(m.est_enu[k].r.x());
+      e.ys.push_back(m.est_enu[k].r.y());
+    }
+    s.push_back(e);
+  }
+  if (!ev.truth.is_static()) {
+    Series start;
+    start.name = "start";
+    start.color = kTruthColor;
+    start.line = false;
+    start.marker = plot::Marker::kCircle;
+    start.xs = {ev.truth_enu.front().r.x()};
+    start.ys = {ev.truth_enu.front().r.y()};
+    s.push_back(start);
+  }
+  plot::PlotOptions o;
+  o.equal_aspect = true;
+  o.height = 800;
+  out.emplace_back("overhead.png", plot::RenderLinePlotPng("Overhead view: antenna, truth and estimates" +
+                                                               std::string(ev.options.align ? " (aligned)" : ""),
+                                                           "east (m)", "north (m)", s, o));
+
+}
+
+// error_vs_distance.png: the error from the start vs travelled distance (vs time for a static truth)
+void ErrorVsDistancePlot(const Evaluation& ev, double t_ref, Plots* plots) {
+  using plot::Series;
+  Plots& out = *plots;
+  std::vector<Series> s;
+  for (size_t i = 0; i < ev.methods.size(); ++i) {
+    const MethodResult& m = ev.methods[i];
+    const auto& ms = m.match.samples;
+    Series e;
+    e.name = m.label;
+    e.color = plot::PaletteColor(static_cast<int>(i));
+    for (size_t k = 0; k < ms.size(); ++k) {
+      if (k > 0 && ms[k].truth_index != ms[k - 1].truth_index + 1) e.xs.push_back(kNaN), e.ys.push_back(kNaN);
+      e.xs.push_back(ev.truth.is_static() ? ms[k].t_s - t_ref : ms[k].distance_m - ms.front().distance_m);
+      e.ys.push_back(m.drift_from_start_m[k]);
+    }
+    s.push_back(e);
+  }
+  plot::PlotOptions o;
+  o.y_from_zero = true;
+  o.x_from_zero = true;
+  if (ev.truth.is_static())
+    out.emplace_back("error_vs_distance.png",
+                     plot::RenderLinePlotPng("Displacement from the first epoch (static truth)", TimeAxisLabel(t_ref),
+                                             "|displacement| (m)", s, o));
+  else
+    out.emplace_back("error_vs_distance.png",
+                     plot::RenderLinePlotPng("Position error from the start vs travelled distance",
+                                             "travelled distance of the truth (m)",
+                                             "|error - error at start| (m)", s, o));
+
+}
+
+// segment_drift.png: the drift of every segment (a note when there is none)
+void SegmentDriftPlot(const Evaluation& ev, Plots* plots, std::vector<std::string>* notes) {
+  using plot::Series;
+  Plots& out = *plots;
+  std::vector<Series> s;
+  const plot::Marker markers[] = {plot::Marker::kCircle, plot::Marker::kSquare, plot::Marker::kTriangle,
+                                  plot::Marker::kCross};
+  size_t total = 0;
+  for (size_t i = 0; i < ev.methods.size(); ++i) {
+    for (size_t j = 0; j < ev.options.segment_lengths_m.size(); ++j) {
+      const double L = ev.options.segment_lengths_m[j];
+      Series e;
+      e.name = ev.methods[i].label + ", " + plot::FormatTick(L, L == std::floor(L) ? 1.0 : 0.1) + " m";
+      e.color = plot::PaletteColor(static_cast<int>(i));
+      e.marker = markers[j % 4];
+      e.line_width = 1;
+      for (const auto& seg : ev.methods[i].segments)
+        if (seg.length_m == L) e.xs.push_back(seg.start_distance_m), e.ys.push_back(seg.error_m);
+      total += e.xs.size();
+      s.push_back(e);
+    }
+  }
+  if (ev.truth.is_static()) {
+    notes->push_back("segment_drift.png not written: the truth is a static point, so there are no segments");
+  } else if (total == 0) {
+    notes->push_back("segment_drift.png not written: no complete segment (the matched truth is shorter than "
+                     "the shortest segment length)");
+  } else {
+    plot::PlotOptions o;
+    o.y_from_zero = true;
+    out.emplace_back("segment_drift.png",
+                     plot::RenderLinePlotPng("Drift per segment (error of the estimated displacement)",
+                                             "segment start: travelled distance of the truth (m)",
+                                             "drift at the segment end (m)", s, o));
+  }
+
+}
+
+// satellites.png: the satellites used vs time (a note for the folders without satellites.csv)
+void SatellitesPlot(const Evaluation& ev, double t_ref, Plots* plots, std::vector<std::string>* notes) {
+  using plot::Series;
+  Plots& out = *plots;
+  std::vector<Series> s;
+  std::string missing;
+  for (size_t i = 0; i < ev.methods.size(); ++i) {
+    const MethodResult& m = ev.methods[i];
+    if (!m.has_satellites) {
+      missing += (missing.empty() ? "" : ", ") + m.dir;
+      continue;
+    }
+    Series e;
+    e.name = m.label;
+    e.color = plot::PaletteColor(static_cast<int>(i));
+    for (size_t k = 0; k < m.satellites.size(); ++k) {
+      if (k > 0 && m.satellites[k].t_s - m.satellites[k - 1].t_s > ev.options.max_gap_s)
+        e.xs.push_back(kNaN), e.ys.push_back(kNaN);
+      e.xs.push_back(m.satellites[k].t_s - t_ref);
+      e.ys.push_back(m.satellites[k].satellites);
+    }
+    s.push_back(e);
+  }
+  if (s.empty()) {
+    notes->push_back("satellites.png not written: no estimate folder has satellites.csv");
+  } else {
+    if (!missing.empty()) notes->push_back("satellites.png: no satellites.csv in " + missing);
+    plot::PlotOptions o;
+    o.y_from_zero = true;
+    out.emplace_back("satellites.png", plot::RenderLinePlotPng("Satellites used by the estimator",
+                                                               TimeAxisLabel(t_ref), "satellites", s, o));
+  }
+
+}
 
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> RenderEvaluationPlots(const Evaluation& ev,
                                                                        std::vector<std::string>* notes) {
-  using plot::Series;
-  std::vector<std::pair<std::string, std::string>> out;
+  Plots out;
   const double t_ref = TimeReference(ev);
-  const plot::Color kTruthColor{0, 0, 0};
-
-  // overhead: truth and every estimate, east vs north, equal aspect
-  {
-    std::vector<Series> s;
-    Series truth;
-    truth.name = ev.truth.is_static() ? "truth (static point)" : "truth";
-    truth.color = kTruthColor;
-    for (const auto& p : ev.truth_enu) truth.xs.push_back(p.r.x()), truth.ys.push_back(p.r.y());
-    if (ev.truth.is_static()) truth.line = false, truth.marker = plot::Marker::kCross;
-    s.push_back(truth);
-    for (size_t i = 0; i < ev.methods.size(); ++i) {
-      const MethodResult& m = ev.methods[i];
-      Series e;
-      e.name = m.label;
-      e.color = plot::PaletteColor(static_cast<int>(i));
-      for (size_t k = 0; k < m.est_enu.size(); ++k) {
-        if (k > 0 && m.est_enu[k].t_s - m.est_enu[k - 1].t_s > ev.options.max_gap_s)
-          e.xs.push_back(kNaN), e.ys.push_back(kNaN);  // break the line at a gap
-        e.xs.push_back(m.est_enu[k].r.x());
-        e.ys.push_back(m.est_enu[k].r.y());
-      }
-      s.push_back(e);
-    }
-    if (!ev.truth.is_static()) {
-      Series start;
-      start.name = "start";
-      start.color = kTruthColor;
-      start.line = false;
-      start.marker = plot::Marker::kCircle;
-      start.xs = {ev.truth_enu.front().r.x()};
-      start.ys = {ev.truth_enu.front().r.y()};
-      s.push_back(start);
-    }
-    plot::PlotOptions o;
-    o.equal_aspect = true;
-    o.height = 800;
-    out.emplace_back("overhead.png", plot::RenderLinePlotPng("Overhead view: antenna, truth and estimates" +
-                                                                 std::string(ev.options.align ? " (aligned)" : ""),
-                                                             "east (m)", "north (m)", s, o));
-  }
-
-  // error from the start vs travelled distance (vs time for a static truth)
-  {
-    std::vector<Series> s;
-    for (size_t i = 0; i < ev.methods.size(); ++i) {
-      const MethodResult& m = ev.methods[i];
-      const auto& ms = m.match.samples;
-      Series e;
-      e.name = m.label;
-      e.color = plot::PaletteColor(static_cast<int>(i));
-      for (size_t k = 0; k < ms.size(); ++k) {
-        if (k > 0 && ms[k].truth_index != ms[k - 1].truth_index + 1) e.xs.push_back(kNaN), e.ys.push_back(kNaN);
-        e.xs.push_back(ev.truth.is_static() ? ms[k].t_s - t_ref : ms[k].distance_m - ms.front().distance_m);
-        e.ys.push_back(m.drift_from_start_m[k]);
-      }
-      s.push_back(e);
-    }
-    plot::PlotOptions o;
-    o.y_from_zero = true;
-    o.x_from_zero = true;
-    if (ev.truth.is_static())
-      out.emplace_back("error_vs_distance.png",
-                       plot::RenderLinePlotPng("Displacement from the first epoch (static truth)", TimeAxisLabel(t_ref),
-                                               "|displacement| (m)", s, o));
-    else
-      out.emplace_back("error_vs_distance.png",
-                       plot::RenderLinePlotPng("Position error from the start vs travelled distance",
-                                               "travelled distance of the truth (m)",
-                                               "|error - error at start| (m)", s, o));
-  }
-
-  // drift of every segment
-  {
-    std::vector<Series> s;
-    const plot::Marker markers[] = {plot::Marker::kCircle, plot::Marker::kSquare, plot::Marker::kTriangle,
-                                    plot::Marker::kCross};
-    size_t total = 0;
-    for (size_t i = 0; i < ev.methods.size(); ++i) {
-      for (size_t j = 0; j < ev.options.segment_lengths_m.size(); ++j) {
-        const double L = ev.options.segment_lengths_m[j];
-        Series e;
-        e.name = ev.methods[i].label + ", " + plot::FormatTick(L, L == std::floor(L) ? 1.0 : 0.1) + " m";
-        e.color = plot::PaletteColor(static_cast<int>(i));
-        e.marker = markers[j % 4];
-        e.line_width = 1;
-        for (const auto& seg : ev.methods[i].segments)
-          if (seg.length_m == L) e.xs.push_back(seg.start_distance_m), e.ys.push_back(seg.error_m);
-        total += e.xs.size();
-        s.push_back(e);
-      }
-    }
-    if (ev.truth.is_static()) {
-      notes->push_back("segment_drift.png not written: the truth is a static point, so there are no segments");
-    } else if (total == 0) {
-      notes->push_back("segment_drift.png not written: no complete segment (the matched truth is shorter than "
-                       "the shortest segment length)");
-    } else {
-      plot::PlotOptions o;
-      o.y_from_zero = true;
-      out.emplace_back("segment_drift.png",
-                       plot::RenderLinePlotPng("Drift per segment (error of the estimated displacement)",
-                                               "segment start: travelled distance of the truth (m)",
-                                               "drift at the segment end (m)", s, o));
-    }
-  }
-
-  // satellites used vs time
-  {
-    std::vector<Series> s;
-    std::string missing;
-    for (size_t i = 0; i < ev.methods.size(); ++i) {
-      const MethodResult& m = ev.methods[i];
-      if (!m.has_satellites) {
-        missing += (missing.empty() ? "" : ", ") + m.dir;
-        continue;
-      }
-      Series e;
-      e.name = m.label;
-      e.color = plot::PaletteColor(static_cast<int>(i));
-      for (size_t k = 0; k < m.satellites.size(); ++k) {
-        if (k > 0 && m.satellites[k].t_s - m.satellites[k - 1].t_s > ev.options.max_gap_s)
-          e.xs.push_back(kNaN), e.ys.push_back(kNaN);
-        e.xs.push_back(m.satellites[k].t_s - t_ref);
-        e.ys.push_back(m.satellites[k].satellites);
-      }
-      s.push_back(e);
-    }
-    if (s.empty()) {
-      notes->push_back("satellites.png not written: no estimate folder has satellites.csv");
-    } else {
-      if (!missing.empty()) notes->push_back("satellites.png: no satellites.csv in " + missing);
-      plot::PlotOptions o;
-      o.y_from_zero = true;
-      out.emplace_back("satellites.png", plot::RenderLinePlotPng("Satellites used by the estimator",
-                                                                 TimeAxisLabel(t_ref), "satellites", s, o));
-    }
-  }
+  OverheadPlot(ev, &out);
+  ErrorVsDistancePlot(ev, t_ref, &out);
+  SegmentDriftPlot(ev, &out, notes);
+  SatellitesPlot(ev, t_ref, &out, notes);
   return out;
 }
 
