@@ -211,6 +211,97 @@ void StereoVo::Reset(double t_s, const Matrix4d& T_vg, const Vector6d& w, VoFram
   frame->landmarks = static_cast<int>(landmarks_.size());
 }
 
+std::vector<Eigen::Vector3d> StereoVo::PredictedFeatures(const Matrix4d& T_cg_pred) const {
+  std::vector<Eigen::Vector3d> predicted;
+  predicted.reserve(frontend_.features().size());
+  for (const Feature& f : frontend_.features()) {
+    Eigen::Vector3d p(std::numeric_limits<double>::quiet_NaN(), 0.0, std::numeric_limits<double>::quiet_NaN());
+    auto lm = landmarks_.find(f.id);
+    if (lm != landmarks_.end()) {
+      const Vector3d p_c = (T_cg_pred * lm->second.p_g.homogeneous()).head<3>();
+      if (p_c.z() > 0.1) p = rig_.Project(p_c), p[2] = p[0] - p[2];
+    }
+    predicted.push_back(p);
+  }
+  return predicted;
+}
+
+VoStatus StereoVo::EstimatePose(const Matrix4d& T_pred, const Matrix4d& T_cg_pred, int features, Matrix4d* T_vg_out,
+                                Matrix6d* cov_out, int* inliers, std::vector<int64_t>* outliers) const {
+  // the tracked landmarks against the image
+  std::vector<std::pair<Vector3d, Feature>> corr;
+  std::vector<cv::Point3f> obj;
+  std::vector<cv::Point2f> img;
+  for (const Feature& f : frontend_.features()) {
+    auto lm = landmarks_.find(f.id);
+    if (lm == landmarks_.end()) continue;
+    corr.emplace_back(lm->second.p_g, f);
+    const Vector3d p_c = (T_cg_pred * lm->second.p_g.homogeneous()).head<3>();
+    obj.emplace_back(static_cast<float>(p_c.x()), static_cast<float>(p_c.y()), static_cast<float>(p_c.z()));
+    img.emplace_back(static_cast<float>(f.uv.x()), static_cast<float>(f.uv.y()));
+  }
+  if (features < o_.min_features && static_cast<int>(corr.size()) < o_.min_inliers) return VoStatus::kFewFeatures;
+  if (static_cast<int>(corr.size()) < o_.min_inliers) return VoStatus::kTrackingLost;
+
+  // RANSAC PnP in the predicted camera frame, starting from the prediction
+  cv::Mat K = (cv::Mat_<double>(3, 3) << rig_.fx, 0, rig_.cx, 0, rig_.fy, rig_.cy, 0, 0, 1);
+  cv::Mat rvec = cv::Mat::zeros(3, 1, CV_64F), tvec = cv::Mat::zeros(3, 1, CV_64F);
+  std::vector<int> inl;
+  // EPnP on the minimal sets and on the inliers; the iterative method's final refinement from
+  // an extrinsic guess was seen to run off (KITTI clip: 23 inliers, then 109 px residuals)
+  const bool ok = cv::solvePnPRansac(obj, img, K, cv::noArray(), rvec, tvec, false, o_.ransac_iterations,
+                                     static_cast<float>(o_.ransac_threshold_px), 0.99, inl, cv::SOLVEPNP_EPNP);
+  if (!ok || static_cast<int>(inl.size()) < o_.min_inliers) return VoStatus::kTrackingLost;
+  cv::Mat Rcv;
+  cv::Rodrigues(rvec, Rcv);
+  Matrix3d R;
+  Vector3d t;
+  cv::cv2eigen(Rcv, R);
+  cv::cv2eigen(tvec, t);
+  // T_c,cpred then T_vg = T_cv^-1 T_c,cpred T_cv T_pred
+  const Matrix4d T_c_cpred = MakeTransform(R, t);
+  Matrix4d T_vg = Se3Inverse(rig_.T_cv) * T_c_cpred * T_cg_pred;
+  // refine on the RANSAC inliers, then judge every track at the refined pose
+  std::vector<std::pair<Vector3d, Feature>> inlier_corr;
+  for (int i : inl) inlier_corr.push_back(corr[i]);
+  Matrix6d cov;
+  int n1 = RefinePose(inlier_corr, &T_vg, &cov, nullptr);
+  if (n1 < static_cast<int>(inl.size()) / 2) {
+    // the RANSAC pose did not hold up: try the prediction as the starting point
+    Matrix4d T_alt = T_pred;
+    Matrix6d cov_alt;
+    const int n_alt = RefinePose(inlier_corr, &T_alt, &cov_alt, nullptr);
+    if (n_alt > n1) n1 = n_alt, T_vg = T_alt, cov = cov_alt;
+  }
+  if (n1 < o_.min_inliers) return VoStatus::kTrackingLost;
+  *inliers = RefinePose(corr, &T_vg, &cov, outliers);
+  if (*inliers < o_.min_inliers) return VoStatus::kTrackingLost;
+  *T_vg_out = T_vg;
+  *cov_out = cov;
+  return VoStatus::kOk;
+}
+
+void StereoVo::UpdateKeyframes(double t_s, int last_keyframe_landmarks, VoFrame* frame) {
+  const Keyframe& kf = window_.back();
+  const Matrix4d T_rel = frame->T_vg * Se3Inverse(PoseFromBlock(kf.pose));
+  const Vector6d xi = Se3Log(T_rel);
+  int tracked_landmarks = 0;
+  for (const Feature& f : frontend_.features())
+    if (landmarks_.count(f.id)) ++tracked_landmarks;
+  const bool make_kf = xi.head<3>().norm() > o_.keyframe_distance_m ||
+                       xi.tail<3>().norm() > o_.keyframe_angle_deg * M_PI / 180.0 ||
+                       tracked_landmarks < o_.keyframe_tracked_fraction * last_keyframe_landmarks ||
+                       t_s - kf.t_s > o_.keyframe_max_interval_s;
+  if (!make_kf) return;
+  frontend_.Detect();
+  AddKeyframe(t_s, frame->T_vg, VelocityBetween(PoseFromBlock(kf.pose), frame->T_vg, t_s - kf.t_s));
+  BundleAdjust();
+  frame->T_vg = PoseFromBlock(window_.back().pose);
+  frame->velocity = Eigen::Map<const Vector6d>(window_.back().w);
+  frame->keyframe = true;
+  frame->features = static_cast<int>(frontend_.features().size());
+}
+
 const VoFrame& StereoVo::AddFrame(double t_s, const cv::Mat& left, const cv::Mat& right) {
   const auto t0 = std::chrono::steady_clock::now();
   if (!frames_.empty() && !(t_s > frames_.back().t_s))
@@ -238,18 +329,8 @@ const VoFrame& StereoVo::AddFrame(double t_s, const cv::Mat& left, const cv::Mat
   const VoFrame& last = frames_.back();
   const double dt = t_s - last.t_s;
   const Matrix4d T_pred = Se3Exp(-dt * last.velocity) * last.T_vg;
-  std::vector<Eigen::Vector3d> predicted;
-  predicted.reserve(frontend_.features().size());
   const Matrix4d T_cg_pred = rig_.T_cv * T_pred;
-  for (const Feature& f : frontend_.features()) {
-    Eigen::Vector3d p(std::numeric_limits<double>::quiet_NaN(), 0.0, std::numeric_limits<double>::quiet_NaN());
-    auto lm = landmarks_.find(f.id);
-    if (lm != landmarks_.end()) {
-      const Vector3d p_c = (T_cg_pred * lm->second.p_g.homogeneous()).head<3>();
-      if (p_c.z() > 0.1) p = rig_.Project(p_c), p[2] = p[0] - p[2];
-    }
-    predicted.push_back(p);
-  }
+  std::vector<Eigen::Vector3d> predicted = PredictedFeatures(T_cg_pred);
   frontend_.Track(left, right, &predicted);
   const auto& st = frontend_.stats();
   frame.tracked = st.tracked;
@@ -267,56 +348,11 @@ const VoFrame& StereoVo::AddFrame(double t_s, const cv::Mat& left, const cv::Mat
     return finish();
   };
 
-  // the tracked landmarks against the image
-  std::vector<std::pair<Vector3d, Feature>> corr;
-  std::vector<cv::Point3f> obj;
-  std::vector<cv::Point2f> img;
-  for (const Feature& f : frontend_.features()) {
-    auto lm = landmarks_.find(f.id);
-    if (lm == landmarks_.end()) continue;
-    corr.emplace_back(lm->second.p_g, f);
-    const Vector3d p_c = (T_cg_pred * lm->second.p_g.homogeneous()).head<3>();
-    obj.emplace_back(static_cast<float>(p_c.x()), static_cast<float>(p_c.y()), static_cast<float>(p_c.z()));
-    img.emplace_back(static_cast<float>(f.uv.x()), static_cast<float>(f.uv.y()));
-  }
-  if (frame.features < o_.min_features && static_cast<int>(corr.size()) < o_.min_inliers)
-    return fail(VoStatus::kFewFeatures);
-  if (static_cast<int>(corr.size()) < o_.min_inliers) return fail(VoStatus::kTrackingLost);
-
-  // RANSAC PnP in the predicted camera frame, starting from the prediction
-  cv::Mat K = (cv::Mat_<double>(3, 3) << rig_.fx, 0, rig_.cx, 0, rig_.fy, rig_.cy, 0, 0, 1);
-  cv::Mat rvec = cv::Mat::zeros(3, 1, CV_64F), tvec = cv::Mat::zeros(3, 1, CV_64F);
-  std::vector<int> inl;
-  // EPnP on the minimal sets and on the inliers; the iterative method's final refinement from
-  // an extrinsic guess was seen to run off (KITTI clip: 23 inliers, then 109 px residuals)
-  const bool ok = cv::solvePnPRansac(obj, img, K, cv::noArray(), rvec, tvec, false, o_.ransac_iterations,
-                                     static_cast<float>(o_.ransac_threshold_px), 0.99, inl, cv::SOLVEPNP_EPNP);
-  if (!ok || static_cast<int>(inl.size()) < o_.min_inliers) return fail(VoStatus::kTrackingLost);
-  cv::Mat Rcv;
-  cv::Rodrigues(rvec, Rcv);
-  Matrix3d R;
-  Vector3d t;
-  cv::cv2eigen(Rcv, R);
-  cv::cv2eigen(tvec, t);
-  // T_c,cpred then T_vg = T_cv^-1 T_c,cpred T_cv T_pred
-  const Matrix4d T_c_cpred = MakeTransform(R, t);
-  Matrix4d T_vg = Se3Inverse(rig_.T_cv) * T_c_cpred * T_cg_pred;
-  // refine on the RANSAC inliers, then judge every track at the refined pose
-  std::vector<std::pair<Vector3d, Feature>> inlier_corr;
-  for (int i : inl) inlier_corr.push_back(corr[i]);
+  Matrix4d T_vg;
   Matrix6d cov;
-  int n1 = RefinePose(inlier_corr, &T_vg, &cov, nullptr);
-  if (n1 < static_cast<int>(inl.size()) / 2) {
-    // the RANSAC pose did not hold up: try the prediction as the starting point
-    Matrix4d T_alt = T_pred;
-    Matrix6d cov_alt;
-    const int n_alt = RefinePose(inlier_corr, &T_alt, &cov_alt, nullptr);
-    if (n_alt > n1) n1 = n_alt, T_vg = T_alt, cov = cov_alt;
-  }
-  if (n1 < o_.min_inliers) return fail(VoStatus::kTrackingLost);
   std::vector<int64_t> outliers;
-  frame.inliers = RefinePose(corr, &T_vg, &cov, &outliers);
-  if (frame.inliers < o_.min_inliers) return fail(VoStatus::kTrackingLost);
+  const VoStatus pose = EstimatePose(T_pred, T_cg_pred, frame.features, &T_vg, &cov, &frame.inliers, &outliers);
+  if (pose != VoStatus::kOk) return fail(pose);
   // the motion must be physical
   const Vector6d w = VelocityBetween(last.T_vg, T_vg, dt);
   if (!T_vg.allFinite() || w.head<3>().norm() > o_.max_speed_mps || w.tail<3>().norm() > o_.max_rate_radps)
@@ -326,27 +362,7 @@ const VoFrame& StereoVo::AddFrame(double t_s, const cv::Mat& left, const cv::Mat
   frame.velocity = w;
   frame.covariance = cov;
   frame.status = VoStatus::kOk;
-
-  // keyframe?
-  const Keyframe& kf = window_.back();
-  const Matrix4d T_rel = T_vg * Se3Inverse(PoseFromBlock(kf.pose));
-  const Vector6d xi = Se3Log(T_rel);
-  int tracked_landmarks = 0;
-  for (const Feature& f : frontend_.features())
-    if (landmarks_.count(f.id)) ++tracked_landmarks;
-  const bool make_kf = xi.head<3>().norm() > o_.keyframe_distance_m ||
-                       xi.tail<3>().norm() > o_.keyframe_angle_deg * M_PI / 180.0 ||
-                       tracked_landmarks < o_.keyframe_tracked_fraction * last_keyframe_landmarks_ ||
-                       t_s - kf.t_s > o_.keyframe_max_interval_s;
-  if (make_kf) {
-    frontend_.Detect();
-    AddKeyframe(t_s, T_vg, VelocityBetween(PoseFromBlock(kf.pose), T_vg, t_s - kf.t_s));
-    BundleAdjust();
-    frame.T_vg = PoseFromBlock(window_.back().pose);
-    frame.velocity = Eigen::Map<const Vector6d>(window_.back().w);
-    frame.keyframe = true;
-    frame.features = static_cast<int>(frontend_.features().size());
-  }
+  UpdateKeyframes(t_s, last_keyframe_landmarks_, &frame);
   frame.landmarks = static_cast<int>(landmarks_.size());
   frame.frontend_us = frontend_.stats().time_us;
   if (o_.keep_observations)
