@@ -106,25 +106,32 @@ void CheckPathInWorld(const Scenario& s, const sim::PathTrajectory& path) {
   }
 }
 
-Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
-  Simulation sim;
-  sim.scenario = s;
-  sim.frame = gnss::LocalFrame(s.origin);
-  const bool physics = sim.physics();
-  if (physics && s.path.type == sim::PathOptions::Type::kPosesFile)
-    throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
-                     ": path.type poses_file replays poses and needs vehicle.dynamics: kinematic");
-  if (physics && s.path.UsesSpeedProfile())
-    throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
+namespace {
+
+std::string ScenarioLabel(const Scenario& s) { return s.file.empty() ? std::string("scenario") : s.file; }
+
+// The world's label in MuJoCo's messages.
+std::string WorldLabel(const Scenario& s) {
+  return s.world.include_mjcf.empty() ? ScenarioLabel(s) + ": world" : "world.include_mjcf (" + s.world.include_mjcf + ")";
+}
+
+// The path keys that only the kinematic path honours.
+void CheckPhysicsPath(const Scenario& s) {
+  if (s.path.type == sim::PathOptions::Type::kPosesFile)
+    throw InputError(ScenarioLabel(s) + ": path.type poses_file replays poses and needs vehicle.dynamics: kinematic");
+  if (s.path.UsesSpeedProfile())
+    throw InputError(ScenarioLabel(s) +
                      ": path.stops and path.max_lateral_accel_mps2 shape the kinematic path's speed and need "
                      "vehicle.dynamics: kinematic (the MuJoCo follower keeps its own speed)");
-  if (physics && s.path.weave.rms_m > 0.0)
-    throw InputError((s.file.empty() ? std::string("scenario") : s.file) +
-                     ": path.weave offsets the kinematic path and needs vehicle.dynamics: kinematic");
-  const sim::PathTrajectory path(s.path);
-  sim::UgvRecording rec;
-  sim::ModelPtr model;
-  if (physics) {
+  if (s.path.weave.rms_m > 0.0)
+    throw InputError(ScenarioLabel(s) + ": path.weave offsets the kinematic path and needs vehicle.dynamics: kinematic");
+}
+
+// The vehicle's motion: MuJoCo's (physics), or the exact path posed every 10 ms in the world
+// when the sky rays need one (kinematic with occlusion); *rec stays empty otherwise.
+void SimulateMotion(const Scenario& s, const sim::PathTrajectory& path, const ProgressFn& progress, Simulation* sim,
+                    sim::UgvRecording* rec, sim::ModelPtr* model) {
+  if (sim->physics()) {
     CheckPathInWorld(s, path);
     Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), t0 = Eigen::Vector3d::UnitX();
     double yaw0 = s.path.static_heading_deg * 3.14159265358979323846 / 180.0;
@@ -133,79 +140,85 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
       yaw0 = std::atan2(t0.y(), t0.x());
     }
     const sim::VehicleOptions& veh = s.vehicle;
-    sim.model = sim::BuildMjcf(s.world, veh, p0.head<2>(), yaw0, s.ugv.physics_dt_s);
-    model = sim::CompileMjcf(sim.model, s.world.include_mjcf.empty() ? (s.file.empty() ? "scenario" : s.file) + ": world"
-                                                                   : "world.include_mjcf (" + s.world.include_mjcf + ")");
+    sim->model = sim::BuildMjcf(s.world, veh, p0.head<2>(), yaw0, s.ugv.physics_dt_s);
+    *model = sim::CompileMjcf(sim->model, WorldLabel(s));
     const auto t_phys = std::chrono::steady_clock::now();
-    rec = sim::SimulateUgv(model.get(), path, s.path, s.world, veh, s.ugv,
-                           progress ? std::function<void(double)>([&](double f) { progress("physics", f); })
-                                    : std::function<void(double)>(),
-                           &sim.ugv);
-    sim.physics_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_phys).count();
-    sim.duration_s = rec.duration_s();
-    sim.path_length_m = sim.ugv.distance_m;
-  } else {
-    sim.duration_s = path.duration_s();
-    sim.path_length_m = path.path_length_m();
-    if (s.world.KinematicOcclusion()) {
-      // the world without physics: the vehicle posed along the exact path (every 10 ms) for the sky rays
-      CheckPathInWorld(s, path);
-      const sim::VehiclePose p0 = path.PoseAt(0.0);
-      const Eigen::Vector3d x0 = p0.C_gv.col(0);
-      sim.model = sim::BuildMjcf(s.world, s.vehicle, p0.r_vg_ing.head<2>(), std::atan2(x0.y(), x0.x()),
-                                 s.ugv.physics_dt_s);
-      model = sim::CompileMjcf(sim.model, s.world.include_mjcf.empty()
-                                              ? (s.file.empty() ? "scenario" : s.file) + ": world"
-                                              : "world.include_mjcf (" + s.world.include_mjcf + ")");
-      constexpr double kPoseDt = 0.01;
-      std::vector<sim::UgvSample> samples;
-      const long n = static_cast<long>(std::ceil(sim.duration_s / kPoseDt)) + 1;
-      samples.reserve(n);
-      for (long k = 0; k < n; ++k) {
-        const sim::VehiclePose p = path.PoseAt(k * kPoseDt);
-        samples.push_back({p.r_vg_ing, Eigen::Quaterniond(p.C_gv).normalized()});
-      }
-      rec = sim::UgvRecording(kPoseDt, std::move(samples));
-    }
+    *rec = sim::SimulateUgv(model->get(), path, s.path, s.world, veh, s.ugv,
+                            progress ? std::function<void(double)>([&](double f) { progress("physics", f); })
+                                     : std::function<void(double)>(),
+                            &sim->ugv);
+    sim->physics_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_phys).count();
+    sim->duration_s = rec->duration_s();
+    sim->path_length_m = sim->ugv.distance_m;
+    return;
   }
-  const gnss::GpsTime end = s.start + sim.duration_s;
-  if (progress) progress("gnss", 0.0);
-  sim.nav = LoadNavigation(s, end, &sim.constellation_source);
-  sim.nav.BuildIndex();
+  sim->duration_s = path.duration_s();
+  sim->path_length_m = path.path_length_m();
+  if (!s.world.KinematicOcclusion()) return;
+  // the world without physics: the vehicle posed along the exact path (every 10 ms) for the sky rays
+  CheckPathInWorld(s, path);
+  const sim::VehiclePose p0 = path.PoseAt(0.0);
+  const Eigen::Vector3d x0 = p0.C_gv.col(0);
+  sim->model = sim::BuildMjcf(s.world, s.vehicle, p0.r_vg_ing.head<2>(), std::atan2(x0.y(), x0.x()),
+                              s.ugv.physics_dt_s);
+  *model = sim::CompileMjcf(sim->model, WorldLabel(s));
+  constexpr double kPoseDt = 0.01;
+  std::vector<sim::UgvSample> samples;
+  const long n = static_cast<long>(std::ceil(sim->duration_s / kPoseDt)) + 1;
+  samples.reserve(n);
+  for (long k = 0; k < n; ++k) {
+    const sim::VehiclePose p = path.PoseAt(k * kPoseDt);
+    samples.push_back({p.r_vg_ing, Eigen::Quaterniond(p.C_gv).normalized()});
+  }
+  *rec = sim::UgvRecording(kPoseDt, std::move(samples));
+}
 
-  // gnss
-  const sim::AntennaOnPath antenna_path(&path, sim.frame, s.start, s.vehicle.r_rv_inv);
-  const sim::AntennaOnRecording antenna_rec(&rec, sim.frame, s.start, s.vehicle.r_rv_inv);
+// The GNSS observations of the antenna on the motion, under the scenario's sky sectors and
+// (with a world) MuJoCo's rays.
+void EmulateGnss(const Scenario& s, const sim::PathTrajectory& path, const sim::UgvRecording& rec, mjModel* model,
+                 const gnss::GpsTime& end, Simulation* sim) {
+  const sim::AntennaOnPath antenna_path(&path, sim->frame, s.start, s.vehicle.r_rv_inv);
+  const sim::AntennaOnRecording antenna_rec(&rec, sim->frame, s.start, s.vehicle.r_rv_inv);
   const gnss::AntennaTrajectory& antenna =
-      physics ? static_cast<const gnss::AntennaTrajectory&>(antenna_rec) : antenna_path;
+      sim->physics() ? static_cast<const gnss::AntennaTrajectory&>(antenna_rec) : antenna_path;
   const gnss::SectorOcclusion sectors(s.sky_sectors);
   std::unique_ptr<sim::MujocoSkyOcclusion> rays;
   std::vector<const gnss::SkyOcclusion*> blockers;
   if (!s.sky_sectors.empty()) blockers.push_back(&sectors);
   if (model) {
-    rays = std::make_unique<sim::MujocoSkyOcclusion>(model.get(), &rec, sim.frame, s.start);
+    rays = std::make_unique<sim::MujocoSkyOcclusion>(model, &rec, sim->frame, s.start);
     blockers.push_back(rays.get());
   }
   const gnss::AnyOcclusion occlusion(blockers);
   const auto t0 = std::chrono::steady_clock::now();
-  sim.gnss = gnss::Emulate(s.emulator, sim.nav, antenna, blockers.empty() ? nullptr : &occlusion, s.start, end);
-  sim.emulate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  sim->gnss = gnss::Emulate(s.emulator, sim->nav, antenna, blockers.empty() ? nullptr : &occlusion, s.start, end);
+  sim->emulate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (rays) {
-    sim.occlusion_rays = rays->rays();
-    sim.wall_reflections = rays->reflections();
-    sim.blocked_by = rays->blocked_by();
+    sim->occlusion_rays = rays->rays();
+    sim->wall_reflections = rays->reflections();
+    sim->blocked_by = rays->blocked_by();
   }
+}
 
-  // truth: the vehicle frame in ECEF at the truth rate, with optional RTK-like noise
+// The vehicle at simulation time t_s: MuJoCo's recording or the path's pose.
+sim::UgvSample VehicleAt(const Simulation& sim, const sim::PathTrajectory& path, const sim::UgvRecording& rec,
+                         double t_s) {
+  if (sim.physics()) return rec.PoseAt(t_s);
+  const sim::VehiclePose p = path.PoseAt(t_s);
+  return sim::UgvSample{p.r_vg_ing, Eigen::Quaterniond(p.C_gv).normalized()};
+}
+
+// The truth: the vehicle frame in ECEF at the truth rate, with optional RTK-like noise.
+void SampleTruth(const Scenario& s, const sim::PathTrajectory& path, const sim::UgvRecording& rec, Simulation* sim) {
   Rng truth_rng(DeriveSeed(s.seed, "truth_rtk_noise"));
   const double dt = 1.0 / s.truth_rate_hz;
-  const Eigen::Matrix3d C_eg = sim.frame.C_ge().transpose();
-  const long n = static_cast<long>(std::floor(sim.duration_s / dt + 1e-9)) + 1;
+  const Eigen::Matrix3d C_eg = sim->frame.C_ge().transpose();
+  const long n = static_cast<long>(std::floor(sim->duration_s / dt + 1e-9)) + 1;
   for (long k = 0; k < n; ++k) {
     const double t = k * dt;
     Eigen::Vector3d r_ing;
     Eigen::Matrix3d C_gv;
-    if (physics) {
+    if (sim->physics()) {
       const sim::UgvSample p = rec.PoseAt(t);
       r_ing = p.r_vg_ing;
       C_gv = p.q_gv.toRotationMatrix();
@@ -220,26 +233,44 @@ Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
     }
     TruthSample ts;
     ts.t = s.start + t;
-    ts.r_ve_ine = sim.frame.EcefFromEnu(r_ing);
+    ts.r_ve_ine = sim->frame.EcefFromEnu(r_ing);
     ts.q_ev = Eigen::Quaterniond(C_eg * C_gv);
-    sim.truth.push_back(ts);
+    sim->truth.push_back(ts);
   }
-  // camera exposures on the simulation clock
-  if (s.camera.enabled) {
-    const double dt_cam = 1.0 / s.camera.rate_hz;
-    const long nf = static_cast<long>(std::floor(sim.duration_s / dt_cam + 1e-9)) + 1;
-    for (long k = 0; k < nf; ++k) {
-      const double t = k * dt_cam;
-      sim.camera_times_s.push_back(t);
-      auto pose_at = [&](double tt) {
-        if (physics) return rec.PoseAt(tt);
-        const sim::VehiclePose p = path.PoseAt(tt);
-        return sim::UgvSample{p.r_vg_ing, Eigen::Quaterniond(p.C_gv).normalized()};
-      };
-      sim.camera_poses.push_back(pose_at(t));
-      if (s.camera.effects.motion_blur) sim.camera_poses_end.push_back(pose_at(t + s.camera.effects.exposure_time_s));
-    }
+}
+
+// The camera's exposures on the simulation clock (and their ends, for motion blur).
+void SampleCamera(const Scenario& s, const sim::PathTrajectory& path, const sim::UgvRecording& rec, Simulation* sim) {
+  if (!s.camera.enabled) return;
+  const double dt_cam = 1.0 / s.camera.rate_hz;
+  const long nf = static_cast<long>(std::floor(sim->duration_s / dt_cam + 1e-9)) + 1;
+  for (long k = 0; k < nf; ++k) {
+    const double t = k * dt_cam;
+    sim->camera_times_s.push_back(t);
+    sim->camera_poses.push_back(VehicleAt(*sim, path, rec, t));
+    if (s.camera.effects.motion_blur)
+      sim->camera_poses_end.push_back(VehicleAt(*sim, path, rec, t + s.camera.effects.exposure_time_s));
   }
+}
+
+}  // namespace
+
+Simulation RunSimulation(const Scenario& s, const ProgressFn& progress) {
+  Simulation sim;
+  sim.scenario = s;
+  sim.frame = gnss::LocalFrame(s.origin);
+  if (sim.physics()) CheckPhysicsPath(s);
+  const sim::PathTrajectory path(s.path);
+  sim::UgvRecording rec;
+  sim::ModelPtr model;
+  SimulateMotion(s, path, progress, &sim, &rec, &model);
+  const gnss::GpsTime end = s.start + sim.duration_s;
+  if (progress) progress("gnss", 0.0);
+  sim.nav = LoadNavigation(s, end, &sim.constellation_source);
+  sim.nav.BuildIndex();
+  EmulateGnss(s, path, rec, model.get(), end, &sim);
+  SampleTruth(s, path, rec, &sim);
+  SampleCamera(s, path, rec, &sim);
   if (progress) progress("gnss", 1.0);
   return sim;
 }
