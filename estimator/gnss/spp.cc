@@ -205,6 +205,55 @@ bool LinearizeRow(const SppIterate& c, const Eigen::VectorXd& x, Row* row_out,
   return true;
 }
 
+// The weighted sum of squares of the residuals, and the index of the largest term.
+double WeightedChiSquare(const Eigen::VectorXd& res, const Eigen::VectorXd& w, int* worst) {
+  double chi2 = 0.0, worst_norm = 0.0;
+  *worst = -1;
+  for (int k = 0; k < static_cast<int>(res.size()); ++k) {
+    const double nr = res[k] * res[k] * w[k];
+    chi2 += nr;
+    if (nr > worst_norm) {
+      worst_norm = nr;
+      *worst = k;
+    }
+  }
+  return chi2;
+}
+
+// The accepted solution x with its design rows H of the used rows: the PDOP (from the
+// unweighted normal matrix, an unobserved clock pinned), the clocks, the residuals, and each
+// satellite's geometry and use.
+void Accept(const Eigen::VectorXd& x, const Eigen::MatrixXd& H, const Eigen::VectorXd& res,
+            const std::vector<int>& used_rows, const std::vector<bool>& observed,
+            const std::map<gnss::System, int>& clock_index, const SppOptions& opt, std::vector<Row>* rows_io,
+            SppSolution* out) {
+  std::vector<Row>& rows = *rows_io;
+  SppSolution& sol = *out;
+  const int nx = static_cast<int>(x.size()), nclk = nx - 3, n = static_cast<int>(res.size());
+  SmallMatrix N0 = SmallMatrix::Zero(nx, nx);
+  for (int k = 0; k < n; ++k)
+    AddNormalRow(H.row(k).head<3>().transpose(), rows[used_rows[k]].clock_index, 1.0, 0.0, &N0,
+                 static_cast<SmallVector*>(nullptr));
+  for (int c = 0; c < nclk; ++c)
+    if (!observed[c]) N0(3 + c, 3 + c) = 1.0;
+  const SmallMatrix Q = N0.inverse();
+  sol.pdop = std::sqrt(std::max(0.0, Q(0, 0) + Q(1, 1) + Q(2, 2)));
+  sol.valid = std::isfinite(sol.pdop) && sol.pdop <= opt.max_pdop;
+  sol.r_ecef_m = x.head<3>();
+  for (const auto& [sys, idx] : clock_index)
+    if (observed[idx]) sol.clock_m[sys] = x[3 + idx];
+  sol.used = n;
+  double s2 = 0.0;
+  for (int k = 0; k < n; ++k) s2 += res[k] * res[k];
+  sol.residual_rms_m = std::sqrt(s2 / std::max(1, n));
+  for (auto& row : rows) row.geo.used = false;
+  for (int k = 0; k < n; ++k) {
+    rows[used_rows[k]].geo.used = true;
+    rows[used_rows[k]].geo.residual_m = res[k];
+  }
+  for (auto& row : rows) sol.sats.push_back(row.geo);
+}
+
 }  // namespace
 
 SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const SppOptions& opt,
@@ -295,17 +344,8 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
     if (!converged) return sol;
     const int n = static_cast<int>(res.size());
     const int dof = n - n_unknowns;
-    double chi2 = 0.0;
     int worst = -1;
-    double worst_norm = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const double nr = res[k] * res[k] * w[k];
-      chi2 += nr;
-      if (nr > worst_norm) {
-        worst_norm = nr;
-        worst = k;
-      }
-    }
+    const double chi2 = WeightedChiSquare(res, w, &worst);
     if (dof > 0 && chi2 > ChiSquareQuantile(opt.outlier_probability, dof)) {
       if (n - 1 >= n_unknowns + 1) {
         rows[used_rows[worst]].active = false;
@@ -313,30 +353,7 @@ SppSolution SolveSpp(const EpochMeasurements& m, const gnss::NavData& nav, const
       }
       return sol;  // still inconsistent and nothing left to remove: no solution (as RTKLIB's valsol)
     }
-    // accept
-    // PDOP from the unweighted normal matrix (an unobserved clock pinned, as above)
-    SmallMatrix N0 = SmallMatrix::Zero(nx, nx);
-    for (int k = 0; k < n; ++k)
-      AddNormalRow(H.row(k).head<3>().transpose(), rows[used_rows[k]].clock_index, 1.0, 0.0, &N0,
-                   static_cast<SmallVector*>(nullptr));
-    for (int c = 0; c < nclk; ++c)
-      if (!observed[c]) N0(3 + c, 3 + c) = 1.0;
-    const SmallMatrix Q = N0.inverse();
-    sol.pdop = std::sqrt(std::max(0.0, Q(0, 0) + Q(1, 1) + Q(2, 2)));
-    sol.valid = std::isfinite(sol.pdop) && sol.pdop <= opt.max_pdop;
-    sol.r_ecef_m = x.head<3>();
-    for (const auto& [sys, idx] : clock_index)
-      if (observed[idx]) sol.clock_m[sys] = x[3 + idx];
-    sol.used = n;
-    double s2 = 0.0;
-    for (int k = 0; k < n; ++k) s2 += res[k] * res[k];
-    sol.residual_rms_m = std::sqrt(s2 / std::max(1, n));
-    for (auto& row : rows) row.geo.used = false;
-    for (int k = 0; k < n; ++k) {
-      rows[used_rows[k]].geo.used = true;
-      rows[used_rows[k]].geo.residual_m = res[k];
-    }
-    for (auto& row : rows) sol.sats.push_back(row.geo);
+    Accept(x, H, res, used_rows, observed, clock_index, opt, &rows, &sol);
     return sol;
   }
   return sol;
