@@ -145,78 +145,46 @@ void ParseErrors(StrictMap m, gnss::EmulatorOptions* o) {
   m.Finish();
 }
 
-}  // namespace
+// tracking: the receiver's loop and lock model (types; the ranges: TrackingOptions::Check).
+void ReadTracking(StrictMap t, gnss::TrackingOptions* k_out) {
+  gnss::TrackingOptions& k = *k_out;
+  t.Read("enabled", &k.enabled);
+  t.Read("fading_sigma_db", &k.fading_sigma_db);
+  t.Read("fading_period_min_s", &k.fading_period_min_s);
+  t.Read("fading_period_max_s", &k.fading_period_max_s);
+  t.Read("fading_speed_ref_mps", &k.fading_speed_ref_mps);
+  t.Read("fading_time_rate", &k.fading_time_rate);
+  t.Read("motion_loss_db", &k.motion_loss_db);
+  t.Read("motion_loss_speed_mps", &k.motion_loss_speed_mps);
+  t.Read("motion_lock_loss_hz", &k.motion_lock_loss_hz);
+  t.Read("lock_loss_max_hz", &k.lock_loss_max_hz);
+  t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz);
+  t.Read("lock_loss_width_db", &k.lock_loss_width_db);
+  t.Read("reacquire_min_s", &k.reacquire_min_s);
+  t.Read("reacquire_mean_s", &k.reacquire_mean_s);
+  t.Read("phase_min_cn0_dbhz", &k.phase_min_cn0_dbhz);
+  t.Read("pull_in_sigma_mps", &k.pull_in_sigma_mps);
+  t.Read("pull_in_tau_s", &k.pull_in_tau_s);
+  t.Read("pull_in_settle_s", &k.pull_in_settle_s);
+  t.Read("relock_share", &k.relock_share);
+  t.Read("restart_lli_share", &k.restart_lli_share);
+  t.Read("half_cycle", &k.half_cycle);
+  t.Read("half_cycle_rate", &k.half_cycle_rate);
+  t.Read("half_cycle_min_s", &k.half_cycle_min_s);
+  t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability);
+  t.Read("half_cycle_shift_lli", &k.half_cycle_shift_lli);
+  t.Read("undetected_slip_rate", &k.undetected_slip_rate);
+  t.Read("adr_reset_rate", &k.adr_reset_rate);
+  t.Read("duty_cycle_off_share", &k.duty_cycle_off_share);
+  t.Read("clock_jumps_per_hour", &k.clock_jumps_per_hour);
+  t.Read("clock_jump_max_s", &k.clock_jump_max_s);
+  t.Finish();
 
-void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
+}
+
+// occlusion.sectors and dropouts: the sky sectors and the scheduled dropouts.
+void ReadSkyAndDropouts(StrictMap& m, Scenario* s) {
   gnss::EmulatorOptions& o = s->emulator;
-  s->start = ParseStart(m, "start", s->start);
-  m.Read("nav_file", &s->nav_file);
-  s->nav_file = ResolveScenarioPath(base_dir, s->nav_file);
-  m.Read("tle_file", &s->tle_file);
-  s->tle_file = ResolveScenarioPath(base_dir, s->tle_file);
-  m.Read("interval_s", &o.interval_s);
-  m.Read("elevation_mask_deg", &o.elevation_mask_deg);
-  if (YAML::Node n = m.Node("constellations")) {
-    if (!n.IsSequence() || n.size() == 0)
-      throw InputError(m.Error("constellations", "expected a non-empty list of gps, galileo"));
-    o.use_gps = o.use_galileo = false;
-    for (const auto& e : n) {
-      const std::string v = e.IsScalar() ? e.Scalar() : "";
-      if (v == "gps") o.use_gps = true;
-      else if (v == "galileo") o.use_galileo = true;
-      else throw InputError(m.ErrorAt(e, m.Path("constellations"), "'" + v + "' is not one of: gps, galileo"));
-    }
-  }
-  {
-    std::string profile = "survey";
-    m.ReadEnum("receiver_profile", &profile, gnss::ReceiverProfileNames());
-    gnss::ApplyReceiverProfile(profile, &o);  // before the errors and tracking keys, which override it
-    s->receiver_profile = profile;
-  }
-  ParseErrors(m.Map("errors"), &o);
-  {
-    StrictMap t = m.Map("tracking");
-    gnss::TrackingOptions& k = o.tracking;
-    t.Read("enabled", &k.enabled);
-    t.Read("fading_sigma_db", &k.fading_sigma_db);
-    t.Read("fading_period_min_s", &k.fading_period_min_s);
-    t.Read("fading_period_max_s", &k.fading_period_max_s);
-    t.Read("fading_speed_ref_mps", &k.fading_speed_ref_mps);
-    t.Read("fading_time_rate", &k.fading_time_rate);
-    t.Read("motion_loss_db", &k.motion_loss_db);
-    t.Read("motion_loss_speed_mps", &k.motion_loss_speed_mps);
-    t.Read("motion_lock_loss_hz", &k.motion_lock_loss_hz);
-    t.Read("lock_loss_max_hz", &k.lock_loss_max_hz);
-    t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz);
-    t.Read("lock_loss_width_db", &k.lock_loss_width_db);
-    t.Read("reacquire_min_s", &k.reacquire_min_s);
-    t.Read("reacquire_mean_s", &k.reacquire_mean_s);
-    t.Read("phase_min_cn0_dbhz", &k.phase_min_cn0_dbhz);
-    t.Read("pull_in_sigma_mps", &k.pull_in_sigma_mps);
-    t.Read("pull_in_tau_s", &k.pull_in_tau_s);
-    t.Read("pull_in_settle_s", &k.pull_in_settle_s);
-    t.Read("relock_share", &k.relock_share);
-    t.Read("restart_lli_share", &k.restart_lli_share);
-    t.Read("half_cycle", &k.half_cycle);
-    t.Read("half_cycle_rate", &k.half_cycle_rate);
-    t.Read("half_cycle_min_s", &k.half_cycle_min_s);
-    t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability);
-    t.Read("half_cycle_shift_lli", &k.half_cycle_shift_lli);
-    t.Read("undetected_slip_rate", &k.undetected_slip_rate);
-    t.Read("adr_reset_rate", &k.adr_reset_rate);
-    t.Read("duty_cycle_off_share", &k.duty_cycle_off_share);
-    t.Read("clock_jumps_per_hour", &k.clock_jumps_per_hour);
-    t.Read("clock_jump_max_s", &k.clock_jump_max_s);
-    t.Finish();
-  }
-  m.Read("phase_windup", &o.phase_windup);
-  {
-    StrictMap n = m.Map("nlos");
-    n.Read("enabled", &o.nlos.enabled);
-    n.Read("reflection_loss_db", &o.nlos.reflection_loss_db);
-    n.Read("switch_keeps_lock", &o.nlos.switch_keeps_lock);
-    n.Finish();
-  }
   {
     StrictMap occ = m.Map("occlusion");
     YAML::Node sectors = occ.Node("sectors");
@@ -251,6 +219,47 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
       }
     }
   }
+}
+
+}  // namespace
+
+void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
+  gnss::EmulatorOptions& o = s->emulator;
+  s->start = ParseStart(m, "start", s->start);
+  m.Read("nav_file", &s->nav_file);
+  s->nav_file = ResolveScenarioPath(base_dir, s->nav_file);
+  m.Read("tle_file", &s->tle_file);
+  s->tle_file = ResolveScenarioPath(base_dir, s->tle_file);
+  m.Read("interval_s", &o.interval_s);
+  m.Read("elevation_mask_deg", &o.elevation_mask_deg);
+  if (YAML::Node n = m.Node("constellations")) {
+    if (!n.IsSequence() || n.size() == 0)
+      throw InputError(m.Error("constellations", "expected a non-empty list of gps, galileo"));
+    o.use_gps = o.use_galileo = false;
+    for (const auto& e : n) {
+      const std::string v = e.IsScalar() ? e.Scalar() : "";
+      if (v == "gps") o.use_gps = true;
+      else if (v == "galileo") o.use_galileo = true;
+      else throw InputError(m.ErrorAt(e, m.Path("constellations"), "'" + v + "' is not one of: gps, galileo"));
+    }
+  }
+  {
+    std::string profile = "survey";
+    m.ReadEnum("receiver_profile", &profile, gnss::ReceiverProfileNames());
+    gnss::ApplyReceiverProfile(profile, &o);  // before the errors and tracking keys, which override it
+    s->receiver_profile = profile;
+  }
+  ParseErrors(m.Map("errors"), &o);
+  ReadTracking(m.Map("tracking"), &o.tracking);
+  m.Read("phase_windup", &o.phase_windup);
+  {
+    StrictMap n = m.Map("nlos");
+    n.Read("enabled", &o.nlos.enabled);
+    n.Read("reflection_loss_db", &o.nlos.reflection_loss_db);
+    n.Read("switch_keeps_lock", &o.nlos.switch_keeps_lock);
+    n.Finish();
+  }
+  ReadSkyAndDropouts(m, s);
   {
     StrictMap sm = m.Map("seeds");
     std::vector<const char*> names(std::begin(gnss::kStreamNames), std::end(gnss::kStreamNames));
