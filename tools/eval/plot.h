@@ -57,6 +57,11 @@ struct PlotOptions {
 std::string RenderLinePlotPng(const std::string& title, const std::string& xlabel, const std::string& ylabel,
                               const std::vector<Series>& series, const PlotOptions& options);
 
+// A histogram of the finite values in bins of `width` over [lo, hi), as a PNG; the title
+// gives the count and how many fell outside the axis.
+std::string RenderHistogramPng(const std::string& title, const std::string& xlabel, const std::vector<double>& values,
+                               double lo, double hi, double width);
+
 // Renders and writes the PNG atomically (gvo::WriteFileAtomically).
 void LinePlot(const std::string& path, const std::string& title, const std::string& xlabel,
               const std::string& ylabel, const std::vector<Series>& series, bool equal_aspect);

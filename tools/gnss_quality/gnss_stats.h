@@ -111,7 +111,7 @@
 
 #include "estimator/gnss/observables.h"
 #include "sensors/gnss/ephemeris.h"
-#include "tools/gnss_quality/gnss_stats_distribution.h"
+#include "tools/eval/distribution.h"
 #include "tools/gnss_quality/gnss_stats_inputs.h"
 #include "tools/gnss_quality/gnss_stats_json.h"
 #include "tools/gnss_quality/gnss_stats_markdown.h"

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "sensors/common/statistics.h"
-#include "tools/gnss_quality/gnss_stats_distribution.h"
+#include "tools/eval/distribution.h"
 #include "tools/gnss_quality/gnss_stats_internal.h"
 
 namespace gvo::tools {

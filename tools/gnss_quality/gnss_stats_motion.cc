@@ -5,7 +5,7 @@
 #include <map>
 #include <utility>
 
-#include "tools/gnss_quality/gnss_stats_distribution.h"
+#include "tools/eval/distribution.h"
 
 namespace gvo::tools::gnss_stats_internal {
 

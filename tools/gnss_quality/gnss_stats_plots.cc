@@ -13,50 +13,9 @@ namespace {
 using gnss_stats_internal::kNaN;
 using gnss_stats_internal::SysKey;
 
-// Bars of a histogram as closed outlines (NaN between bars).
-plot::Series Bars(const std::vector<double>& values, double lo, double hi, double width, size_t* outside) {
-  const size_t n = static_cast<size_t>(std::ceil((hi - lo) / width - 1e-9));
-  std::vector<double> count(n, 0.0);
-  *outside = 0;
-  for (double v : values) {
-    if (!std::isfinite(v)) continue;
-    if (v < lo || v >= hi) {
-      ++*outside;
-      continue;
-    }
-    count[std::min(n - 1, static_cast<size_t>((v - lo) / width))] += 1.0;
-  }
-  plot::Series s;
-  s.color = plot::PaletteColor(0);
-  for (size_t i = 0; i < n; ++i) {
-    if (count[i] == 0) continue;
-    const double x0 = lo + width * static_cast<double>(i), x1 = x0 + width;
-    for (auto [x, y] : {std::pair{x0, 0.0}, {x0, count[i]}, {x1, count[i]}, {x1, 0.0}}) {
-      s.xs.push_back(x);
-      s.ys.push_back(y);
-    }
-    s.xs.push_back(kNaN);
-    s.ys.push_back(kNaN);
-  }
-  if (s.xs.empty()) {  // an empty histogram still gets axes
-    s.xs = {lo, hi};
-    s.ys = {0.0, 0.0};
-  }
-  return s;
-}
-
 std::string Histogram(const std::string& title, const std::string& xlabel, const std::vector<double>& values, double lo,
                       double hi, double width) {
-  size_t outside = 0;
-  plot::Series s = Bars(values, lo, hi, width, &outside);
-  std::string t = title + " (" + std::to_string(values.size()) + " values";
-  if (outside) t += ", " + std::to_string(outside) + " outside the axis";
-  t += ")";
-  plot::PlotOptions po;
-  po.width = 900;
-  po.height = 550;
-  po.y_from_zero = true;
-  return plot::RenderLinePlotPng(t, xlabel, "count", {s}, po);
+  return plot::RenderHistogramPng(title, xlabel, values, lo, hi, width);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 #include <Eigen/Dense>
 
 #include "sensors/common/statistics.h"
-#include "tools/gnss_quality/gnss_stats_distribution.h"
+#include "tools/eval/distribution.h"
 
 namespace gvo::tools::gnss_stats_internal {
 

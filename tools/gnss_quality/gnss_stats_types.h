@@ -9,7 +9,7 @@
 #include "estimator/gnss/spp.h"
 #include "sensors/common/validation.h"
 #include "sensors/gnss/observation.h"
-#include "tools/gnss_quality/gnss_stats_distribution.h"
+#include "tools/eval/distribution.h"
 
 namespace gvo::tools {
 

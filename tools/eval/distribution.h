@@ -1,5 +1,5 @@
-// The distribution summary of the gnss-stats figures: count, mean, RMS, median, median |x|,
-// p10, p90, min and max of a set of values (tools/gnss_quality/gnss_stats.h).
+// The distribution summary that the quality reports share (gvo gnss-stats, gvo image-stats):
+// count, mean, RMS, median, median |x|, p10, p90, min and max of a set of values.
 //
 // The median and percentiles are gvo::Quantile's (sensors/common/statistics.h: linear
 // between order statistics, the median of an even count the mean of the two middle values);

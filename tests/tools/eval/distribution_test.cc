@@ -1,5 +1,5 @@
 // gnss_stats_distribution: the summary figures of a handful of values.
-#include "tools/gnss_quality/gnss_stats_distribution.h"
+#include "tools/eval/distribution.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "tools/gnss_quality/gnss_stats_distribution.h"
+#include "tools/eval/distribution.h"
 
 #include <algorithm>
 #include <cmath>
