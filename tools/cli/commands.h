@@ -25,6 +25,8 @@ int RunEvaluateCommand(const std::vector<std::string>& args);
 // `gvo gnss-stats (--obs F --nav F[,F...] | --dataset DIR) [--truth FILE|DIR|"lat lon h"]
 //  [--system G|E|C|all] [--mask DEG] [--lever-arm X,Y,Z] --out DIR [--quiet]`.
 int RunGnssStatsCommand(const std::vector<std::string>& args);
+// `gvo image-stats --stereo DIR --out DIR`: the image statistics of a stereo folder.
+int RunImageStatsCommand(const std::vector<std::string>& args);
 
 // `gvo gnss-compare --real STATS.json --sim STATS.json[,STATS.json...] [--system G|E|C]
 //  [--tolerance X] --out DIR [--quiet]`: writes DIR/compare.md and DIR/compare.json (staged,

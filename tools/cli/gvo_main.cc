@@ -23,6 +23,8 @@ constexpr const char* kUsage =
     "                                     tracking and carrier-phase quality of a GNSS log\n"
     "  gnss-compare --real STATS --sim STATS[,...] --out DIR\n"
     "                                     simulated runs' gnss-stats against a real log's\n"
+    "  image-stats --stereo DIR --out DIR  the image statistics of a stereo folder (simulated\n"
+    "                                     or KITTI) as the VO sees them\n"
     "  run [SCENARIO.yaml|FOLDER ...] [--out DIR]\n"
     "                                     simulate, estimate, evaluate and report (the main job;\n"
     "                                     no argument: the default scenario; --seeds N: Monte Carlo)\n"
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     if (cmd == "estimate") return gvo::tools::RunEstimateCommand(args);
     if (cmd == "evaluate") return gvo::tools::RunEvaluateCommand(args);
     if (cmd == "gnss-stats") return gvo::tools::RunGnssStatsCommand(args);
+    if (cmd == "image-stats") return gvo::tools::RunImageStatsCommand(args);
     if (cmd == "gnss-compare") return gvo::tools::RunGnssCompareCommand(args);
     if (cmd == "run") return gvo::tools::RunRunCommand(args);
     if (cmd == "paper-report") return gvo::tools::RunPaperReportCommand(args);
