@@ -27,6 +27,8 @@ int RunEvaluateCommand(const std::vector<std::string>& args);
 int RunGnssStatsCommand(const std::vector<std::string>& args);
 // `gvo image-stats --stereo DIR --out DIR`: the image statistics of a stereo folder.
 int RunImageStatsCommand(const std::vector<std::string>& args);
+// `gvo image-compare --real STATS --sim STATS[,...] --out DIR`: simulated image statistics beside a real folder's.
+int RunImageCompareCommand(const std::vector<std::string>& args);
 
 // `gvo gnss-compare --real STATS.json --sim STATS.json[,STATS.json...] [--system G|E|C]
 //  [--tolerance X] --out DIR [--quiet]`: writes DIR/compare.md and DIR/compare.json (staged,

@@ -13,6 +13,7 @@
 #include <limits>
 #include <sstream>
 
+#include "tools/cli/stats_files.h"
 #include "tools/gnss_quality/gnss_compare.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
@@ -38,25 +39,6 @@ const char* const kGnssCompareUsage =
     "  --out DIR      output folder (required)\n"
     "  --quiet        print nothing on success\n";
 
-namespace {
-
-std::string StatsPath(const std::string& p) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(p, ec)) return (std::filesystem::path(p) / "stats.json").string();
-  return p;
-}
-
-json ReadStats(const std::string& path) {
-  const std::string text = ReadFileOrThrow(path);
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not JSON (byte " + std::to_string(e.byte) + "); expected a gvo gnss-stats stats.json");
-  }
-}
-
-}  // namespace
-
 int RunGnssCompareCommand(const std::vector<std::string>& args) {
   std::string real_arg, sim_arg, system = "G", tol_text, out;
   bool quiet = false;
@@ -73,16 +55,16 @@ int RunGnssCompareCommand(const std::vector<std::string>& args) {
     if (!ParseFinite(tol_text, &tol) || !(tol > 0.0 && tol < 10.0))
       throw InputError("--tolerance: expected a fraction in (0, 10), not '" + tol_text + "'");
   }
-  const std::string real_path = StatsPath(real_arg);
-  const json real = ReadStats(real_path);
+  const std::string real_path = StatsJsonPath(real_arg);
+  const json real = ReadStatsJson(real_path, "gvo gnss-stats");
   std::vector<json> sims;
   std::vector<std::string> names;
   for (size_t start = 0;;) {
     const size_t comma = sim_arg.find(',', start);
     const std::string p = sim_arg.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (p.empty()) throw InputError("--sim: an empty file name in '" + sim_arg + "'");
-    names.push_back(StatsPath(p));
-    sims.push_back(ReadStats(names.back()));
+    names.push_back(StatsJsonPath(p));
+    sims.push_back(ReadStatsJson(names.back(), "gvo gnss-stats"));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }

@@ -25,6 +25,8 @@ constexpr const char* kUsage =
     "                                     simulated runs' gnss-stats against a real log's\n"
     "  image-stats --stereo DIR --out DIR  the image statistics of a stereo folder (simulated\n"
     "                                     or KITTI) as the VO sees them\n"
+    "  image-compare --real STATS --sim STATS[,...] --out DIR\n"
+    "                                     simulated runs' image-stats against a real folder's\n"
     "  run [SCENARIO.yaml|FOLDER ...] [--out DIR]\n"
     "                                     simulate, estimate, evaluate and report (the main job;\n"
     "                                     no argument: the default scenario; --seeds N: Monte Carlo)\n"
@@ -57,6 +59,7 @@ int main(int argc, char** argv) {
     if (cmd == "evaluate") return gvo::tools::RunEvaluateCommand(args);
     if (cmd == "gnss-stats") return gvo::tools::RunGnssStatsCommand(args);
     if (cmd == "image-stats") return gvo::tools::RunImageStatsCommand(args);
+    if (cmd == "image-compare") return gvo::tools::RunImageCompareCommand(args);
     if (cmd == "gnss-compare") return gvo::tools::RunGnssCompareCommand(args);
     if (cmd == "run") return gvo::tools::RunRunCommand(args);
     if (cmd == "paper-report") return gvo::tools::RunPaperReportCommand(args);

@@ -13,6 +13,7 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "tools/dataset/dataset.h"
+#include "tools/eval/side_by_side.h"
 
 namespace gvo::tools {
 
@@ -21,15 +22,7 @@ namespace {
 using nlohmann::json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// The value at a path of object keys and array indices ("dd.residual_m.rms", "cn0_change.0.rms_db";
-// as a JSON pointer), NaN if any step is missing or the leaf is not a number.
-double At(const json& j, std::string path) {
-  std::replace(path.begin(), path.end(), '.', '/');
-  const json::json_pointer ptr("/" + path);
-  if (!j.contains(ptr)) return kNaN;
-  const json& x = j.at(ptr);
-  return x.is_number() ? x.get<double>() : kNaN;
-}
+double At(const json& j, const std::string& path) { return JsonNumberAt(j, path); }
 
 // One statistic: its name, unit, scale to the unit, and where it is (in the system's object, or
 // at the top level for the route).
@@ -137,19 +130,7 @@ const json& SystemOf(const json& doc, const std::string& system, const std::stri
   return (*s)[system];
 }
 
-// Three significant digits below 1000, whole numbers above (no exponents); no "-0".
-std::string Fmt(double x, const char* f = nullptr) {
-  if (!std::isfinite(x)) return "n/a";
-  char b[64];
-  if (f)
-    std::snprintf(b, sizeof(b), f, x);
-  else
-    std::snprintf(b, sizeof(b), std::fabs(x) >= 1000.0 ? "%.0f" : "%.3g", x);
-  std::string r = b;
-  if (r.size() > 1 && r[0] == '-' && r.find_first_not_of("-+0.") == std::string::npos) r.erase(0, 1);
-  if (r.size() > 2 && r[0] == '+' && r.find_first_not_of("-+0.") == std::string::npos) r.erase(0, 1);
-  return r;
-}
+std::string Fmt(double x, const char* f = nullptr) { return FormatCompareNumber(x, f); }
 
 json Num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
@@ -168,28 +149,10 @@ GnssCompare CompareGnssStats(const json& real, const std::vector<json>& sims, co
   c.system = system;
   c.tolerance = tolerance;
   for (const Stat& st : Stats()) {
-    CompareRow r;
-    r.name = st.name;
-    r.unit = st.unit;
-    r.real = st.scale * st.get(rs, real);
-    for (size_t i = 0; i < sims.size(); ++i) {
-      const double v = st.scale * st.get(*ss[i], sims[i]);
-      r.per_run.push_back(v);
-      if (std::isfinite(v)) r.sims.push_back(v);
-    }
+    std::vector<double> per_run;
+    for (size_t i = 0; i < sims.size(); ++i) per_run.push_back(st.scale * st.get(*ss[i], sims[i]));
+    const CompareRow r = MakeCompareRow(st.name, st.unit, st.scale * st.get(rs, real), per_run, tolerance);
     if (!std::isfinite(r.real) && r.sims.empty()) continue;  // neither side has it (e.g. no truth)
-    r.sim_mean = r.sim_min = r.sim_max = kNaN;
-    if (!r.sims.empty()) {
-      double sum = 0.0;
-      for (double v : r.sims) sum += v;
-      r.sim_mean = sum / static_cast<double>(r.sims.size());
-      r.sim_min = *std::min_element(r.sims.begin(), r.sims.end());
-      r.sim_max = *std::max_element(r.sims.begin(), r.sims.end());
-    }
-    r.compared = std::isfinite(r.real) && r.real != 0.0 && std::isfinite(r.sim_mean);
-    r.rel_diff = r.compared ? (r.sim_mean - r.real) / std::fabs(r.real) : kNaN;
-    // the tolerance is inclusive, with a little room for the rounding of the inputs
-    r.within = r.compared && std::fabs(r.rel_diff) <= tolerance + 1e-12;
     if (r.compared) ++c.compared;
     if (r.within) ++c.within;
     c.rows.push_back(r);
@@ -241,34 +204,13 @@ GnssCompare CompareGnssStats(const json& real, const std::vector<json>& sims, co
 std::string GnssCompareMarkdown(const GnssCompare& c, const std::string& real_name,
                                 const std::vector<std::string>& sim_names) {
   std::ostringstream md;
-  const std::string tol = Fmt(100.0 * c.tolerance, "%.0f");
   md << "# Simulated against real: GNSS tracking and phase statistics\n\n";
   md << "- real: `" << real_name << "`\n";
   md << "- simulated (" << sim_names.size() << " runs):";
   for (const auto& n : sim_names) md << " `" << n << "`";
   md << "\n- system " << c.system << "; the simulated column is the runs' mean (least-largest); the difference is "
      << "(mean - real) / real\n\n";
-  md << "**" << c.within << " of " << c.compared << " statistics within +-" << tol << " %.**";
-  size_t off = 0;
-  for (const auto& r : c.rows) off += r.compared && !r.within;
-  if (off) {
-    md << " Outside:";
-    bool first = true;
-    for (const auto& r : c.rows)
-      if (r.compared && !r.within) {
-        md << (first ? " " : "; ") << r.name << " (" << Fmt(100.0 * r.rel_diff, "%+.0f") << " %)";
-        first = false;
-      }
-    md << ".";
-  }
-  md << "\n\n| statistic | unit | real | simulated | difference | within +-" << tol << " % |\n";
-  md << "|---|---|---|---|---|---|\n";
-  for (const auto& r : c.rows) {
-    md << "| " << r.name << " | " << r.unit << " | " << Fmt(r.real) << " | " << Fmt(r.sim_mean);
-    if (r.sims.size() > 1) md << " (" << Fmt(r.sim_min) << "-" << Fmt(r.sim_max) << ")";
-    md << " | " << (r.compared ? Fmt(100.0 * r.rel_diff, "%+.0f") + " %" : "n/a") << " | "
-       << (r.compared ? (r.within ? "yes" : "**no**") : "n/a") << " |\n";
-  }
+  md << CompareRowsMarkdown(c.rows, c.tolerance);
   std::string table;
   for (const auto& b : c.bins) {
     if (b.table != table) {
@@ -298,22 +240,7 @@ std::string GnssCompareJson(const GnssCompare& c, const std::string& real_name,
   j["tolerance"] = c.tolerance;
   j["compared"] = c.compared;
   j["within"] = c.within;
-  json rows = json::array();
-  for (const auto& r : c.rows)
-    rows.push_back({{"name", r.name},
-                    {"unit", r.unit},
-                    {"real", Num(r.real)},
-                    {"sims", [&] {
-                       json a = json::array();
-                       for (double v : r.per_run) a.push_back(Num(v));  // one per run, null where it lacks it
-                       return a;
-                     }()},
-                    {"sim_mean", Num(r.sim_mean)},
-                    {"sim_min", Num(r.sim_min)},
-                    {"sim_max", Num(r.sim_max)},
-                    {"rel_diff", Num(r.rel_diff)},
-                    {"compared", r.compared},
-                    {"within", r.within}});
+  const json rows = CompareRowsJson(c.rows);
   j["statistics"] = rows;
   json bins = json::array();
   for (const auto& b : c.bins)

@@ -15,19 +15,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace gvo::tools {
+#include "tools/eval/side_by_side.h"
 
-struct CompareRow {
-  std::string name;          // e.g. "phase present"
-  std::string unit;          // e.g. "%", "mm", "" (the values are scaled to it)
-  double real = 0.0;         // NaN if the real log lacks it
-  std::vector<double> sims;  // the runs that have it
-  std::vector<double> per_run;  // every run in order, NaN where it lacks it
-  double sim_mean = 0.0, sim_min = 0.0, sim_max = 0.0;  // NaN without runs
-  double rel_diff = 0.0;     // (sim_mean - real) / |real|; NaN when real is 0 or missing
-  bool compared = false;     // both sides have it and real != 0
-  bool within = false;       // compared and |rel_diff| <= tolerance
-};
+namespace gvo::tools {
 
 struct CompareBin {
   std::string table;         // e.g. "settled DDs by motion"

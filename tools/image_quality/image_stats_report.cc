@@ -46,6 +46,7 @@ Json ImageStatsJson(const ImageStats& s) {
   for (double v : s.vignetting) vig.push_back(Num(v));
   const ImageStatsOptions& o = s.options;
   return {
+      {"tool", "gvo image-stats"},
       {"folder", s.folder},
       {"layout", s.layout},
       {"image", {{"width_px", s.width_px}, {"height_px", s.height_px}}},
