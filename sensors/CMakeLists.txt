@@ -28,5 +28,6 @@ find_path(EGL_INCLUDE_DIR EGL/egl.h REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
 gvo_add_library(gvo_camera
   SOURCES camera/gl_context.cc camera/stereo_renderer.cc camera/stereo_calib.cc camera/image_effects.cc
+          camera/camera_profile.cc
   DEPS gvo_common Eigen3::Eigen ${MUJOCO_LIBRARY} ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
 target_include_directories(gvo_camera SYSTEM PUBLIC ${MUJOCO_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS} ${EGL_INCLUDE_DIR})

@@ -1,5 +1,6 @@
 #include "tools/config/scenario.h"
 
+#include "sensors/camera/camera_profile.h"
 #include "tools/config/method.h"
 #include "tools/config/scenario_gnss.h"
 
@@ -217,6 +218,15 @@ void ParseVehicle(StrictMap v, Scenario* s) {
 
 void ParseCamera(StrictMap c, Scenario* s) {
   camera::StereoCameraOptions& o = s->camera;
+  {  // the profile first: the keys below override it
+    std::string name = "ideal";
+    c.ReadEnum("profile", &name, camera::CameraProfileNames());
+    camera::CameraProfile profile;
+    camera::CameraProfileByName(name, &profile);  // a name ReadEnum accepted
+    camera::ApplyCameraProfile(profile, &o);
+    s->camera_profile = name;
+    s->vehicle.camera_baseline_m = profile.baseline_m;
+  }
   c.Read("enabled", &o.enabled);
   c.Read("rate_hz", &o.rate_hz);
   c.Read("width_px", &o.width_px);

@@ -66,6 +66,7 @@ struct Scenario {
   // camera: the stereo pair (off by default); when enabled it sets the
   // vehicle's camera field of view and image size
   camera::StereoCameraOptions camera;
+  std::string camera_profile = "ideal";  // camera.profile (sensors/camera/camera_profile.h)
   // gvo run
   std::vector<EstimatorRun> estimators = {{Method::kSpp, "spp", "", "", ""}, {Method::kDoppler, "doppler", "", "", ""},
                                           {Method::kTdcp, "tdcp", "", "", ""}};

@@ -635,3 +635,26 @@ TEST(ScenarioErrors, BadSeedOverrides) {
 
 }  // namespace
 }  // namespace gvo::tools
+
+namespace gvo::tools {
+namespace {
+
+// camera.profile sets the camera as a whole and the baseline; the keys after it override it
+TEST(Scenario, CameraProfileThenItsOverrides) {
+  const Scenario ideal = Parse("name: x\n");
+  EXPECT_EQ(ideal.camera_profile, "ideal");
+  EXPECT_DOUBLE_EQ(ideal.vehicle.camera_baseline_m, 0.24);
+  EXPECT_FALSE(ideal.camera.effects.Any());
+  const Scenario k = Parse("camera: {profile: kitti, width_px: 640, effects: {exposure: false}}\n");
+  EXPECT_EQ(k.camera_profile, "kitti");
+  EXPECT_EQ(k.camera.width_px, 640);   // overridden
+  EXPECT_EQ(k.camera.height_px, 376);  // the profile's
+  EXPECT_DOUBLE_EQ(k.camera.rate_hz, 10.0);
+  EXPECT_TRUE(k.camera.effects.noise);
+  EXPECT_FALSE(k.camera.effects.exposure);
+  EXPECT_NEAR(k.vehicle.camera_baseline_m, 0.537, 1e-3);
+  ExpectError("camera:\n  profile: bumblebee\n", "test.yaml:2: camera.profile: 'bumblebee' is not one of: ideal, xb3, kitti");
+}
+
+}  // namespace
+}  // namespace gvo::tools
