@@ -54,6 +54,7 @@ const std::vector<Stat>& Stats() {
       {"tracks alive after 10 frames", "%", 100.0, At("tracking.survival.10.share")},
       {"KLT forward-backward error", "px", 1.0, At("tracking.fb_error_px.median")},
       {"flow", "px per frame", 1.0, At("tracking.flow_px.median")},
+      {"flow per metre travelled", "px per m", 1.0, At("tracking.flow_per_m.median")},
       {"stereo match rate", "%", 100.0, At("stereo.match_rate.median")},
       {"disparity", "px", 1.0, At("stereo.disparity_px.median")},
   };

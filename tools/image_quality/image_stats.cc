@@ -1,6 +1,7 @@
 #include "tools/image_quality/image_stats.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -11,6 +12,8 @@
 
 #include "sensors/common/error.h"
 #include "sensors/common/statistics.h"
+#include "tools/eval/timed_point.h"
+#include "tools/eval/truth.h"
 
 namespace gvo::tools {
 
@@ -34,9 +37,37 @@ struct Accumulator {
   std::vector<double> vignetting_sum;
   size_t vignetting_frames = 0;
   std::array<double, kSurvivalLags.size()> alive_at{}, started_at{};
-  std::vector<double> fb;
+  std::vector<double> fb, speed, flow_per_m;
   std::vector<Cohort> cohorts;
 };
+
+// The camera's (or the vehicle's) position at every frame of the folder (NaN where the truth
+// does not cover the frame), and where it came from: a KITTI folder's poses.txt, or the
+// truth.csv of the DATASET that holds the stereo/ folder; empty without either.
+std::vector<Eigen::Vector3d> FramePositions(const StereoFolder& folder, std::string* source) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path dir(folder.dir);
+  std::vector<Eigen::Vector3d> out;
+  if (folder.layout == "kitti" && fs::exists(dir / "poses.txt", ec)) {
+    for (const Eigen::Matrix4d& T : ReadKittiPoses((dir / "poses.txt").string())) out.push_back(T.block<3, 1>(0, 3));
+    if (out.size() != folder.t_s.size()) return {};
+    *source = "poses.txt";
+    return out;
+  }
+  for (const fs::path& root : {dir, dir.parent_path()}) {
+    if (folder.layout != "dataset" || !fs::exists(root / "truth.csv", ec)) continue;
+    const Truth truth = LoadTruth(root.string());
+    for (double t : folder.t_s) {
+      Eigen::Vector3d r = Eigen::Vector3d::Constant(kNaN);
+      PositionAtTime(truth.vehicle, t, 1.0, &r);
+      out.push_back(r);
+    }
+    *source = "truth.csv";
+    return out;
+  }
+  return {};
+}
 
 void Photometry(const cv::Mat& grey, const ImageStatsOptions& o, double prev_mean, Accumulator* acc) {
   size_t dark = 0, bright = 0;
@@ -157,6 +188,8 @@ void SummariseFrames(const Accumulator& acc, const std::vector<double>& times, I
   }
   out->fb_error_px = Summarise(acc.fb);
   out->flow_px = Summarise(out->flow_values_px);
+  out->speed_mps = Summarise(acc.speed);
+  out->flow_per_m = Summarise(acc.flow_per_m);
   out->stereo_match_rate = Summarise(acc.match_rate);
   out->disparity_px = Summarise(out->disparity_values_px);
   std::vector<double> dt;
@@ -219,6 +252,8 @@ ImageStats ComputeImageStats(const StereoFolder& folder, const ImageStatsOptions
   out.layout = folder.layout;
   out.frames_total = folder.left.size();
   Accumulator acc;
+  const std::vector<Eigen::Vector3d> positions = FramePositions(folder, &out.motion_source);
+  size_t i_prev = 0;
   std::vector<double> times;
   cv::Mat prev;
   double prev_mean = 0.0;
@@ -232,7 +267,17 @@ ImageStats ComputeImageStats(const StereoFolder& folder, const ImageStatsOptions
     Photometry(left, o, prev_mean, &acc);
     prev_mean = acc.grey_mean.back();
     const std::vector<cv::Point2f> corners = Features(left, o, &acc, &out.corner_strength_values);
-    if (!prev.empty()) Track(prev, left, o, &acc, &out.flow_values_px);
+    if (!prev.empty()) {
+      const size_t before = out.flow_values_px.size();
+      Track(prev, left, o, &acc, &out.flow_values_px);
+      if (!positions.empty() && out.flow_values_px.size() > before) {
+        const double d_m = (positions[i] - positions[i_prev]).norm(), dt_s = folder.t_s[i] - folder.t_s[i_prev];
+        if (std::isfinite(d_m) && dt_s > 0) acc.speed.push_back(d_m / dt_s);
+        const std::vector<double> step(out.flow_values_px.begin() + static_cast<long>(before), out.flow_values_px.end());
+        if (std::isfinite(d_m) && d_m >= 0.01) acc.flow_per_m.push_back(Median(step) / d_m);
+      }
+    }
+    i_prev = i;
     if (j % static_cast<size_t>(o.cohort_every_frames) == 0 && !corners.empty()) {
       Cohort c;
       c.pts = corners;

@@ -16,7 +16,10 @@
 // - tracking: cohorts of GFTT corners started every cohort_every_frames, tracked frame to frame
 //   by pyramidal Lucas-Kanade with the front end's window and levels and a forward-backward
 //   check of fb_max_px; their survival after 1, 2, 5 and 10 frames, the forward-backward error
-//   and the flow magnitude of the one-frame tracks (px per frame);
+//   and the flow magnitude of the one-frame tracks (px per frame); with the camera's motion
+//   (a KITTI folder's poses.txt, a DATASET's truth.csv), the speed and the flow per metre
+//   travelled (the median flow of a frame step over the distance of that step, steps of 1 cm
+//   or more): the flow against speed, comparable across platforms of different speeds;
 // - stereo: the VO front end (estimator/vo/stereo_frontend.h) on each pair from scratch: the
 //   share of its corners matched in the right image, and their disparities.
 //
@@ -66,6 +69,8 @@ struct ImageStats {
   std::array<double, kSurvivalLags.size()> survival{};  // NaN where no cohort reached the lag
   std::array<size_t, kSurvivalLags.size()> survival_started{};
   Distribution fb_error_px, flow_px;
+  std::string motion_source;     // "poses.txt", "truth.csv" or "" (no speed figures)
+  Distribution speed_mps, flow_per_m;
   // stereo
   Distribution stereo_match_rate, disparity_px;
   // the values behind the histograms

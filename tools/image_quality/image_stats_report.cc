@@ -69,7 +69,12 @@ Json ImageStatsJson(const ImageStats& s) {
         {"cell_coverage", DistJson(s.cell_coverage)},
         {"corner_strength", DistJson(s.corner_strength)}}},
       {"tracking",
-       {{"survival", survival}, {"fb_error_px", DistJson(s.fb_error_px)}, {"flow_px", DistJson(s.flow_px)}}},
+       {{"survival", survival},
+        {"fb_error_px", DistJson(s.fb_error_px)},
+        {"flow_px", DistJson(s.flow_px)},
+        {"motion_source", s.motion_source},
+        {"speed_mps", DistJson(s.speed_mps)},
+        {"flow_per_m", DistJson(s.flow_per_m)}}},
       {"stereo", {{"match_rate", DistJson(s.stereo_match_rate)}, {"disparity_px", DistJson(s.disparity_px)}}},
       {"notes", s.notes},
   };
@@ -92,6 +97,8 @@ std::string ImageStatsMarkdown(const ImageStats& s, const std::vector<std::strin
      << Row("grid cells with a corner", s.cell_coverage, 3, "share")
      << Row("corner strength", s.corner_strength, 5, "min eigenvalue")
      << Row("KLT forward-backward error", s.fb_error_px, 3, "px") << Row("flow", s.flow_px, 2, "px per frame")
+     << Row("speed (" + (s.motion_source.empty() ? std::string("no poses") : s.motion_source) + ")", s.speed_mps, 2, "m/s")
+     << Row("flow per metre travelled", s.flow_per_m, 1, "px per m")
      << Row("stereo match rate", s.stereo_match_rate, 3, "share of corners")
      << Row("disparity", s.disparity_px, 1, "px") << "\n";
   md << "Track survival (KLT with the forward-backward check):\n\n| frames | share | tracks started |\n|---:|---:|---:|\n";

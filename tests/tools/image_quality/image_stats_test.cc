@@ -70,6 +70,10 @@ class ImageStatsFolder : public testing::ScratchDirTest {
         Write(std::string(cam ? "image_1/" : "image_0/") + name, std::string(png.begin(), png.end()));
       }
     }
+    // the camera 0.1 m forward per frame: 1 m/s at 10 Hz, 2 px of flow per 0.1 m
+    std::string poses;
+    for (int k = 0; k < n; ++k) poses += "1 0 0 0 0 1 0 0 0 0 1 " + std::to_string(0.1 * k) + "\n";
+    Write("poses.txt", poses);
     Write("calib.txt",
           "P0: 400 0 160 0 0 400 120 0 0 0 1 0\n"
           "P1: 400 0 160 -200 0 400 120 0 0 0 1 0\n");
@@ -90,6 +94,9 @@ TEST_F(ImageStatsFolder, KnownMotionDisparityAndPhotometry) {
   // every one-frame track moves by the shift
   EXPECT_NEAR(s.flow_px.median, kShiftPx, 0.05);
   EXPECT_LT(s.fb_error_px.median, 0.05);
+  EXPECT_EQ(s.motion_source, "poses.txt");
+  EXPECT_NEAR(s.speed_mps.median, 1.0, 1e-9);
+  EXPECT_NEAR(s.flow_per_m.median, kShiftPx / 0.1, 0.5);
   EXPECT_GT(s.survival[0], 0.9);
   EXPECT_GT(s.survival[3], 0.7);  // 10 frames: 20 px, a few corners leave the image
   // cohorts start at frames 0 and 10: both reach one frame, only the first two or more
