@@ -1,15 +1,19 @@
 // Stereo pairs rendered per second: the campus world of the default scenario
 // (sim/mjcf_world.cc), the vehicle posed along a line through it, both
 // 512x384 cameras from one state, grey images read back (and, in the second
-// benchmark, the depth maps too). Run: build/bin/stereo_render_benchmark
+// benchmark, the depth maps too); with a camera profile's image effects applied to both
+// images (noise and exposure; camera.profile xb3). Run: build/bin/stereo_render_benchmark
 // (GVO_GL=egl for the EGL backend).
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 
+#include "sensors/camera/camera_profile.h"
+#include "sensors/camera/image_effects.h"
 #include "sensors/camera/stereo_renderer.h"
 #include "sim/mjcf_world.h"
 
@@ -17,7 +21,8 @@ namespace {
 
 using namespace gvo;
 
-void RenderPairs(benchmark::State& state, bool depth, bool flat = false, bool textures = true) {
+void RenderPairs(benchmark::State& state, bool depth, bool flat = false, bool textures = true,
+                 const std::string& profile = "") {
   sim::WorldOptions world;            // the campus, textured as for a camera run
   world.procedural_textures = textures;
   world.texture_seed = 1;
@@ -37,6 +42,10 @@ void RenderPairs(benchmark::State& state, bool depth, bool flat = false, bool te
     return;
   }
   camera::StereoImages img;
+  camera::CameraProfile prof;
+  const bool effects = !profile.empty() && camera::CameraProfileByName(profile, &prof);
+  camera::ImageEffects fx_left(prof.effects, 1, 0), fx_right(prof.effects, 1, 1);
+  const Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
   long k = 0;
   for (auto _ : state) {
     // 1 m/s at 16 Hz along the main loop's first leg, turning slowly
@@ -53,6 +62,10 @@ void RenderPairs(benchmark::State& state, bool depth, bool flat = false, bool te
     mj_comPos(model.get(), data.get());
     mj_camlight(model.get(), data.get());
     renderer->Render(data.get(), depth, &img);
+    if (effects) {
+      fx_left.Apply(&img.left, 0.0625, K, cv::Mat(), Eigen::Isometry3d::Identity());
+      fx_right.Apply(&img.right, 0.0625, K, cv::Mat(), Eigen::Isometry3d::Identity());
+    }
     benchmark::DoNotOptimize(img.left.data);
   }
   state.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -72,6 +85,10 @@ BENCHMARK(BM_StereoPairFlatCampus)->Unit(benchmark::kMillisecond)->UseRealTime()
 // MuJoCo's builtin textures (a run without the camera's procedural ones)
 void BM_StereoPairCampusBuiltinTextures(benchmark::State& state) { RenderPairs(state, false, false, false); }
 BENCHMARK(BM_StereoPairCampusBuiltinTextures)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// the pair with the xb3 profile's noise and exposure (no blur, no vignetting)
+void BM_StereoPairCampusXb3Effects(benchmark::State& state) { RenderPairs(state, false, false, true, "xb3"); }
+BENCHMARK(BM_StereoPairCampusXb3Effects)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 }  // namespace
 
