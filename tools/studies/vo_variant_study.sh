@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Stereo VO variants on a rendered drive and on the shared KITTI clip, side by side, with the
+# rank correlation between the simulated and the real ranking (issue 21: "sim predicts field
+# for VO").
+#   bash tools/studies/vo_variant_study.sh [SCENARIO] [OUT_DIR]
+# SCENARIO (default scenarios/fast/ci_stereo_dropout.yaml) is simulated once with its PNGs on
+# disk and, unless GVO_CAMERA_PROFILE is empty, camera.profile kitti; each variant is a
+# `gvo estimate --method vo --params` file, scored by the mean drift over 10 m segments
+# (gvo evaluate) in simulation and by the end-point error over the clip (poses.txt) on KITTI.
+# Writes OUT_DIR/variants.md and variants.csv.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+scenario=${1:-scenarios/fast/ci_stereo_dropout.yaml}
+out=${2:-out/vo_variant_study}
+profile=${GVO_CAMERA_PROFILE-kitti}
+gvo=${GVO:-build/bin/gvo}
+real=${GVO_REAL_DATA:-../shared/data/real}
+K=$real/kitti_clip2_stereo
+command -v jq >/dev/null || { echo "vo_variant_study: needs jq (bash tools/setup.sh installs it)" >&2; exit 2; }
+[ -x "$gvo" ] || { echo "vo_variant_study: build first (bash tools/setup.sh run)" >&2; exit 2; }
+[ -f "$scenario" ] || { echo "vo_variant_study: $scenario: no such scenario" >&2; exit 2; }
+[ -f "$K/poses.txt" ] || { echo "vo_variant_study: $K/poses.txt: the KITTI clip is missing (GVO_REAL_DATA)" >&2; exit 2; }
+rm -rf "$out"; mkdir -p "$out/params"
+
+variants=(
+  "defaults|vo: {}"
+  "no bundle adjustment|vo: {ba_iterations: 0}"
+  "window 3|vo: {window_keyframes: 3}"
+  "window 16|vo: {window_keyframes: 16}"
+  "200 features|vo: {frontend: {max_features: 200}}"
+  "2000 features|vo: {frontend: {max_features: 2000}}"
+  "RANSAC 0.5 px|vo: {ransac_threshold_px: 0.5}"
+  "RANSAC 5 px|vo: {ransac_threshold_px: 5}"
+  "DCS k=1|vo: {dcs_k: 1}"
+  "DCS k=30|vo: {dcs_k: 30}"
+  "one KLT level|vo: {frontend: {klt_levels: 1}}"
+  "keyframe every 1 m|vo: {keyframe_distance_m: 1}"
+  "sigma 3 px|vo: {sigma_px: 3}"
+  "forward-backward 0.2 px|vo: {frontend: {fb_max_px: 0.2}}"
+  "NCC 0.6|vo: {frontend: {ncc_min: 0.6}}"
+)
+
+# the rendered drive, once, with its images on disk
+s="$out/scenario.yaml"
+{
+  sed -e '/^camera:/,/^[a-z]/{/^camera:/d;/^  /d}' -e '/^gates:/,/^[a-z]/{/^gates:/d;/^  /d}' \
+    -e '/^estimators:/d' "$scenario"
+  printf 'estimators: [vo]\ncamera:\n  enabled: true\n  in_memory: false\n'
+  [ -n "$profile" ] && printf '  profile: %s\n' "$profile"
+} > "$s"
+CI=1 $gvo run "$s" --out "$out/run" --quiet >/dev/null
+D=$out/run/dataset
+
+drift10() {
+  $gvo evaluate --estimate "$1" --truth "$D" --segments 10 --spacing 5 --offset 10 --out "$1.eval" --quiet \
+    >/dev/null 2>&1 || { echo nan; return; }
+  jq -r '[.methods[0].drift.per_length[] | select(.length_m == 10) | .mean_m][0] // "nan"' "$1.eval/metrics.json"
+}
+# the end-point error over the clip as a share of its length: the last VO pose (vehicle v in
+# the first vehicle frame) in the first camera frame (c = [-y, -z, x] of v) against poses.txt
+kitti_epe() {
+  awk 'NR == FNR { if ($0 !~ /^#/) { vx = $2; vy = $3; vz = $4 } next }
+       { tx = $4; ty = $8; tz = $12; if (FNR > 1) L += sqrt((tx - px)^2 + (ty - py)^2 + (tz - pz)^2); px = tx; py = ty; pz = tz }
+       END { e = sqrt((-vy - tx)^2 + (-vz - ty)^2 + (vx - tz)^2); printf "%.4f", e / L }' "$1/trajectory.tum" "$K/poses.txt"
+}
+
+echo "variant,sim_10m_m,kitti_epe_share" > "$out/variants.csv"
+i=0
+for v in "${variants[@]}"; do
+  name=${v%%|*}; yaml=${v#*|}; i=$((i + 1))
+  p="$out/params/v$i.yaml"; printf '%s\n' "$yaml" > "$p"
+  sim=nan; kit=nan
+  $gvo estimate --dataset "$D" --method vo --params "$p" --out "$out/v$i.sim" --quiet >/dev/null 2>&1 &&
+    sim=$(drift10 "$out/v$i.sim")
+  $gvo estimate --stereo "$K" --method vo --params "$p" --out "$out/v$i.kitti" --quiet >/dev/null 2>&1 &&
+    kit=$(kitti_epe "$out/v$i.kitti")
+  echo "$name,$sim,$kit" >> "$out/variants.csv"
+  [ -t 2 ] && [ -z "${CI:-}" ] && printf '\rvo_variant_study: %d/%d %s          ' "$i" "${#variants[@]}" "$name" >&2
+done
+[ -t 2 ] && [ -z "${CI:-}" ] && echo >&2
+
+# ranks (average ranks for ties; a failed run ranks last) and Spearman's rho
+awk -F, -v scenario="$scenario" -v profile="${profile:-ideal}" 'NR > 1 {n++; name[n] = $1; a[n] = ($2 == "nan" ? 1e9 : $2); b[n] = ($3 == "nan" ? 1e9 : $3)}
+function rank(x, r,   i, j, less, eq) { for (i = 1; i <= n; i++) { less = 0; eq = 0
+    for (j = 1; j <= n; j++) { if (x[j] < x[i]) less++; else if (x[j] == x[i]) eq++ } r[i] = less + (eq + 1) / 2 } }
+END {
+  rank(a, ra); rank(b, rb)
+  ma = 0; mb = 0; for (i = 1; i <= n; i++) { ma += ra[i]; mb += rb[i] } ma /= n; mb /= n
+  sab = 0; saa = 0; sbb = 0
+  for (i = 1; i <= n; i++) { sab += (ra[i] - ma) * (rb[i] - mb); saa += (ra[i] - ma) ^ 2; sbb += (rb[i] - mb) ^ 2 }
+  rho = (saa > 0 && sbb > 0) ? sab / sqrt(saa * sbb) : 0
+  print "# VO variants: simulation against the KITTI clip\n"
+  print "Simulated: `" scenario "` with camera.profile " profile " (mean drift over 10 m segments). Real: the shared KITTI clip (end-point error over its 51.8 m). Ranks: 1 = best.\n"
+  print "| variant | sim 10 m (m) | rank | KITTI end-point error | rank |"
+  print "|---|---|---|---|---|"
+  for (i = 1; i <= n; i++) printf "| %s | %s | %g | %s | %g |\n", name[i], (a[i] == 1e9 ? "failed" : sprintf("%.4f", a[i])), ra[i], (b[i] == 1e9 ? "failed" : sprintf("%.2f %%", 100 * b[i])), rb[i]
+  printf "\nSpearman rank correlation, simulation against KITTI: %.2f over %d variants.\n", rho, n
+}' "$out/variants.csv" > "$out/variants.md"
+cat "$out/variants.md"
