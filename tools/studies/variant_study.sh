@@ -75,15 +75,11 @@ done
 [ -t 2 ] && [ -z "${CI:-}" ] && echo >&2
 
 # ranks (average ranks for ties) and Spearman's rho between the simulated and the UrbanNav column
-awk -F, -v folder="$folder" 'NR > 1 {n++; name[n] = $1; a[n] = $2; b[n] = $3; c[n] = $4}
-function rank(x, r,   i, j, less, eq) { for (i = 1; i <= n; i++) { less = 0; eq = 0
-    for (j = 1; j <= n; j++) { if (x[j] < x[i]) less++; else if (x[j] == x[i]) eq++ } r[i] = less + (eq + 1) / 2 } }
+awk -F, -v folder="$folder" "$(cat tools/studies/rank_correlation.awk)"'
+NR > 1 {n++; name[n] = $1; a[n] = $2; b[n] = $3; c[n] = $4}
 END {
-  rank(a, ra); rank(b, rb)
-  ma = 0; mb = 0; for (i = 1; i <= n; i++) { ma += ra[i]; mb += rb[i] } ma /= n; mb /= n
-  sab = 0; saa = 0; sbb = 0
-  for (i = 1; i <= n; i++) { sab += (ra[i] - ma) * (rb[i] - mb); saa += (ra[i] - ma) ^ 2; sbb += (rb[i] - mb) ^ 2 }
-  rho = (saa > 0 && sbb > 0) ? sab / sqrt(saa * sbb) : 0
+  rank(a, ra, n); rank(b, rb, n)
+  rho = spearman(ra, rb, n)
   print "# TDCP variants: simulation against the real logs\n"
   print "Simulated: `" folder "` (mean 50 m drift over its drives). Real: UrbanNav M8T drive (GPS + BeiDou, mean 50 m drift, 3-D) and the Nagoya static rover (largest displacement from the first epoch). Ranks: 1 = best.\n"
   print "| variant | sim 50 m (m) | rank | UrbanNav 50 m (m) | rank | Nagoya max (m) |"

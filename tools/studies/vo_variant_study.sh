@@ -80,15 +80,11 @@ done
 [ -t 2 ] && [ -z "${CI:-}" ] && echo >&2
 
 # ranks (average ranks for ties; a failed run ranks last) and Spearman's rho
-awk -F, -v scenario="$scenario" -v profile="${profile:-ideal}" 'NR > 1 {n++; name[n] = $1; a[n] = ($2 == "nan" ? 1e9 : $2); b[n] = ($3 == "nan" ? 1e9 : $3)}
-function rank(x, r,   i, j, less, eq) { for (i = 1; i <= n; i++) { less = 0; eq = 0
-    for (j = 1; j <= n; j++) { if (x[j] < x[i]) less++; else if (x[j] == x[i]) eq++ } r[i] = less + (eq + 1) / 2 } }
+awk -F, -v scenario="$scenario" -v profile="${profile:-ideal}" "$(cat tools/studies/rank_correlation.awk)"'
+NR > 1 {n++; name[n] = $1; a[n] = ($2 == "nan" ? 1e9 : $2); b[n] = ($3 == "nan" ? 1e9 : $3)}
 END {
-  rank(a, ra); rank(b, rb)
-  ma = 0; mb = 0; for (i = 1; i <= n; i++) { ma += ra[i]; mb += rb[i] } ma /= n; mb /= n
-  sab = 0; saa = 0; sbb = 0
-  for (i = 1; i <= n; i++) { sab += (ra[i] - ma) * (rb[i] - mb); saa += (ra[i] - ma) ^ 2; sbb += (rb[i] - mb) ^ 2 }
-  rho = (saa > 0 && sbb > 0) ? sab / sqrt(saa * sbb) : 0
+  rank(a, ra, n); rank(b, rb, n)
+  rho = spearman(ra, rb, n)
   print "# VO variants: simulation against the KITTI clip\n"
   print "Simulated: `" scenario "` with camera.profile " profile " (mean drift over 10 m segments). Real: the shared KITTI clip (end-point error over its 51.8 m). Ranks: 1 = best.\n"
   print "| variant | sim 10 m (m) | rank | KITTI end-point error | rank |"
