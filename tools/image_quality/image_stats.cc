@@ -37,7 +37,8 @@ struct Accumulator {
   std::vector<double> vignetting_sum;
   size_t vignetting_frames = 0;
   std::array<double, kSurvivalLags.size()> alive_at{}, started_at{};
-  std::vector<double> fb, speed, flow_per_m;
+  std::vector<double> fb, speed, flow_per_m, vo_inlier_ratio;
+  size_t vo_frames = 0, vo_ok = 0, vo_keyframes = 0;
   std::vector<Cohort> cohorts;
 };
 
@@ -191,6 +192,9 @@ void SummariseFrames(const Accumulator& acc, const std::vector<double>& times, I
   out->speed_mps = Summarise(acc.speed);
   out->flow_per_m = Summarise(acc.flow_per_m);
   out->stereo_match_rate = Summarise(acc.match_rate);
+  out->vo_ok_share = acc.vo_frames ? static_cast<double>(acc.vo_ok) / acc.vo_frames : kNaN;
+  out->vo_keyframe_share = acc.vo_frames ? static_cast<double>(acc.vo_keyframes) / acc.vo_frames : kNaN;
+  out->vo_inlier_ratio = Summarise(acc.vo_inlier_ratio);
   out->disparity_px = Summarise(out->disparity_values_px);
   std::vector<double> dt;
   for (size_t k = 1; k < times.size(); ++k) dt.push_back(times[k] - times[k - 1]);
@@ -253,6 +257,7 @@ ImageStats ComputeImageStats(const StereoFolder& folder, const ImageStatsOptions
   out.frames_total = folder.left.size();
   Accumulator acc;
   const std::vector<Eigen::Vector3d> positions = FramePositions(folder, &out.motion_source);
+  est::StereoVo vo(folder.rig, est::VoOptions{}, Eigen::Matrix4d::Identity());
   size_t i_prev = 0;
   std::vector<double> times;
   cv::Mat prev;
@@ -286,6 +291,15 @@ ImageStats ComputeImageStats(const StereoFolder& folder, const ImageStatsOptions
       acc.cohorts.push_back(c);
     }
     Stereo(folder, left, right, o, &acc, &out.disparity_values_px);
+    const est::VoFrame& f = vo.AddFrame(folder.t_s[i], left, right);
+    if (j > 0) {  // the first frame only starts the map
+      ++acc.vo_frames;
+      acc.vo_keyframes += f.keyframe;
+      if (f.status == est::VoStatus::kOk) {
+        ++acc.vo_ok;
+        if (f.tracked > 0) acc.vo_inlier_ratio.push_back(static_cast<double>(f.inliers) / f.tracked);
+      }
+    }
     prev = left;
     ++out.frames_scored;
   }

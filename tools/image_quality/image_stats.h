@@ -21,7 +21,10 @@
 //   travelled (the median flow of a frame step over the distance of that step, steps of 1 cm
 //   or more): the flow against speed, comparable across platforms of different speeds;
 // - stereo: the VO front end (estimator/vo/stereo_frontend.h) on each pair from scratch: the
-//   share of its corners matched in the right image, and their disparities.
+//   share of its corners matched in the right image, and their disparities;
+// - VO internals: the stereo VO (estimator/vo/stereo_vo.h, default options) over the scored
+//   frames: the share of frames it tracks (status ok), the share of keyframes, and per tracked
+//   frame the inlier ratio (pose inliers over the features carried over from the frame before).
 //
 // Pitfalls: the tracking cohorts need frames in order at a fixed stride; a folder shorter than
 // 11 sampled frames gives no 10-frame survival (NaN).
@@ -32,6 +35,7 @@
 #include <vector>
 
 #include "estimator/vo/stereo_frontend.h"
+#include "estimator/vo/stereo_vo.h"
 #include "sensors/common/validation.h"
 #include "tools/dataset/stereo_folder.h"
 #include "tools/eval/distribution.h"
@@ -73,6 +77,9 @@ struct ImageStats {
   Distribution speed_mps, flow_per_m;
   // stereo
   Distribution stereo_match_rate, disparity_px;
+  // VO internals
+  double vo_ok_share = 0.0, vo_keyframe_share = 0.0;  // NaN with fewer than 2 frames
+  Distribution vo_inlier_ratio;
   // the values behind the histograms
   std::vector<double> flow_values_px, disparity_values_px, corner_strength_values;
   std::vector<std::string> notes;

@@ -76,6 +76,10 @@ Json ImageStatsJson(const ImageStats& s) {
         {"speed_mps", DistJson(s.speed_mps)},
         {"flow_per_m", DistJson(s.flow_per_m)}}},
       {"stereo", {{"match_rate", DistJson(s.stereo_match_rate)}, {"disparity_px", DistJson(s.disparity_px)}}},
+      {"vo",
+       {{"ok_share", Num(s.vo_ok_share)},
+        {"keyframe_share", Num(s.vo_keyframe_share)},
+        {"inlier_ratio", DistJson(s.vo_inlier_ratio)}}},
       {"notes", s.notes},
   };
 }
@@ -100,7 +104,10 @@ std::string ImageStatsMarkdown(const ImageStats& s, const std::vector<std::strin
      << Row("speed (" + (s.motion_source.empty() ? std::string("no poses") : s.motion_source) + ")", s.speed_mps, 2, "m/s")
      << Row("flow per metre travelled", s.flow_per_m, 1, "px per m")
      << Row("stereo match rate", s.stereo_match_rate, 3, "share of corners")
-     << Row("disparity", s.disparity_px, 1, "px") << "\n";
+     << Row("disparity", s.disparity_px, 1, "px")
+     << Row("VO inlier ratio (inliers / tracked)", s.vo_inlier_ratio, 3, "share") << "\n";
+  md << "VO (default options) tracks " << Fmt(100.0 * s.vo_ok_share, 1) << " % of the frames after the first; "
+     << Fmt(100.0 * s.vo_keyframe_share, 1) << " % are keyframes.\n\n";
   md << "Track survival (KLT with the forward-backward check):\n\n| frames | share | tracks started |\n|---:|---:|---:|\n";
   for (size_t l = 0; l < kSurvivalLags.size(); ++l)
     md << "| " << kSurvivalLags[l] << " | " << Fmt(s.survival[l], 3) << " | " << s.survival_started[l] << " |\n";

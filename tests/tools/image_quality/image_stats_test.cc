@@ -107,6 +107,10 @@ TEST_F(ImageStatsFolder, KnownMotionDisparityAndPhotometry) {
   EXPECT_NEAR(s.disparity_px.median, kDisparityPx, 0.2);
   EXPECT_GT(s.gftt_count.median, 100.0);
   EXPECT_GT(s.cell_coverage.median, 0.9);
+  // the VO tracks the rigid scene: every frame after the first, most tracked features inliers
+  EXPECT_DOUBLE_EQ(s.vo_ok_share, 1.0);
+  EXPECT_GT(s.vo_inlier_ratio.median, 0.5);
+  std::printf("synthetic folder: VO inlier ratio %.3f, keyframes %.2f\n", s.vo_inlier_ratio.median, s.vo_keyframe_share);
 }
 
 TEST_F(ImageStatsFolder, ShortFoldersSayWhatIsMissing) {
