@@ -69,9 +69,8 @@ void RoadLayoutDefaults(WorldOptions* w) {
   SceneOptions& s = w->scene;
   s.road = true;
   s.road_grey = 0.75;
-  s.forest_offset_m = 22.0;
-  s.forest_height_m = 10.0;
-  s.trees_per_100m = 4.0;
+  s.forest_offset_m = 30.0;  // forest_height_m keeps its 14 m default
+  s.trees_per_100m = 1.0;
   s.parked_cars_per_100m = 0.5;
   s.post_spacing_m = 50.0;
   s.guardrail = true;

@@ -7,6 +7,15 @@
 // the log is about 1 / s. Points with a disparity under 3 px are left out (their depth is
 // too uncertain). It also compares the stereo disparities with a KLT refinement of them
 // (an independent sub-pixel estimate) on the same frames. No VO is involved.
+// Two dense checks use OpenCV's semi-global matcher (SGBM) instead of the front end:
+// - the camera's height above the road: on the rows below the horizon of the central fifth of
+//   the image, the median disparity of each row is fitted with a line, d = a v + b (the road
+//   plane in v-disparity), and the height is baseline / a. It checks the calibration's metric
+//   scale against a published mounting height (KITTI: 1.65 m) without the poses;
+// - the photometric translation scale: frame k's SGBM depths (textured pixels, disparity over
+//   3 px) are moved by the reference motion with its translation times s and sampled in frame
+//   k+1; the s in [0.8, 1.25] (steps of 0.01) with the least mean absolute grey difference is
+//   1 when the images move as far as the poses say (so about 1 / the depth scale above).
 //   gvo_stereo_scale_check KITTI_FOLDER [--every N]
 #include <algorithm>
 #include <cmath>
@@ -16,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include "estimator/vo/stereo_frontend.h"
@@ -83,6 +94,79 @@ PairFit FitPair(const tools::StereoFolder& f, const est::FrontEndOptions& fo, si
   return out;
 }
 
+// OpenCV's SGBM disparity of a rectified pair, px (negative where none was found).
+cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right) {
+  constexpr int kBlock = 7;
+  const cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, 128, kBlock, 8 * kBlock * kBlock,
+                                                              32 * kBlock * kBlock, 1, 0, 10, 100, 2);
+  cv::Mat d16, d;
+  sgbm->compute(left, right, d16);
+  d16.convertTo(d, CV_32F, 1.0 / 16.0);
+  return d;
+}
+
+// The camera's height above the road plane (m) from the v-disparity line of the central fifth
+// of the image below the horizon; NaN when too few rows have disparities.
+double RoadHeight(const cv::Mat& disparity, const est::StereoRig& rig) {
+  std::vector<double> v, d;
+  const int u0 = disparity.cols * 2 / 5, u1 = disparity.cols * 3 / 5;
+  for (int r = static_cast<int>(rig.cy) + 40; r < disparity.rows - 5; ++r) {
+    std::vector<double> row;
+    for (int u = u0; u < u1; ++u)
+      if (disparity.at<float>(r, u) > 0.0f) row.push_back(disparity.at<float>(r, u));
+    if (row.size() * 2 < static_cast<size_t>(u1 - u0)) continue;
+    v.push_back(r);
+    d.push_back(Median(row));
+  }
+  if (v.size() < 20) return std::nan("");
+  double sv = 0, sd = 0, svv = 0, svd = 0;
+  const double n = static_cast<double>(v.size());
+  for (size_t i = 0; i < v.size(); ++i) sv += v[i], sd += d[i], svv += v[i] * v[i], svd += v[i] * d[i];
+  const double slope = (n * svd - sv * sd) / (n * svv - sv * sv);  // px of disparity per row
+  return slope > 0.0 ? rig.baseline_m * rig.fy / rig.fx / slope : std::nan("");
+}
+
+// The translation scale s at which frame k's SGBM depths, moved by T_next_k with its
+// translation times s, best match frame k+1's grey values (mean absolute difference).
+double PhotometricScale(const cv::Mat& left, const cv::Mat& disparity, const cv::Mat& next,
+                        const est::StereoRig& rig, const Eigen::Matrix4d& T_next_k) {
+  cv::Mat gx, gy, next_f;
+  cv::Sobel(left, gx, CV_32F, 1, 0);
+  cv::Sobel(left, gy, CV_32F, 0, 1);
+  next.convertTo(next_f, CV_32F);
+  std::vector<Eigen::Vector3d> X;
+  std::vector<float> grey;
+  for (int r = 5; r < left.rows - 5; r += 2)
+    for (int u = 5; u < left.cols - 5; u += 2) {
+      const float dp = disparity.at<float>(r, u);
+      if (dp <= 3.0f || std::hypot(gx.at<float>(r, u), gy.at<float>(r, u)) < 60.0f) continue;
+      X.push_back(rig.Triangulate(Eigen::Vector3d(u, r, u - dp)));
+      grey.push_back(left.at<uchar>(r, u));
+    }
+  const Eigen::Matrix3d R = T_next_k.topLeftCorner<3, 3>();
+  const Eigen::Vector3d t = T_next_k.topRightCorner<3, 1>();
+  double best = 1e300, best_s = std::nan("");
+  for (int i = 0; i <= 45; ++i) {
+    const double s = 0.8 + 0.01 * i;
+    double sum = 0.0;
+    long n = 0;
+    for (size_t j = 0; j < X.size(); ++j) {
+      const Eigen::Vector3d q = R * X[j] + s * t;
+      if (q.z() < 1.0) continue;
+      const float u = static_cast<float>(rig.fx * q.x() / q.z() + rig.cx), r = static_cast<float>(rig.fy * q.y() / q.z() + rig.cy);
+      if (u < 1.0f || r < 1.0f || u > next.cols - 2.0f || r > next.rows - 2.0f) continue;
+      const int u0 = static_cast<int>(u), r0 = static_cast<int>(r);
+      const float a = u - u0, b = r - r0;
+      const float g = (1 - a) * (1 - b) * next_f.at<float>(r0, u0) + a * (1 - b) * next_f.at<float>(r0, u0 + 1) +
+                      (1 - a) * b * next_f.at<float>(r0 + 1, u0) + a * b * next_f.at<float>(r0 + 1, u0 + 1);
+      sum += std::abs(g - grey[j]);
+      ++n;
+    }
+    if (n > 100 && sum / n < best) best = sum / n, best_s = s;
+  }
+  return best_s;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -112,15 +196,24 @@ int main(int argc, char** argv) {
     if (T.size() != f.left.size()) throw InputError(poses_path + ": expected one pose per frame");
     est::FrontEndOptions fo;
     fo.max_features = 1000;
-    std::vector<double> scales, klt;
-    std::printf("pair, points, depth scale, median reprojection (px), KLT - NCC disparity (px)\n");
+    std::vector<double> scales, klt, heights, photometric;
+    std::printf("pair, points, depth scale, median reprojection (px), KLT - NCC disparity (px), "
+                "SGBM road height (m), photometric translation scale\n");
     for (size_t k = 0; k + 1 < f.left.size(); k += static_cast<size_t>(every)) {
-      const PairFit p = FitPair(f, fo, k, T[k + 1].inverse() * T[k]);
+      const Eigen::Matrix4d T_next_k = T[k + 1].inverse() * T[k];
+      const cv::Mat left = tools::LoadStereoImage(f, k, false);
+      const cv::Mat disparity = SgbmDisparity(left, tools::LoadStereoImage(f, k, true));
+      const double h = RoadHeight(disparity, f.rig);
+      const double ps = PhotometricScale(left, disparity, tools::LoadStereoImage(f, k + 1, false), f.rig, T_next_k);
+      if (std::isfinite(h)) heights.push_back(h);
+      if (std::isfinite(ps)) photometric.push_back(ps);
+      const PairFit p = FitPair(f, fo, k, T_next_k);
       if (p.points == 0) {  // nothing to fit (no stereo points, or none found in the next frame)
-        std::printf("%zu-%zu, 0, nan, nan, nan\n", k, k + 1);
+        std::printf("%zu-%zu, 0, nan, nan, nan, %.3f, %.2f\n", k, k + 1, h, ps);
         continue;
       }
-      std::printf("%zu-%zu, %zu, %.4f, %.2f, %.3f\n", k, k + 1, p.points, p.scale, p.median_px, p.klt_minus_ncc_px);
+      std::printf("%zu-%zu, %zu, %.4f, %.2f, %.3f, %.3f, %.2f\n", k, k + 1, p.points, p.scale, p.median_px,
+                  p.klt_minus_ncc_px, h, ps);
       scales.push_back(p.scale);
       if (std::isfinite(p.klt_minus_ncc_px)) klt.push_back(p.klt_minus_ncc_px);
     }
@@ -128,6 +221,9 @@ int main(int argc, char** argv) {
     std::printf("median depth scale that fits the reference motion: %.4f over %zu pairs (a VO on this log: about %.3f "
                 "times too long); median KLT - NCC disparity %.3f px\n",
                 Median(scales), scales.size(), 1.0 / Median(scales), Median(klt));
+    std::printf("SGBM road plane: camera %.3f m above the road (median of %zu frames); photometric translation "
+                "scale %.3f (median of %zu pairs: the images move that many times as far as the poses)\n",
+                Median(heights), heights.size(), Median(photometric), photometric.size());
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "gvo_stereo_scale_check: %s\n", e.what());
