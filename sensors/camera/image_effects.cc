@@ -116,12 +116,16 @@ void ImageEffects::Apply(cv::Mat* image, double dt_s, const Eigen::Matrix3d& K, 
   if (camera_ == 1 && o_.Rectification()) f = RectificationResidual(f, o_.rectification_dy_px, o_.rectification_roll_deg);
   if (o_.vignetting) {
     // cos^4 of the ray's angle: (1 + (x^2 + y^2))^-2 on the normalised image plane
-    for (int v = 0; v < f.rows; ++v)
-      for (int u = 0; u < f.cols; ++u) {
-        const double x = (u - K(0, 2)) / K(0, 0), y = (v - K(1, 2)) / K(1, 1);
-        const double c4 = 1.0 / ((1.0 + x * x + y * y) * (1.0 + x * x + y * y));
-        f.at<float>(v, u) *= static_cast<float>(1.0 - o_.vignetting_strength * (1.0 - c4));
-      }
+    if (vignetting_gain_.size() != f.size()) {
+      vignetting_gain_.create(f.size(), CV_32F);
+      for (int v = 0; v < f.rows; ++v)
+        for (int u = 0; u < f.cols; ++u) {
+          const double x = (u - K(0, 2)) / K(0, 0), y = (v - K(1, 2)) / K(1, 1);
+          const double c4 = 1.0 / ((1.0 + x * x + y * y) * (1.0 + x * x + y * y));
+          vignetting_gain_.at<float>(v, u) = static_cast<float>(1.0 - o_.vignetting_strength * (1.0 - c4));
+        }
+    }
+    f = f.mul(vignetting_gain_);
   }
   if (o_.exposure) {
     // Ornstein-Uhlenbeck in log2 gain, exact discretisation
@@ -139,8 +143,8 @@ void ImageEffects::Apply(cv::Mat* image, double dt_s, const Eigen::Matrix3d& K, 
     for (int v = 0; v < f.rows; ++v)
       for (int u = 0; u < f.cols; ++u) {
         const double e = std::max(0.0, static_cast<double>(f.at<float>(v, u))) * e_per_dn;
-        const double shot = std::sqrt(e) * shot_.Normal();
-        const double read = o_.read_noise_e * read_.Normal();
+        const double shot = std::sqrt(e) * shot_.ZigguratNormal();
+        const double read = o_.read_noise_e * read_.ZigguratNormal();
         f.at<float>(v, u) = static_cast<float>((e + shot + read) / e_per_dn);
       }
   }

@@ -22,7 +22,8 @@
 //   noise         the linear camera model of EMVA 1288: electrons
 //                 = grey / 255 x full_well_e, shot noise (Poisson, drawn as a
 //                 normal of variance equal to the mean) and read noise (normal,
-//                 read_noise_e), then quantised to 8 bits.
+//                 read_noise_e), then quantised to 8 bits. Both normals are drawn by
+//                 the ziggurat sampler (Rng::ZigguratNormal), one per pixel and stream.
 // Order: motion blur, optics blur, distortion, rectification, vignetting, exposure gain, noise, quantisation. The
 // random streams (exposure, shot, read) are separate Rngs, seeded from the
 // scenario, one sub-stream per camera (left 0, right 1).
@@ -85,6 +86,7 @@ class ImageEffects {
   double log2_gain_ = 0.0;
   bool started_ = false;
   cv::Mat distortion_map_x_, distortion_map_y_;  // built at the first image
+  cv::Mat vignetting_gain_;                       // likewise: each pixel's cos^4 factor
 };
 
 // The residual distortion's remap tables (exposed for tests): for each output pixel, the

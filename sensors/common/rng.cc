@@ -1,5 +1,6 @@
 #include "sensors/common/rng.h"
 
+#include <array>
 #include <cmath>
 
 namespace gvo {
@@ -74,6 +75,60 @@ int64_t Rng::UniformInt(int64_t lo, int64_t hi) {
   const uint64_t span = static_cast<uint64_t>(hi - lo) + 1;
   if (span == 0) return static_cast<int64_t>(NextU64());
   return lo + static_cast<int64_t>(NextU64() % span);
+}
+
+namespace {
+
+// The ziggurat's layers for f(x) = exp(-x^2 / 2): layer i covers [0, x[i]] x [f(x[i]), f(x[i+1])],
+// every one of area kArea; layer 0 is the base strip [0, x[0]] x [0, f(R)] with the tail
+// beyond R folded in (x[0] = kArea / f(R)); x[1] = R and x[128] = 0. The constants are
+// Marsaglia and Tsang's for 128 layers.
+constexpr int kLayers = 128;
+constexpr double kR = 3.442619855899;
+constexpr double kArea = 9.91256303526217e-3;
+
+double Gauss(double x) { return std::exp(-0.5 * x * x); }
+
+struct ZigguratTables {
+  std::array<double, kLayers + 1> x{};
+  std::array<double, kLayers + 1> f{};
+  ZigguratTables() {
+    x[0] = kArea / Gauss(kR);
+    x[1] = kR;
+    for (int i = 2; i < kLayers; ++i) x[i] = std::sqrt(-2.0 * std::log(Gauss(x[i - 1]) + kArea / x[i - 1]));
+    x[kLayers] = 0.0;
+    for (int i = 0; i <= kLayers; ++i) f[i] = Gauss(x[i]);
+  }
+};
+
+const ZigguratTables& Tables() {
+  static const ZigguratTables t;
+  return t;
+}
+
+}  // namespace
+
+double Rng::ZigguratNormal() {
+  const ZigguratTables& t = Tables();
+  for (;;) {
+    const uint64_t bits = NextU64();
+    const int i = static_cast<int>(bits & (kLayers - 1));
+    const double u = static_cast<double>(bits >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
+    const double x = u * t.x[i];
+    if (std::fabs(x) < t.x[i + 1]) return x;  // inside the layer, under the curve
+    if (i == 0) {
+      // the tail beyond R (Marsaglia 1964): a = -ln(U1) / R, accepted when -2 ln(U2) > a^2
+      double a, b;
+      do {
+        a = -std::log(1.0 - Uniform()) / kR;
+        b = -std::log(1.0 - Uniform());
+      } while (2.0 * b < a * a);
+      return u < 0.0 ? -(kR + a) : kR + a;
+    }
+    // the wedge between the layer's rectangle and the curve
+    const double y = t.f[i] + Uniform() * (t.f[i + 1] - t.f[i]);
+    if (y < Gauss(x)) return x;
+  }
 }
 
 }  // namespace gvo

@@ -35,6 +35,11 @@ class Rng {
   // Standard normal.
   double Normal();
   double Normal(double mean, double sigma) { return mean + sigma * Normal(); }
+  // Standard normal by the ziggurat method (Marsaglia and Tsang, J. Stat. Softw. 5(8), 2000;
+  // 128 layers, the layer index and the abscissa from disjoint bits of one 64-bit draw), about
+  // four times as fast as Normal(): for bulk draws such as every pixel's sensor noise. Its
+  // sequence is not Normal()'s.
+  double ZigguratNormal();
   // Uniform integer in [lo, hi] (inclusive).
   int64_t UniformInt(int64_t lo, int64_t hi);
 

@@ -108,7 +108,9 @@ TEST(ImageEffects, ExposureGainIsAnOrnsteinUhlenbeckProcess) {
     cv::Mat img(2, 2, CV_8UC1, cv::Scalar(100));
     fx.Apply(&img, 0.25, K(), cv::Mat(), Eigen::Isometry3d::Identity());
     g.push_back(fx.log2_gain());
-    if (k == 0) EXPECT_NEAR(img.at<uint8_t>(0, 0), std::min(255.0, 100.0 * std::exp2(g[0])), 0.51);
+    if (k == 0) {
+      EXPECT_NEAR(img.at<uint8_t>(0, 0), std::min(255.0, 100.0 * std::exp2(g[0])), 0.51);
+    }
   }
   double m = 0.0, s2 = 0.0, c1 = 0.0;
   for (double x : g) m += x / g.size();

@@ -1,6 +1,8 @@
 #include "sensors/common/rng.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -30,6 +32,47 @@ TEST(Rng, NormalMomentsAndUniformRange) {
   }
   EXPECT_NEAR(s / n, 0.0, 0.01);
   EXPECT_NEAR(s2 / n, 1.0, 0.01);
+}
+
+// The ziggurat sampler against the normal law: the two-sided tail probabilities
+// P(|X| > k) for k = 1..4 of Abramowitz and Stegun, Handbook of Mathematical Functions,
+// Table 26.1 (1 - 2 P(k) with P(1) = 0.8413447461, P(2) = 0.9772498681, P(3) = 0.9986501020,
+// P(4) = 0.9999683288), the mass beyond the base strip's R = 3.4426 (where the tail sampler
+// takes over) from the C library's erfc, and a Kolmogorov-Smirnov statistic under its 1 %
+// critical value 1.63 / sqrt(n). Each fraction within 4 binomial standard errors.
+TEST(Rng, ZigguratNormalFollowsTheNormalLaw) {
+  Rng r(11);
+  const int n = 4000000;
+  std::vector<double> x(n);
+  double s = 0, s2 = 0, s4 = 0;
+  for (double& v : x) {
+    v = r.ZigguratNormal();
+    s += v, s2 += v * v, s4 += v * v * v * v;
+  }
+  EXPECT_NEAR(s / n, 0.0, 0.002);
+  EXPECT_NEAR(s2 / n, 1.0, 0.003);
+  EXPECT_NEAR(s4 / n, 3.0, 0.02);  // the kurtosis
+  const std::vector<std::pair<double, double>> tails = {
+      {1.0, 2.0 * (1.0 - 0.8413447461)}, {2.0, 2.0 * (1.0 - 0.9772498681)}, {3.0, 2.0 * (1.0 - 0.9986501020)},
+      {4.0, 2.0 * (1.0 - 0.9999683288)}, {3.442619855899, std::erfc(3.442619855899 / std::sqrt(2.0))}};
+  for (const auto& [k, p] : tails) {
+    const double share = static_cast<double>(std::count_if(x.begin(), x.end(), [k = k](double v) { return std::fabs(v) > k; })) / n;
+    EXPECT_NEAR(share, p, 4.0 * std::sqrt(p * (1.0 - p) / n)) << "beyond " << k;
+  }
+  // both halves of the tail beyond R are drawn
+  EXPECT_GT(std::count_if(x.begin(), x.end(), [](double v) { return v < -3.6; }), 0);
+  EXPECT_GT(std::count_if(x.begin(), x.end(), [](double v) { return v > 3.6; }), 0);
+  x.resize(200000);
+  std::sort(x.begin(), x.end());
+  double d = 0.0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double cdf = 0.5 * std::erfc(-x[i] / std::sqrt(2.0));
+    d = std::max({d, std::fabs(cdf - static_cast<double>(i) / x.size()), std::fabs(cdf - static_cast<double>(i + 1) / x.size())});
+  }
+  EXPECT_LT(d, 1.63 / std::sqrt(static_cast<double>(x.size())));
+  // deterministic: the same seed gives the same draws
+  Rng a(3), b(3);
+  for (int i = 0; i < 1000; ++i) ASSERT_EQ(a.ZigguratNormal(), b.ZigguratNormal());
 }
 
 TEST(Rng, UniformIntIsInclusiveAndCoversRange) {
