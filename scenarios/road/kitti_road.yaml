@@ -1,8 +1,8 @@
 # A KITTI-like country road (issue 21): a car at 11 m/s along a winding road, bends of 98, 90
 # and 80 degrees at a 30 m radius (the shared KITTI clip, 51 pairs over 52 m, turns 98 degrees
 # at about 21 m by its poses; 21 m here made the flow statistics worse), with the kitti camera
-# (1241x376, 81.6 deg, 0.537 m, 10 Hz) 1.65 m above the road: the kinematic vehicle origin is on
-# the ground, and the road's top 1.5 cm above it. world.layout road: a two-lane road with its
+# (1241x376, 81.6 deg, 0.537 m, 10 Hz) 1.655 m above the road: the kinematic vehicle origin is
+# on the ground, and the road's top 1.0 cm above it. world.layout road: a two-lane road with its
 # markings, a forest edge 30 m beyond the edges, a single tree per 100 m a side, delineator
 # posts, a guardrail, parked cars and oncoming traffic (docs/scenario.md, world.scene).
 name: kitti_road

@@ -107,6 +107,12 @@ void ImageEffects::Apply(cv::Mat* image, double dt_s, const Eigen::Matrix3d& K, 
     f = MotionBlur(f, K, depth, T_c1_c0);
   }
   if (o_.optics_blur_px > 0.0) cv::GaussianBlur(f, f, cv::Size(0, 0), o_.optics_blur_px, o_.optics_blur_px, cv::BORDER_REPLICATE);
+  if (tables_K_ != K) {  // the tables below belong to one intrinsic matrix
+    distortion_map_x_.release();
+    distortion_map_y_.release();
+    vignetting_gain_.release();
+    tables_K_ = K;
+  }
   if (o_.distortion_k1 != 0.0) {
     if (distortion_map_x_.size() != f.size()) DistortionMaps(K, f.size(), o_.distortion_k1, &distortion_map_x_, &distortion_map_y_);
     cv::Mat d;

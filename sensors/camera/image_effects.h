@@ -87,6 +87,7 @@ class ImageEffects {
   bool started_ = false;
   cv::Mat distortion_map_x_, distortion_map_y_;  // built at the first image
   cv::Mat vignetting_gain_;                       // likewise: each pixel's cos^4 factor
+  Eigen::Matrix3d tables_K_ = Eigen::Matrix3d::Zero();  // the K of both tables (rebuilt when it changes)
 };
 
 // The residual distortion's remap tables (exposed for tests): for each output pixel, the

@@ -108,6 +108,8 @@ const ZigguratTables& Tables() {
 
 }  // namespace
 
+const std::array<double, kLayers + 1>& ZigguratEdges() { return Tables().x; }
+
 double Rng::ZigguratNormal() {
   const ZigguratTables& t = Tables();
   for (;;) {

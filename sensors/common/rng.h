@@ -3,11 +3,14 @@
 // Every noise source owns one Rng, seeded from the scenario seed and the
 // stream's name (and, for per-satellite streams, the satellite), so that
 // changing one stream's seed leaves every other stream's samples unchanged.
-// The generator (xoshiro256**) and the normal sampler (Marsaglia polar) are
-// implemented here, not taken from <random>, whose distributions differ
-// between standard libraries: the same seed gives the same bytes everywhere.
+// The generator (xoshiro256**) and the normal samplers (Marsaglia polar, and
+// the ziggurat for bulk draws) are implemented here, not taken from <random>,
+// whose distributions differ between standard libraries: the same seed gives
+// the same bytes wherever the C library's exp and log round alike (the
+// ziggurat's wedge and tail tests call them; the polar test does not).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -37,7 +40,7 @@ class Rng {
   double Normal(double mean, double sigma) { return mean + sigma * Normal(); }
   // Standard normal by the ziggurat method (Marsaglia and Tsang, J. Stat. Softw. 5(8), 2000;
   // 128 layers, the layer index and the abscissa from disjoint bits of one 64-bit draw), about
-  // four times as fast as Normal(): for bulk draws such as every pixel's sensor noise. Its
+  // twice as fast as Normal(): for bulk draws such as every pixel's sensor noise. Its
   // sequence is not Normal()'s.
   double ZigguratNormal();
   // Uniform integer in [lo, hi] (inclusive).
@@ -48,5 +51,10 @@ class Rng {
   bool has_spare_ = false;
   double spare_ = 0.0;
 };
+
+// The ziggurat's layer edges x[0..128] for f(x) = exp(-x^2 / 2) (exposed for tests): layer i
+// in 1..127 is [0, x[i]] x [f(x[i]), f(x[i+1])], layer 0 the strip [0, R] x [0, f(R)] with the
+// tail beyond R = x[1], x[0] = V / f(R), x[128] = 0; every layer has the area V.
+const std::array<double, 129>& ZigguratEdges();
 
 }  // namespace gvo

@@ -10,12 +10,13 @@
 // Two dense checks use OpenCV's semi-global matcher (SGBM) instead of the front end:
 // - the camera's height above the road: on the rows below the horizon of the central fifth of
 //   the image, the median disparity of each row is fitted with a line, d = a v + b (the road
-//   plane in v-disparity), and the height is baseline / a. It checks the calibration's metric
+//   plane in v-disparity), and the height is baseline fx / (fy a). It checks the calibration's metric
 //   scale against a published mounting height (KITTI: 1.65 m) without the poses;
 // - the photometric translation scale: frame k's SGBM depths (textured pixels, disparity over
 //   3 px) are moved by the reference motion with its translation times s and sampled in frame
 //   k+1; the s in [0.8, 1.25] (steps of 0.01) with the least mean absolute grey difference is
-//   1 when the images move as far as the poses say (so about 1 / the depth scale above).
+//   1 when the images move as far as the poses say (so about 1 / the depth scale above); a
+//   minimum at either end of the scan prints nan.
 //   gvo_stereo_scale_check KITTI_FOLDER [--every N]
 #include <algorithm>
 #include <cmath>
@@ -110,7 +111,8 @@ cv::Mat SgbmDisparity(const cv::Mat& left, const cv::Mat& right) {
 double RoadHeight(const cv::Mat& disparity, const est::StereoRig& rig) {
   std::vector<double> v, d;
   const int u0 = disparity.cols * 2 / 5, u1 = disparity.cols * 3 / 5;
-  for (int r = static_cast<int>(rig.cy) + 40; r < disparity.rows - 5; ++r) {
+  const int first_row = static_cast<int>(std::clamp(rig.cy + 40.0, 0.0, static_cast<double>(disparity.rows)));
+  for (int r = first_row; r < disparity.rows - 5; ++r) {
     std::vector<double> row;
     for (int u = u0; u < u1; ++u)
       if (disparity.at<float>(r, u) > 0.0f) row.push_back(disparity.at<float>(r, u));
@@ -123,7 +125,8 @@ double RoadHeight(const cv::Mat& disparity, const est::StereoRig& rig) {
   const double n = static_cast<double>(v.size());
   for (size_t i = 0; i < v.size(); ++i) sv += v[i], sd += d[i], svv += v[i] * v[i], svd += v[i] * d[i];
   const double slope = (n * svd - sv * sd) / (n * svv - sv * sv);  // px of disparity per row
-  return slope > 0.0 ? rig.baseline_m * rig.fy / rig.fx / slope : std::nan("");
+  // d = fx b / z and v - v0 = fy h / z on the road, so d = (fx b / (fy h)) (v - v0)
+  return slope > 0.0 ? rig.baseline_m * rig.fx / rig.fy / slope : std::nan("");
 }
 
 // The translation scale s at which frame k's SGBM depths, moved by T_next_k with its
@@ -152,9 +155,9 @@ double PhotometricScale(const cv::Mat& left, const cv::Mat& disparity, const cv:
     long n = 0;
     for (size_t j = 0; j < X.size(); ++j) {
       const Eigen::Vector3d q = R * X[j] + s * t;
-      if (q.z() < 1.0) continue;
+      if (!(q.z() >= 1.0)) continue;
       const float u = static_cast<float>(rig.fx * q.x() / q.z() + rig.cx), r = static_cast<float>(rig.fy * q.y() / q.z() + rig.cy);
-      if (u < 1.0f || r < 1.0f || u > next.cols - 2.0f || r > next.rows - 2.0f) continue;
+      if (!(u >= 1.0f && r >= 1.0f && u <= next.cols - 2.0f && r <= next.rows - 2.0f)) continue;
       const int u0 = static_cast<int>(u), r0 = static_cast<int>(r);
       const float a = u - u0, b = r - r0;
       const float g = (1 - a) * (1 - b) * next_f.at<float>(r0, u0) + a * (1 - b) * next_f.at<float>(r0, u0 + 1) +
@@ -164,7 +167,8 @@ double PhotometricScale(const cv::Mat& left, const cv::Mat& disparity, const cv:
     }
     if (n > 100 && sum / n < best) best = sum / n, best_s = s;
   }
-  return best_s;
+  // a minimum at either end of the scan is no fit
+  return best_s <= 0.8 + 1e-9 || best_s >= 1.25 - 1e-9 ? std::nan("") : best_s;
 }
 
 }  // namespace

@@ -75,6 +75,21 @@ TEST(Rng, ZigguratNormalFollowsTheNormalLaw) {
   for (int i = 0; i < 1000; ++i) ASSERT_EQ(a.ZigguratNormal(), b.ZigguratNormal());
 }
 
+// The ziggurat's layers all have Marsaglia and Tsang's area V = 9.91256303526217e-3: each
+// rectangle x[i] (f(x[i+1]) - f(x[i])), and the base strip R f(R) plus the tail beyond R,
+// whose mass sqrt(pi / 2) erfc(R / sqrt 2) comes from the C library's erfc, not the tables.
+TEST(Rng, ZigguratLayersHaveEqualAreas) {
+  constexpr double kV = 9.91256303526217e-3;
+  const std::array<double, 129>& x = ZigguratEdges();
+  const auto f = [](double t) { return std::exp(-0.5 * t * t); };
+  for (int i = 1; i < 128; ++i) EXPECT_NEAR(x[i] * (f(x[i + 1]) - f(x[i])), kV, 1e-8 * kV) << "layer " << i;
+  const double R = x[1];
+  EXPECT_NEAR(R * f(R) + std::sqrt(std::acos(-1.0) / 2.0) * std::erfc(R / std::sqrt(2.0)), kV, 1e-8 * kV);
+  EXPECT_NEAR(x[0] * f(R), kV, 1e-12);
+  EXPECT_EQ(x[128], 0.0);
+  for (int i = 0; i < 128; ++i) EXPECT_GT(x[i], x[i + 1]);
+}
+
 TEST(Rng, UniformIntIsInclusiveAndCoversRange) {
   Rng r(3);
   int seen[5] = {0};
