@@ -3,11 +3,13 @@
 # rank correlation between the simulated and the real ranking (issue 21: "sim predicts field
 # for VO").
 #   bash tools/studies/vo_variant_study.sh [SCENARIO] [OUT_DIR]
-# SCENARIO (default scenarios/road/kitti_road.yaml, the KITTI-like road drive) is simulated once with its PNGs on
-# disk and, unless GVO_CAMERA_PROFILE is empty, camera.profile kitti; each variant is a
-# `gvo estimate --method vo --params` file, scored by the mean drift over 10 m segments
-# (gvo evaluate) in simulation and by the end-point error over the clip (poses.txt) on KITTI.
-# Writes OUT_DIR/variants.md and variants.csv.
+# SCENARIO (default scenarios/road/kitti_road.yaml, the KITTI-like road drive) is simulated
+# with its PNGs on disk and, unless GVO_CAMERA_PROFILE is empty, camera.profile kitti, once for
+# each seed of GVO_SEEDS (default: the scenario's seed and the next two; one seed's ranking
+# moves rho by up to 0.3 with the sensor noise's draws alone, docs/camera.md). Each variant is
+# a `gvo estimate --method vo --params` file, scored by the mean drift over 10 m segments
+# (gvo evaluate), averaged over the seeds, in simulation and by the end-point error over the
+# clip (poses.txt) on KITTI. Writes OUT_DIR/variants.md and variants.csv.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 scenario=${1:-scenarios/road/kitti_road.yaml}
@@ -40,19 +42,27 @@ variants=(
   "NCC 0.6|vo: {frontend: {ncc_min: 0.6}}"
 )
 
-# the rendered drive, once, with its images on disk
-s="$out/scenario.yaml"
-{
-  sed -e '/^camera:/,/^[a-z]/{/^camera:/d;/^  /d}' -e '/^gates:/,/^[a-z]/{/^gates:/d;/^  /d}' \
-    -e '/^estimators:/d' "$scenario"
-  printf 'estimators: [vo]\ncamera:\n  enabled: true\n  in_memory: false\n'
-  [ -n "$profile" ] && printf '  profile: %s\n' "$profile"
-} > "$s"
-CI=1 $gvo run "$s" --out "$out/run" --quiet >/dev/null
-D=$out/run/dataset
+base_seed=$(sed -n 's/^seed:[[:space:]]*\([0-9][0-9]*\).*/\1/p' "$scenario" | head -n 1)
+base_seed=${base_seed:-1}
+seeds=${GVO_SEEDS:-"$base_seed $((base_seed + 1)) $((base_seed + 2))"}
+for seed in $seeds; do
+  [[ "$seed" =~ ^[0-9]+$ ]] || { echo "vo_variant_study: GVO_SEEDS: expected whole numbers, got '$seed'" >&2; exit 2; }
+done
 
-drift10() {
-  $gvo evaluate --estimate "$1" --truth "$D" --segments 10 --spacing 5 --offset 10 --out "$1.eval" --quiet \
+# the rendered drive, once a seed, with its images on disk
+for seed in $seeds; do
+  s="$out/scenario_$seed.yaml"
+  {
+    sed -e '/^camera:/,/^[a-z]/{/^camera:/d;/^  /d}' -e '/^gates:/,/^[a-z]/{/^gates:/d;/^  /d}' \
+      -e '/^estimators:/d' -e '/^seed:/d' "$scenario"
+    printf 'seed: %s\nestimators: [vo]\ncamera:\n  enabled: true\n  in_memory: false\n' "$seed"
+    [ -n "$profile" ] && printf '  profile: %s\n' "$profile"
+  } > "$s"
+  CI=1 $gvo run "$s" --out "$out/run_$seed" --quiet >/dev/null
+done
+
+drift10() {  # ESTIMATE DATASET
+  $gvo evaluate --estimate "$1" --truth "$2" --segments 10 --spacing 5 --offset 10 --out "$1.eval" --quiet \
     >/dev/null 2>&1 || { echo nan; return; }
   jq -r '[.methods[0].drift.per_length[] | select(.length_m == 10) | .mean_m][0] // "nan"' "$1.eval/metrics.json"
 }
@@ -71,33 +81,49 @@ kitti_epe() {
              printf "%.4f,%.4f,%.4f", e / L, s, a / L }' "$1/trajectory.tum" "$K/poses.txt"
 }
 
-echo "variant,sim_10m_m,kitti_epe_share,kitti_scale,kitti_aligned_epe_share" > "$out/variants.csv"
+echo "variant,sim_10m_m,kitti_epe_share,kitti_scale,kitti_aligned_epe_share,sim_10m_m_by_seed" > "$out/variants.csv"
 i=0
 for v in "${variants[@]}"; do
   name=${v%%|*}; yaml=${v#*|}; i=$((i + 1))
   p="$out/params/v$i.yaml"; printf '%s\n' "$yaml" > "$p"
-  sim=nan; kit=nan,nan,nan
-  $gvo estimate --dataset "$D" --method vo --params "$p" --out "$out/v$i.sim" --quiet >/dev/null 2>&1 &&
-    sim=$(drift10 "$out/v$i.sim")
+  by_seed=""
+  for seed in $seeds; do
+    d=nan
+    $gvo estimate --dataset "$out/run_$seed/dataset" --method vo --params "$p" --out "$out/v$i.sim_$seed" --quiet \
+      >/dev/null 2>&1 && d=$(drift10 "$out/v$i.sim_$seed" "$out/run_$seed/dataset")
+    by_seed="$by_seed${by_seed:+;}$d"
+  done
+  # the mean over the seeds; nan when any seed failed (it then ranks last)
+  sim=$(echo "$by_seed" | awk -F';' '{ for (j = 1; j <= NF; j++) { if ($j !~ /^[0-9.eE+-]+$/) { print "nan"; exit } s += $j } printf "%.6f", s / NF }')
+  kit=nan,nan,nan
   $gvo estimate --stereo "$K" --method vo --params "$p" --out "$out/v$i.kitti" --quiet >/dev/null 2>&1 &&
     kit=$(kitti_epe "$out/v$i.kitti")
-  echo "$name,$sim,$kit" >> "$out/variants.csv"
+  echo "$name,$sim,$kit,$by_seed" >> "$out/variants.csv"
   [ -t 2 ] && [ -z "${CI:-}" ] && printf '\rvo_variant_study: %d/%d %s          ' "$i" "${#variants[@]}" "$name" >&2
 done
 [ -t 2 ] && [ -z "${CI:-}" ] && echo >&2
 
 # ranks (average ranks for ties; a failed run ranks last) and Spearman's rho
-awk -F, -v scenario="$scenario" -v profile="${profile:-ideal}" "$(cat tools/studies/rank_correlation.awk)"'
+awk -F, -v scenario="$scenario" -v profile="${profile:-ideal}" -v seeds="$seeds" "$(cat tools/studies/rank_correlation.awk)"'
 function num(x) { return (x ~ /^[0-9.eE+-]+$/ && x !~ /nan|inf/) ? x + 0 : 1e9 }  # a failed or non-numeric score ranks last
-NR > 1 {n++; name[n] = $1; a[n] = num($2); b[n] = num($3); sc[n] = $4; c[n] = num($5)}
+NR > 1 {n++; name[n] = $1; a[n] = num($2); b[n] = num($3); sc[n] = $4; c[n] = num($5); k = split($6, ps, ";"); for (j = 1; j <= k; j++) per[j, n] = num(ps[j]); ns = k}
 END {
   rank(a, ra, n); rank(b, rb, n); rank(c, rc, n)
   rho = spearman(ra, rb, n); rho_c = spearman(ra, rc, n)
   print "# VO variants: simulation against the KITTI clip\n"
-  print "Simulated: `" scenario "` with camera.profile " profile " (mean drift over 10 m segments). Real: the shared KITTI clip (end-point error over its 51.8 m; its scale, the VO path over the clip path; and the end-point error with the VO divided by that scale). Ranks: 1 = best.\n"
+  print "Simulated: `" scenario "` with camera.profile " profile ", seeds " seeds " (mean drift over 10 m segments, averaged over the seeds). Real: the shared KITTI clip (end-point error over its 51.8 m; its scale, the VO path over the clip path; and the end-point error with the VO divided by that scale). Ranks: 1 = best.\n"
   print "| variant | sim 10 m (m) | rank | KITTI end-point error | rank | KITTI scale | scale-free error | rank |"
   print "|---|---|---|---|---|---|---|---|"
   for (i = 1; i <= n; i++) printf "| %s | %s | %g | %s | %g | %s | %s | %g |\n", name[i], (a[i] == 1e9 ? "failed" : sprintf("%.4f", a[i])), ra[i], (b[i] == 1e9 ? "failed" : sprintf("%.2f %%", 100 * b[i])), rb[i], sc[i], (c[i] == 1e9 ? "failed" : sprintf("%.2f %%", 100 * c[i])), rc[i]
   printf "\nSpearman rank correlation, simulation against KITTI: %.2f over %d variants (end-point error); %.2f (scale-free error).\n", rho, n, rho_c
+  if (ns > 1) {
+    split(seeds, sd, " ")
+    printf "\nEach seed alone (end-point error / scale-free error):"
+    for (j = 1; j <= ns; j++) {
+      for (i = 1; i <= n; i++) one[i] = per[j, i]
+      rank(one, r1, n)
+      printf " seed %s %.2f / %.2f%s", sd[j], spearman(r1, rb, n), spearman(r1, rc, n), (j < ns ? ";" : ".\n")
+    }
+  }
 }' "$out/variants.csv" > "$out/variants.md"
 cat "$out/variants.md"
