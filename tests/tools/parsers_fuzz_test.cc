@@ -567,7 +567,7 @@ TEST_F(ParsersFuzz, JobManifestResultAndBaseline) {
   r.scenario_hash = "0123456789abcdef";
   r.seed = 4;
   r.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", 0.12}, {"drift_50m_mean_m", NAN}}, {{"drift_50m", {0.1, 0.25}}}});
-  r.methods.push_back({"spp", "spp", {{"ape_rmse_m", 2.5}}});
+  r.methods.push_back({"spp", "spp", {{"ape_rmse_m", 2.5}}, {}});
   tools::JobResult failed = r;
   failed.status = 2;
   failed.error = "a.yaml: path.waypoints[1] leaves the world";

@@ -201,9 +201,12 @@ StereoFolder OpenStereoFolder(const std::string& dir_in, double kitti_rate_hz) {
       r = dir + "/" + b;
       break;
     }
-  if (l.empty())
+  if (l.empty()) {
+    // a run's folder holds its DATASET in dataset/: name it
+    const std::string hint = fs::is_directory(dir + "/dataset/stereo") ? " (a run's folder: its DATASET is " + dir + "/dataset)" : "";
     throw InputError(dir + ": expected a DATASET's stereo/ (calib.yaml, frames.csv, left/, right/) or image_0/ and "
-                     "image_1/ (or image_l/ and image_r/) with calib.txt (KITTI layout)");
+                     "image_1/ (or image_l/ and image_r/) with calib.txt (KITTI layout)" + hint);
+  }
   f.layout = "kitti";
   ReadKittiCalib(dir + "/calib.txt", &f.rig);
   f.left = ListFrames(l);

@@ -208,10 +208,11 @@ class PaperReportWriter {
   void Comparison() {
     std::vector<std::string> labels;  // in first-seen order
     std::map<std::string, std::string> method_of;
-    for (const auto& run : runs)
-      if (run.experiment == "comparison")
-        for (const auto& m : run.ev.methods)
-          if (!method_of.count(m.label)) labels.push_back(m.label), method_of[m.label] = m.method;
+    for (const auto& run : runs) {
+      if (run.experiment != "comparison") continue;
+      for (const auto& m : run.ev.methods)
+        if (!method_of.count(m.label)) labels.push_back(m.label), method_of[m.label] = m.method;
+    }
       r << "\n## Comparison: drift over " << F(o.section_m, 0) << " m sections (Fig. 1)\n\n";
       r << "| method | 25 m mean | " << F(o.section_m, 0) << " m mean | " << F(o.section_m, 0)
         << " m mean (m) | paper |\n|---|---|---|---|---|\n";

@@ -30,7 +30,7 @@ JobResult Result(const std::string& name, uint64_t seed, double ape, double drif
   r.scenario_name = name;
   r.scenario_hash = "abc";
   r.seed = seed;
-  r.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", ape}, {"drift_50m_mean_m", drift}}});
+  r.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", ape}, {"drift_50m_mean_m", drift}}, {}});
   return r;
 }
 

@@ -75,7 +75,7 @@ TEST_F(JobsTest, ResultJsonRoundTripsAndBadOnesNameTheKey) {
   r.scenario_name = "s";
   r.scenario_hash = "00ff";
   r.seed = 4;
-  r.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", 0.25}, {"drift_50m_mean_m", NAN}}});
+  r.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", 0.25}, {"drift_50m_mean_m", NAN}}, {}});
   const std::string text = JobResultJson(r).dump(2);
   const JobResult back = ParseJobResult(text, "r.json");
   EXPECT_EQ(JobResultJson(back).dump(2), text);

@@ -83,7 +83,7 @@ TEST_F(SweepTest, SummaryGivesMeansAndIntervalsAndListsFailures) {
       o.ok = true;
       o.result.scenario_name = "tiny";
       o.result.seed = k + 1;
-      o.result.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", ape[k]}}});
+      o.result.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", ape[k]}}, {}});
     }
     outcomes.push_back(o);
   }

@@ -109,6 +109,13 @@ TEST_F(StereoFolderTest, BadFoldersNameTheFileAndFrame) {
     EXPECT_NE(OpenError(d).find("2 left frames but 1 right frames"), std::string::npos) << OpenError(d);
   }
   EXPECT_NE(OpenError(Path("nowhere")).find("not a folder"), std::string::npos);
+  {  // a run's folder instead of its DATASET: the message names the DATASET
+    const std::string run = Path("run");
+    fs::create_directories(run + "/dataset/stereo");
+    EXPECT_NE(OpenError(run).find("its DATASET is " + run + "/dataset"), std::string::npos) << OpenError(run);
+    fs::create_directories(Path("empty"));
+    EXPECT_EQ(OpenError(Path("empty")).find("its DATASET is"), std::string::npos) << OpenError(Path("empty"));
+  }
 }
 
 TEST_F(StereoFolderTest, CliExitsTwoWithoutPartialOutput) {
