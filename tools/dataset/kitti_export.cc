@@ -1,5 +1,6 @@
 #include "tools/dataset/kitti_export.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -21,8 +22,11 @@ Eigen::Matrix4d VehicleAt(const std::vector<TruthSample>& truth, double t, const
     std::snprintf(buf, sizeof(buf), "the frame at %.4f s (GPS) lies outside the truth", t);
     throw InputError(what + ": " + buf);
   }
-  size_t i = 0;
-  while (i + 2 < truth.size() && seconds(truth[i + 1]) < t) ++i;
+  // the sample pair around t: i is one before the first sample at or after t, within [0, size - 2]
+  const auto first = std::lower_bound(truth.begin(), truth.end(), t,
+                                      [&](const TruthSample& s, double x) { return seconds(s) < x; });
+  const size_t j = static_cast<size_t>(first - truth.begin());
+  const size_t i = truth.size() < 2 ? 0 : std::min(j > 0 ? j - 1 : 0, truth.size() - 2);
   const TruthSample& a = truth[i];
   const TruthSample& b = truth.size() > 1 ? truth[i + 1] : truth[i];
   const double span = seconds(b) - seconds(a);

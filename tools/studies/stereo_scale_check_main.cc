@@ -44,10 +44,10 @@ struct PairFit {
   double scale = 0.0, median_px = 0.0, klt_minus_ncc_px = 0.0;
 };
 
-PairFit FitPair(const tools::StereoFolder& f, const est::FrontEndOptions& fo, size_t k, const Eigen::Matrix4d& T_next_k) {
+// Frame k's left and right images and frame k+1's left one.
+PairFit FitPair(const tools::StereoFolder& f, const est::FrontEndOptions& fo, const cv::Mat& left, const cv::Mat& right,
+                const cv::Mat& next, const Eigen::Matrix4d& T_next_k) {
   est::StereoFrontEnd fe(f.rig, fo);
-  const cv::Mat left = tools::LoadStereoImage(f, k, false), right = tools::LoadStereoImage(f, k, true);
-  const cv::Mat next = tools::LoadStereoImage(f, k + 1, false);
   fe.Track(left, right);
   fe.Detect();
   std::vector<cv::Point2f> p0, p1, pl, pr;
@@ -205,13 +205,14 @@ int main(int argc, char** argv) {
                 "SGBM road height (m), photometric translation scale\n");
     for (size_t k = 0; k + 1 < f.left.size(); k += static_cast<size_t>(every)) {
       const Eigen::Matrix4d T_next_k = T[k + 1].inverse() * T[k];
-      const cv::Mat left = tools::LoadStereoImage(f, k, false);
-      const cv::Mat disparity = SgbmDisparity(left, tools::LoadStereoImage(f, k, true));
+      const cv::Mat left = tools::LoadStereoImage(f, k, false), right = tools::LoadStereoImage(f, k, true);
+      const cv::Mat next = tools::LoadStereoImage(f, k + 1, false);
+      const cv::Mat disparity = SgbmDisparity(left, right);
       const double h = RoadHeight(disparity, f.rig);
-      const double ps = PhotometricScale(left, disparity, tools::LoadStereoImage(f, k + 1, false), f.rig, T_next_k);
+      const double ps = PhotometricScale(left, disparity, next, f.rig, T_next_k);
       if (std::isfinite(h)) heights.push_back(h);
       if (std::isfinite(ps)) photometric.push_back(ps);
-      const PairFit p = FitPair(f, fo, k, T_next_k);
+      const PairFit p = FitPair(f, fo, left, right, next, T_next_k);
       if (p.points == 0) {  // nothing to fit (no stereo points, or none found in the next frame)
         std::printf("%zu-%zu, 0, nan, nan, nan, %.3f, %.2f\n", k, k + 1, h, ps);
         continue;
