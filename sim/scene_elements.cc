@@ -260,6 +260,8 @@ bool SceneOptions::Any() const {
 void SceneOptions::Check(Checker c) const {
   c.Range("road_width_m", road_width_m, "[4, 30]");
   c.Range("road_grey", road_grey, "(0, 1]");
+  c.Require("road_surface", road_surface == "pavement" || road_surface == "asphalt",
+            "expected pavement or asphalt, got '" + road_surface + "'");
   c.Range("forest_offset_m", forest_offset_m, "[0, 200]");
   c.Range("forest_height_m", forest_height_m, "[2, 60]");
   c.Range("trees_per_100m", trees_per_100m, "[0, 100]");
@@ -271,6 +273,25 @@ void SceneOptions::Check(Checker c) const {
   c.Range("moving_car_speed_mps", moving_car_speed_mps, "[0, 60]");
   c.Range("pedestrians", pedestrians, "[0, 200]");
   c.Range("sky_haze", sky_haze, "[0, 1]");
+  c.Range("run_out_m", run_out_m, "[0, 1000]");
+}
+
+std::vector<Eigen::Vector2d> CentrelineWithRunOut(const std::vector<Eigen::Vector2d>& line, double run_out_m) {
+  if (line.size() < 2 || !(run_out_m > 0.0)) return line;
+  // the end directions over the last few metres, so that one short last step does not set them
+  const auto direction = [&](size_t from, size_t to) {
+    const Eigen::Vector2d d = line[to] - line[from];
+    return d.norm() > 1e-9 ? Eigen::Vector2d(d.normalized()) : Eigen::Vector2d(1.0, 0.0);
+  };
+  const size_t n = line.size(), k = std::min<size_t>(5, n - 1);
+  const Eigen::Vector2d back = direction(k, 0), ahead = direction(n - 1 - k, n - 1);
+  const int steps = static_cast<int>(std::ceil(run_out_m));
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(n + 2 * static_cast<size_t>(steps));
+  for (int i = steps; i >= 1; --i) out.push_back(line.front() + back * std::min(run_out_m, static_cast<double>(i)));
+  out.insert(out.end(), line.begin(), line.end());
+  for (int i = 1; i <= steps; ++i) out.push_back(line.back() + ahead * std::min(run_out_m, static_cast<double>(i)));
+  return out;
 }
 
 double CentrelineLength(const std::vector<Eigen::Vector2d>& line) {
@@ -325,15 +346,24 @@ void WriteSceneMjcf(const WorldOptions& w, std::string* assets, std::string* bod
   std::ostringstream a, b;
   const WorldTexture foliage = MakeFoliageTexture(o.seed);
   files->emplace_back(foliage.file, foliage.png);
+  // the fine asphalt: 2048 px over 8 m, 3.9 mm a texel (KITTI's camera resolves 7 mm at 5 m)
+  const bool asphalt = w.procedural_textures && o.road && o.road_surface == "asphalt";
+  constexpr double kAsphaltTile_m = 8.0;
+  const double road_tile_m = asphalt ? kAsphaltTile_m : w.textures.ground_tile_m;
+  if (asphalt) {
+    const WorldTexture t = MakeAsphaltTexture(o.seed, 2048, kAsphaltTile_m);
+    files->emplace_back(t.file, t.png);
+    a << "    <texture name=\"asphalt\" type=\"2d\" file=\"" << t.file << "\"/>\n";
+  }
   a << "    <texture name=\"foliage\" type=\"cube\" file=\"" << foliage.file << "\"/>\n"
     << "    <material name=\"foliage\" texture=\"foliage\" texuniform=\"false\" specular=\"0.05\"/>\n"
     << "    <texture name=\"barrier_panels\" type=\"2d\" builtin=\"checker\" rgb1=\"0.58 0.58 0.55\" rgb2=\"0.46 0.46 "
        "0.44\" width=\"64\" height=\"64\"/>\n"
     << "    <material name=\"barrier_panels\" texture=\"barrier_panels\" texuniform=\"true\" texrepeat=\"1 1\"/>\n"
-    // worn asphalt: the pavement texture, darker (a country road's surface)
-    << "    <material name=\"road\" texture=\"" << (w.procedural_textures ? "pavement" : "ground")
-    << "\" texuniform=\"true\" texrepeat=\"" << MjcfNumber(1.0 / w.textures.ground_tile_m) << " "
-    << MjcfNumber(1.0 / w.textures.ground_tile_m) << "\" rgba=\"" << MjcfNumber(o.road_grey) << " " << MjcfNumber(o.road_grey) << " "
+    // the road: the pavement texture or the fine asphalt, darkened by road_grey
+    << "    <material name=\"road\" texture=\"" << (!w.procedural_textures ? "ground" : asphalt ? "asphalt" : "pavement")
+    << "\" texuniform=\"true\" texrepeat=\"" << MjcfNumber(1.0 / road_tile_m) << " "
+    << MjcfNumber(1.0 / road_tile_m) << "\" rgba=\"" << MjcfNumber(o.road_grey) << " " << MjcfNumber(o.road_grey) << " "
     << MjcfNumber(o.road_grey) << " 1\" specular=\"0.1\"/>\n"
     << "    <material name=\"concrete\" rgba=\"0.62 0.61 0.58 1\" specular=\"0.05\"/>\n"
     << "    <material name=\"marking\" rgba=\"0.92 0.92 0.9 1\" specular=\"0.2\"/>\n"

@@ -40,7 +40,8 @@ struct WorldOptions;
 struct SceneOptions {
   bool road = false;                   // the asphalt strip and its markings along the path
   double road_width_m = 7.0;           // two lanes
-  double road_grey = 1.0;              // the road's asphalt: the pavement texture times this
+  double road_grey = 1.0;              // the road's asphalt: its texture times this
+  std::string road_surface = "pavement";  // its texture: the world's pavement, or asphalt (fine-grained)
   double forest_offset_m = 0.0;        // a forest edge this far beyond each road edge; 0: none
   double forest_height_m = 14.0;       // its mean height (each 10 m section 0.6 to 1.4 times)
   double trees_per_100m = 0.0;         // single trees on each side, between the edge and the forest
@@ -53,6 +54,7 @@ struct SceneOptions {
   int pedestrians = 0;                 // walking along the verges at 1.4 m/s
   bool shadows = false;                // the sun casts shadows (MuJoCo shadow map)
   double sky_haze = 0.0;               // 0: the default sky gradient; 1: white
+  double run_out_m = 0.0;              // the scene continued this far past both ends of the path
   uint64_t seed = 0;                   // from the scenario (not a key)
   // The path's centreline in g, every metre (filled from the path by the simulation, not a key).
   std::vector<Eigen::Vector2d> centreline_ing;
@@ -78,6 +80,10 @@ struct CentrelinePoint {
 };
 CentrelinePoint PointOnCentreline(const std::vector<Eigen::Vector2d>& line, double s_m, double lateral_m);
 double CentrelineLength(const std::vector<Eigen::Vector2d>& line);
+// The path's centreline (points every metre or so, at least two) continued straight along its
+// end directions by run_out_m before the first point and after the last, a point every metre:
+// the scene then carries on out of view at the path's ends instead of stopping with the path.
+std::vector<Eigen::Vector2d> CentrelineWithRunOut(const std::vector<Eigen::Vector2d>& line, double run_out_m);
 
 // The MJCF: the scene's textures and materials (into `assets`, their PNG
 // files into `files`), and its geoms and mocap bodies (into `bodies`).

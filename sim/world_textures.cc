@@ -169,6 +169,36 @@ cv::Mat Snow(int n, double tile_m, Rng* rng) {
   return bgr;
 }
 
+cv::Mat Asphalt(int n, double tile_m, Rng* rng) {
+  const double px_per_m = n / tile_m;
+  cv::Mat g(n, n, CV_32F, cv::Scalar(0.5));
+  AddNoise(&g, {{2, 0.017}, {8, 0.017}, {32, 0.012}}, rng);
+  // the binder's grain: a value a texel, softened to about 2 texels
+  cv::Mat grain(n, n, CV_32F);
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) grain.at<float>(r, c) = static_cast<float>(rng->Uniform(-0.07, 0.07));
+  cv::GaussianBlur(grain, grain, cv::Size(0, 0), 0.7);
+  g += grain;
+  // patches of a slightly different surface (repairs), soft-edged
+  cv::Mat patches(n, n, CV_32F, cv::Scalar(0.0));
+  for (int i = 0; i < 4; ++i) {
+    const cv::Size2f s(static_cast<float>(rng->Uniform(0.5, 2.0) * px_per_m), static_cast<float>(rng->Uniform(0.3, 1.0) * px_per_m));
+    cv::ellipse(patches, cv::RotatedRect(RandomPoint(n, rng), s, static_cast<float>(rng->Uniform(0.0, 180.0))),
+                Grey(rng->Uniform(-0.03, 0.03)), -1, cv::LINE_AA);
+  }
+  cv::GaussianBlur(patches, patches, cv::Size(0, 0), 0.05 * px_per_m);
+  g += patches;
+  // exposed aggregate: stones of 2 - 8 mm across, 1500 a square metre, most lighter than the binder
+  const int stones = static_cast<int>(1500.0 * tile_m * tile_m);
+  for (int i = 0; i < stones; ++i) {
+    const double r = rng->Uniform(0.001, 0.004) * px_per_m;
+    const double v = rng->Uniform() < 0.7 ? rng->Uniform(0.55, 0.68) : rng->Uniform(0.36, 0.43);
+    cv::circle(g, P(RandomPoint(n, rng)), R(r), Grey(v), -1, cv::LINE_AA, kShift);
+  }
+  cv::min(cv::max(g, 0.0), 1.0, g);
+  return Tint(g, cv::Scalar(1.0, 1.0, 0.98));
+}
+
 cv::Mat Facade(int n, Rng* rng) {
   cv::Mat g(n, n, CV_32F, cv::Scalar(0.62));
   AddNoise(&g, {{6, 0.05}, {32, 0.03}, {128, 0.03}, {n / 2, 0.04}}, rng);
@@ -293,6 +323,13 @@ std::vector<WorldTexture> MakeWorldTextures(uint64_t seed, const WorldTextureOpt
   add("facade", Facade(o.facade_px, &facade));
   add("horizon", Horizon(o.facade_px, 8.0, &horizon));
   return out;
+}
+
+WorldTexture MakeAsphaltTexture(uint64_t seed, int px, double tile_m) {
+  if (!(px >= 64 && px <= 4096)) throw std::invalid_argument("asphalt texture: size must be in [64, 4096] px");
+  if (!(tile_m >= 1.0 && tile_m <= 200.0)) throw std::invalid_argument("asphalt texture: tile must be in [1, 200] m");
+  Rng rng(DeriveSeed(seed, "texture_asphalt"));
+  return {"asphalt", "tex_asphalt.png", EncodeRgb(Asphalt(px, tile_m, &rng))};
 }
 
 WorldTexture MakeFoliageTexture(uint64_t seed, int px) {

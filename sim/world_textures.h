@@ -46,4 +46,11 @@ std::vector<WorldTexture> MakeWorldTextures(uint64_t seed, const WorldTextureOpt
 // texture: dark shade, leaf clusters lit more towards the top, specks of sky.
 WorldTexture MakeFoliageTexture(uint64_t seed, int px = 512);
 
+// A country road's asphalt for the scene's road (sim/scene_elements.h, road_surface asphalt),
+// px square over tile_m: a dense-graded surface whose aggregate (stones of 2 to 8 mm, lighter
+// and darker than the binder) is resolved down to a few millimetres, with little structure at
+// the decimetre to metre scale (faint mottling, a few patches): near the camera it is a fine
+// grain that changes as it is seen closer, further away an even grey.
+WorldTexture MakeAsphaltTexture(uint64_t seed, int px, double tile_m);
+
 }  // namespace gvo::sim

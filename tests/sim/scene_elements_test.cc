@@ -53,6 +53,28 @@ TEST(SceneElements, PointsOnTheCentrelineByHand) {
   EXPECT_NEAR((p.p_ing - Eigen::Vector2d(10, 9)).norm(), 0.0, 1e-12);
 }
 
+// The run-out by hand: an L of two 10 m legs continued 3 m straight back from its start along
+// -x and 2.5 m on from its end along +y (the last point exactly 2.5 m out); none leaves it as
+// it is.
+TEST(SceneElements, RunOutContinuesTheEndsByHand) {
+  std::vector<Eigen::Vector2d> line;
+  for (int i = 0; i <= 10; ++i) line.emplace_back(i, 0.0);
+  for (int i = 1; i <= 10; ++i) line.emplace_back(10.0, i);
+  EXPECT_EQ(CentrelineWithRunOut(line, 0.0), line);
+  const std::vector<Eigen::Vector2d> a = CentrelineWithRunOut(line, 3.0);
+  ASSERT_EQ(a.size(), line.size() + 6);
+  EXPECT_NEAR((a[0] - Eigen::Vector2d(-3, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((a[2] - Eigen::Vector2d(-1, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((a[3] - Eigen::Vector2d(0, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((a.back() - Eigen::Vector2d(10, 13)).norm(), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(CentrelineLength(a), 26.0);
+  const std::vector<Eigen::Vector2d> b = CentrelineWithRunOut(line, 2.5);
+  ASSERT_EQ(b.size(), line.size() + 6);
+  EXPECT_NEAR((b.front() - Eigen::Vector2d(-2.5, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((b.back() - Eigen::Vector2d(10, 12.5)).norm(), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(CentrelineLength(b), 25.0);
+}
+
 // The counts follow the densities: on a straight 200 m road, trees_per_100m 5 gives
 // 5 x 2 x 2 = 20 trees, posts every 50 m give s = 0, 50, 100, 150 on both sides (8), the
 // road is 100 strips of 2 m and the dashed centre line one dash every 9 m (22).
@@ -158,6 +180,15 @@ TEST(SceneElements, RangesNameTheirKeys) {
   w.scene.post_spacing_m = 1.0;
   EXPECT_FALSE(w.IsValid(&why));
   EXPECT_NE(why.find("scene.post_spacing_m"), std::string::npos) << why;
+  w.scene = SceneOptions{};
+  w.scene.road_surface = "gravel";
+  EXPECT_FALSE(w.IsValid(&why));
+  EXPECT_NE(why.find("scene.road_surface"), std::string::npos) << why;
+  EXPECT_NE(why.find("gravel"), std::string::npos) << why;
+  w.scene = SceneOptions{};
+  w.scene.run_out_m = -1.0;
+  EXPECT_FALSE(w.IsValid(&why));
+  EXPECT_NE(why.find("scene.run_out_m"), std::string::npos) << why;
 }
 
 }  // namespace

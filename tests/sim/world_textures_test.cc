@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -52,6 +53,46 @@ TEST(WorldTextures, PavementDoesNotRepeat) {
       if (std::abs(r - 300) > 8 || std::abs(c - 300) > 8) best_elsewhere = std::max(best_elsewhere, static_cast<double>(score.at<float>(r, c)));
   std::printf("pavement: best normalised correlation away from the patch %.3f\n", best_elsewhere);
   EXPECT_LT(best_elsewhere, 0.5);
+}
+
+cv::Mat DecodeGrey(const std::string& png) {
+  cv::Mat g = cv::imdecode(std::vector<unsigned char>(png.begin(), png.end()), cv::IMREAD_GRAYSCALE), f;
+  g.convertTo(f, CV_64F);
+  return f;
+}
+double Variance(const cv::Mat& f) {
+  cv::Scalar mean, sd;
+  cv::meanStdDev(f, mean, sd);
+  return sd[0] * sd[0];
+}
+
+// The asphalt's variance by scale: the share finer than 1 cm (the texture less its Gaussian
+// blur of 1 cm) and the share coarser than 5 cm (its blur of 5 cm), against the pavement's
+// coarse share as the campus lays it (1024 px over 16 m). The country road's surface is a fine
+// grain with little decimetre-to-metre structure (a real asphalt seen at 5 m by KITTI's
+// camera, 7 mm a pixel); the campus pavement carries its patches, cracks and stains there.
+TEST(WorldTextures, AsphaltIsFineGrained) {
+  const auto shares = [](const cv::Mat& f, double px_per_m, double* fine, double* coarse) {
+    cv::Mat b1, b5;
+    cv::GaussianBlur(f, b1, cv::Size(0, 0), 0.01 * px_per_m);
+    cv::GaussianBlur(f, b5, cv::Size(0, 0), 0.05 * px_per_m);
+    *fine = Variance(f - b1) / Variance(f);
+    *coarse = Variance(b5) / Variance(f);
+  };
+  double af, ac, pf, pc;
+  shares(DecodeGrey(MakeAsphaltTexture(3, 1024, 4.0).png), 1024 / 4.0, &af, &ac);
+  const WorldTextureOptions o;
+  shares(DecodeGrey(MakeWorldTextures(3, o)[0].png), o.ground_px / o.ground_tile_m, &pf, &pc);
+  std::printf("variance finer than 1 cm / coarser than 5 cm: asphalt %.2f / %.2f; pavement coarser than 5 cm %.2f\n", af,
+              ac, pc);
+  EXPECT_GT(af, 0.5);
+  EXPECT_LT(ac, 0.25);
+  EXPECT_GT(pc, 1.5 * ac);
+  // deterministic from the seed, and a size out of range is refused
+  EXPECT_EQ(MakeAsphaltTexture(3, 128, 1.0).png, MakeAsphaltTexture(3, 128, 1.0).png);
+  EXPECT_NE(MakeAsphaltTexture(3, 128, 1.0).png, MakeAsphaltTexture(4, 128, 1.0).png);
+  EXPECT_THROW(MakeAsphaltTexture(3, 32, 1.0), std::invalid_argument);
+  EXPECT_THROW(MakeAsphaltTexture(3, 128, 0.5), std::invalid_argument);
 }
 
 // Features a VO can use: the stereo camera on an open flat world of each

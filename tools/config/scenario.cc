@@ -104,6 +104,7 @@ void ParseScene(StrictMap m, sim::SceneOptions* o) {
   m.Read("road", &o->road);
   m.Read("road_width_m", &o->road_width_m);
   m.Read("road_grey", &o->road_grey);
+  m.Read("road_surface", &o->road_surface);
   m.Read("forest_offset_m", &o->forest_offset_m);
   m.Read("forest_height_m", &o->forest_height_m);
   m.Read("trees_per_100m", &o->trees_per_100m);
@@ -116,6 +117,7 @@ void ParseScene(StrictMap m, sim::SceneOptions* o) {
   m.Read("pedestrians", &o->pedestrians);
   m.Read("shadows", &o->shadows);
   m.Read("sky_haze", &o->sky_haze);
+  m.Read("run_out_m", &o->run_out_m);
   m.Finish();
   Checker check;
   o->Check(check);

@@ -267,6 +267,7 @@ void PlaceSceneAlongPath(const sim::PathTrajectory& path, Scenario* s) {
     scene.centreline_ing.push_back(p.head<2>());
     if (d >= len) break;
   }
+  scene.centreline_ing = sim::CentrelineWithRunOut(scene.centreline_ing, scene.run_out_m);
 }
 
 }  // namespace
