@@ -14,9 +14,9 @@ struct GvoResult {
   std::string output;  // stdout and stderr
 };
 
-// args: everything after "gvo", already quoted for the shell.
-inline GvoResult RunGvo(const std::string& args) {
-  const std::string cmd = std::string(GVO_BINARY_DIR) + "/bin/gvo " + args + " 2>&1";
+// Runs the built tool bin/TOOL; args already quoted for the shell.
+inline GvoResult RunTool(const std::string& tool, const std::string& args) {
+  const std::string cmd = std::string(GVO_BINARY_DIR) + "/bin/" + tool + " " + args + " 2>&1";
   GvoResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -27,5 +27,8 @@ inline GvoResult RunGvo(const std::string& args) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+
+// args: everything after "gvo", already quoted for the shell.
+inline GvoResult RunGvo(const std::string& args) { return RunTool("gvo", args); }
 
 }  // namespace gvo::testing

@@ -10,3 +10,6 @@ target_link_libraries(gvo_error_study PRIVATE gvo_pipeline)
 
 add_executable(gvo_stereo_scale_check stereo_scale_check_main.cc)
 target_link_libraries(gvo_stereo_scale_check PRIVATE gvo_dataset gvo_vo)
+
+add_executable(gvo_image_dither image_dither_main.cc)
+target_link_libraries(gvo_image_dither PRIVATE gvo_dataset)

@@ -10,18 +10,29 @@
 # a `gvo estimate --method vo --params` file, scored by the mean drift over 10 m segments
 # (gvo evaluate), averaged over the seeds, in simulation and by the end-point error over the
 # clip (poses.txt) on KITTI. Writes OUT_DIR/variants.md and variants.csv.
+# The clip is one recording: GVO_KITTI_DITHERS (default 3) copies of it with another draw of
+# pixel noise (gvo_image_dither, sigma GVO_DITHER_SIGMA = 1 grey, under the clip's own 2.27)
+# are scored as well. The rank correlations among the copies and among the seeds are the
+# test-retest reliabilities of the two rankings; sqrt(r_sim r_kitti) (each for the mean over
+# its runs, by Spearman-Brown) bounds the correlation that any simulation can show against
+# this clip (docs/vo.md). 0 copies: the clip alone, as before.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 scenario=${1:-scenarios/road/kitti_road.yaml}
 out=${2:-out/vo_variant_study}
 profile=${GVO_CAMERA_PROFILE-kitti}
 gvo=${GVO:-build/bin/gvo}
+dither=${GVO_IMAGE_DITHER:-$(dirname "$gvo")/gvo_image_dither}
+copies=${GVO_KITTI_DITHERS:-3}
+dither_sigma=${GVO_DITHER_SIGMA:-1}
 real=${GVO_REAL_DATA:-../shared/data/real}
 K=$real/kitti_clip2_stereo
 command -v jq >/dev/null || { echo "vo_variant_study: needs jq (bash tools/setup.sh installs it)" >&2; exit 2; }
 [ -x "$gvo" ] || { echo "vo_variant_study: build first (bash tools/setup.sh run)" >&2; exit 2; }
 [ -f "$scenario" ] || { echo "vo_variant_study: $scenario: no such scenario" >&2; exit 2; }
 [ -f "$K/poses.txt" ] || { echo "vo_variant_study: $K/poses.txt: the KITTI clip is missing (GVO_REAL_DATA)" >&2; exit 2; }
+[[ "$copies" =~ ^[0-9]+$ ]] || { echo "vo_variant_study: GVO_KITTI_DITHERS: expected a whole number, got '$copies'" >&2; exit 2; }
+[ "$copies" = 0 ] || [ -x "$dither" ] || { echo "vo_variant_study: $dither: not built (bash tools/setup.sh run)" >&2; exit 2; }
 rm -rf "$out"; mkdir -p "$out/params"
 
 variants=(
@@ -61,6 +72,13 @@ for seed in $seeds; do
   CI=1 $gvo run "$s" --out "$out/run_$seed" --quiet >/dev/null
 done
 
+# the clip's dithered copies
+kitti_dirs=("$K")
+for c in $(seq 1 "$copies"); do
+  $dither "$K" --sigma "$dither_sigma" --seed "$c" --out "$out/kitti_copy_$c" >/dev/null
+  kitti_dirs+=("$out/kitti_copy_$c")
+done
+
 drift10() {  # ESTIMATE DATASET
   $gvo evaluate --estimate "$1" --truth "$2" --segments 10 --spacing 5 --offset 10 --out "$1.eval" --quiet \
     >/dev/null 2>&1 || { echo nan; return; }
@@ -78,10 +96,10 @@ kitti_epe() {
        END { if (!(L > 0 && Lv > 0)) { printf "nan,nan,nan"; exit }
              s = Lv / L; e = sqrt((-vy - tx)^2 + (-vz - ty)^2 + (vx - tz)^2)
              a = sqrt((-vy / s - tx)^2 + (-vz / s - ty)^2 + (vx / s - tz)^2)
-             printf "%.4f,%.4f,%.4f", e / L, s, a / L }' "$1/trajectory.tum" "$K/poses.txt"
+             printf "%.4f,%.4f,%.4f", e / L, s, a / L }' "$1/trajectory.tum" "${2:-$K}/poses.txt"
 }
 
-echo "variant,sim_10m_m,kitti_epe_share,kitti_scale,kitti_aligned_epe_share,sim_10m_m_by_seed" > "$out/variants.csv"
+echo "variant,sim_10m_m,kitti_epe_share,kitti_scale,kitti_aligned_epe_share,sim_10m_m_by_seed,kitti_epe_share_by_copy,kitti_aligned_epe_share_by_copy" > "$out/variants.csv"
 i=0
 for v in "${variants[@]}"; do
   name=${v%%|*}; yaml=${v#*|}; i=$((i + 1))
@@ -98,15 +116,37 @@ for v in "${variants[@]}"; do
   kit=nan,nan,nan
   $gvo estimate --stereo "$K" --method vo --params "$p" --out "$out/v$i.kitti" --quiet >/dev/null 2>&1 &&
     kit=$(kitti_epe "$out/v$i.kitti")
-  echo "$name,$sim,$kit,$by_seed" >> "$out/variants.csv"
+  # the copies (the original first): end-point and scale-free errors, ';'-separated
+  epe_by=${kit%%,*}; sf_by=${kit##*,}
+  for c in $(seq 1 "$copies"); do
+    k=nan,nan,nan
+    $gvo estimate --stereo "${kitti_dirs[$c]}" --method vo --params "$p" --out "$out/v$i.kitti_copy_$c" --quiet \
+      >/dev/null 2>&1 && k=$(kitti_epe "$out/v$i.kitti_copy_$c" "${kitti_dirs[$c]}")
+    epe_by="$epe_by;${k%%,*}"; sf_by="$sf_by;${k##*,}"
+  done
+  echo "$name,$sim,$kit,$by_seed,$epe_by,$sf_by" >> "$out/variants.csv"
   [ -t 2 ] && [ -z "${CI:-}" ] && printf '\rvo_variant_study: %d/%d %s          ' "$i" "${#variants[@]}" "$name" >&2
 done
 [ -t 2 ] && [ -z "${CI:-}" ] && echo >&2
 
 # ranks (average ranks for ties; a failed run ranks last) and Spearman's rho
-awk -F, -v scenario="$scenario" -v profile="${profile:-ideal}" -v seeds="$seeds" "$(cat tools/studies/rank_correlation.awk)"'
+awk -F, -v scenario="$scenario" -v profile="${profile:-ideal}" -v seeds="$seeds" -v dsig="$dither_sigma" "$(cat tools/studies/rank_correlation.awk)"'
 function num(x) { return (x ~ /^[0-9.eE+-]+$/ && x !~ /nan|inf/) ? x + 0 : 1e9 }  # a failed or non-numeric score ranks last
-NR > 1 {n++; name[n] = $1; a[n] = num($2); b[n] = num($3); sc[n] = $4; c[n] = num($5); k = split($6, ps, ";"); for (j = 1; j <= k; j++) per[j, n] = num(ps[j]); ns = k}
+NR > 1 {n++; name[n] = $1; a[n] = num($2); b[n] = num($3); sc[n] = $4; c[n] = num($5); k = split($6, ps, ";"); for (j = 1; j <= k; j++) per[j, n] = num(ps[j]); ns = k
+        nk = split($7, pe, ";"); split($8, pf, ";"); for (j = 1; j <= nk; j++) { ke[j, n] = num(pe[j]); kf[j, n] = num(pf[j]) } }
+# the mean pairwise rank correlation of the m runs in x[run, variant]
+function reliability(x, m,   i, j, v, s, np, xi, xj, ri, rj) {
+  s = 0; np = 0
+  for (i = 1; i < m; i++) for (j = i + 1; j <= m; j++) {
+    for (v = 1; v <= n; v++) { xi[v] = x[i, v]; xj[v] = x[j, v] }
+    rank(xi, ri, n); rank(xj, rj, n); s += spearman(ri, rj, n); np++
+  }
+  return np ? s / np : 0
+}
+# Spearman-Brown: the reliability of the mean of m runs whose pairs correlate r
+function brown(r, m) { return (r <= -1 || m < 1) ? r : m * r / (1 + (m - 1) * r) }
+# the mean over the runs of x[run, v] (1e9, ranked last, when any run failed)
+function mean_over(x, m, v,   j, s) { s = 0; for (j = 1; j <= m; j++) { if (x[j, v] == 1e9) return 1e9; s += x[j, v] } return s / m }
 END {
   rank(a, ra, n); rank(b, rb, n); rank(c, rc, n)
   rho = spearman(ra, rb, n); rho_c = spearman(ra, rc, n)
@@ -124,6 +164,24 @@ END {
       rank(one, r1, n)
       printf " seed %s %.2f / %.2f%s", sd[j], spearman(r1, rb, n), spearman(r1, rc, n), (j < ns ? ";" : ".\n")
     }
+  }
+  if (nk > 1) {
+    for (v = 1; v <= n; v++) { me[v] = mean_over(ke, nk, v); mf[v] = mean_over(kf, nk, v) }
+    rank(me, rme, n); rank(mf, rmf, n)
+    r_sim = ns > 1 ? reliability(per, ns) : 0; r_ke = reliability(ke, nk); r_kf = reliability(kf, nk)
+    printf "\nThe clip and %d copies of it with another draw of pixel noise (sigma %s grey), each variant scored by the mean over the %d: rank correlation %.2f (end-point error), %.2f (scale-free error).\n", nk - 1, dsig, nk, spearman(ra, rme, n), spearman(ra, rmf, n)
+    print "\n| variant | KITTI end-point error, clip and copies | scale-free error, clip and copies |\n|---|---|---|"
+    for (v = 1; v <= n; v++) {
+      le = ""; lf = ""
+      for (j = 1; j <= nk; j++) { le = le (j > 1 ? ", " : "") (ke[j, v] == 1e9 ? "failed" : sprintf("%.2f", 100 * ke[j, v])); lf = lf (j > 1 ? ", " : "") (kf[j, v] == 1e9 ? "failed" : sprintf("%.2f", 100 * kf[j, v])) }
+      printf "| %s | %s %% | %s %% |\n", name[v], le, lf
+    }
+    printf "\nTest-retest reliability (mean pairwise rank correlation): the %d KITTI runs %.2f (end-point) and %.2f (scale-free)", nk, r_ke, r_kf
+    if (ns > 1) {
+      printf "; the %d simulated seeds %.2f.\n", ns, r_sim
+      rs = brown(r_sim, ns); rke = brown(r_ke, nk); rkf = brown(r_kf, nk)
+      printf "For the means (Spearman-Brown): simulation %.2f, KITTI %.2f / %.2f. The rank correlation that a simulation can reach against the mean over the clip and its copies is about sqrt(r_sim r_kitti) = %.2f (end-point) and %.2f (scale-free); against the clip alone, sqrt(%.2f x %.2f) = %.2f and sqrt(%.2f x %.2f) = %.2f.\n", rs, rke, rkf, sqrt((rs > 0 ? rs : 0) * (rke > 0 ? rke : 0)), sqrt((rs > 0 ? rs : 0) * (rkf > 0 ? rkf : 0)), rs, r_ke, sqrt((rs > 0 ? rs : 0) * (r_ke > 0 ? r_ke : 0)), rs, r_kf, sqrt((rs > 0 ? rs : 0) * (r_kf > 0 ? r_kf : 0))
+    } else printf ".\n"
   }
 }' "$out/variants.csv" > "$out/variants.md"
 cat "$out/variants.md"
