@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -155,6 +156,20 @@ void ImageEffects::Apply(cv::Mat* image, double dt_s, const Eigen::Matrix3d& K, 
       }
   }
   f.convertTo(*image, CV_8U);  // rounds and saturates to [0, 255]
+}
+
+void ApplyPairEffects(ImageEffects* left, ImageEffects* right, cv::Mat* image_left, cv::Mat* image_right, double dt_s,
+                      const PairInputs& in) {
+  std::future<void> r = std::async(std::launch::async, [&] {
+    right->Apply(image_right, dt_s, in.K_right, in.depth_right_m, in.T_c1_c0_right);
+  });
+  try {
+    left->Apply(image_left, dt_s, in.K_left, in.depth_left_m, in.T_c1_c0_left);
+  } catch (...) {
+    r.wait();  // the right camera's thread still uses its arguments
+    throw;
+  }
+  r.get();
 }
 
 }  // namespace gvo::camera

@@ -90,6 +90,19 @@ class ImageEffects {
   Eigen::Matrix3d tables_K_ = Eigen::Matrix3d::Zero();  // the K of both tables (rebuilt when it changes)
 };
 
+// Both cameras' effects on one stereo pair: the right image's on a second thread while the
+// left's run on this one. Each camera's state and random streams are its own, so the bytes are
+// those of applying the left and then the right (tested); it halves the effects' wall time on
+// two cores, where they cost about as much as the render itself. K, depth and T_c1_c0 as in
+// ImageEffects::Apply, per camera. An exception of either is rethrown here.
+struct PairInputs {
+  Eigen::Matrix3d K_left = Eigen::Matrix3d::Identity(), K_right = Eigen::Matrix3d::Identity();
+  cv::Mat depth_left_m, depth_right_m;  // empty without motion blur
+  Eigen::Isometry3d T_c1_c0_left = Eigen::Isometry3d::Identity(), T_c1_c0_right = Eigen::Isometry3d::Identity();
+};
+void ApplyPairEffects(ImageEffects* left, ImageEffects* right, cv::Mat* image_left, cv::Mat* image_right, double dt_s,
+                      const PairInputs& in);
+
 // The residual distortion's remap tables (exposed for tests): for each output pixel, the
 // ideal image's pixel that lands there (the inverse of x -> x (1 + k1 |x|^2), by fixed-point
 // iteration), K the pinhole matrix.

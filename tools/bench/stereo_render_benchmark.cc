@@ -58,7 +58,7 @@ void RenderPairs(benchmark::State& state, bool depth, bool flat = false, bool te
   camera::CameraProfile prof;
   const bool effects = !profile.empty() && camera::CameraProfileByName(profile, &prof);
   camera::ImageEffects fx_left(prof.effects, 1, 0), fx_right(prof.effects, 1, 1);
-  const Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  const camera::PairInputs in;  // K = I: the effects of the xb3 profile do not use it
   long k = 0;
   for (auto _ : state) {
     // 1 m/s at 16 Hz along the main loop's first leg, turning slowly
@@ -76,10 +76,7 @@ void RenderPairs(benchmark::State& state, bool depth, bool flat = false, bool te
     mj_comPos(model.get(), data.get());
     mj_camlight(model.get(), data.get());
     renderer->Render(data.get(), depth, &img);
-    if (effects) {
-      fx_left.Apply(&img.left, 0.0625, K, cv::Mat(), Eigen::Isometry3d::Identity());
-      fx_right.Apply(&img.right, 0.0625, K, cv::Mat(), Eigen::Isometry3d::Identity());
-    }
+    if (effects) camera::ApplyPairEffects(&fx_left, &fx_right, &img.left, &img.right, 0.0625, in);
     benchmark::DoNotOptimize(img.left.data);
   }
   state.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -107,6 +104,33 @@ BENCHMARK(BM_StereoPairCampusXb3Effects)->Unit(benchmark::kMillisecond)->UseReal
 // the same with the campus scene elements (trees, parked and moving cars, pedestrians, walls)
 void BM_StereoPairCampusXb3Scene(benchmark::State& state) { RenderPairs(state, false, false, true, "xb3", true); }
 BENCHMARK(BM_StereoPairCampusXb3Scene)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+
+// The xb3 profile's effects alone on a pair of 512x384 images (no render): the two cameras one
+// after the other, and on two threads as the simulation applies them (camera::ApplyPairEffects).
+void EffectsXb3Pair(benchmark::State& state, bool two_threads) {
+  camera::CameraProfile prof;
+  camera::CameraProfileByName("xb3", &prof);
+  camera::ImageEffects fx_left(prof.effects, 1, 0), fx_right(prof.effects, 1, 1);
+  cv::Mat img(384, 512, CV_8UC1);
+  cv::randu(img, 0, 256);
+  const camera::PairInputs in;
+  for (auto _ : state) {
+    cv::Mat left = img.clone(), right = img.clone();
+    if (two_threads) {
+      camera::ApplyPairEffects(&fx_left, &fx_right, &left, &right, 0.0625, in);
+    } else {
+      fx_left.Apply(&left, 0.0625, in.K_left, cv::Mat(), Eigen::Isometry3d::Identity());
+      fx_right.Apply(&right, 0.0625, in.K_right, cv::Mat(), Eigen::Isometry3d::Identity());
+    }
+    benchmark::DoNotOptimize(left.data);
+    benchmark::DoNotOptimize(right.data);
+  }
+  state.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+void BM_EffectsXb3PairOneThread(benchmark::State& state) { EffectsXb3Pair(state, false); }
+BENCHMARK(BM_EffectsXb3PairOneThread)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+void BM_EffectsXb3PairTwoThreads(benchmark::State& state) { EffectsXb3Pair(state, true); }
+BENCHMARK(BM_EffectsXb3PairTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 }  // namespace
 

@@ -391,13 +391,16 @@ camera::StereoCalibration WriteStereo(DatasetStaging* stage, const Simulation& s
     renderer.Render(data.get(), fxo.motion_blur, &img);
     if (fxo.Any()) {
       const double dt = k == 0 ? 0.0 : sim.camera_times_s[k] - sim.camera_times_s[k - 1];
-      for (int c = 0; c < 2; ++c) {
-        Eigen::Isometry3d T_c1_c0 = Eigen::Isometry3d::Identity();
-        if (fxo.motion_blur)
-          T_c1_c0 = T_vc[c].inverse() * T_gv(sim.camera_poses_end[k]).inverse() * T_gv(p) * T_vc[c];
-        fx[c].Apply(c == 0 ? &img.left : &img.right, dt, c == 0 ? calib.K_left : calib.K_right,
-                    c == 0 ? img.depth_left_m : img.depth_right_m, T_c1_c0);
+      camera::PairInputs in;
+      in.K_left = calib.K_left;
+      in.K_right = calib.K_right;
+      in.depth_left_m = img.depth_left_m;
+      in.depth_right_m = img.depth_right_m;
+      if (fxo.motion_blur) {
+        in.T_c1_c0_left = T_vc[0].inverse() * T_gv(sim.camera_poses_end[k]).inverse() * T_gv(p) * T_vc[0];
+        in.T_c1_c0_right = T_vc[1].inverse() * T_gv(sim.camera_poses_end[k]).inverse() * T_gv(p) * T_vc[1];
       }
+      camera::ApplyPairEffects(&fx[0], &fx[1], &img.left, &img.right, dt, in);
     }
     const auto t1 = std::chrono::steady_clock::now();
     if (writer) writer->Push(k, img.left, img.right);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -194,6 +195,43 @@ TEST(ImageEffects, DistortionMapsInvertTheRadialModel) {
     EXPECT_NEAR(my.at<float>(iv, iu) + (vd - iv), v, 0.02) << u << "," << v;
     std::printf("distortion k1 %.2f: ideal (%.0f, %.0f) lands at (%.2f, %.2f)\n", k1, u, v, ud, vd);
   }
+}
+
+// The pair's effects on two threads are those of the left camera and then the right, frame
+// after frame (the exposure's state carries over): noise, exposure, optics blur, vignetting,
+// distortion and the rectification residual all on, at 10 Hz. An error of either camera (motion
+// blur without its depth map) reaches the caller.
+TEST(ImageEffects, PairOnTwoThreadsIsTheCamerasOneAfterTheOther) {
+  ImageEffectsOptions o;
+  o.noise = o.exposure = o.vignetting = true;
+  o.optics_blur_px = 0.45;
+  o.distortion_k1 = 0.01;
+  o.rectification_dy_px = 0.5;
+  o.rectification_roll_deg = 0.1;
+  ImageEffects seq_l(o, 7, 0), seq_r(o, 7, 1), par_l(o, 7, 0), par_r(o, 7, 1);
+  PairInputs in;
+  in.K_left = in.K_right = K();
+  for (int frame = 0; frame < 4; ++frame) {
+    cv::Mat left(384, 512, CV_8UC1), right(384, 512, CV_8UC1);
+    cv::randu(left, 0, 256);
+    cv::randu(right, 0, 256);
+    cv::Mat a = left.clone(), b = right.clone(), c = left.clone(), d = right.clone();
+    seq_l.Apply(&a, 0.1, K(), cv::Mat(), Eigen::Isometry3d::Identity());
+    seq_r.Apply(&b, 0.1, K(), cv::Mat(), Eigen::Isometry3d::Identity());
+    ApplyPairEffects(&par_l, &par_r, &c, &d, 0.1, in);
+    EXPECT_EQ(cv::norm(a, c, cv::NORM_INF), 0.0) << frame;
+    EXPECT_EQ(cv::norm(b, d, cv::NORM_INF), 0.0) << frame;
+    EXPECT_GT(cv::norm(a, left, cv::NORM_INF), 0.0) << frame;  // the effects did something
+  }
+  o = ImageEffectsOptions{};
+  o.motion_blur = true;
+  ImageEffects blur_l(o, 7, 0), blur_r(o, 7, 1);
+  cv::Mat l(48, 64, CV_8UC1, cv::Scalar(9)), r = l.clone();
+  EXPECT_THROW(ApplyPairEffects(&blur_l, &blur_r, &l, &r, 0.1, in), std::invalid_argument);
+  in.depth_left_m = cv::Mat(48, 64, CV_32FC1, cv::Scalar(5.0f));
+  EXPECT_THROW(ApplyPairEffects(&blur_l, &blur_r, &l, &r, 0.1, in), std::invalid_argument);  // the right's
+  in.depth_right_m = in.depth_left_m;
+  EXPECT_NO_THROW(ApplyPairEffects(&blur_l, &blur_r, &l, &r, 0.1, in));
 }
 
 }  // namespace
