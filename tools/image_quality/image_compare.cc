@@ -52,6 +52,8 @@ const std::vector<Stat>& Stats() {
       {"tracks alive after 2 frames", "%", 100.0, At("tracking.survival.2.share")},
       {"tracks alive after 5 frames", "%", 100.0, At("tracking.survival.5.share")},
       {"tracks alive after 10 frames", "%", 100.0, At("tracking.survival.10.share")},
+      {"tracks alive after 1 frame, upper half", "%", 100.0, At("tracking.survival_1_by_half.upper")},
+      {"tracks alive after 1 frame, lower half", "%", 100.0, At("tracking.survival_1_by_half.lower")},
       {"KLT forward-backward error", "px", 1.0, At("tracking.fb_error_px.median")},
       {"flow", "px per frame", 1.0, At("tracking.flow_px.median")},
       {"flow per metre travelled", "px per m", 1.0, At("tracking.flow_per_m.median")},

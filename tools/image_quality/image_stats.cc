@@ -37,6 +37,7 @@ struct Accumulator {
   std::vector<double> vignetting_sum;
   size_t vignetting_frames = 0;
   std::array<double, kSurvivalLags.size()> alive_at{}, started_at{};
+  std::array<double, 2> alive_by_half{}, started_by_half{};  // one-frame tracks, upper and lower half
   std::vector<double> fb, speed, flow_per_m, vo_inlier_ratio;
   size_t vo_frames = 0, vo_ok = 0, vo_keyframes = 0;
   double vo_path_m = 0.0, ref_path_m = 0.0;  // over the steps between tracked frames
@@ -143,6 +144,11 @@ void Track(const cv::Mat& prev, const cv::Mat& cur, const ImageStatsOptions& o, 
       const double fb = std::hypot(back[i].x - c.pts[i].x, back[i].y - c.pts[i].y);
       const bool inside = next[i].x >= 0 && next[i].y >= 0 && next[i].x < cur.cols && next[i].y < cur.rows;
       c.alive[i] = st[i] && st_back[i] && inside && fb <= o.frontend.fb_max_px;
+      if (c.age == 0) {
+        const size_t half = c.pts[i].y < 0.5 * prev.rows ? 0 : 1;
+        ++acc->started_by_half[half];
+        if (c.alive[i]) ++acc->alive_by_half[half];
+      }
       if (c.age == 0 && st[i] && st_back[i]) acc->fb.push_back(fb);
       if (c.age == 0 && c.alive[i]) flow->push_back(std::hypot(next[i].x - c.pts[i].x, next[i].y - c.pts[i].y));
     }
@@ -189,6 +195,8 @@ void SummariseFrames(const Accumulator& acc, const std::vector<double>& times, I
     out->survival_started[l] = static_cast<size_t>(acc.started_at[l]);
     out->survival[l] = acc.started_at[l] > 0 ? acc.alive_at[l] / acc.started_at[l] : kNaN;
   }
+  for (size_t h = 0; h < 2; ++h)
+    out->survival_by_half[h] = acc.started_by_half[h] > 0 ? acc.alive_by_half[h] / acc.started_by_half[h] : kNaN;
   out->fb_error_px = Summarise(acc.fb);
   out->flow_px = Summarise(out->flow_values_px);
   out->speed_mps = Summarise(acc.speed);

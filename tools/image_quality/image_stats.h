@@ -78,6 +78,9 @@ struct ImageStats {
   std::array<double, kSurvivalLags.size()> survival{};  // NaN where no cohort reached the lag
   std::array<size_t, kSurvivalLags.size()> survival_started{};
   Distribution fb_error_px, flow_px;
+  // one-frame tracks alive after one frame, of those that started in the upper and in the lower
+  // half of the image (NaN where none started): the sky and far scene against the near ground
+  std::array<double, 2> survival_by_half{};
   std::string motion_source;     // "poses.txt", "truth.csv" or "" (no speed figures)
   Distribution speed_mps, flow_per_m;
   // stereo

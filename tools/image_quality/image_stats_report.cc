@@ -70,6 +70,7 @@ Json ImageStatsJson(const ImageStats& s) {
         {"corner_strength", DistJson(s.corner_strength)}}},
       {"tracking",
        {{"survival", survival},
+        {"survival_1_by_half", {{"upper", Num(s.survival_by_half[0])}, {"lower", Num(s.survival_by_half[1])}}},
         {"fb_error_px", DistJson(s.fb_error_px)},
         {"flow_px", DistJson(s.flow_px)},
         {"motion_source", s.motion_source},
@@ -119,6 +120,8 @@ std::string ImageStatsMarkdown(const ImageStats& s, const std::vector<std::strin
   md << "Track survival (KLT with the forward-backward check):\n\n| frames | share | tracks started |\n|---:|---:|---:|\n";
   for (size_t l = 0; l < kSurvivalLags.size(); ++l)
     md << "| " << kSurvivalLags[l] << " | " << Fmt(s.survival[l], 3) << " | " << s.survival_started[l] << " |\n";
+  md << "\nAlive after one frame, by where the track started: the upper half of the image " << Fmt(s.survival_by_half[0], 3)
+     << ", the lower half " << Fmt(s.survival_by_half[1], 3) << ".\n";
   md << "\nVignetting (mean grey per ring of the normalised radius over the centre ring's):";
   for (double v : s.vignetting) md << " " << Fmt(v, 3);
   md << "\n";

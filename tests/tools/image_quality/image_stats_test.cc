@@ -54,7 +54,8 @@ TEST(ImageStats, RingMeansOfARadialStep) {
 class ImageStatsFolder : public testing::ScratchDirTest {
  protected:
   static constexpr int kW = 320, kH = 240, kShiftPx = 2, kDisparityPx = 8;
-  void WriteFolder(int n) {
+  // flat_lower_half_odd: the lower half of every odd frame a flat grey (nothing for KLT to hold)
+  void WriteFolder(int n, bool flat_lower_half_odd = false) {
     cv::Mat blocks(kH / 2 + 8, (kW + kShiftPx * n + kDisparityPx) / 2 + 8, CV_8UC1);
     cv::RNG rng(3);
     rng.fill(blocks, cv::RNG::UNIFORM, 30, 220);
@@ -66,6 +67,7 @@ class ImageStatsFolder : public testing::ScratchDirTest {
       std::snprintf(name, sizeof(name), "%06d.png", k);
       for (int cam = 0; cam < 2; ++cam) {
         const cv::Mat crop = texture(cv::Rect(kShiftPx * k + (cam ? kDisparityPx : 0), 4, kW, kH)).clone();
+        if (flat_lower_half_odd && k % 2 == 1) crop(cv::Rect(0, kH / 2, kW, kH / 2)).setTo(128);
         const auto png = EncodePng(crop.data, crop.cols, crop.rows, 1, crop.step);
         Write(std::string(cam ? "image_1/" : "image_0/") + name, std::string(png.begin(), png.end()));
       }
@@ -120,6 +122,24 @@ TEST_F(ImageStatsFolder, KnownMotionDisparityAndPhotometry) {
   EXPECT_LT(s.vo_reprojection_px.median, 0.2);
   std::printf("synthetic folder: VO inlier ratio %.3f, keyframes %.2f, scale %.4f, reprojection %.3f px, NCC %.4f\n",
               s.vo_inlier_ratio.median, s.vo_keyframe_share, s.vo_scale, s.vo_reprojection_px.median, s.stereo_ncc.median);
+}
+
+// Survival by half, by construction: the odd frames' lower half is flat, so every one-frame
+// track that starts in the lower half of an even frame (cohorts start at frames 0 and 10) has
+// nothing to follow, while the upper half moves rigidly as before.
+TEST_F(ImageStatsFolder, SurvivalByHalfOfTheImage) {
+  WriteFolder(12, true);
+  const ImageStats s = ComputeImageStats(OpenStereoFolder(dir_.string()), ImageStatsOptions{});
+  std::printf("alive after one frame: upper half %.3f, lower half %.3f\n", s.survival_by_half[0], s.survival_by_half[1]);
+  EXPECT_GT(s.survival_by_half[0], 0.9);
+  EXPECT_LT(s.survival_by_half[1], 0.1);
+  // the rigid folder keeps both halves
+  fs::remove_all(dir_);
+  fs::create_directories(dir_);
+  WriteFolder(12);
+  const ImageStats r = ComputeImageStats(OpenStereoFolder(dir_.string()), ImageStatsOptions{});
+  EXPECT_GT(r.survival_by_half[0], 0.9);
+  EXPECT_GT(r.survival_by_half[1], 0.9);
 }
 
 TEST_F(ImageStatsFolder, ShortFoldersSayWhatIsMissing) {
