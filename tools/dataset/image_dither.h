@@ -2,7 +2,7 @@
 // sigma_grey added to every pixel of every image (rounded, clamped to 0..255), the rest copied.
 // The VO variant study runs its variants on a few such copies of the one real clip to measure
 // how far the clip's ranking of them is a property of the estimator and how far the draw of
-// one recording's noise (its test-retest reliability, docs/vo.md). A copy is a perturbation,
+// one recording's noise (its test-retest reliability, docs/camera.md). A copy is a perturbation,
 // not new data: sigma should stay below the log's own noise (KITTI's Immerkaer sigma is 2.27).
 //   image_l/, image_r/ (or image_0/, image_1/)  the same file names, noise added
 //   calib.txt, poses.txt, times.txt              copied when present

@@ -15,7 +15,7 @@
 # are scored as well. The rank correlations among the copies and among the seeds are the
 # test-retest reliabilities of the two rankings; sqrt(r_sim r_kitti) (each for the mean over
 # its runs, by Spearman-Brown) bounds the correlation that any simulation can show against
-# this clip (docs/vo.md). 0 copies: the clip alone, as before.
+# this clip (docs/camera.md, "How far can any simulation agree with this clip?"). 0 copies: the clip alone, as before.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 scenario=${1:-scenarios/road/kitti_road.yaml}
