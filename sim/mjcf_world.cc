@@ -77,6 +77,7 @@ void RoadLayoutDefaults(WorldOptions* w) {
   s.moving_cars = 6;
   s.moving_car_speed_mps = 14.0;
   s.sky_haze = 1.0;
+  s.verge_sward_width_m = 8.0;
 }
 
 const std::vector<Surface>& KnownSurfaces() {

@@ -142,9 +142,9 @@ std::vector<Building> UrbanCanyonBuildings(const Eigen::Vector2d& min_ing, const
 // The road layout (world.layout: road), applied when the layout is read, before
 // the other world keys, which override it: grass outside the road, flat ground,
 // no buildings, and the scene of a two-lane country road like the one of the
-// shared KITTI clip: a forest edge 22 m beyond the road edges, single trees,
-// delineator posts every 50 m, a guardrail, a few parked cars, oncoming
-// traffic and a hazy, bright sky.
+// shared KITTI clip: a forest edge 30 m beyond the road edges, single trees,
+// uncut grass on the verges, delineator posts every 50 m, a guardrail, a few
+// parked cars, oncoming traffic and a hazy, bright sky.
 void RoadLayoutDefaults(WorldOptions* world);
 
 // A number for MJCF: shortest round-trip form (10 significant digits), -0 and dust as 0.

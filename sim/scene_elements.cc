@@ -69,6 +69,7 @@ class Placer {
   std::vector<Prop> Place() {
     if (line_.size() < 2) return {};
     if (o_.road) Road();
+    if (o_.road && o_.verge_sward_width_m > 0.0) VergeSward();
     if (o_.forest_offset_m > 0.0) Forest();
     if (o_.barrier_share > 0.0) Barriers();
     if (o_.trees_per_100m > 0.0) Trees();
@@ -110,6 +111,16 @@ class Placer {
         Strip("marking", s, std::min(s + 2.0, length_m_), e, 0.075, 0.013, "marking", true, 0.0015);
     for (double s = 0.0; s + 3.0 < length_m_; s += 9.0)
       Strip("marking", s, s + 3.0, l_.right_edge_m + l_.lane_m, 0.06, 0.013, "marking", true, 0.0015);
+  }
+  // A strip of the sward on each verge, from the road strip's edge (0.5 m beyond the edge
+  // line's) outwards, 5 mm above the ground and under the road's top (1 cm).
+  void VergeSward() {
+    const double shoulder = 0.5, half_w = 0.5 * o_.verge_sward_width_m;
+    for (int side = 0; side < 2; ++side) {
+      const double lat = side == 0 ? l_.right_edge_m - shoulder - half_w : l_.left_edge_m + shoulder + half_w;
+      for (double s = 0.0; s < length_m_; s += 10.0)
+        Strip("verge_sward", s, std::min(s + 10.0, length_m_), lat, half_w, 0.005, "sward", true, 0.0005);
+    }
   }
   void Forest() {
     Rng rng(DeriveSeed(o_.seed, "scene_forest"));
@@ -274,6 +285,7 @@ void SceneOptions::Check(Checker c) const {
   c.Range("pedestrians", pedestrians, "[0, 200]");
   c.Range("sky_haze", sky_haze, "[0, 1]");
   c.Range("run_out_m", run_out_m, "[0, 1000]");
+  c.Range("verge_sward_width_m", verge_sward_width_m, "[0, 50]");
 }
 
 std::vector<Eigen::Vector2d> CentrelineWithRunOut(const std::vector<Eigen::Vector2d>& line, double run_out_m) {
@@ -373,6 +385,19 @@ void WriteSceneMjcf(const WorldOptions& w, std::string* assets, std::string* bod
     << "    <material name=\"post_band\" rgba=\"0.06 0.06 0.06 1\"/>\n"
     << "    <material name=\"glass\" rgba=\"0.08 0.09 0.1 1\" specular=\"0.8\"/>\n"
     << "    <material name=\"skin\" rgba=\"0.8 0.62 0.5 1\"/>\n";
+  // the verges' sward: 1024 px over 8 m (7.8 mm a texel)
+  if (o.road && o.verge_sward_width_m > 0.0) {
+    constexpr double kSwardTile_m = 8.0;
+    if (w.procedural_textures) {
+      const WorldTexture t = MakeSwardTexture(o.seed, 1024, kSwardTile_m);
+      files->emplace_back(t.file, t.png);
+      a << "    <texture name=\"sward\" type=\"2d\" file=\"" << t.file << "\"/>\n"
+        << "    <material name=\"sward\" texture=\"sward\" texuniform=\"true\" texrepeat=\"" << MjcfNumber(1.0 / kSwardTile_m)
+        << " " << MjcfNumber(1.0 / kSwardTile_m) << "\" specular=\"0.05\"/>\n";
+    } else {
+      a << "    <material name=\"sward\" rgba=\"0.3 0.5 0.25 1\"/>\n";
+    }
+  }
   Rng paint(DeriveSeed(o.seed, "scene_paints"));
   for (int i = 0; i < kPaints; ++i) {
     const double v = paint.Uniform(0.1, 0.9);

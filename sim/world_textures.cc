@@ -199,6 +199,29 @@ cv::Mat Asphalt(int n, double tile_m, Rng* rng) {
   return Tint(g, cv::Scalar(1.0, 1.0, 0.98));
 }
 
+cv::Mat Sward(int n, double tile_m, Rng* rng) {
+  const double px_per_m = n / tile_m;
+  // the shade between the tufts, mottled at the decimetre scale
+  cv::Mat g(n, n, CV_32F, cv::Scalar(0.3));
+  AddNoise(&g, {{static_cast<int>(std::max(2.0, tile_m * 2.0)), 0.06}, {static_cast<int>(std::max(4.0, tile_m * 10.0)), 0.05}}, rng);
+  // tufts of 4 - 12 cm, 150 a square metre, each a fan of blades lit towards its top
+  const int tufts = static_cast<int>(150.0 * tile_m * tile_m);
+  for (int i = 0; i < tufts; ++i) {
+    const cv::Point2f c = RandomPoint(n, rng);
+    const double size = rng->Uniform(0.04, 0.12) * px_per_m, lit = rng->Uniform(0.45, 0.95);
+    const double lean = rng->Uniform(0.0, 2.0 * kPi);
+    const int blades = static_cast<int>(rng->UniformInt(4, 9));
+    for (int k = 0; k < blades; ++k) {
+      const double a = lean + rng->Uniform(-0.6, 0.6), l = size * rng->Uniform(0.5, 1.0);
+      const cv::Point2f d(static_cast<float>(std::cos(a) * l), static_cast<float>(std::sin(a) * l));
+      const double v = lit * rng->Uniform(0.8, 1.05);
+      cv::line(g, P(c), P(c + d), Grey(v), std::max(1, cvRound(0.012 * px_per_m)), cv::LINE_AA, kShift);
+    }
+  }
+  cv::min(cv::max(g, 0.0), 1.0, g);
+  return Tint(g, cv::Scalar(0.55, 0.95, 0.75));
+}
+
 cv::Mat Facade(int n, Rng* rng) {
   cv::Mat g(n, n, CV_32F, cv::Scalar(0.62));
   AddNoise(&g, {{6, 0.05}, {32, 0.03}, {128, 0.03}, {n / 2, 0.04}}, rng);
@@ -330,6 +353,13 @@ WorldTexture MakeAsphaltTexture(uint64_t seed, int px, double tile_m) {
   if (!(tile_m >= 1.0 && tile_m <= 200.0)) throw std::invalid_argument("asphalt texture: tile must be in [1, 200] m");
   Rng rng(DeriveSeed(seed, "texture_asphalt"));
   return {"asphalt", "tex_asphalt.png", EncodeRgb(Asphalt(px, tile_m, &rng))};
+}
+
+WorldTexture MakeSwardTexture(uint64_t seed, int px, double tile_m) {
+  if (!(px >= 64 && px <= 4096)) throw std::invalid_argument("sward texture: size must be in [64, 4096] px");
+  if (!(tile_m >= 0.5 && tile_m <= 200.0)) throw std::invalid_argument("sward texture: tile must be in [0.5, 200] m");
+  Rng rng(DeriveSeed(seed, "texture_sward"));
+  return {"sward", "tex_sward.png", EncodeRgb(Sward(px, tile_m, &rng))};
 }
 
 WorldTexture MakeFoliageTexture(uint64_t seed, int px) {

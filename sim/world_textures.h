@@ -53,4 +53,12 @@ WorldTexture MakeFoliageTexture(uint64_t seed, int px = 512);
 // grain that changes as it is seen closer, further away an even grey.
 WorldTexture MakeAsphaltTexture(uint64_t seed, int px, double tile_m);
 
+// A verge's uncut grass for the scene's verges (sim/scene_elements.h, verge_sward_width_m), px
+// square over tile_m: tufts of 4 to 12 cm, 150 a square metre, each a fan of 4 to 9 blades
+// 1.2 cm wide lit towards its tip, over dark shade. The contrast lies at the tufts' scale so
+// that it outlasts MuJoCo's isotropic mipmaps on ground seen at a glancing angle (the world's
+// grass, 1.6 cm blades over 16 m, averages out to its mean there): the high-contrast grain of
+// a sunlit verge 5 to 8 m from the KITTI camera.
+WorldTexture MakeSwardTexture(uint64_t seed, int px, double tile_m);
+
 }  // namespace gvo::sim

@@ -3,8 +3,9 @@
 # at about 21 m by its poses; 21 m here made the flow statistics worse), with the kitti camera
 # (1241x376, 81.6 deg, 0.537 m, 10 Hz) 1.655 m above the road: the kinematic vehicle origin is
 # on the ground, and the road's top 1.0 cm above it. world.layout road: a two-lane road with its
-# markings, a forest edge 30 m beyond the edges, a single tree per 100 m a side, delineator
-# posts, a guardrail, parked cars and oncoming traffic (docs/scenario.md, world.scene).
+# markings, uncut grass on 8 m of each verge, a forest edge 30 m beyond the edges, a single tree
+# per 100 m a side, delineator posts, a guardrail, parked cars and oncoming traffic
+# (docs/scenario.md, world.scene).
 name: kitti_road
 seed: 211
 world:

@@ -95,6 +95,10 @@ TEST(SceneElements, CountsFollowTheDensities) {
   EXPECT_EQ(n.at("moving_car"), 3);
   EXPECT_EQ(n.at("pedestrian"), 2);
   EXPECT_EQ(n.count("parked_car"), 0u);
+  EXPECT_EQ(n.count("verge_sward"), 0u);
+  // the sward: 10 m strips on both verges
+  o.verge_sward_width_m = 8.0;
+  EXPECT_EQ(Counts(OpenWorld(o)).at("verge_sward"), 2 * 20);
 }
 
 // The same seed gives the same world; another seed moves the trees.
@@ -189,6 +193,10 @@ TEST(SceneElements, RangesNameTheirKeys) {
   w.scene.run_out_m = -1.0;
   EXPECT_FALSE(w.IsValid(&why));
   EXPECT_NE(why.find("scene.run_out_m"), std::string::npos) << why;
+  w.scene = SceneOptions{};
+  w.scene.verge_sward_width_m = 60.0;
+  EXPECT_FALSE(w.IsValid(&why));
+  EXPECT_NE(why.find("scene.verge_sward_width_m"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -118,6 +118,7 @@ void ParseScene(StrictMap m, sim::SceneOptions* o) {
   m.Read("shadows", &o->shadows);
   m.Read("sky_haze", &o->sky_haze);
   m.Read("run_out_m", &o->run_out_m);
+  m.Read("verge_sward_width_m", &o->verge_sward_width_m);
   m.Finish();
   Checker check;
   o->Check(check);
