@@ -17,6 +17,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kPaints = 6, kClothes = 4;
+// The road's asphalt strip runs this far beyond each road edge (the shoulder).
+constexpr double kShoulder_m = 0.5;
 
 // One static geom of the scene.
 struct Prop {
@@ -102,7 +104,7 @@ class Placer {
     props_.push_back(std::move(p));
   }
   void Road() {
-    const double centre = 0.5 * (l_.right_edge_m + l_.left_edge_m), half_w = 0.5 * o_.road_width_m + 0.5;
+    const double centre = 0.5 * (l_.right_edge_m + l_.left_edge_m), half_w = 0.5 * o_.road_width_m + kShoulder_m;
     for (double s = 0.0; s < length_m_; s += 2.0)
       Strip("road", s, std::min(s + 2.0, length_m_), centre, half_w, 0.01, "road", true, 0.005);
     // edge lines (solid, 15 cm) and the centre line (3 m dashes every 9 m, 12 cm), 3 mm proud
@@ -112,14 +114,19 @@ class Placer {
     for (double s = 0.0; s + 3.0 < length_m_; s += 9.0)
       Strip("marking", s, s + 3.0, l_.right_edge_m + l_.lane_m, 0.06, 0.013, "marking", true, 0.0015);
   }
-  // A strip of the sward on each verge, from the road strip's edge (0.5 m beyond the edge
-  // line's) outwards, 5 mm above the ground and under the road's top (1 cm).
+  // A strip of the sward on each verge, from the asphalt's outer edge (kShoulder_m beyond the
+  // road edge) outwards, in 2 m sections as the road's (longer ones leave gaps on the inside
+  // of a bend and overlap on the outside). Alternate sections lie 1 mm apart in height (5 and
+  // 6 mm, under the road's top at 1 cm), so that where two overlap one of them is drawn, not
+  // both in turn (z-fighting).
   void VergeSward() {
-    const double shoulder = 0.5, half_w = 0.5 * o_.verge_sward_width_m;
+    const double half_w = 0.5 * o_.verge_sward_width_m;
     for (int side = 0; side < 2; ++side) {
-      const double lat = side == 0 ? l_.right_edge_m - shoulder - half_w : l_.left_edge_m + shoulder + half_w;
-      for (double s = 0.0; s < length_m_; s += 10.0)
-        Strip("verge_sward", s, std::min(s + 10.0, length_m_), lat, half_w, 0.005, "sward", true, 0.0005);
+      const double lat = side == 0 ? l_.right_edge_m - kShoulder_m - half_w : l_.left_edge_m + kShoulder_m + half_w;
+      int i = 0;
+      for (double s = 0.0; s < length_m_; s += 2.0, ++i)
+        Strip("verge_sward", s, std::min(s + 2.0, length_m_), lat, half_w, 0.005 + 0.001 * (i % 2), "sward", true,
+              0.0005);
     }
   }
   void Forest() {

@@ -357,7 +357,7 @@ WorldTexture MakeAsphaltTexture(uint64_t seed, int px, double tile_m) {
 
 WorldTexture MakeSwardTexture(uint64_t seed, int px, double tile_m) {
   if (!(px >= 64 && px <= 4096)) throw std::invalid_argument("sward texture: size must be in [64, 4096] px");
-  if (!(tile_m >= 0.5 && tile_m <= 200.0)) throw std::invalid_argument("sward texture: tile must be in [0.5, 200] m");
+  if (!(tile_m >= 0.5 && tile_m <= 50.0)) throw std::invalid_argument("sward texture: tile must be in [0.5, 50] m");
   Rng rng(DeriveSeed(seed, "texture_sward"));
   return {"sward", "tex_sward.png", EncodeRgb(Sward(px, tile_m, &rng))};
 }

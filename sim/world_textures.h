@@ -54,8 +54,9 @@ WorldTexture MakeFoliageTexture(uint64_t seed, int px = 512);
 WorldTexture MakeAsphaltTexture(uint64_t seed, int px, double tile_m);
 
 // A verge's uncut grass for the scene's verges (sim/scene_elements.h, verge_sward_width_m), px
-// square over tile_m: tufts of 4 to 12 cm, 150 a square metre, each a fan of 4 to 9 blades
-// 1.2 cm wide lit towards its tip, over dark shade. The contrast lies at the tufts' scale so
+// square over tile_m (at most 50 m): tufts of 4 to 12 cm, 150 a square metre, each a fan of 4
+// to 9 strokes 1.2 cm wide (rounded to whole texels: 2, 1.6 cm, at 1024 px over 8 m), each
+// tuft a grey of its own, over dark shade mottled at the decimetre scale. The contrast lies at the tufts' scale so
 // that it outlasts MuJoCo's isotropic mipmaps on ground seen at a glancing angle (the world's
 // grass, 1.6 cm blades over 16 m, averages out to its mean there): the high-contrast grain of
 // a sunlit verge 5 to 8 m from the KITTI camera.

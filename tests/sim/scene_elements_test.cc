@@ -96,9 +96,9 @@ TEST(SceneElements, CountsFollowTheDensities) {
   EXPECT_EQ(n.at("pedestrian"), 2);
   EXPECT_EQ(n.count("parked_car"), 0u);
   EXPECT_EQ(n.count("verge_sward"), 0u);
-  // the sward: 10 m strips on both verges
+  // the sward: 2 m sections on both verges
   o.verge_sward_width_m = 8.0;
-  EXPECT_EQ(Counts(OpenWorld(o)).at("verge_sward"), 2 * 20);
+  EXPECT_EQ(Counts(OpenWorld(o)).at("verge_sward"), 2 * 100);
 }
 
 // The same seed gives the same world; another seed moves the trees.

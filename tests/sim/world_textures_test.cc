@@ -101,28 +101,31 @@ TEST(WorldTextures, AsphaltIsFineGrained) {
 // averages over that in both directions. A sunlit verge in the shared KITTI clip (frames 25-50,
 // x 850-1200, y 290-370) keeps a high-pass sd of 12.2 grey (docs/camera.md), where the road
 // drive's verges of the world's grass showed 3.2, their sensor noise alone. The contrast must
-// lie in tufts of several centimetres, as the sward's (4 to 12 cm) does: averaged over 3 cm it
-// keeps 33.8 grey of sd, the grass 13.7.
+// lie at the scale of tufts (4 to 12 cm): the band between the 3 cm average and the texture's
+// own decimetre mottling (the 3 cm average less its Gaussian blur of 10 cm).
 TEST(WorldTextures, SwardKeepsItsContrastUnderTheMipmap) {
-  const auto kept_sd = [](const cv::Mat& f, double px_per_m) {
-    cv::Mat avg;
+  const auto band_sd = [](const cv::Mat& f, double px_per_m) {
+    cv::Mat avg, coarse;
     const int k = std::max(1, static_cast<int>(std::lround(0.03 * px_per_m)));
     cv::blur(f, avg, cv::Size(k, k));
+    cv::GaussianBlur(avg, coarse, cv::Size(0, 0), 0.1 * px_per_m);
     cv::Scalar m, sd;
-    cv::meanStdDev(avg, m, sd);
+    cv::meanStdDev(avg - coarse, m, sd);
     return sd[0];
   };
   const WorldTextureOptions o;
-  const double sward = kept_sd(DecodeGrey(MakeSwardTexture(3, 1024, 8.0).png), 1024 / 8.0);
-  const double grass = kept_sd(DecodeGrey(MakeWorldTextures(3, o)[1].png), o.ground_px / o.ground_tile_m);
-  std::printf("grey sd left after averaging over 3 cm: sward %.1f, grass %.1f\n", sward, grass);
+  const double sward = band_sd(DecodeGrey(MakeSwardTexture(3, 1024, 8.0).png), 1024 / 8.0);
+  const double grass = band_sd(DecodeGrey(MakeWorldTextures(3, o)[1].png), o.ground_px / o.ground_tile_m);
+  std::printf("grey sd between 3 and 10 cm: sward %.1f, grass %.1f\n", sward, grass);
   EXPECT_EQ(MakeWorldTextures(3, o)[1].name, "grass");
   EXPECT_GT(sward, 2.0 * grass);
   EXPECT_GT(sward, 15.0);
+  // the same seed, the same bytes; another seed, others; sizes out of range are refused
   EXPECT_EQ(MakeSwardTexture(3, 128, 1.0).png, MakeSwardTexture(3, 128, 1.0).png);
   EXPECT_NE(MakeSwardTexture(3, 128, 1.0).png, MakeSwardTexture(4, 128, 1.0).png);
   EXPECT_THROW(MakeSwardTexture(3, 32, 1.0), std::invalid_argument);
   EXPECT_THROW(MakeSwardTexture(3, 128, 0.2), std::invalid_argument);
+  EXPECT_THROW(MakeSwardTexture(3, 128, 80.0), std::invalid_argument);
 }
 
 // Features a VO can use: the stereo camera on an open flat world of each
