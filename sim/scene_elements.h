@@ -55,8 +55,8 @@ struct SceneOptions {
   bool shadows = false;                // the sun casts shadows (MuJoCo shadow map)
   double sky_haze = 0.0;               // 0: the default sky gradient; 1: white
   double run_out_m = 0.0;              // the scene continued this far past both ends of the path
-  // Uncut grass on both verges, this wide beyond the road's shoulder (the sward texture,
-  // sim/world_textures.h, over the world's own grass); 0: none
+  // Uncut grass on both verges of the road (with `road` only), this wide beyond its shoulder
+  // (the sward texture, sim/world_textures.h, over the world's own grass); 0: none
   double verge_sward_width_m = 0.0;
   uint64_t seed = 0;                   // from the scenario (not a key)
   // The path's centreline in g, every metre (filled from the path by the simulation, not a key).

@@ -204,7 +204,7 @@ cv::Mat Sward(int n, double tile_m, Rng* rng) {
   // the shade between the tufts, mottled at the decimetre scale
   cv::Mat g(n, n, CV_32F, cv::Scalar(0.3));
   AddNoise(&g, {{static_cast<int>(std::max(2.0, tile_m * 2.0)), 0.06}, {static_cast<int>(std::max(4.0, tile_m * 10.0)), 0.05}}, rng);
-  // tufts of 4 - 12 cm, 150 a square metre, each a fan of blades lit towards its top
+  // tufts of 4 - 12 cm, 150 a square metre, each a fan of blades in a grey of its own
   const int tufts = static_cast<int>(150.0 * tile_m * tile_m);
   for (int i = 0; i < tufts; ++i) {
     const cv::Point2f c = RandomPoint(n, rng);
