@@ -157,6 +157,7 @@ void ReadTracking(StrictMap t, gnss::TrackingOptions* k_out) {
   t.Read("motion_loss_db", &k.motion_loss_db);
   t.Read("motion_loss_speed_mps", &k.motion_loss_speed_mps);
   t.Read("motion_lock_loss_hz", &k.motion_lock_loss_hz);
+  t.Read("clutter_ref_share", &k.clutter_ref_share);
   t.Read("lock_loss_max_hz", &k.lock_loss_max_hz);
   t.Read("lock_loss_cn0_dbhz", &k.lock_loss_cn0_dbhz);
   t.Read("lock_loss_width_db", &k.lock_loss_width_db);

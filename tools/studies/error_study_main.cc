@@ -13,6 +13,17 @@
 //   exact            every error off, models off: the vehicle and estimator floor
 //   exact_kinematic  the same on the exact kinematic path (no world, no occlusion)
 //   wall_multipath   the scenarios with multipath.wall_alpha 0.3
+// and, to take a receiver profile apart (the profile's parts one at a time):
+//   no_fading        the tracking model's C/N0 fading off (shadowing in distance)
+//   no_motion_loss   the loop's deficit and lock hazard while moving off
+//   no_tracking      the whole tracking model off (fading, lock losses, pull-in,
+//                    half cycles, slips, ADR resets, duty cycling)
+//   no_pull_in       a fresh lock's carrier error off
+//   no_nlos          reflected-only reception off (a blocked satellite is lost)
+//   no_wall_mp       the building-face multipath off (mp_wall_alpha 0)
+//   no_body_mp       the multipath of scatterers on the vehicle off
+//   open_sky_cn0     the C/N0 of a patch antenna in open sky (45 / 30 dB-Hz
+//                    at the zenith / horizon), no fading
 //   gvo_error_study (FOLDER | SCENARIO.yaml ...) [--variants a,b,...] [--out DIR]
 #include <unistd.h>
 
@@ -61,6 +72,24 @@ bool Apply(const std::string& v, tools::Scenario* s) {
     s->dynamics = "kinematic";
   } else if (v == "wall_multipath") {
     o.mp_wall_alpha = 0.3;
+  } else if (v == "no_fading") {
+    o.tracking.fading_sigma_db = 0.0;
+  } else if (v == "no_motion_loss") {
+    o.tracking.motion_loss_db = o.tracking.motion_lock_loss_hz = 0.0;
+  } else if (v == "no_tracking") {
+    o.tracking.enabled = false;
+  } else if (v == "no_pull_in") {
+    o.tracking.pull_in_sigma_mps = 0.0;
+  } else if (v == "no_nlos") {
+    o.nlos.enabled = false;
+  } else if (v == "no_wall_mp") {
+    o.mp_wall_alpha = 0.0;
+  } else if (v == "no_body_mp") {
+    o.mp_body_alpha = 0.0;
+  } else if (v == "open_sky_cn0") {
+    o.cn0_zenith_dbhz = 45.0;
+    o.cn0_horizon_dbhz = 30.0;
+    o.tracking.fading_sigma_db = 0.0;
   } else {
     return false;
   }
@@ -74,11 +103,14 @@ int main(int argc, char** argv) {
   std::string out, variants_arg =
                        "all,no_iono,no_multipath,no_sat_clock,no_clock_orbit,no_clock_orbit_iono,noise_only,exact,"
                        "exact_kinematic,wall_multipath";
+  const std::string receiver_variants =
+      "no_fading,no_motion_loss,no_tracking,no_pull_in,no_nlos,no_wall_mp,no_body_mp,open_sky_cn0";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help") {
       std::cout << "usage: gvo_error_study (FOLDER | SCENARIO.yaml ...) [--variants a,b,...] [--out DIR]\n"
-                   "variants: " << variants_arg << "\n";
+                   "variants: " << variants_arg << "\n"
+                   "receiver-profile variants: " << receiver_variants << "\n";
       return 0;
     } else if (a == "--variants" && i + 1 < argc) {
       variants_arg = argv[++i];

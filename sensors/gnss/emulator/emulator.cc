@@ -57,6 +57,7 @@ void TrackingOptions::Check(Checker c) const {
   c.Range("motion_loss_db", motion_loss_db, "[0, 30]");
   c.Range("motion_lock_loss_hz", motion_lock_loss_hz, "[0, 100]");
   c.Range("motion_loss_speed_mps", motion_loss_speed_mps, "(0, 100]");
+  c.Range("clutter_ref_share", clutter_ref_share, "[0, 1]");
   c.Range("lock_loss_max_hz", lock_loss_max_hz, "[0, 100]");
   c.Range("lock_loss_cn0_dbhz", lock_loss_cn0_dbhz, "[0, 60]");
   c.Range("lock_loss_width_db", lock_loss_width_db, "(0, 20]");
@@ -212,16 +213,25 @@ void AddAttitude(const EmulatorOptions& opt, const AntennaTrajectory& antenna, e
 
 // The satellites that are received at ep: above the mask, and not occluded (or NLOS), in SatId
 // order; scheduled dropouts keep the highest. A channel that is not received loses its lock.
-void SelectCandidates(const EmulatorOptions& opt, const emulator::TruthSettings& truth,
+// Returns the share of the satellites above the mask whose line of sight is blocked (NLOS
+// included; the scheduled dropouts are not the world's).
+double SelectCandidates(const EmulatorOptions& opt, const emulator::TruthSettings& truth,
                       const SkyOcclusion* occlusion, const emulator::ReceiverEpoch& ep, double tt,
                       std::map<SatId, SatChannel>* channels, std::vector<Candidate>* cands) {
   cands->clear();
   Candidate cd{nullptr, {}};  // reused: SolveTrueRange writes every field of cd.sol it keeps
+  int above_mask = 0, blocked = 0;
   for (auto& [sat, ch] : *channels) {
     cd.ch = &ch;
     cd.nlos_excess_m = 0.0;
-    if (!emulator::SolveTrueRange(sat.sys, ch.truth, truth, ep, &cd.sol) ||
-        !emulator::Received(opt.nlos, occlusion, ep, cd.sol.rs.u_rx_to_sat, &cd.nlos, &cd.nlos_excess_m)) {
+    if (!emulator::SolveTrueRange(sat.sys, ch.truth, truth, ep, &cd.sol)) {
+      ch.tracking.tracking = false;
+      continue;
+    }
+    ++above_mask;
+    const bool received = emulator::Received(opt.nlos, occlusion, ep, cd.sol.rs.u_rx_to_sat, &cd.nlos, &cd.nlos_excess_m);
+    if (!received || cd.nlos) ++blocked;
+    if (!received) {
       ch.tracking.tracking = false;
       continue;
     }
@@ -237,6 +247,7 @@ void SelectCandidates(const EmulatorOptions& opt, const emulator::TruthSettings&
     }
   }
   std::sort(cands->begin(), cands->end(), [](const Candidate& a, const Candidate& b) { return a.ch->sat < b.ch->sat; });
+  return above_mask > 0 ? static_cast<double>(blocked) / above_mask : 0.0;
 }
 
 // The stages' terms of one satellite-epoch.
@@ -324,7 +335,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
   for (long k = 0; k < n_epochs; ++k) {
     emulator::ReceiverEpoch ep = BeginEpoch(opt, k, start, antenna, &rx, &mp_arg, &fade_arg);
     const emulator::SiteTroposphere site = emulator::TroposphereAtSite(opt, rx.atmosphere, ep.geo, ep.t);
-    SelectCandidates(opt, truth_settings, occlusion, ep, ep.T - start, &channels, &cands);
+    ep.blocked_share = SelectCandidates(opt, truth_settings, occlusion, ep, ep.T - start, &channels, &cands);
+    if (opt.tracking.clutter_ref_share > 0.0) ep.clutter = ep.blocked_share / opt.tracking.clutter_ref_share;
     AddAttitude(opt, antenna, &ep);
 
     ObsEpoch epoch;
@@ -348,7 +360,7 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       x.mp = emulator::Multipath(opt, ch.multipath, ep, occlusion, el, los, cd.nlos, body_scatterers);
       x.nlos = emulator::NlosPath(cd.nlos, cd.nlos_excess_m, occlusion, ep, los);
       x.windup = emulator::PhaseWindup(opt, ep, rs, los, &ch.propagation);
-      x.noise = emulator::Signal(opt, el, cd.nlos, ep.fade_arg_s, &ch.signal);
+      x.noise = emulator::Signal(opt, el, cd.nlos, ep.fade_arg_s, &ch.signal, ep.clutter);
       if (!emulator::Trackable(opt, x.noise.cn0_dbhz)) {
         ch.tracking.tracking = false;
         continue;

@@ -172,6 +172,12 @@ struct TrackingOptions {
   double motion_loss_speed_mps = 1.0;
   // and a hazard of losing the lock while moving at any C/N0, x min(1, speed / motion_loss_speed_mps), 1/s
   double motion_lock_loss_hz = 0.0;
+  // The world's part in the fading and the motion deficit (the fast fading of the direct ray
+  // against what the buildings scatter): with a reference share r > 0, fading_sigma_db,
+  // motion_loss_db and motion_lock_loss_hz are those of an epoch at which the share r of the
+  // satellites above the mask is blocked (NLOS included), and they scale with the epoch's
+  // blocked share b as b / r (open sky: none). 0: off, the full size at every epoch.
+  double clutter_ref_share = 0.0;
   double lock_loss_max_hz = 1.0;      // hazard of losing phase lock at very low C/N0, 1/s
   double lock_loss_cn0_dbhz = 22.0;   // C/N0 at half that hazard
   double lock_loss_width_db = 2.0;    // logistic width, dB

@@ -44,6 +44,10 @@ struct ReceiverEpoch {
   double mp_arg_rate = 1.0;    // and its rate
   double fade_arg_s = 0.0;     // the fading's argument (TrackingOptions::fading_speed_ref_mps)
   double motion_factor = 0.0;  // min(1, speed / TrackingOptions::motion_loss_speed_mps)
+  // the share of the satellites above the mask whose line of sight the world blocks, and the
+  // scale it gives the fading and the motion deficit (TrackingOptions::clutter_ref_share; 1: off)
+  double blocked_share = 0.0;
+  double clutter = 1.0;
   bool duty_off = false;       // duty cycling: no phase at all at this epoch
   // the antenna's attitude (antenna to ECEF) at t and kRateStep_s on; only when wind-up or the
   // vehicle's scatterers ask for it and the trajectory has one

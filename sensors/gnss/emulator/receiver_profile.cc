@@ -71,6 +71,11 @@ void Ublox(EmulatorOptions* o) {
   t.motion_loss_db = 7.0;
   t.motion_loss_speed_mps = 1.0;
   t.motion_lock_loss_hz = 0.04;
+  // The fading and the motion deficit belong to the street, not to the receiver: they are
+  // UrbanNav's, where the share of the satellites above the mask that the buildings block is
+  // 0.42 on average on the moving epochs of urban_ublox (0.43 on all), and they scale with the
+  // blocked share of the epoch (the campus drives: 0.14-0.23; open sky: none).
+  t.clutter_ref_share = 0.42;
   t.lock_loss_max_hz = 0.7;
   t.lock_loss_cn0_dbhz = 23.0;
   t.lock_loss_width_db = 2.0;

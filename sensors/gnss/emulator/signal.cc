@@ -22,7 +22,8 @@ double FllJitterHz(double bn_hz, double t_s, double c_n0, double f) {
   return 1.0 / (2.0 * M_PI * t_s) * std::sqrt(4.0 * f * bn_hz / c_n0 * (1.0 + 1.0 / (t_s * c_n0)));
 }
 
-SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double fade_arg_s, SignalState* st) {
+SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double fade_arg_s, SignalState* st,
+                   double fading_scale) {
   const double el = el_rad;
   const double fn = opt.noise.Factor();
   // survey: the legacy shape, horizon + (zenith - horizon) sqrt(sin el).
@@ -36,7 +37,7 @@ SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double 
   const double cn0_nominal =
       opt.tracking.enabled
           ? opt.cn0_zenith_dbhz - (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * (1.0 - std::sin(el)) +
-                st->fading.Value(fade_arg_s)
+                fading_scale * st->fading.Value(fade_arg_s)
           : opt.cn0_horizon_dbhz + (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * std::sqrt(std::max(0.0, std::sin(el)));
   SignalTerms s;
   s.cn0_dbhz = cn0_nominal - (nlos ? opt.nlos.reflection_loss_db : 0.0) + fn * opt.cn0_sigma_db * st->noise.Normal();

@@ -48,7 +48,8 @@ struct SignalTerms {
 
 // Draws a satellite's C/N0 at elevation el_rad (nlos: received by a reflection only; fade_arg_s:
 // the fading's argument, ReceiverEpoch) and its noise: four draws of st->noise, in that order.
-SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double fade_arg_s, SignalState* st);
+SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double fade_arg_s, SignalState* st,
+                   double fading_scale = 1.0);
 
 // Whether the receiver keeps the signal: below min_cn0_dbhz (with the noise model on) it is lost.
 bool Trackable(const EmulatorOptions& opt, double cn0_dbhz);

@@ -96,7 +96,7 @@ Arc PhaseLock(const EmulatorOptions& opt, const ReceiverEpoch& ep, const Draws& 
   const double reacquire_after_loss_s =
       t_rel + tk.reacquire_min_s - (tk.reacquire_mean_s - tk.reacquire_min_s) * std::log(1.0 - d.u_delay);
   // the carrier loop's C/N0: the reported one less the motion deficit (fast fading)
-  const double cn0_loop = cn0 - (tk.motion_loss_db > 0.0 ? tk.motion_loss_db * ep.motion_factor : 0.0);
+  const double cn0_loop = cn0 - (tk.motion_loss_db > 0.0 ? tk.motion_loss_db * ep.motion_factor * ep.clutter : 0.0);
   const bool can_lock = tk.phase_min_cn0_dbhz <= 0.0 || cn0_loop >= tk.phase_min_cn0_dbhz;
   if (st->phase_lock && !can_lock && !new_lock) {
     st->phase_lock = false;  // below the receiver's threshold: lost at once
@@ -116,7 +116,7 @@ Arc PhaseLock(const EmulatorOptions& opt, const ReceiverEpoch& ep, const Draws& 
   } else if (st->phase_lock) {
     const double hazard =
         tk.lock_loss_max_hz / (1.0 + std::exp((cn0_loop - tk.lock_loss_cn0_dbhz) / tk.lock_loss_width_db)) +
-        tk.motion_lock_loss_hz * ep.motion_factor;
+        tk.motion_lock_loss_hz * ep.motion_factor * ep.clutter;
     if (d.u_loss < 1.0 - std::exp(-hazard * opt.interval_s)) {
       if (d.u_relock < tk.relock_share) {
         st->ambiguity_cyc += d.reacq_jump;  // lost and locked again within the interval

@@ -230,6 +230,78 @@ TEST_F(TrackingTest, RelocksWithinTheIntervalAndSilentRestartsAfterAGap) {
   }
 }
 
+// clutter_ref_share r: the fading and the motion deficit scale with the epoch's blocked share b
+// as b / r. The second derivation: b counted from the open-sky run's geometry (the satellites
+// above the mask, and those of them in the wall's sector). A wall over the whole eastern half;
+// at 30 dB-Hz, a 25 dB-Hz phase threshold, a 10 dB deficit and r = 0.8, the loop's C/N0 is
+// 30 - 12.5 b, so the phase is there exactly at the epochs with b <= 0.4 (re-acquisition at once).
+// In open sky there is neither deficit nor fading; with r = 0 both have their full size.
+TEST_F(TrackingTest, TheWorldsBlockedShareScalesTheFadingAndTheMotionDeficit) {
+  EmulatorOptions o = ExactTracking(30.0);
+  o.tracking.phase_min_cn0_dbhz = 25.0;
+  o.tracking.motion_loss_db = 10.0;
+  o.tracking.reacquire_min_s = o.tracking.reacquire_mean_s = 0.0;
+  o.tracking.clutter_ref_share = 0.8;
+  const double duration_s = 3600.0;
+  const EmulatorOutput open = Run(o, duration_s);
+  std::vector<double> b;  // per epoch, from the open sky's satellites
+  size_t n_open = 0, with_open = 0;
+  for (size_t k = 0; k < open.truth.size(); ++k) {
+    int east = 0;
+    for (const auto& st : open.truth[k].sats) {
+      const double az = std::fmod(RadToDeg(st.az_rad) + 360.0, 360.0);
+      east += az < 180.0;
+    }
+    b.push_back(open.truth[k].sats.empty() ? 0.0 : double(east) / double(open.truth[k].sats.size()));
+    for (const auto& so : open.obs.epochs[k].sats) {
+      ++n_open;
+      with_open += std::isfinite(L1(so).phase_cyc);
+    }
+  }
+  EXPECT_EQ(with_open, n_open);  // open sky: no deficit
+  const SectorOcclusion wall({{0.0, 180.0, 90.0}});
+  const EmulatorOutput walled = Run(o, duration_s, &wall);
+  ASSERT_EQ(walled.obs.epochs.size(), b.size());
+  int checked = 0, without = 0;
+  for (size_t k = 0; k < b.size(); ++k) {
+    if (std::abs(b[k] - 0.4) < 1e-9 || walled.obs.epochs[k].sats.empty()) continue;
+    for (const auto& so : walled.obs.epochs[k].sats) {
+      EXPECT_EQ(std::isfinite(L1(so).phase_cyc), b[k] <= 0.4) << "epoch " << k << " b " << b[k];
+      ++checked;
+      without += b[k] > 0.4;
+    }
+  }
+  EXPECT_GT(checked, 10000);
+  EXPECT_GT(without, 1000);  // both cases occur
+  EXPECT_LT(without, checked - 1000);
+  // the hazard at any C/N0 while moving: none in open sky
+  EmulatorOptions h = ExactTracking(45.0);
+  h.tracking.motion_lock_loss_hz = 0.3;
+  h.tracking.clutter_ref_share = 0.4;
+  EXPECT_TRUE(ClosedArcs(Run(h, 600.0)).empty());
+  EXPECT_FALSE(ClosedArcs(Run(h, 600.0, &wall)).empty());
+  // the fading: 5 dB at r, none in open sky, linear in 1 / r, the full size with r = 0
+  EmulatorOptions f = ExactTracking(30.0);
+  f.tracking.fading_sigma_db = 5.0;
+  f.tracking.clutter_ref_share = 0.4;
+  for (const auto& ep : Run(f, 600.0).obs.epochs)
+    for (const auto& so : ep.sats) EXPECT_EQ(L1(so).cn0_dbhz, 30.0);
+  const EmulatorOutput at_04 = Run(f, 600.0, &wall);
+  f.tracking.clutter_ref_share = 0.8;
+  const EmulatorOutput at_08 = Run(f, 600.0, &wall);
+  f.tracking.clutter_ref_share = 0.0;
+  const EmulatorOutput full = Run(f, 600.0, &wall);
+  int faded = 0;
+  for (size_t k = 0; k < at_04.obs.epochs.size(); ++k)
+    for (size_t j = 0; j < at_04.obs.epochs[k].sats.size(); ++j) {
+      const double d04 = L1(at_04.obs.epochs[k].sats[j]).cn0_dbhz - 30.0;
+      EXPECT_NEAR(d04, 2.0 * (L1(at_08.obs.epochs[k].sats[j]).cn0_dbhz - 30.0), 1e-9);
+      EXPECT_NEAR(d04, b[k] / 0.4 * (L1(full.obs.epochs[k].sats[j]).cn0_dbhz - 30.0), 1e-9);
+      faded += std::abs(d04) > 0.5;
+    }
+  EXPECT_GT(faded, 100);
+}
+
 // The carrier loop sees C/N0 - motion_loss_db x min(1, speed / motion_loss_speed_mps): at
 // 30 dB-Hz and a 25 dB-Hz phase threshold, a deficit of 7 dB takes every phase at 1 m/s, one of
 // 4 dB none, and standing still none either; motion_lock_loss_hz loses the lock at any C/N0
