@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
@@ -40,29 +41,6 @@ double TTestP(const MeanCi& q) {
   return std::min(1.0, 2.0 * StudentTCdf(-t, static_cast<double>(q.n - 1)));
 }
 
-// The index in opt.primary of the first name that `metrics` holds (npos: none); "all" matches any.
-size_t PrimaryRank(const std::vector<std::string>& primary, const std::string& metric) {
-  for (size_t i = 0; i < primary.size(); ++i)
-    if (primary[i] == "all" || primary[i] == metric) return i;
-  return std::string::npos;
-}
-
-// Marks each label's primary metric: the row whose name comes first in opt.primary.
-void MarkPrimary(const std::vector<std::string>& primary, std::vector<MetricComparison>* rows) {
-  std::map<std::string, size_t> best;  // label -> rank of its best row so far
-  for (const auto& m : *rows) {
-    const size_t r = PrimaryRank(primary, m.metric);
-    if (r == std::string::npos) continue;
-    const auto it = best.find(m.label);
-    if (it == best.end() || r < it->second) best[m.label] = r;
-  }
-  const bool all = std::find(primary.begin(), primary.end(), "all") != primary.end();
-  for (auto& m : *rows) {
-    const auto it = best.find(m.label);
-    m.primary = all || (it != best.end() && PrimaryRank(primary, m.metric) == it->second);
-  }
-}
-
 // Holm over each family (primary, secondary) of the rows with a decision.
 void AdjustByFamily(std::vector<MetricComparison>* rows) {
   for (const bool fam : {true, false}) {
@@ -79,25 +57,39 @@ void AdjustByFamily(std::vector<MetricComparison>* rows) {
   }
 }
 
-// The paired values of one (label, metric) over the jobs, and the pairs the candidate lost.
-using PairKey = std::pair<std::string, std::string>;
+// The paired values of one (label, metric, primary in these jobs) over the jobs, and the pairs
+// the candidate lost.
+using PairKey = std::tuple<std::string, std::string, bool>;
 struct MetricPairs {
   std::vector<double> base, cand;
   std::vector<std::string> scenario;  // each pair's
   size_t lost = 0;                    // measured on the baseline, not on the candidate
 };
 
+// The method's primary metric in one job: the first of `primary` that the baseline's result
+// holds, finite ("all": every metric; empty: none).
+std::string JobPrimary(const std::vector<std::string>& primary, const MethodMetrics& bm) {
+  for (const auto& name : primary) {
+    if (name == "all") return name;
+    const auto it = bm.metrics.find(name);
+    if (it != bm.metrics.end() && std::isfinite(it->second)) return name;
+  }
+  return "";
+}
+
 // One job pair's metrics: every metric the baseline measured. A candidate that no longer
 // measures it (no result for the method, or NaN: no segment evaluated) has lost it. New keys
 // are appended to *order (first-seen order).
-void AddPairs(const JobResult& b, const JobResult& cand, std::vector<PairKey>* order, std::map<PairKey, MetricPairs>* pairs) {
+void AddPairs(const JobResult& b, const JobResult& cand, const std::vector<std::string>& primary,
+              std::vector<PairKey>* order, std::map<PairKey, MetricPairs>* pairs) {
   for (const auto& bm : b.methods) {
     const MethodMetrics* cm = nullptr;
     for (const auto& x : cand.methods)
       if (x.label == bm.label) cm = &x;
+    const std::string job_primary = JobPrimary(primary, bm);
     for (const auto& kv : bm.metrics) {
       if (!std::isfinite(kv.second)) continue;
-      const PairKey key(bm.label, kv.first);
+      const PairKey key(bm.label, kv.first, job_primary == "all" || job_primary == kv.first);
       if (!pairs->count(key)) order->push_back(key);
       MetricPairs& mp = (*pairs)[key];
       const auto cv = cm ? cm->metrics.find(kv.first) : bm.metrics.end();
@@ -116,8 +108,9 @@ void AddPairs(const JobResult& b, const JobResult& cand, std::vector<PairKey>* o
 // log ratios.
 MetricComparison MetricRow(const PairKey& key, const MetricPairs& mp, const CompareOptions& opt, std::vector<double>* q) {
   MetricComparison m;
-  m.label = key.first;
-  m.metric = key.second;
+  m.label = std::get<0>(key);
+  m.metric = std::get<1>(key);
+  m.primary = std::get<2>(key);
   m.lost = mp.lost;
   m.n = mp.base.size();
   m.baseline_mean = MeanConfidence(mp.base).mean;
@@ -305,14 +298,13 @@ Comparison CompareResults(const std::vector<JobResult>& baseline, const std::vec
                        " there, " + cand.scenario_hash +
                        " now); compare against a params file or renew the baseline with gvo compare --update-baseline");
     ++c.pairs;
-    AddPairs(b, cand, &order, &pairs);
+    AddPairs(b, cand, opt.primary, &order, &pairs);
   }
   std::vector<std::vector<double>> qs;  // each row's q, for the power
   for (const auto& key : order) {
     qs.emplace_back();
     c.metrics.push_back(MetricRow(key, pairs.at(key), opt, &qs.back()));
   }
-  MarkPrimary(opt.primary, &c.metrics);
   for (const auto& m : c.metrics) {
     const bool has = std::any_of(c.metrics.begin(), c.metrics.end(),
                                  [&m](const MetricComparison& x) { return x.label == m.label && x.primary; });
@@ -369,8 +361,8 @@ std::string ComparisonMarkdown(const Comparison& c, const std::string& baseline_
     << " m), the exact two-sided sign test (p, n+/n-/ties), and the two-sided t-test of the log ratio, its p "
        "adjusted by Holm over the metric's family. A metric regresses when mean d > "
     << F(c.options.tol_abs, 3) << " m, the ratio > " << F(1.0 + c.options.tol_rel, 2) << " and its Holm p <= "
-    << F(c.options.fwer, 3) << " (the family-wise error). Each method's primary metric (the first present of: " << prim
-    << ") gates; the others are secondary (their own Holm family) and are reported only. Primary: " << reg
+    << F(c.options.fwer, 3) << " (the family-wise error). Each method's primary metric (in each job, the first of: " << prim
+    << " that its baseline result holds) gates; the others are secondary (their own Holm family) and are reported only. Primary: " << reg
     << " regressed, " << imp << " improved; secondary: " << reg2 << " regressed, " << imp2 << " improved.\n\n";
   r << "| method | metric | n | baseline | candidate | mean d | " << F(100 * c.options.level, 0)
     << " % CI of d | ratio | CI of ratio | sign test p (+/-/=) | t-test p (Holm) | family | verdict |\n"

@@ -31,8 +31,10 @@
 //
 // Multiplicity. Each metric's p is the two-sided one-sample t-test of q (df n -
 // 1; 0 when every pair has the same non-zero q, 1 when all are 0). One metric a
-// method is its PRIMARY metric (the first of CompareOptions::primary that the
-// method reports): the primary metrics form the gating family, and Holm's
+// method is its PRIMARY metric: in each job, the first of CompareOptions::primary
+// that the baseline's result of the method holds (finite); a static run, with no
+// drift segments, falls to its wander, drift_from_start_max_m. A metric primary in some
+// jobs and not in others has two rows, one for each. The primary rows form the gating family, and Holm's
 // step-down procedure over it keeps the chance of any false verdict at or
 // under fwer (default 1 %) whatever the metrics' dependence (Holm 1979, Scand. J.
 // Statist. 6:65-70). Only they set the exit status. The other metrics are
@@ -77,8 +79,9 @@ struct CompareOptions {
   // 1 %: 0.6 % of 4000 null comparisons gave a gating verdict, 3.7 % at 5 % (compare_test's
   // CompareNull rerun with 4000 draws instead of 20)
   double fwer = 0.01;
-  // a method's primary metric: the first of these that it reports ("all": every metric)
-  std::vector<std::string> primary = {"vehicle_drift_50m_mean_m", "drift_50m_mean_m"};
+  // a method's primary metric in a job: the first of these that its baseline result holds ("all":
+  // every metric)
+  std::vector<std::string> primary = {"vehicle_drift_50m_mean_m", "drift_50m_mean_m", "drift_from_start_max_m"};
   // the regression whose detection power is estimated for each primary metric (1.10: 10 % worse)
   double power_ratio = 1.10;
   // True if usable; otherwise says why.

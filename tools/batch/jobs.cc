@@ -28,6 +28,8 @@
 #include "sensors/common/rng.h"
 #include "tools/pipeline/run.h"
 #include "tools/config/scenario.h"
+#include "tools/io/yaml_util.h"
+#include "tools/pipeline/estimate.h"
 
 extern char** environ;
 
@@ -109,8 +111,16 @@ Scenario JobScenario(const Job& job) {
   for (auto& e : kept) {
     stereo = stereo || NeedsStereo(e.method);
     if (!job.params.empty()) {
-      e.params_file = job.params;
-      e.params_yaml.clear();
+      // the job's params over the estimator's own (a labelled variant keeps what sets it apart)
+      const std::string own = !e.params_file.empty() ? ReadFileOrThrow(e.params_file) : e.params_yaml;
+      if (own.empty()) {
+        e.params_file = job.params;
+      } else {
+        LoadEstimatorParams(job.params);  // its own errors first, with its lines
+        e.params_yaml = OverlayYaml(own, e.params_file.empty() ? e.where + ".params" : e.params_file,
+                                    ReadFileOrThrow(job.params), job.params);
+        e.params_file.clear();
+      }
     }
   }
   if (!stereo) s.camera.enabled = false;  // no images to render

@@ -3,7 +3,8 @@
 // `gvo tune`). docs/scale_out.md describes the command lines and the files.
 //
 // A Job is one scenario at one seed, optionally with a `gvo estimate --params`
-// file that replaces every estimator's parameters, and a list of methods (the
+// file laid over every estimator's parameters (a labelled variant keeps the keys
+// the file does not set; tools/io/yaml_util.h OverlayYaml), and a list of methods (the
 // scenario's GNSS estimators by default: stereo methods, and with them the
 // camera, only when listed). `gvo job --scenario S --seed N [--params P]
 // [--methods a,b] --out DIR` runs one job in its own process: simulate (the

@@ -42,8 +42,9 @@ const char* const kJobUsage =
     "Runs one job (docs/scale_out.md): the scenario at seed N (replacing its own), its GNSS\n"
     "estimators (or the listed ones; stereo methods only when listed), evaluated; writes\n"
     "DIR/result.json (identity, status, metrics) atomically, also for a failed job, and\n"
-    "DIR/timing.json. --params replaces every estimator's parameters. --keep-run keeps the\n"
-    "whole run folder in DIR/run. Exit status: the job's (0, 2 bad input, 1 internal failure).\n";
+    "DIR/timing.json. --params lies over every estimator's parameters (an estimator with its\n"
+    "own params keeps the keys that P does not set). --keep-run keeps the whole run folder in\n"
+    "DIR/run. Exit status: the job's (0, 2 bad input, 1 internal failure).\n";
 
 }  // namespace
 

@@ -260,4 +260,29 @@ void StrictMap::Finish() const {
   }
 }
 
+namespace {
+
+YAML::Node Overlaid(const YAML::Node& base, const YAML::Node& over) {
+  if (!over.IsMap() || !base.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& kv : over) {
+    const std::string key = kv.first.as<std::string>();
+    out[key] = out[key] ? Overlaid(out[key], kv.second) : YAML::Clone(kv.second);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string OverlayYaml(const std::string& base, const std::string& base_file, const std::string& over,
+                        const std::string& over_file) {
+  const YAML::Node b = ParseYaml(base, base_file), o = ParseYaml(over, over_file);
+  YAML::Node merged = o.IsNull() ? YAML::Clone(b) : b.IsNull() ? YAML::Clone(o) : Overlaid(b, o);
+  YAML::Emitter out;
+  out << merged;
+  std::string text = out.c_str();
+  if (text.empty() || text == "~") text = "{}";
+  return text + "\n";
+}
+
 }  // namespace gvo::tools

@@ -78,4 +78,10 @@ class StrictMap {
 // empty document) become InputError with the line.
 YAML::Node ParseYaml(const std::string& text, const std::string& file);
 
+// over laid on base, both YAML texts of one document: maps merge key by key, at any depth;
+// anything else in over (a scalar, a list, a map over a non-map) replaces base's. Returns the
+// merged document as YAML text. Syntax errors name base_file or over_file.
+std::string OverlayYaml(const std::string& base, const std::string& base_file, const std::string& over,
+                        const std::string& over_file);
+
 }  // namespace gvo::tools

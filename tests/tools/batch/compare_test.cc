@@ -139,6 +139,49 @@ TEST_F(CompareTest, PrimaryMetricsByScenario) {
   EXPECT_NE(md.find("| tdcp | drift_50m_mean_m | b | 6 | 1.29"), std::string::npos) << md;
 }
 
+// A static run has no 50 m drift: its wander (drift_from_start_max_m) is its primary metric. The
+// same metric on a moving drive stays secondary, in a row of its own: a wander 30 % worse on the
+// static receiver gates, 30 % worse on the drives alone does not.
+TEST_F(CompareTest, AStaticRunGatesOnItsWander) {
+  auto job = [](const std::string& name, uint64_t s, double drift, double wander) {
+    JobResult r = Result(name, s, 0.2, drift);
+    r.methods[0].metrics["drift_from_start_max_m"] = wander;
+    return r;
+  };
+  std::vector<JobResult> base, static_worse, drive_worse;
+  for (uint64_t s = 1; s <= 6; ++s) {
+    const double w = 0.5 + 0.02 * s, d = 0.10 + 0.01 * s;
+    base.push_back(job("drive", s, d, 3.0 * w));
+    base.push_back(job("static", s, std::nan(""), w));
+    static_worse.push_back(job("drive", s, d, 3.0 * w));
+    static_worse.push_back(job("static", s, std::nan(""), 1.3 * w));
+    drive_worse.push_back(job("drive", s, d, 1.3 * 3.0 * w));
+    drive_worse.push_back(job("static", s, std::nan(""), w));
+  }
+  const Comparison c = CompareResults(base, static_worse, {}, {}, CompareOptions{});
+  int wander_rows = 0;
+  for (const auto& m : c.metrics) {
+    if (m.metric != "drift_from_start_max_m") continue;
+    ++wander_rows;
+    ASSERT_EQ(m.by_scenario.size(), 1u);
+    EXPECT_EQ(m.by_scenario[0].scenario, m.primary ? "static" : "drive");
+    EXPECT_EQ(m.verdict, m.primary ? "regression" : "same");
+  }
+  EXPECT_EQ(wander_rows, 2);
+  EXPECT_TRUE(c.Regressed());
+  const Comparison d = CompareResults(base, drive_worse, {}, {}, CompareOptions{});
+  EXPECT_FALSE(d.Regressed());
+  for (const auto& m : d.metrics) {
+    if (m.metric == "drift_from_start_max_m" && !m.primary) {
+      EXPECT_EQ(m.verdict, "regression");
+    }
+  }
+  // the wander is not primary where a drift is, so without the fallback the static run does not gate
+  CompareOptions drift_only;
+  drift_only.primary = {"vehicle_drift_50m_mean_m", "drift_50m_mean_m"};
+  EXPECT_FALSE(CompareResults(base, static_worse, {}, {}, drift_only).Regressed());
+}
+
 // Holm's step-down procedure, the worked example of Holm-Bonferroni (Wikipedia, "Holm-Bonferroni
 // method", after Holm 1979): p = 0.01, 0.04, 0.03, 0.005 at alpha 0.05 rejects the first and the
 // fourth. The adjusted values are R's p.adjust(method = "holm"): 0.03, 0.06, 0.06, 0.02.

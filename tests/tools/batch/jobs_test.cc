@@ -13,6 +13,8 @@
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "tools/config/scenario.h"
+#include "tools/pipeline/estimate.h"
 #include "tests/testing/expect_input_error.h"
 #include "tests/testing/scratch.h"
 
@@ -51,6 +53,29 @@ class JobsTest : public testing::ScratchDirTest {
     return o;
   }
 };
+
+// A job's params lie over each estimator's own: a labelled variant keeps the keys that set it
+// apart, and the job's keys win where both set one.
+TEST_F(JobsTest, AJobsParamsLieOverTheEstimatorsOwn) {
+  const std::string scenario = Path("variant.yaml");
+  WriteFileAtomically(scenario, std::string(kTiny).substr(0, std::string(kTiny).find("estimators:")) +
+                                "estimators: [tdcp, {method: tdcp, label: still, params: {tdcp: {zupt_phase_m: 0.05, "
+                                "robust_k: 3}}}]\n");
+  const std::string params = Path("p.yaml");
+  WriteFileAtomically(params, "tdcp: {robust_k: 2}\n");
+  Job job;
+  job.scenario = scenario;
+  job.params = params;
+  const Scenario s = JobScenario(job);
+  ASSERT_EQ(s.estimators.size(), 2u);
+  EXPECT_EQ(s.estimators[0].params_file, params);
+  const EstimatorParams still = ParseEstimatorParams(s.estimators[1].params_yaml, "merged");
+  EXPECT_EQ(still.tdcp.zupt_phase_m, 0.05);
+  EXPECT_EQ(still.tdcp.robust_k, 2.0);
+  // a bad key in the job's params is named in its own file
+  WriteFileAtomically(params, "tdcp: {robust_kk: 2}\n");
+  testing::ExpectInputError([&] { JobScenario(job); }, {"p.yaml", "robust_kk"});
+}
 
 TEST_F(JobsTest, ShellQuotingSurvivesTheShell) {
   const std::string odd = "a b'c\"$HOME;`x`\\";
