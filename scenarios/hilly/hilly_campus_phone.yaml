@@ -20,6 +20,7 @@ path:
   start_wait_s: 5
 gnss:
   receiver_profile: phone
+  cabin: {roof_loss_db: 0, glass_loss_db: 0}   # the phone on the UGV's deck, in the open: no cabin
   start: "2020-12-01 14:00:00"
   interval_s: 1.0
   constellations: [gps, galileo]

@@ -67,10 +67,10 @@ struct MetricPairs {
 };
 
 // The method's primary metric in one job: the first of `primary` that the baseline's result
-// holds, finite ("all": every metric; empty: none).
+// holds, finite ("all" anywhere in the list: every metric; empty: none).
 std::string JobPrimary(const std::vector<std::string>& primary, const MethodMetrics& bm) {
+  if (std::find(primary.begin(), primary.end(), "all") != primary.end()) return "all";
   for (const auto& name : primary) {
-    if (name == "all") return name;
     const auto it = bm.metrics.find(name);
     if (it != bm.metrics.end() && std::isfinite(it->second)) return name;
   }

@@ -116,9 +116,11 @@ Scenario JobScenario(const Job& job) {
       if (own.empty()) {
         e.params_file = job.params;
       } else {
-        LoadEstimatorParams(job.params);  // its own errors first, with its lines
-        e.params_yaml = OverlayYaml(own, e.params_file.empty() ? e.where + ".params" : e.params_file,
-                                    ReadFileOrThrow(job.params), job.params);
+        // each side's own errors first, with its own lines
+        const std::string own_name = e.params_file.empty() ? e.where + ".params" : e.params_file;
+        ParseEstimatorParams(own, own_name);
+        LoadEstimatorParams(job.params);
+        e.params_yaml = OverlayYaml(own, own_name, ReadFileOrThrow(job.params), job.params);
         e.params_file.clear();
       }
     }

@@ -174,6 +174,7 @@ void ReadTracking(StrictMap t, gnss::TrackingOptions* k_out) {
   t.Read("half_cycle_min_s", &k.half_cycle_min_s);
   t.Read("half_cycle_shift_probability", &k.half_cycle_shift_probability);
   t.Read("half_cycle_shift_lli", &k.half_cycle_shift_lli);
+  t.Read("half_cycle_flag", &k.half_cycle_flag);
   t.Read("undetected_slip_rate", &k.undetected_slip_rate);
   t.Read("adr_reset_rate", &k.adr_reset_rate);
   t.Read("duty_cycle_off_share", &k.duty_cycle_off_share);
@@ -258,6 +259,15 @@ void ParseGnss(StrictMap m, const std::string& base_dir, Scenario* s) {
     n.Read("enabled", &o.nlos.enabled);
     n.Read("reflection_loss_db", &o.nlos.reflection_loss_db);
     n.Read("switch_keeps_lock", &o.nlos.switch_keeps_lock);
+    n.Finish();
+  }
+  {
+    StrictMap n = m.Map("cabin");
+    n.Read("roof_loss_db", &o.cabin.roof_loss_db);
+    n.Read("glass_loss_db", &o.cabin.glass_loss_db);
+    n.Read("windshield_half_width_deg", &o.cabin.windshield_half_width_deg);
+    n.Read("windshield_top_deg", &o.cabin.windshield_top_deg);
+    n.Read("window_top_deg", &o.cabin.window_top_deg);
     n.Finish();
   }
   ReadSkyAndDropouts(m, s);

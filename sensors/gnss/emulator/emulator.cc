@@ -44,6 +44,7 @@ void EmulatorOptions::DisableAllErrors() {
     s->enabled = false;
   tracking.enabled = false;  // an exact receiver keeps its phase lock
   nlos.enabled = false;      // and sees only direct rays
+  cabin = CabinOptions{};    // in the open
   phase_windup = false;
 }
 
@@ -57,7 +58,8 @@ void TrackingOptions::Check(Checker c) const {
   c.Range("motion_loss_db", motion_loss_db, "[0, 30]");
   c.Range("motion_lock_loss_hz", motion_lock_loss_hz, "[0, 100]");
   c.Range("motion_loss_speed_mps", motion_loss_speed_mps, "(0, 100]");
-  c.Range("clutter_ref_share", clutter_ref_share, "[0, 1]");
+  c.Require("clutter_ref_share", clutter_ref_share == 0.0 || (clutter_ref_share >= 0.05 && clutter_ref_share <= 1.0),
+            "expected 0 (off) or a share in [0.05, 1]");
   c.Range("lock_loss_max_hz", lock_loss_max_hz, "[0, 100]");
   c.Range("lock_loss_cn0_dbhz", lock_loss_cn0_dbhz, "[0, 60]");
   c.Range("lock_loss_width_db", lock_loss_width_db, "(0, 20]");
@@ -85,6 +87,16 @@ bool TrackingOptions::IsValid(std::string* why) const { return IsValidBy(*this, 
 void NlosOptions::Check(Checker c) const { c.Range("reflection_loss_db", reflection_loss_db, "[0, 40]"); }
 
 bool NlosOptions::IsValid(std::string* why) const { return IsValidBy(*this, "nlos", why); }
+
+void CabinOptions::Check(Checker c) const {
+  c.Range("roof_loss_db", roof_loss_db, "[0, 60]");
+  c.Range("glass_loss_db", glass_loss_db, "[0, 30]");
+  c.Range("windshield_half_width_deg", windshield_half_width_deg, "[0, 180]");
+  c.Range("windshield_top_deg", windshield_top_deg, "[-90, 90]");
+  c.Range("window_top_deg", window_top_deg, "[-90, 90]");
+}
+
+bool CabinOptions::IsValid(std::string* why) const { return IsValidBy(*this, "cabin", why); }
 
 void EmulatorOptions::Check(Checker c) const {
   c.Range("interval_s", interval_s, "[0.05, 60]");
@@ -138,6 +150,7 @@ void EmulatorOptions::Check(Checker c) const {
   e.Require("min_cn0_dbhz", min_cn0_dbhz <= weak_cn0_dbhz, "expected at most weak_cn0_dbhz");
   tracking.Check(c.Scope("tracking"));
   nlos.Check(c.Scope("nlos"));
+  cabin.Check(c.Scope("cabin"));
   for (size_t i = 0; i < dropouts.size(); ++i) {
     const Checker d = c.Scope("dropouts[" + std::to_string(i) + "]");
     d.Range("start_s", dropouts[i].start_s, "[0, 86400]");
@@ -207,7 +220,7 @@ emulator::ReceiverEpoch BeginEpoch(const EmulatorOptions& opt, long k, const Gps
 // The antenna's attitude now and kRateStep_s on (wind-up, scatterers on the vehicle).
 void AddAttitude(const EmulatorOptions& opt, const AntennaTrajectory& antenna, emulator::ReceiverEpoch* ep) {
   const bool body_multipath = opt.multipath.Factor() > 0.0 && opt.mp_body_alpha > 0.0;
-  ep->have_attitude = (opt.phase_windup || body_multipath) && antenna.AttitudeEcef(ep->t, &ep->C_ea) &&
+  ep->have_attitude = (opt.phase_windup || body_multipath || opt.cabin.enabled()) && antenna.AttitudeEcef(ep->t, &ep->C_ea) &&
                       antenna.AttitudeEcef(ep->t + emulator::kRateStep_s, &ep->C_ea_next);
 }
 
@@ -360,7 +373,8 @@ EmulatorOutput Emulate(const EmulatorOptions& opt, const NavData& nav, const Ant
       x.mp = emulator::Multipath(opt, ch.multipath, ep, occlusion, el, los, cd.nlos, body_scatterers);
       x.nlos = emulator::NlosPath(cd.nlos, cd.nlos_excess_m, occlusion, ep, los);
       x.windup = emulator::PhaseWindup(opt, ep, rs, los, &ch.propagation);
-      x.noise = emulator::Signal(opt, el, cd.nlos, ep.fade_arg_s, &ch.signal, ep.clutter);
+      const double cabin_db = ep.have_attitude ? emulator::CabinLossDb(opt.cabin, ep.C_ea, los.u) : 0.0;
+      x.noise = emulator::Signal(opt, el, cd.nlos, ep.fade_arg_s, &ch.signal, ep.clutter, cabin_db);
       if (!emulator::Trackable(opt, x.noise.cn0_dbhz)) {
         ch.tracking.tracking = false;
         continue;

@@ -176,7 +176,8 @@ struct TrackingOptions {
   // against what the buildings scatter): with a reference share r > 0, fading_sigma_db,
   // motion_loss_db and motion_lock_loss_hz are those of an epoch at which the share r of the
   // satellites above the mask is blocked (NLOS included), and they scale with the epoch's
-  // blocked share b as b / r (open sky: none). 0: off, the full size at every epoch.
+  // blocked share b as b / r (open sky: none). 0: off, the full size at every epoch; else at
+  // least 0.05 (the scale is at most 1 / r).
   double clutter_ref_share = 0.0;
   double lock_loss_max_hz = 1.0;      // hazard of losing phase lock at very low C/N0, 1/s
   double lock_loss_cn0_dbhz = 22.0;   // C/N0 at half that hazard
@@ -194,6 +195,8 @@ struct TrackingOptions {
   double half_cycle_min_s = 0.0;      // and not before this time after the restart, s
   double half_cycle_shift_probability = 0.5;  // share of flagged spans off by half a cycle
   bool half_cycle_shift_lli = false;  // the removal of that half cycle sets LLI bit 0
+  bool half_cycle_flag = true;        // LLI bit 1 set while the half cycle is pending (false: a
+                                      // receiver, or a log converter, that does not report it)
   double undetected_slip_rate = 0.0;  // per satellite-epoch in lock
   double adr_reset_rate = 0.0;        // per satellite-epoch in lock
   double duty_cycle_off_share = 0.0;  // share of epochs with no phase at all, [0, 1)
@@ -227,6 +230,24 @@ struct NlosOptions {
   double reflection_loss_db = 8.0;  // C/N0 loss of the reflected signal against a direct one, dB
   bool switch_keeps_lock = false;   // a path switch steps the phase (no LLI) instead of restarting it
   // The ranges, each key by its scenario name (sensors/common/validation.h).
+  void Check(Checker c) const;
+  bool IsValid(std::string* why) const;
+};
+
+// A receiver inside the vehicle (a phone on the dashboard of a car), a property of the
+// installation: a line of sight through the roof loses roof_loss_db; one through the glass, the
+// windshield (within windshield_half_width_deg of the vehicle's forward axis, below
+// windshield_top_deg of elevation in the vehicle's frame) or a side or rear window (below
+// window_top_deg), loses glass_loss_db. Needs the antenna's attitude: a trajectory without one
+// (a StaticAntenna) has no cabin. An NLOS ray is judged by its satellite's direction. Off:
+// roof_loss_db and glass_loss_db 0 (as DisableAllErrors leaves it).
+struct CabinOptions {
+  double roof_loss_db = 0.0;
+  double glass_loss_db = 0.0;
+  double windshield_half_width_deg = 50.0;
+  double windshield_top_deg = 45.0;
+  double window_top_deg = 25.0;
+  bool enabled() const { return roof_loss_db > 0.0 || glass_loss_db > 0.0; }
   void Check(Checker c) const;
   bool IsValid(std::string* why) const;
 };
@@ -313,6 +334,7 @@ struct EmulatorOptions {
 
   TrackingOptions tracking;           // the profiles' phase tracking model (off: survey)
   NlosOptions nlos;                   // NLOS reception of blocked lines of sight (off: survey)
+  CabinOptions cabin;                 // a receiver inside the vehicle (off: survey, ublox)
   // Carrier phase wind-up (phase_windup.h, Wu et al. 1993) from the antenna's
   // attitude (AntennaTrajectory::AttitudeEcef) and a nominal satellite
   // antenna frame, in the phase and, as its rate, in the Doppler. Off: survey.

@@ -49,8 +49,8 @@ struct ReceiverEpoch {
   double blocked_share = 0.0;
   double clutter = 1.0;
   bool duty_off = false;       // duty cycling: no phase at all at this epoch
-  // the antenna's attitude (antenna to ECEF) at t and kRateStep_s on; only when wind-up or the
-  // vehicle's scatterers ask for it and the trajectory has one
+  // the antenna's attitude (antenna to ECEF; the vehicle's frame) at t and kRateStep_s on; only
+  // when wind-up, the vehicle's scatterers or the cabin ask for it and the trajectory has one
   bool have_attitude = false;
   Eigen::Matrix3d C_ea = Eigen::Matrix3d::Identity(), C_ea_next = Eigen::Matrix3d::Identity();
 };

@@ -132,15 +132,30 @@ void Ublox(EmulatorOptions* o) {
 }
 
 void Phone(EmulatorOptions* o) {
-  // a linearly polarised phone antenna: about 33 dB-Hz median, 24 p10, and
-  // strong, fast phase multipath (phone drive DD median 9.5 mm)
-  o->cn0_zenith_dbhz = 37.0;
-  o->cn0_horizon_dbhz = 24.0;
+  // A phone in a car's cabin (a Pixel-class phone on the dashboard), calibrated with gvo
+  // gnss-compare on the eight published statistics of a 33 min suburban phone drive
+  // (shared/MEASURED.md; scenarios/data/phone_drive_measured_stats.json), simulated on
+  // scenarios/field/suburban_phone.yaml (docs/profiles.md has the table):
+  // - a linearly polarised antenna with little gain pattern: 38 dB-Hz at the zenith, 33 at the
+  //   horizon, 2 dB of noise and 5 dB of fading (median 33, p10 24 dB-Hz);
+  o->cn0_zenith_dbhz = 38.0;
+  o->cn0_horizon_dbhz = 33.0;
   o->cn0_sigma_db = 2.0;
   o->pll_bandwidth_hz = 20.0;
   o->min_cn0_dbhz = 15.0;
   o->weak_cn0_dbhz = 25.0;
-  o->mp_phase_alpha = 0.9;
+  // - the cabin: the metal roof blocks (30 dB), the glass costs 1 dB; the windshield opens to
+  //   75 deg of elevation within 70 deg of the car's axis, the other windows to 40 deg (the
+  //   roof "will cause significant blockage", coated glass up to 15 dB: Telit SL869T3-I product
+  //   user guide, 1VV0301546 rev. 3, 2021, antenna placement). The opening is set by the DDs
+  //   per epoch pair (2.9; 4.4 without the cabin): 5.3 GPS satellites above 15 deg per epoch.
+  o->cabin.roof_loss_db = 30.0;
+  o->cabin.glass_loss_db = 1.0;
+  o->cabin.windshield_top_deg = 75.0;
+  o->cabin.windshield_half_width_deg = 70.0;
+  o->cabin.window_top_deg = 40.0;
+  // - phase multipath of 0.5 at the horizon (DD median 9.5 mm; 0.9 gave 15 mm)
+  o->mp_phase_alpha = 0.5;
   o->mp_elevation_scale_deg = 60.0;
   o->mp_period_min_s = 1.0;
   o->mp_period_max_s = 20.0;
@@ -151,7 +166,15 @@ void Phone(EmulatorOptions* o) {
   t.lock_loss_width_db = 2.0;
   t.reacquire_min_s = 1.0;
   t.reacquire_mean_s = 2.0;
-  t.half_cycle = false;
+  // - the accumulated delta range's half-cycle state is not in the RINEX (no LLI bit 1; a
+  //   phone's LLI is its ADR resets): a span off by half a cycle is resolved unannounced. At
+  //   0.1 per epoch and 40 % of the spans off, the DDs over 5 cm are 9.1 % (7.6 %; 2.1 % without)
+  //   and their median 11.1 mm (9.5 mm)
+  t.half_cycle = true;
+  t.half_cycle_flag = false;
+  t.half_cycle_min_s = 0.0;
+  t.half_cycle_rate = 0.1;
+  t.half_cycle_shift_probability = 0.4;
   t.undetected_slip_rate = 1e-3;
   t.adr_reset_rate = 0.22;
   t.duty_cycle_off_share = 0.25;

@@ -10,9 +10,11 @@
 //   urban canyon: low C/N0 with deep fades, phase lock lost at low C/N0, the
 //   half-cycle bit (LLI bit 1) on about half the phase epochs, rare
 //   undetected slips. Calibration target: the UrbanNav log (MEASURED.md).
-// - phone: a smartphone (Pixel-class): lower C/N0, accumulated-delta-range
-//   resets every few epochs, duty cycling, receiver clock discontinuities.
-//   Calibration target: the phone drive of MEASURED.md.
+// - phone: a smartphone (Pixel-class) in a car's cabin: a flat gain pattern,
+//   the roof blocking the sky above the windows (CabinOptions),
+//   accumulated-delta-range resets every few epochs, duty cycling, half cycles
+//   that the log does not flag, receiver clock discontinuities. Calibration
+//   target: the phone drive of MEASURED.md (its eight published statistics).
 //
 // The calibration is on per-satellite tracking statistics (gvo gnss-stats);
 // see docs/scenario.md for the table and what does not match.

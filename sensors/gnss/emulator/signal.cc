@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sensors/gnss/constants.h"
+#include "sensors/gnss/wgs84.h"
 
 namespace gvo::gnss::emulator {
 
@@ -23,7 +24,7 @@ double FllJitterHz(double bn_hz, double t_s, double c_n0, double f) {
 }
 
 SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double fade_arg_s, SignalState* st,
-                   double fading_scale) {
+                   double fading_scale, double loss_db) {
   const double el = el_rad;
   const double fn = opt.noise.Factor();
   // survey: the legacy shape, horizon + (zenith - horizon) sqrt(sin el).
@@ -40,7 +41,7 @@ SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double 
                 fading_scale * st->fading.Value(fade_arg_s)
           : opt.cn0_horizon_dbhz + (opt.cn0_zenith_dbhz - opt.cn0_horizon_dbhz) * std::sqrt(std::max(0.0, std::sin(el)));
   SignalTerms s;
-  s.cn0_dbhz = cn0_nominal - (nlos ? opt.nlos.reflection_loss_db : 0.0) + fn * opt.cn0_sigma_db * st->noise.Normal();
+  s.cn0_dbhz = cn0_nominal - loss_db - (nlos ? opt.nlos.reflection_loss_db : 0.0) + fn * opt.cn0_sigma_db * st->noise.Normal();
   const double cn0_ratio = DbToRatio(s.cn0_dbhz);
   const double T_int = opt.integration_time_s;
   const double sigma_code = kChipCa_m * DllJitterChips(opt.dll_bandwidth_hz, opt.correlator_spacing_chips, T_int, cn0_ratio);
@@ -50,6 +51,15 @@ SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double 
   s.phase_m = fn * sigma_phase * st->noise.Normal();
   s.doppler_hz = fn * sigma_dopp * st->noise.Normal();
   return s;
+}
+
+double CabinLossDb(const CabinOptions& c, const Eigen::Matrix3d& C_ev, const Eigen::Vector3d& u_ecef) {
+  if (!c.enabled()) return 0.0;
+  const Eigen::Vector3d u_v = C_ev.transpose() * u_ecef;  // in the vehicle's frame
+  const double el_deg = RadToDeg(std::asin(std::clamp(u_v.z(), -1.0, 1.0)));
+  const double az_deg = RadToDeg(std::atan2(u_v.y(), u_v.x()));  // from the forward axis
+  const bool windshield = std::fabs(az_deg) <= c.windshield_half_width_deg && el_deg <= c.windshield_top_deg;
+  return windshield || el_deg <= c.window_top_deg ? c.glass_loss_db : c.roof_loss_db;
 }
 
 bool Trackable(const EmulatorOptions& opt, double cn0_dbhz) {

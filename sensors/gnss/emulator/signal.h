@@ -47,9 +47,14 @@ struct SignalTerms {
 };
 
 // Draws a satellite's C/N0 at elevation el_rad (nlos: received by a reflection only; fade_arg_s:
-// the fading's argument, ReceiverEpoch) and its noise: four draws of st->noise, in that order.
+// the fading's argument, ReceiverEpoch; fading_scale: the street's share, ReceiverEpoch::clutter;
+// loss_db: a further loss, the cabin's) and its noise: four draws of st->noise, in that order.
 SignalTerms Signal(const EmulatorOptions& opt, double el_rad, bool nlos, double fade_arg_s, SignalState* st,
-                   double fading_scale = 1.0);
+                   double fading_scale = 1.0, double loss_db = 0.0);
+
+// The cabin's loss (CabinOptions) of the line of sight u (unit, ECEF, receiver to satellite) for
+// a vehicle whose frame (x forward, y left, z up) is C_ev (vehicle to ECEF), dB.
+double CabinLossDb(const CabinOptions& c, const Eigen::Matrix3d& C_ev, const Eigen::Vector3d& u_ecef);
 
 // Whether the receiver keeps the signal: below min_cn0_dbhz (with the noise model on) it is lost.
 bool Trackable(const EmulatorOptions& opt, double cn0_dbhz);

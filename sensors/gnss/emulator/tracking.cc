@@ -167,7 +167,7 @@ void HalfCycle(const TrackingOptions& tk, double t_rel, const Draws& d, const Ar
     if (st->half_offset_cyc != 0.0 && tk.half_cycle_shift_lli) result->lli = true;
     st->half_offset_cyc = 0.0;
   }
-  result->half_flag = st->half_pending;
+  result->half_flag = st->half_pending && tk.half_cycle_flag;
 }
 
 // The pull-in frequency error of a fresh lock, integrated into the phase.

@@ -75,6 +75,17 @@ TEST_F(JobsTest, AJobsParamsLieOverTheEstimatorsOwn) {
   // a bad key in the job's params is named in its own file
   WriteFileAtomically(params, "tdcp: {robust_kk: 2}\n");
   testing::ExpectInputError([&] { JobScenario(job); }, {"p.yaml", "robust_kk"});
+  // an estimator's own params_file: merged the same way, and its own bad key named in it
+  WriteFileAtomically(params, "tdcp: {robust_k: 2}\n");
+  const std::string own = Path("own.yaml");
+  WriteFileAtomically(own, "tdcp: {zupt_phase_m: 0.05, robust_k: 3}\n");
+  WriteFileAtomically(scenario, std::string(kTiny).substr(0, std::string(kTiny).find("estimators:")) +
+                                    "estimators: [{method: tdcp, label: still, params_file: own.yaml}]\n");
+  const EstimatorParams from_file = ParseEstimatorParams(JobScenario(job).estimators[0].params_yaml, "merged");
+  EXPECT_EQ(from_file.tdcp.zupt_phase_m, 0.05);
+  EXPECT_EQ(from_file.tdcp.robust_k, 2.0);
+  WriteFileAtomically(own, "tdcp: {zupt_phase_mm: 0.05}\n");
+  testing::ExpectInputError([&] { JobScenario(job); }, {"own.yaml", "zupt_phase_mm"});
 }
 
 TEST_F(JobsTest, ShellQuotingSurvivesTheShell) {

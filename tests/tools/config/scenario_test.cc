@@ -358,6 +358,7 @@ TEST(Scenario, DocsListEveryKeyTheParserKnows) {
                                    "gnss: {dropouts: [{zz_unknown: 1}]}",
                                    "gnss: {seeds: {zz_unknown: 1}}",
                                    "gnss: {tracking: {zz_unknown: 1}}",
+                                   "gnss: {cabin: {zz_unknown: 1}}",
                                    "world: {terrain: {zz_unknown: 1}}",
                                    "world: {patches: [{min_m: [0, 0], max_m: [1, 1], zz_unknown: 1}]}",
                                    "world: {buildings: [{centre_m: [0, 0], size_m: [1, 1, 1], zz_unknown: 1}]}",
@@ -431,7 +432,7 @@ TEST(ScenarioErrors, UnknownKeysNameTheFileLinePathAndTheExpectedKeys) {
   // keys absent from the file are still listed
   ExpectError("gnss:\n  interval: 1\n", "test.yaml:2: gnss.interval: unknown key",
               {"start, nav_file, tle_file, interval_s, elevation_mask_deg, constellations, receiver_profile, errors, "
-               "tracking, phase_windup, nlos, occlusion, dropouts, seeds"});
+               "tracking, phase_windup, nlos, cabin, occlusion, dropouts, seeds"});
   ExpectError("path:\n  speed: 1\n", "test.yaml:2: path.speed: unknown key",
               {"type, waypoints, speed_mps, accel_mps2, turn_radius_m, start_wait_s, end_wait_s, duration_s, "
                "heading_deg, poses_file"});

@@ -7,6 +7,7 @@
 #include <map>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "sensors/gnss/constants.h"
@@ -115,6 +116,101 @@ TEST(SignalCn0, ShapesOfTheSurveyAndTheTrackingModel) {
   EXPECT_EQ(quiet.code_m, 0.0);
   EXPECT_EQ(quiet.phase_m, 0.0);
   EXPECT_EQ(quiet.doppler_hz, 0.0);
+}
+
+// The cabin's loss by the direction in the vehicle's frame: a car at Toronto heading 30 deg
+// east of north (the vehicle's x axis), lines of sight built from their azimuth (from the
+// forward axis, positive to the left) and elevation in that frame, and taken to ECEF through the
+// local ENU frame: windshield (within 70 deg of the axis, up to 75 deg), the other windows (up
+// to 40 deg), the roof above them.
+TEST(SignalCabin, TheRoofAboveTheWindowsTheGlassBelow) {
+  CabinOptions c;
+  c.roof_loss_db = 30.0;
+  c.glass_loss_db = 1.0;
+  c.windshield_half_width_deg = 70.0;
+  c.windshield_top_deg = 75.0;
+  c.window_top_deg = 40.0;
+  const LocalFrame frame({DegToRad(43.782), DegToRad(-79.466), 150.0});
+  const double heading = DegToRad(30.0);  // from north towards east
+  // the vehicle's axes in ENU: forward, left, up
+  const Eigen::Vector3d fwd(std::sin(heading), std::cos(heading), 0.0), up(0.0, 0.0, 1.0);
+  const Eigen::Vector3d left = up.cross(fwd);
+  Eigen::Matrix3d C_gv;
+  C_gv << fwd, left, up;
+  const Eigen::Matrix3d C_ev = frame.C_ge().transpose() * C_gv;
+  auto loss = [&](double az_deg, double el_deg) {
+    const double az = DegToRad(az_deg), el = DegToRad(el_deg);
+    const Eigen::Vector3d u_g = std::cos(el) * (std::cos(az) * fwd + std::sin(az) * left) + std::sin(el) * up;
+    return emulator::CabinLossDb(c, C_ev, frame.C_ge().transpose() * u_g);
+  };
+  EXPECT_EQ(loss(0.0, 10.0), 1.0);     // straight ahead, low
+  EXPECT_EQ(loss(60.0, 70.0), 1.0);    // windshield, high on the left
+  EXPECT_EQ(loss(-69.0, 74.0), 1.0);   // its right edge
+  EXPECT_EQ(loss(0.0, 80.0), 30.0);    // above the windshield
+  EXPECT_EQ(loss(100.0, 50.0), 30.0);  // beside the car, above the window
+  EXPECT_EQ(loss(100.0, 30.0), 1.0);   // through the side window
+  EXPECT_EQ(loss(180.0, 39.0), 1.0);   // the rear window
+  EXPECT_EQ(loss(180.0, 60.0), 30.0);  // the roof behind
+  EXPECT_EQ(emulator::CabinLossDb(CabinOptions{}, C_ev, frame.C_ge().transpose() * up), 0.0);  // no cabin
+  // the signal stage takes the loss off the C/N0
+  EmulatorOptions o;
+  o.cn0_zenith_dbhz = o.cn0_horizon_dbhz = 40.0;
+  o.noise.enabled = false;
+  emulator::SignalState st;
+  EXPECT_EQ(emulator::Signal(o, DegToRad(80.0), false, 0.0, &st, 1.0, 30.0).cn0_dbhz, 10.0);
+}
+
+// A static antenna whose vehicle faces a fixed yaw (its x axis yaw_rad counter-clockwise from
+// east).
+class YawedAntenna : public AntennaTrajectory {
+ public:
+  explicit YawedAntenna(double yaw_rad) : frame_({DegToRad(43.782), DegToRad(-79.466), 150.0}), yaw_(yaw_rad) {}
+  Eigen::Vector3d PositionEcef(const GpsTime&) const override { return frame_.EcefFromEnu(Eigen::Vector3d::Zero()); }
+  Eigen::Vector3d VelocityEcef(const GpsTime&) const override { return Eigen::Vector3d::Zero(); }
+  bool AttitudeEcef(const GpsTime&, Eigen::Matrix3d* C) const override {
+    *C = frame_.C_ge().transpose() * Eigen::AngleAxisd(yaw_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return true;
+  }
+
+ private:
+  LocalFrame frame_;
+  double yaw_;
+};
+
+// The emulator takes the cabin's loss along each satellite's line of sight in the vehicle's
+// frame: a windshield over the whole front half (no other windows), the roof 30 dB. A car facing
+// east sees the satellites of the eastern sky (azimuth 0-180 deg from north, from the truth)
+// through the glass and the others through the roof; facing west, the reverse.
+TEST_F(SignalTest, TheEmulatorTakesTheCabinsLossInTheVehiclesFrame) {
+  EmulatorOptions o;
+  o.DisableAllErrors();
+  o.cn0_zenith_dbhz = o.cn0_horizon_dbhz = 40.0;
+  o.cabin.roof_loss_db = 30.0;
+  o.cabin.windshield_half_width_deg = 90.0;
+  o.cabin.windshield_top_deg = 90.0;
+  o.cabin.window_top_deg = -90.0;
+  const YawedAntenna east(0.0), west(M_PI);
+  const EmulatorOutput e = Emulate(o, nav_, east, nullptr, t0_, t0_ + 600.0);
+  const EmulatorOutput w = Emulate(o, nav_, west, nullptr, t0_, t0_ + 600.0);
+  ASSERT_EQ(e.obs.epochs.size(), w.obs.epochs.size());
+  int eastern = 0, western = 0;
+  for (size_t k = 0; k < e.obs.epochs.size(); ++k) {
+    ASSERT_EQ(e.obs.epochs[k].sats.size(), w.obs.epochs[k].sats.size());
+    for (size_t i = 0; i < e.obs.epochs[k].sats.size(); ++i) {
+      const double az = std::fmod(RadToDeg(e.truth[k].sats[i].az_rad) + 360.0, 360.0);
+      if (std::fabs(az) < 1e-3 || std::fabs(az - 180.0) < 1e-3) continue;
+      const bool east_half = az < 180.0;
+      EXPECT_NEAR(L1(e.obs.epochs[k].sats[i]).cn0_dbhz, east_half ? 40.0 : 10.0, 1e-9) << "az " << az;
+      EXPECT_NEAR(L1(w.obs.epochs[k].sats[i]).cn0_dbhz, east_half ? 10.0 : 40.0, 1e-9) << "az " << az;
+      (east_half ? eastern : western) += 1;
+    }
+  }
+  EXPECT_GT(eastern, 500);
+  EXPECT_GT(western, 500);
+  // without an attitude (a StaticAntenna) there is no cabin
+  const StaticAntenna plain(YawedAntenna(0.0).PositionEcef(t0_));
+  for (const auto& ep : Emulate(o, nav_, plain, nullptr, t0_, t0_ + 60.0).obs.epochs)
+    for (const auto& so : ep.sats) EXPECT_NEAR(L1(so).cn0_dbhz, 40.0, 1e-9);
 }
 
 // With fading_speed_ref_mps the fading runs in fading_time_rate t + distance / speed_ref: a

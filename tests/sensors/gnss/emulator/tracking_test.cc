@@ -407,6 +407,24 @@ TEST_F(TrackingTest, HalfCycleWaitsItsMinimumAndAFlaggedRemoval) {
       ++seen[so.sat];
     }
   EXPECT_EQ(flagged, seen.size());  // only each satellite's lock
+  // half_cycle_flag false (a phone's RINEX): the same phases, the same shifts in the truth, and
+  // no LLI bit 1 anywhere
+  o.tracking.half_cycle_flag = false;
+  const EmulatorOutput unflagged = Run(o, 120.0);
+  ASSERT_EQ(unflagged.obs.epochs.size(), quiet.obs.epochs.size());
+  size_t shifted = 0;
+  for (size_t k = 0; k < quiet.obs.epochs.size(); ++k) {
+    ASSERT_EQ(unflagged.obs.epochs[k].sats.size(), quiet.obs.epochs[k].sats.size());
+    for (size_t i = 0; i < quiet.obs.epochs[k].sats.size(); ++i) {
+      const SignalObs& a = L1(quiet.obs.epochs[k].sats[i]);
+      const SignalObs& b = L1(unflagged.obs.epochs[k].sats[i]);
+      EXPECT_EQ(a.phase_cyc, b.phase_cyc);
+      EXPECT_EQ(b.phase_lli & kLliHalfCycle, 0);
+      EXPECT_EQ(a.phase_lli & kLliSlip, b.phase_lli & kLliSlip);
+      shifted += unflagged.truth[k].sats[i].half_cycle_offset_cyc != 0.0;
+    }
+  }
+  EXPECT_GT(shifted, 20u);
 }
 
 TEST_F(TrackingTest, ReacquisitionDelayIsTheMinimumPlusAnExponential) {
