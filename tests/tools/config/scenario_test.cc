@@ -554,6 +554,13 @@ TEST(Scenario, ReceiverProfilesSetDefaultsThatKeysOverride) {
   EXPECT_GT(p.emulator.tracking.adr_reset_rate, 0.0);
   EXPECT_EQ(p.emulator.cn0_zenith_dbhz, 40.0);
   EXPECT_EQ(p.emulator.seeds.overrides.at("clock_jumps"), 5u);
+  // the phone's cabin, and the campus scenarios' way of taking it off (the phone on a UGV's deck)
+  EXPECT_TRUE(p.emulator.cabin.enabled());
+  EXPECT_EQ(p.emulator.cabin.roof_loss_db, 30.0);
+  const Scenario deck = Parse("gnss: {receiver_profile: phone, cabin: {roof_loss_db: 0, glass_loss_db: 0}}\n");
+  EXPECT_FALSE(deck.emulator.cabin.enabled());
+  EXPECT_FALSE(Parse("gnss: {receiver_profile: ublox}\n").emulator.cabin.enabled());
+  ExpectError("gnss: {cabin: {roof_loss_db: -1}}\n", "test.yaml:1: gnss.cabin.roof_loss_db: ", {"[0, 60]"});
   // all_enabled: false gives an exact receiver, tracking model included, unless it is switched back on
   EXPECT_FALSE(Parse("gnss: {receiver_profile: ublox, errors: {all_enabled: false}}\n").emulator.tracking.enabled);
   EXPECT_TRUE(Parse("gnss: {receiver_profile: ublox, errors: {all_enabled: false}, tracking: {enabled: true}}\n")
