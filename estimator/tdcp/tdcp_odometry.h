@@ -134,13 +134,12 @@ struct TdcpOptions {
   // ~1 mm/s in the double differences otherwise accumulate into the position of a parked
   // vehicle.
   double zupt_speed_mps = 0.05;
-  // or while the epoch pair's phases put the antenna's horizontal displacement (in the
-  // vehicle's axes) within zupt_phase_m, from at least 5 satellites that pass the prescreen
-  // over this epoch interval and the one before (screening.h, PhaseStandstill; 0 = off, the
-  // default; zupt_speed_mps 0 turns both off). 0.05 holds a receiver parked in a street canyon
-  // (docs/field.md, "Standstill from the phases") but costs the campus UGV drive 28 % of its
-  // 50 m drift, so it is not yet the default
-  double zupt_phase_m = 0.0;
+  // or while the epoch pair's phases put the antenna's displacement within zupt_phase_m, from
+  // at least 5 satellites that pass the prescreen over this epoch interval and the one before
+  // (screening.h, PhaseStandstill; 0 = off; zupt_speed_mps 0 turns both off). 0.05 holds a
+  // receiver parked in a street canyon, where a single epoch's Doppler speed scatters by more
+  // than zupt_speed_mps (docs/field.md, "Standstill from the phases")
+  double zupt_phase_m = 0.05;
   // Doppler velocity factors (beyond the paper; 0 = off, as the paper): the epoch's least-squares antenna
   // velocity, under the robust loss. They carry the state through epochs with too few
   // phase-locked satellites. doppler_sigma_mps is the sigma of one zenith range rate at or

@@ -22,5 +22,7 @@ estimators: [tdcp, vo, tdcp+vo, tdcp+vo_tight]
 gates:
   tdcp: {final_drift_m: 3.2}
   vo: {drift_10m_mean_m: 0.045}
-  tdcp+vo: {final_drift_m: 0.06}
+  # reset with the phase standstill test as the default (docs/ci.md): 0.0941 m on this seed,
+  # where the Doppler test alone gave 0.0475 m; over seeds 1-10 0.124 m with it, 0.127 m without
+  tdcp+vo: {final_drift_m: 0.12}
   tdcp+vo_tight: {final_drift_m: 0.1}

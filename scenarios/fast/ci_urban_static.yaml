@@ -1,6 +1,6 @@
 # CI suite: a u-blox receiver standing 8 min on a car's roof in the urban canyon
-# (scenarios/field/urban_static.yaml, cut short), TDCP with the default standstill test and
-# with the phase test (tdcp_phase_still). The gates sit just above the wander measured when
+# (scenarios/field/urban_static.yaml, cut short), TDCP with the default standstill tests and
+# with the Doppler test alone (tdcp_doppler_still). The gates sit just above the wander measured when
 # they were set (docs/ci.md).
 name: ci_urban_static
 seed: 103
@@ -22,10 +22,11 @@ gnss:
   start: "2020-12-01 14:00:00"
   constellations: [gps, galileo]
 estimators: [doppler, tdcp,
-             {method: tdcp, label: tdcp_phase_still, params: {tdcp: {zupt_phase_m: 0.05}}}]
+             {method: tdcp, label: tdcp_doppler_still, params: {tdcp: {zupt_phase_m: 0}}}]
 gates:
-  # measured when set, times 1.25 (docs/ci.md): tdcp 0.615 m (the Doppler standstill test, the
-  # default); with the phase standstill test (zupt_phase_m 0.05) 0.339 m; doppler 6.41 m
-  tdcp: {drift_from_start_max_m: 0.77}
-  tdcp_phase_still: {drift_from_start_max_m: 0.43}
+  # measured when set, times 1.25 (docs/ci.md): tdcp 0.093 m (the default, with the phase
+  # standstill test, zupt_phase_m 0.05); with the Doppler standstill test alone
+  # (tdcp_doppler_still, zupt_phase_m 0) 0.656 m; doppler 6.41 m
+  tdcp: {drift_from_start_max_m: 0.12}
+  tdcp_doppler_still: {drift_from_start_max_m: 0.82}
   doppler: {drift_from_start_max_m: 8.1}

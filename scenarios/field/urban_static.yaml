@@ -28,4 +28,4 @@ gnss:
   constellations: [gps, galileo]
   elevation_mask_deg: 10
 estimators: [spp, doppler, tdcp,
-             {method: tdcp, label: tdcp_phase_still, params: {tdcp: {zupt_phase_m: 0.05}}}]
+             {method: tdcp, label: tdcp_doppler_still, params: {tdcp: {zupt_phase_m: 0}}}]
