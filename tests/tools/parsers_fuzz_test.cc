@@ -42,6 +42,7 @@
 #include "tools/dataset/dataset.h"
 #include "tools/dataset/stereo_folder.h"
 #include "tools/eval/evaluate.h"
+#include "tools/eval/trajectory_file.h"
 #include "tools/tune/tune.h"
 
 namespace gvo {
@@ -424,6 +425,51 @@ TEST_F(ParsersFuzz, ReadStatesCsv) {
     }
   });
   EXPECT_EQ(o.failures, 0);
+}
+
+// Trajectory files of other estimators (tools/eval/trajectory_file.h), read through the format
+// detection: RTKLIB .pos in its three layouts, TUM with its origin comment, an ECEF CSV. KITTI
+// times.txt too.
+TEST_F(ParsersFuzz, TrajectoryFiles) {
+  const std::string pos_head =
+      "% program   : rnx2rtkp ver.2.4.3 b34\n"
+      "% (lat/lon/height=WGS84/ellipsoidal,Q=1:fix,2:float,3:sbas,4:dgps,5:single,6:ppp,ns=# of satellites)\n";
+  const std::vector<std::string> corpus = {
+      pos_head + "%  GPST          latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)\n"
+                 "2134 223200.000   43.782020219  -79.465986404   159.7103   5   6   7.9010\n"
+                 "2134 223201.000   43.782033701  -79.465989151   158.8830   5   6   7.9010\n",
+      "%  GPST                      x-ecef(m)      y-ecef(m)      z-ecef(m)   Q  ns\n"
+      "2020/12/01 14:00:00.000    843232.1677  -4534648.3755   4390747.9208   5   6\r\n"
+      "2020/12/01 14:00:01.000    843231.6516  -4534646.8097   4390748.4299   5   6\r\n",
+      pos_head + "%  UTC             latitude(d'\")   longitude(d'\")  height(m)   Q  ns\n"
+                 "2134 223182.000   43 46 55.27279  -79 27 57.55105   159.7103   5   6\n",
+      "# gvo estimate: tdcp\n# g origin: lat_deg 43.782006711 lon_deg -79.465984296 h_m 151.3185\n"
+      "# t tx ty tz qx qy qz qw\n1290783618.999664 0.0 0.0 0.0 0.0 0.0 0.0 1.0\n"
+      "1290783619.999664 0.5 0.1 0.0 0.0 0.0 0.0998 0.995\n",
+      "gps_week,tow_s,x_m,y_m,z_m\n2134,223199.999664,843231.41676,-4534643.40892,4390741.03068\n"
+      "2134,223200.999664,843231.41130,-4534643.39378,4390741.02509\n"};
+  const std::string path = (dir_ / "trajectory").string();
+  tools::TrajectoryContext context;  // a DATASET truth's
+  context.truth_has_vehicle = true;
+  const Outcome o = Fuzz("trajectory files", corpus, 8000, 41, [&](const std::string& text) {
+    WriteFile("trajectory", text);
+    const tools::EstimateFolder e =
+        tools::ReadTrajectoryFile(path, tools::TrajectoryFormat::kAuto, tools::TrajectoryPoint::kDefault, context);
+    Require(!e.antenna.empty(), "no epochs without an error");
+    for (size_t k = 0; k < e.antenna.size(); ++k) {
+      Require(e.antenna[k].r.allFinite() && std::isfinite(e.antenna[k].t_s), "a point is not finite");
+      Require(k == 0 || e.antenna[k - 1].t_s < e.antenna[k].t_s, "times do not increase");
+    }
+  });
+  EXPECT_EQ(o.failures, 0);
+  const Outcome ot = Fuzz("KITTI times.txt", {"0.000000e+00\n1.036000e-01\n2.072000e-01\n", "0\r\n\r\n0.1\r\n"}, 3000, 43,
+                          [&](const std::string& text) {
+                            WriteFile("times.txt", text);
+                            const std::vector<double> t = tools::ReadKittiTimes((dir_ / "times.txt").string());
+                            for (size_t k = 0; k < t.size(); ++k)
+                              Require(std::isfinite(t[k]) && (k == 0 || t[k - 1] < t[k]), "times do not increase");
+                          });
+  EXPECT_EQ(ot.failures, 0);
 }
 
 TEST_F(ParsersFuzz, KittiCalibAndPoses) {

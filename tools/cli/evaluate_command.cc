@@ -16,25 +16,36 @@
 #include "sensors/common/validation.h"
 #include "tools/io/csv.h"
 #include "tools/eval/report.h"
+#include "tools/eval/trajectory_file.h"
 
 namespace fs = std::filesystem;
 
 namespace gvo::tools {
 
 const char* const kEvaluateUsage =
-    "usage: gvo evaluate --estimate DIR [--estimate DIR ...] --truth (DATASET|FILE) --out DIR\n"
+    "usage: gvo evaluate --estimate PATH [--estimate PATH ...] --truth (DATASET|FILE) --out DIR\n"
+    "                    [--format tum|kitti|rtklib_pos|ecef_csv] [--point vehicle|antenna]\n"
     "                    [--segments 25,50] [--spacing 25] [--offset 0] [--align] [--max-gap 1.5]\n"
     "                    [--lever-arm X,Y,Z] [--quiet]\n"
     "\n"
-    "Scores the antenna positions of each estimate folder (antenna_ecef.csv and solution.json\n"
-    "written by 'gvo estimate') against a ground truth, in the ENU frame at the first truth\n"
-    "sample, and writes DIR/metrics.json and PNG plots (overhead, error_vs_distance,\n"
-    "segment_drift, satellites). Estimates are interpolated to the truth time stamps along the\n"
+    "Scores the antenna positions of each estimate (a folder written by 'gvo estimate', or a\n"
+    "trajectory file of any estimator: docs/own_estimator.md) against a ground truth, in the\n"
+    "ENU frame at the first truth sample, and writes DIR/metrics.json and PNG plots (overhead,\n"
+    "error_vs_distance, segment_drift, satellites). Estimates are interpolated to the truth time stamps along the\n"
     "estimator's continuous-time trajectory when the folder has states.csv (TDCP: the WNOA\n"
     "posterior mean between states), otherwise linearly; metrics.json says which.\n"
-    "  --estimate DIR   an estimate folder; repeat for several methods on the same plots\n"
+    "  --estimate PATH  an estimate folder or a trajectory file (its name's stem is its label);\n"
+    "                   repeat for several methods on the same plots\n"
+    "  --format F       the trajectory files' format (default: from the content): tum (vehicle\n"
+    "                   poses in the DATASET's ENU frame, meta.yaml enu_origin), kitti (left\n"
+    "                   camera poses, against a KITTI truth), rtklib_pos (RTKLIB .pos) or\n"
+    "                   ecef_csv (gps_week,tow_s,x_m,y_m,z_m); both antenna positions\n"
+    "  --point P        what the files locate: vehicle (tum's default: the antenna at the truth's\n"
+    "                   lever arm; for position files, scored against the truth's vehicle origin)\n"
+    "                   or antenna (the default of position files)\n"
     "  --truth PATH     a DATASET folder (truth.csv + meta.yaml lever arm), UrbanNav ground truth\n"
-    "                   'week,tow,lat,lon,h' rows, or a static point file 'lat lon h'\n"
+    "                   'week,tow,lat,lon,h' rows, a static point file 'lat lon h', or a KITTI\n"
+    "                   folder or poses.txt (times.txt beside it, else 10 Hz)\n"
     "  --out DIR        output folder (created if needed)\n"
     "  --segments LIST  drift segment lengths in metres, comma-separated (default 25,50)\n"
     "  --spacing M      distance between segment starts in metres (default 25)\n"
@@ -53,7 +64,11 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   EvaluateOptions opt;
   bool quiet = false;
   std::optional<Eigen::Vector3d> lever_arm;
+  TrajectoryFormat format = TrajectoryFormat::kAuto;
+  TrajectoryPoint point = TrajectoryPoint::kDefault;
   ArgParser p("gvo evaluate", kEvaluateUsage);
+  p.Value("--format", [&format](const std::string& as, const std::string& text) { format = ParseTrajectoryFormat(text, as); });
+  p.Value("--point", [&point](const std::string& as, const std::string& text) { point = ParseTrajectoryPoint(text, as); });
   p.Repeated("--estimate", &estimate_dirs).ValueOnce("--truth", &truth_path, "one ground truth").Value("--out", &out);
   p.Value("--segments", [&opt](const std::string& as, const std::string& text) {
     opt.segment_lengths_m.clear();
@@ -64,7 +79,7 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   p.Value("--lever-arm", [&lever_arm](const std::string&, const std::string& text) { lever_arm = ParseLeverArmArg(text); });
   p.Flag("--align", &opt.align).Flag("--quiet", &quiet);
   if (!p.Parse(args)) return 0;
-  if (estimate_dirs.empty()) throw InputError("gvo evaluate: expected --estimate DIR (see --help)");
+  if (estimate_dirs.empty()) throw InputError("gvo evaluate: expected --estimate PATH (see --help)");
   if (truth_path.empty()) throw InputError("gvo evaluate: expected --truth DATASET or --truth FILE (see --help)");
   if (out.empty()) throw InputError("gvo evaluate: expected --out DIR (see --help)");
   {
@@ -87,7 +102,11 @@ int RunEvaluateCommand(const std::vector<std::string>& args) {
   Truth truth = LoadTruth(truth_path);
   if (lever_arm) ApplyAlongTrackLeverArm(&truth, *lever_arm, "--lever-arm");
   std::vector<EstimateFolder> estimates;
-  for (const auto& d : estimate_dirs) estimates.push_back(ReadEstimateFolder(d));
+  const TrajectoryContext context = ContextOfTruth(truth);
+  for (const auto& d : estimate_dirs) {
+    std::error_code ec;
+    estimates.push_back(fs::is_directory(d, ec) ? ReadEstimateFolder(d) : ReadTrajectoryFile(d, format, point, context));
+  }
   const Evaluation ev = Evaluate(truth, estimates, opt);
   WriteEvaluation(out, ev);
 

@@ -152,4 +152,24 @@ Eigen::Vector3d ReadMetaLeverArm(const std::string& meta) {
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
+std::optional<gnss::Geodetic> ReadMetaEnuOrigin(const std::string& meta) {
+  std::error_code ec;
+  if (!fs::is_regular_file(meta, ec))
+    throw InputError(meta + ": no such file; a DATASET needs meta.yaml with enu_origin: {lat_deg, lon_deg, h_m}");
+  const YAML::Node root_node = ParseYaml(ReadFileOrThrow(meta), meta);
+  StrictMap root(root_node, meta, "");
+  if (!root.Has("enu_origin")) return std::nullopt;
+  StrictMap o = root.Map("enu_origin");
+  double lat = 0.0, lon = 0.0;
+  gnss::Geodetic g;
+  for (const char* key : {"lat_deg", "lon_deg", "h_m"})
+    if (!o.Has(key)) throw InputError(o.Error(key, "missing; expected enu_origin: {lat_deg, lon_deg, h_m}"));
+  o.Read("lat_deg", &lat, -90.0, 90.0);
+  o.Read("lon_deg", &lon, -180.0, 360.0);
+  o.Read("h_m", &g.h_m, -1e4, 1e6);
+  g.lat_rad = gnss::DegToRad(lat);
+  g.lon_rad = gnss::DegToRad(lon);
+  return g;
+}
+
 }  // namespace gvo::tools

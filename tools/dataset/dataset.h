@@ -14,6 +14,7 @@
 // increase strictly. The writer rounds tow to 0.1 ms, carrying into the week.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include <Eigen/Geometry>
 
 #include "sensors/gnss/gps_time.h"
+#include "sensors/gnss/wgs84.h"
 
 namespace gvo::tools {
 
@@ -38,6 +40,10 @@ std::vector<TruthSample> ReadTruthCsv(const std::string& path);
 // (lever_arms: r_rv_inv_m: [x, y, z], each within +-100 m). A missing file, key or a bad
 // value throws InputError naming the file, line and key.
 Eigen::Vector3d ReadMetaLeverArm(const std::string& meta_yaml_path);
+// The ENU origin of a DATASET's meta.yaml (enu_origin: lat_deg, lon_deg, h_m): the frame in
+// which external estimators give vehicle poses (docs/own_estimator.md). Empty without the key;
+// a bad value throws InputError as above.
+std::optional<gnss::Geodetic> ReadMetaEnuOrigin(const std::string& meta_yaml_path);
 
 // Stages files under a temporary folder and moves it to `dir` on Commit().
 // A trailing '/' in `dir` is ignored. An existing `dir` is replaced only if it

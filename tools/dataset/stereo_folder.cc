@@ -220,18 +220,7 @@ StereoFolder OpenStereoFolder(const std::string& dir_in, double kitti_rate_hz) {
                        fs::path(f.left[i]).filename().string());
   const std::string times = dir + "/times.txt";
   if (fs::exists(times)) {
-    std::istringstream in(ReadFileOrThrow(times));
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      char* end = nullptr;
-      const double t = std::strtod(line.c_str(), &end);
-      if (end == line.c_str() || !std::isfinite(t) || (!f.t_s.empty() && !(t > f.t_s.back())))
-        throw InputError(Where(times, n, "expected a time in seconds, increasing"));
-      f.t_s.push_back(t);
-    }
+    f.t_s = ReadKittiTimes(times);
     if (f.t_s.size() != f.left.size())
       throw InputError(times + ": " + std::to_string(f.t_s.size()) + " times for " + std::to_string(f.left.size()) +
                        " frames");
@@ -250,6 +239,24 @@ StereoFolder OpenStereoFolder(const std::string& dir_in, double kitti_rate_hz) {
   f.rig.T_cv.topLeftCorner<3, 3>() = C_cv;
   if (!f.rig.IsValid(&why)) throw InputError(dir + "/calib.txt: " + why);
   return f;
+}
+
+std::vector<double> ReadKittiTimes(const std::string& path) {
+  std::istringstream in(ReadFileOrThrow(path));
+  std::string line;
+  std::vector<double> t_s;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    char* end = nullptr;
+    const double t = std::strtod(line.c_str(), &end);
+    const bool rest_blank = end != nullptr && std::string(end).find_first_not_of(" \t\r") == std::string::npos;
+    if (end == line.c_str() || !rest_blank || !std::isfinite(t) || (!t_s.empty() && !(t > t_s.back())))
+      throw InputError(Where(path, n, "expected a time in seconds, increasing"));
+    t_s.push_back(t);
+  }
+  return t_s;
 }
 
 cv::Mat LoadStereoImage(const StereoFolder& f, size_t i, bool right) {

@@ -53,4 +53,8 @@ cv::Mat LoadStereoImage(const StereoFolder& folder, size_t i, bool right);
 // file and line.
 std::vector<Eigen::Matrix4d> ReadKittiPoses(const std::string& path);
 
+// KITTI times.txt: one time in seconds a line (blank lines skipped), strictly increasing.
+// Throws InputError naming file and line.
+std::vector<double> ReadKittiTimes(const std::string& path);
+
 }  // namespace gvo::tools

@@ -233,10 +233,12 @@ EstimateFolder ReadEstimateFolder(const std::string& dir) {
     e.has_trajectory_tum = true;
     e.trajectory_tum_poses = poses.size();
     e.local_frame = true;
+    e.source = (d / "trajectory.tum").string();
     for (const auto& p : poses)
       e.antenna.push_back({p.t_s, p.T_gv.topLeftCorner<3, 3>() * e.r_rv_inv + p.T_gv.topRightCorner<3, 1>()});
     return e;
   }
+  e.source = (d / "antenna_ecef.csv").string();
   e.antenna = ReadAntennaEcefCsv((d / "antenna_ecef.csv").string());
   e.method = ReadSolutionMethod((d / "solution.json").string());
   std::vector<TimedPose> poses;

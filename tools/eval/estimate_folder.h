@@ -61,6 +61,14 @@ struct EstimateFolder {
   // pose in the VO's own frame (its first vehicle frame, not ENU), with the solution.json
   // lever arm (0 when absent). The evaluation aligns it to the truth (tools/eval/evaluate.h).
   bool local_frame = false;
+  // What was read: "folder" (gvo estimate's), or a trajectory file's format
+  // (tools/eval/trajectory_file.h), its path (`source`), and what its points are.
+  std::string format = "folder";
+  std::string source;
+  std::string point_note;
+  // The positions are the vehicle origin's (a trajectory file read with --point vehicle): they
+  // are scored against the truth's vehicle origin, not its antenna.
+  bool vehicle_point = false;
 };
 
 // Reads DIR/antenna_ecef.csv and DIR/solution.json (required; for method vo,

@@ -64,7 +64,9 @@ void PairWithTruth(const Evaluation& ev, const Truth& truth, const EstimateFolde
         const Eigen::Vector3d antenna = T_gv.topLeftCorner<3, 3>() * e.r_rv_inv + T_gv.topRightCorner<3, 1>();
         return ev.frame.EnuFromEcef(e.frame.EcefFromEnu(antenna));
       };
-    r.match = InterpolateToTruth(ev.truth_enu, ev.truth_distance_m, r.est_enu, opt.max_gap_s, wnoa);
+    // a vehicle-origin trajectory file is scored against the truth's vehicle origin
+    const std::vector<TimedPoint>& truth_points = e.vehicle_point ? ev.truth_vehicle_enu : ev.truth_enu;
+    r.match = InterpolateToTruth(truth_points, ev.truth_distance_m, r.est_enu, opt.max_gap_s, wnoa);
   }
 }
 
@@ -166,19 +168,26 @@ Evaluation Evaluate(const Truth& truth, const std::vector<EstimateFolder>& estim
     for (int k = 2; taken.count(r.label); ++k) r.label = e.method + " #" + std::to_string(k);
     taken.insert(r.label);
     r.epochs = e.antenna.size();
+    r.format = e.format;
+    r.point_note = e.point_note;
+    if (e.vehicle_point && ev.truth_vehicle_enu.size() != ev.truth_enu.size())
+      throw InputError(e.source + ": scored at the vehicle origin, but the truth " + truth.path + " has none");
     r.has_trajectory_tum = e.has_trajectory_tum;
     r.trajectory_tum_poses = e.trajectory_tum_poses;
     r.has_satellites = e.has_satellites;
     r.satellites = e.satellites;
     for (const auto& p : e.antenna) r.est_enu.push_back({p.t_s, e.local_frame ? p.r : ev.frame.EnuFromEcef(p.r)});
 
+    if (e.format != "folder")
+      ev.notes.push_back(r.label + ": a " + e.format + " file (" + e.source + "): " + e.point_note +
+                         (truth.is_static() ? "" : "; interpolated linearly (no continuous-time trajectory)"));
     PairWithTruth(ev, truth, e, opt, &r);
     std::vector<MatchedSample>& ms = r.match.samples;
     if (ms.empty()) {
       char buf[256];
       std::snprintf(buf, sizeof(buf), " (estimate GPS seconds %.3f..%.3f, truth %.3f..%.3f)", r.est_enu.front().t_s,
                     r.est_enu.back().t_s, ev.truth_enu.front().t_s, ev.truth_enu.back().t_s);
-      throw InputError(e.dir + "/antenna_ecef.csv: no epoch in common with the truth " + truth.path + buf);
+      throw InputError((e.source.empty() ? e.dir : e.source) + ": no epoch in common with the truth " + truth.path + buf);
     }
 
     if (e.local_frame && !truth.is_static()) AlignLocalFrame(e, opt, &r, &ev);

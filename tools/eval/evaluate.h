@@ -78,6 +78,8 @@ struct MethodResult {
   size_t trajectory_tum_poses = 0;
   bool has_trajectory_tum = false;
   std::string interpolation;  // "wnoa", "linear", or "none" (static truth)
+  std::string format;         // "folder" (gvo estimate's) or a trajectory file's (trajectory_file.h)
+  std::string point_note;     // what a trajectory file's points are
   MatchResult match;
   std::vector<TimedPoint> est_enu;  // every estimate epoch in g (aligned if align)
   bool aligned = false;

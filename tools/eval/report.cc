@@ -239,6 +239,10 @@ Json MethodJson(const Evaluation& ev, const MethodResult& m) {
   j["epochs"] = m.epochs;
   j["trajectory_tum_poses"] = m.has_trajectory_tum ? Json(m.trajectory_tum_poses) : Json(nullptr);
   j["interpolation"] = m.interpolation;
+  if (m.format != "folder" && !m.format.empty()) {  // a trajectory file (trajectory_file.h)
+    j["format"] = m.format;
+    j["points"] = m.point_note;
+  }
   j["matching"] = Json{{"matched_samples", ms.size()},
                        {"truth_samples_outside_estimate_span", m.match.outside_span},
                        {"truth_samples_in_estimate_gaps", m.match.in_gap},

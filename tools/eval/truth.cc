@@ -9,6 +9,7 @@
 #include "sensors/gnss/wgs84.h"
 #include "tools/io/csv.h"
 #include "tools/dataset/dataset.h"
+#include "tools/dataset/stereo_folder.h"
 #include "tools/io/yaml_util.h"
 
 namespace gvo::tools {
@@ -20,7 +21,8 @@ namespace {
 constexpr const char* kTruthCsvHeader = "gps_week,tow_s,x_m,y_m,z_m,qx,qy,qz,qw";
 constexpr const char* kTruthForms =
     "expected a DATASET folder (truth.csv + meta.yaml), a truth.csv, UrbanNav ground truth rows "
-    "'gps_week,tow_s,lat_deg,lon_deg,h_m', or one line 'lat_deg lon_deg h_m' (a static point)";
+    "'gps_week,tow_s,lat_deg,lon_deg,h_m', one line 'lat_deg lon_deg h_m' (a static point), or a KITTI "
+    "folder or poses.txt (12 numbers a row)";
 
 }  // namespace
 
@@ -32,6 +34,8 @@ const char* TruthFormatName(TruthFormat f) {
       return "urbannav";
     case TruthFormat::kStaticPoint:
       return "static_point";
+    case TruthFormat::kKitti:
+      return "kitti";
   }
   return "?";
 }
@@ -90,6 +94,10 @@ Truth LoadDatasetTruth(const fs::path& dir, const std::string& given) {
   t.format = TruthFormat::kDataset;
   t.path = given;
   t.r_rv_inv = ReadMetaLeverArm((dir / "meta.yaml").string());
+  if (const auto origin = ReadMetaEnuOrigin((dir / "meta.yaml").string())) {
+    t.enu_origin = *origin;
+    t.has_enu_origin = true;
+  }
   for (const TruthSample& s : ReadTruthCsv(csv.string())) {
     TimedPoint p;
     p.t_s = s.t.SecondsSinceEpoch();
@@ -101,12 +109,31 @@ Truth LoadDatasetTruth(const fs::path& dir, const std::string& given) {
   return t;
 }
 
+Truth LoadKittiTruth(const std::string& poses_path, const std::string& given) {
+  Truth t;
+  t.format = TruthFormat::kKitti;
+  t.path = given;
+  const std::vector<Eigen::Matrix4d> poses = ReadKittiPoses(poses_path);
+  if (poses.empty()) throw InputError(poses_path + ": no poses; expected 12 numbers a row (KITTI T_c0_ck)");
+  std::string times_note;
+  const std::vector<double> times = KittiPoseTimes(poses_path, poses.size(), &times_note);
+  for (size_t k = 0; k < poses.size(); ++k)
+    t.antenna.push_back({times[k], KittiCameraToEcef(poses[k].topRightCorner<3, 1>())});
+  t.note = "KITTI camera poses (the left camera is the scored point), " + times_note;
+  return t;
+}
+
 }  // namespace
 
 Truth LoadTruth(const std::string& path) {
   std::error_code ec;
   if (path.empty()) throw InputError("--truth: empty path; " + std::string(kTruthForms));
-  if (fs::is_directory(path, ec)) return LoadDatasetTruth(fs::path(path), path);
+  if (fs::is_directory(path, ec)) {
+    const fs::path d(path);
+    if (!fs::exists(d / "truth.csv", ec) && fs::exists(d / "poses.txt", ec))
+      return LoadKittiTruth((d / "poses.txt").string(), path);
+    return LoadDatasetTruth(d, path);
+  }
   const std::vector<std::string> lines = ReadLines(path, kTruthForms);
   // the first line with content decides the format
   for (size_t i = 0; i < lines.size(); ++i) {
@@ -116,6 +143,7 @@ Truth LoadTruth(const std::string& path) {
       const fs::path parent = fs::path(path).parent_path();
       return LoadDatasetTruth(parent.empty() ? fs::path(".") : parent, path);
     }
+    if (SplitSpace(t).size() == 12) return LoadKittiTruth(path, path);
     Truth truth;
     truth.path = path;
     if (t.find(',') != std::string::npos) {
@@ -187,6 +215,35 @@ void ApplyAlongTrackLeverArm(Truth* truth, const Eigen::Vector3d& r_rv_inv, cons
   truth->r_rv_inv = r_rv_inv;
   truth->along_track = true;
   truth->note = "antenna at the given lever arm from the truth point, in a level frame along the track";
+}
+
+Eigen::Vector3d KittiCameraToEcef(const Eigen::Vector3d& p_c0) {
+  static const gnss::LocalFrame frame([] {
+    gnss::Geodetic g;
+    g.lat_rad = gnss::DegToRad(49.011);
+    g.lon_rad = gnss::DegToRad(8.4236);
+    g.h_m = 110.0;
+    return g;
+  }());
+  return frame.EcefFromEnu(Eigen::Vector3d(p_c0.x(), p_c0.z(), -p_c0.y()));
+}
+
+std::vector<double> KittiPoseTimes(const std::string& poses_path, size_t n_poses, std::string* note) {
+  const fs::path parent = fs::path(poses_path).parent_path();
+  const std::string times = ((parent.empty() ? fs::path(".") : parent) / "times.txt").string();
+  std::error_code ec;
+  std::vector<double> t_s;
+  if (fs::is_regular_file(times, ec)) {
+    t_s = ReadKittiTimes(times);
+    if (t_s.size() != n_poses)
+      throw InputError(times + ": " + std::to_string(t_s.size()) + " times for the " + std::to_string(n_poses) +
+                       " poses of " + poses_path + "; expected one time per pose");
+    *note = "times from " + times;
+  } else {
+    for (size_t k = 0; k < n_poses; ++k) t_s.push_back(static_cast<double>(k) / 10.0);
+    *note = "no times.txt beside " + poses_path + ": frames taken at 10 Hz";
+  }
+  return t_s;
 }
 
 }  // namespace gvo::tools

@@ -26,6 +26,7 @@
 #include "tools/dataset/dataset.h"
 #include "tools/cli/commands.h"
 #include "tests/testing/scratch.h"
+#include "tests/tools/eval/eval_fixture.h"
 
 namespace gvo::tools {
 namespace {
@@ -33,13 +34,7 @@ namespace {
 namespace fs = std::filesystem;
 using Eigen::Vector3d;
 
-// The synthetic world: ENU frame at the first truth antenna position, GPS week
-// 2134, tow 223200 (2020-12-01 14:00 GPST).
-constexpr int kWeek = 2134;
-constexpr double kTow0 = 223200.0;
-const double kT0 = kWeek * gnss::kSecondsPerWeek + kTow0;
-const gnss::LocalFrame kFrame(gnss::Geodetic{gnss::DegToRad(43.782), gnss::DegToRad(-79.466), 150.0});
-const Vector3d kLever(0.6, 0.0, 0.52);  // r_rv_inv
+using namespace eval_testing;  // NOLINT: the synthetic world (eval_fixture.h)
 
 // The 300 m L-shaped antenna path at 1 m/s: 150 m east, then 150 m north.
 Vector3d LPath(double s) { return s <= 150.0 ? Vector3d(s, 0, 0) : Vector3d(150, s - 150.0, 0); }
@@ -47,31 +42,8 @@ double LYaw(double s) { return s < 150.0 ? 0.0 : M_PI / 2; }
 
 using gvo::testing::RealDataDir;
 
-class EvaluateTest : public gvo::testing::ScratchDirTest {
+class EvaluateTest : public EvalTest {
  protected:
-  // A DATASET folder whose truth antenna follows `path` (ENU, s = seconds
-  // from kT0) at `rate_hz` for `duration_s`.
-  std::string WriteDataset(const std::string& name, const std::function<Vector3d(double)>& path,
-                           const std::function<double(double)>& yaw, double duration_s, double rate_hz = 4.0) {
-    std::vector<TruthSample> truth;
-    const int n = static_cast<int>(std::lround(duration_s * rate_hz));
-    for (int k = 0; k <= n; ++k) {
-      const double s = k / rate_hz;
-      const Eigen::Matrix3d C_gv = Eigen::AngleAxisd(yaw(s), Vector3d::UnitZ()).toRotationMatrix();
-      const Eigen::Matrix3d C_ev = kFrame.C_ge().transpose() * C_gv;
-      TruthSample t;
-      t.t = gnss::GpsTime(kWeek, kTow0 + s);
-      t.r_ve_ine = kFrame.EcefFromEnu(path(s) - C_gv * kLever);
-      t.q_ev = Eigen::Quaterniond(C_ev);
-      truth.push_back(t);
-    }
-    Write(name + "/truth.csv", FormatTruthCsv(truth));
-    Write(name + "/meta.yaml",
-          "scenario:\n  name: \"test\"\nenu_origin:\n  lat_deg: 43.782\n  lon_deg: -79.466\n  h_m: 150\n"
-          "lever_arms:\n  r_rv_inv_m: [0.6, 0, 0.52]\n");
-    return Path(name);
-  }
-
   // An estimate folder with antenna positions est(s) (ENU of kFrame unless
   // `frame` is given) at the seconds in `times`.
   std::string WriteEstimate(const std::string& name, const std::string& method, const std::vector<double>& times,
