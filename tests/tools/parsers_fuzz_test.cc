@@ -614,6 +614,7 @@ TEST_F(ParsersFuzz, JobManifestResultAndBaseline) {
   r.seed = 4;
   r.methods.push_back({"tdcp", "tdcp", {{"ape_rmse_m", 0.12}, {"drift_50m_mean_m", NAN}}, {{"drift_50m", {0.1, 0.25}}}});
   r.methods.push_back({"spp", "spp", {{"ape_rmse_m", 2.5}}, {}});
+  r.estimator_failures["rtklib_spp"] = "exit status 1";
   tools::JobResult failed = r;
   failed.status = 2;
   failed.error = "a.yaml: path.waypoints[1] leaves the world";

@@ -28,6 +28,7 @@
 #include "sensors/common/rng.h"
 #include "tools/pipeline/run.h"
 #include "tools/config/scenario.h"
+#include "tools/io/csv.h"
 #include "tools/io/yaml_util.h"
 #include "tools/pipeline/estimate.h"
 
@@ -110,6 +111,21 @@ Scenario JobScenario(const Job& job) {
   bool stereo = false;
   for (auto& e : kept) {
     stereo = stereo || NeedsStereo(e.method);
+    // an own estimator: the job params' external.<label> section over its own params
+    if (!job.params.empty() && e.method == Method::kExternal) {
+      LoadEstimatorParams(job.params);  // its shape, with its own lines
+      const YAML::Node section = ParseYaml(ReadFileOrThrow(job.params), job.params)["external"][e.label];
+      if (section && !section.IsNull()) {
+        YAML::Emitter out;
+        out << section;
+        const std::string own = !e.params_file.empty() ? ReadFileOrThrow(e.params_file) : e.params_yaml;
+        const std::string own_name = e.params_file.empty() ? e.where + ".params" : e.params_file;
+        e.params_yaml = Trim(own).empty() ? std::string(out.c_str())
+                                          : OverlayYaml(own, own_name, out.c_str(), job.params + ": external." + e.label);
+        e.params_file.clear();
+      }
+      continue;
+    }
     if (!job.params.empty()) {
       // the job's params over the estimator's own (a labelled variant keeps what sets it apart)
       const std::string own = !e.params_file.empty() ? ReadFileOrThrow(e.params_file) : e.params_yaml;
@@ -211,6 +227,7 @@ nlohmann::json JobResultJson(const JobResult& r) {
     }
     j["methods"].push_back(mj);
   }
+  if (!r.estimator_failures.empty()) j["estimator_failures"] = r.estimator_failures;
   return j;
 }
 
@@ -273,6 +290,13 @@ JobResult ParseJobResult(const std::string& text, const std::string& file) {
       if (other.label == m.label) throw InputError(file + ": " + where + "label: '" + m.label + "' twice");
     r.methods.push_back(m);
   }
+  if (j.contains("estimator_failures")) {
+    const auto fails = need(j, "estimator_failures", T::object, "");
+    for (auto it = fails.begin(); it != fails.end(); ++it) {
+      if (!it.value().is_string()) throw InputError(file + ": estimator_failures." + it.key() + ": expected a string");
+      r.estimator_failures[it.key()] = it.value().get<std::string>();
+    }
+  }
   return r;
 }
 
@@ -296,6 +320,8 @@ JobResult RunJob(const Job& job, bool keep_run) {
     const RunFigures f = RunScenario(s, run_dir, ro);
     if (Crashes(job)) std::abort();
     for (const auto& m : f.methods) r.methods.push_back(MetricsOf(m));
+    for (const auto& x : f.externals)
+      if (!x.ok) r.estimator_failures[x.label] = x.failure;
   } catch (const InputError& e) {
     r.status = 2;
     r.error = e.what();

@@ -81,6 +81,9 @@ struct JobResult {
   int status = 0;             // 0 ok, 2 bad input, 1 internal failure
   std::string error;          // the message when status != 0
   std::vector<MethodMetrics> methods;
+  // the scenario's own estimators (tools/pipeline/external.h) that failed in a job that went
+  // on without them: label -> why (result.json "estimator_failures", only when there are any)
+  std::map<std::string, std::string> estimator_failures;
 };
 
 // The scenario a job runs: the file read, the seed, the methods and the params

@@ -264,6 +264,21 @@ std::string MonteCarloMarkdown(const std::vector<JobOutcome>& outcomes, const st
     }
     r << "\n";
   }
+  bool own_failed = false;
+  for (const auto& o : outcomes) own_failed = own_failed || (o.ok && !o.result.estimator_failures.empty());
+  if (own_failed) {
+    r << "## Your own estimators that failed (left out of those jobs; the others are kept)\n\n"
+         "| scenario | seed | estimator | why |\n|---|---|---|---|\n";
+    for (const auto& o : outcomes)
+      if (o.ok)
+        for (auto [label, why] : o.result.estimator_failures) {
+          std::replace(why.begin(), why.end(), '\n', ' ');
+          std::replace(why.begin(), why.end(), '|', '/');
+          r << "| " << fs::path(o.job.scenario).filename().string() << " | " << o.job.seed << " | " << label << " | "
+            << why << " |\n";
+        }
+    r << "\n";
+  }
   if (failed) {
     r << "## Failed jobs (left out of every figure)\n\n| scenario | seed | why |\n|---|---|---|\n";
     for (const auto& o : outcomes)
@@ -311,6 +326,11 @@ size_t SummariseJobs(const std::vector<Job>& jobs, const std::string& out_dir, b
       ++failed;
       std::fprintf(stderr, "gvo: FAILED job %s seed %llu: %s\n", o.job.scenario.c_str(),
                    static_cast<unsigned long long>(o.job.seed), o.failure.c_str());
+    } else if (!o.result.estimator_failures.empty()) {
+      ++failed;  // the job's own estimators that failed count: the others' figures are kept
+      for (const auto& [label, why] : o.result.estimator_failures)
+        std::fprintf(stderr, "gvo: FAILED estimator %s in job %s seed %llu: %s (left out; the others are kept)\n",
+                     label.c_str(), o.job.scenario.c_str(), static_cast<unsigned long long>(o.job.seed), why.c_str());
     }
   if (!quiet)
     std::fprintf(stderr, "gvo: %zu jobs, %zu failed; summary %s/summary.md\n", outcomes.size(), failed, out_dir.c_str());

@@ -63,7 +63,8 @@ nlohmann::json MonteCarloJson(const std::vector<JobOutcome>& outcomes);
 size_t RunSweep(const SweepSpec& spec, const std::string& out_dir, const RunnerOptions& opt);
 
 // Gathers the jobs' results into out_dir/summary.md and summary.json; returns the number
-// of failed jobs (each named on stderr).
+// of failed jobs (each named on stderr), counting those whose own estimators failed
+// (result.json estimator_failures) though their other figures are kept.
 size_t SummariseJobs(const std::vector<Job>& jobs, const std::string& out_dir, bool quiet);
 
 }  // namespace gvo::tools

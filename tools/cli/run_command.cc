@@ -57,9 +57,17 @@ const char* const kRunUsage =
 
 namespace {
 
-// Prints every failed gate (even with --quiet: it is the result); 1 if any failed.
+// Prints every failed gate and every own estimator that failed (even with --quiet: it is the
+// result); 1 if any did.
 int ReportGates(const std::vector<RunFigures>& runs) {
   int failed = 0;
+  for (const auto& f : runs)
+    for (const auto& x : f.externals)
+      if (!x.ok) {
+        ++failed;
+        std::fprintf(stderr, "gvo run: ESTIMATOR FAILED: %s: %s: %s (left out; the others are kept)\n", f.name.c_str(),
+                     x.label.c_str(), x.failure.c_str());
+      }
   for (const auto& f : runs)
     for (const auto& g : f.gates)
       if (!g.pass) {

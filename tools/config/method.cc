@@ -8,7 +8,10 @@ const std::vector<std::string>& MethodNames() {
   return names;
 }
 
-const std::string& MethodName(Method m) { return MethodNames()[static_cast<size_t>(m)]; }
+const std::string& MethodName(Method m) {
+  static const std::string external = "external";
+  return m == Method::kExternal ? external : MethodNames()[static_cast<size_t>(m)];
+}
 
 std::string MethodList() {
   std::string s;

@@ -6,10 +6,13 @@
 
 namespace gvo::tools {
 
-enum class Method { kSpp, kDoppler, kTdcp, kTdcpBatch, kVo, kTdcpVo, kTdcpVoTight };
+// kExternal: a user's own estimator, a command run on the dataset (tools/pipeline/external.h);
+// it has no name in MethodNames(), so `estimators: [external]` is not a method.
+enum class Method { kSpp, kDoppler, kTdcp, kTdcpBatch, kVo, kTdcpVo, kTdcpVoTight, kExternal };
 
-// spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight: in enum order.
+// spp, doppler, tdcp, tdcp_batch, vo, tdcp+vo, tdcp+vo_tight: in enum order (the built-in ones).
 const std::vector<std::string>& MethodNames();
+// The name of a method; "external" for kExternal.
 const std::string& MethodName(Method m);
 // "spp, doppler, ..., tdcp+vo_tight": the names for a message.
 std::string MethodList();

@@ -305,6 +305,55 @@ void ParseCamera(StrictMap c, Scenario* s) {
   }
 }
 
+// An estimator of the user's own (docs/own_estimator.md): label, command, output, timeout_s and
+// params (or params_file), written to {params}.
+void ParseExternalEstimator(StrictMap& em, const YAML::Node& en, const std::string& base_dir, EstimatorRun* r) {
+  r->method = Method::kExternal;
+  if (em.Has("method"))
+    throw InputError(em.Error("method", "an estimator with a command is your own; expected no method beside it"));
+  if (!em.Has("label")) throw InputError(em.Error("label", "missing; an estimator with a command needs a label"));
+  em.Read("label", &r->label);
+  ExternalCommand& x = r->external;
+  const YAML::Node cmd = em.Node("command");
+  const auto bad_command = [&] {
+    return InputError(em.ErrorAt(cmd, em.Path("command"),
+                                 "expected a non-empty list of words: the program, then its arguments (no shell; "
+                                 "placeholders {dataset}, {out}, {params}, {seed}, {params.KEY})"));
+  };
+  if (!cmd.IsSequence() || cmd.size() == 0) throw bad_command();
+  for (const auto& w : cmd) {
+    if (!w.IsScalar() || w.Scalar().empty()) throw bad_command();
+    x.command.push_back(w.Scalar());
+  }
+  if (!em.Has("output")) throw InputError(em.Error("output", "missing; expected output: {file: F, format: ..., point: ...}"));
+  StrictMap out = em.Map("output");
+  out.Read("file", &x.output_file);
+  const fs::path of(x.output_file);
+  bool file_ok = !x.output_file.empty() && of.is_relative();
+  for (const auto& part : of) file_ok = file_ok && part != "..";
+  if (!file_ok)
+    throw InputError(out.Error("file", "expected a file name relative to the estimator's folder {out}, without '..'"));
+  std::string format = "auto", point;
+  out.ReadEnum("format", &format, {"auto", "tum", "kitti", "rtklib_pos", "ecef_csv"});
+  out.ReadEnum("point", &point, {"vehicle", "antenna"});
+  out.Finish();
+  x.format = ParseTrajectoryFormat(format, out.Path("format"));
+  if (!point.empty()) x.point = ParseTrajectoryPoint(point, out.Path("point"));
+  em.Read("timeout_s", &x.timeout_s, 0.1, 86400.0);
+  em.Read("params_file", &r->params_file);
+  r->params_file = ResolveScenarioPath(base_dir, r->params_file);
+  if (YAML::Node p = em.Node("params")) {
+    if (!p.IsMap()) throw InputError(em.ErrorAt(p, em.Path("params"), "expected a mapping of your estimator's parameters"));
+    YAML::Emitter e;
+    e << p;
+    r->params_yaml = e.c_str();
+  }
+  em.Finish();
+  if (!r->params_file.empty() && !r->params_yaml.empty())
+    throw InputError(em.Error("params", "give params or params_file, not both"));
+  (void)en;
+}
+
 void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
   YAML::Node n = m.Node("estimators");
   if (!n) return;
@@ -319,9 +368,13 @@ void ParseEstimators(StrictMap& m, const std::string& base_dir, Scenario* s) {
     if (en.IsScalar()) {
       if (!ParseMethod(en.Scalar(), &r.method))
         throw InputError(m.ErrorAt(en, path, "'" + en.Scalar() + "' is not one of: " + MethodList()));
+    } else if (en.IsMap() && en["command"]) {
+      StrictMap em(en, m.file(), path);
+      ParseExternalEstimator(em, en, base_dir, &r);
     } else {
       StrictMap em(en, m.file(), path);
-      if (!em.Has("method")) throw InputError(em.Error("method", "expected one of: " + MethodList()));
+      if (!em.Has("method"))
+        throw InputError(em.Error("method", "expected one of: " + MethodList() + " (or a command: your own estimator)"));
       em.ReadEnum("method", &r.method, MethodNames());
       em.Read("label", &r.label);
       em.Read("params_file", &r.params_file);

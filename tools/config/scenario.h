@@ -24,8 +24,21 @@
 #include "sim/ugv_sim.h"
 #include "tools/eval/evaluate.h"
 #include "tools/eval/gates.h"
+#include "tools/eval/trajectory_file.h"
 
 namespace gvo::tools {
+
+// A user's own estimator (method kExternal; docs/own_estimator.md): a command run without a
+// shell, in its own output folder, under a time limit, whose output file is then read as a
+// trajectory file (tools/eval/trajectory_file.h). The words of `command` may hold the
+// placeholders {dataset}, {out}, {params}, {seed} and {params.KEY} (tools/pipeline/external.h).
+struct ExternalCommand {
+  std::vector<std::string> command;
+  std::string output_file;   // relative to {out}
+  TrajectoryFormat format = TrajectoryFormat::kAuto;
+  TrajectoryPoint point = TrajectoryPoint::kDefault;
+  double timeout_s = 600.0;
+};
 
 // One estimator run of `gvo run`: a method, a label for its folder, and
 // parameters (a params file, or YAML text written inline in the scenario).
@@ -35,6 +48,7 @@ struct EstimatorRun {
   std::string params_file;   // resolved path, or empty
   std::string params_yaml;   // inline parameters as YAML text, or empty
   std::string where;         // "FILE:LINE: estimators[i]" for errors
+  ExternalCommand external;  // method kExternal only
 };
 
 struct Scenario {
@@ -68,8 +82,9 @@ struct Scenario {
   camera::StereoCameraOptions camera;
   std::string camera_profile = "ideal";  // camera.profile (sensors/camera/camera_profile.h)
   // gvo run
-  std::vector<EstimatorRun> estimators = {{Method::kSpp, "spp", "", "", ""}, {Method::kDoppler, "doppler", "", "", ""},
-                                          {Method::kTdcp, "tdcp", "", "", ""}};
+  std::vector<EstimatorRun> estimators = {{Method::kSpp, "spp", "", "", "", {}},
+                                          {Method::kDoppler, "doppler", "", "", "", {}},
+                                          {Method::kTdcp, "tdcp", "", "", "", {}}};
   EvaluateOptions evaluation;  // evaluation.* keys; validated when parsed
   std::vector<Gate> gates;     // gates: metric thresholds checked by `gvo run` (tools/eval/gates.h)
 };

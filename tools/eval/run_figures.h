@@ -28,12 +28,31 @@ struct MethodFigures {
   std::vector<Drift> vehicle_drift;  // at the vehicle origin (evaluate.h MethodResult::vehicle_drift)
 };
 
+// A user's own estimator as it ran (tools/pipeline/external.h): what ran, how it ended, and why
+// it failed if it did (then it has no MethodFigures).
+struct ExternalRunFigures {
+  std::string label;
+  std::vector<std::string> command;  // placeholders replaced
+  bool ok = false;
+  std::string failure;
+  int exit_status = -1, signal = 0;
+  bool timed_out = false;
+  double wall_s = 0.0;
+  std::string stderr_tail;
+};
+
 struct RunFigures {
   std::string name, dir;
   std::string group;  // the folder (or "files") it came from in a multi-scenario run
   double distance_m = 0.0, duration_s = 0.0;
   int sats_median = 0, sats_min = 0, sats_max = 0;  // satellites with L1 phase per epoch
   std::vector<MethodFigures> methods;
+  std::vector<ExternalRunFigures> externals;  // the scenario's own estimators, failed or not
+  bool ExternalsOk() const {
+    for (const auto& x : externals)
+      if (!x.ok) return false;
+    return true;
+  }
   std::vector<std::string> warnings;
   std::vector<GateResult> gates;  // the scenario's gates, checked
   bool GatesPass() const {

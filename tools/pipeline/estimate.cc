@@ -113,6 +113,14 @@ EstimatorParams ParseEstimatorParams(const std::string& text, const std::string&
     StrictMap s = root.Map("vo");
     ReadVoOptions(&s, &p.vo);
   }
+  if (YAML::Node x = root.Node("external")) {
+    // the params of the scenario's own estimators, by label (tools/pipeline/external.h): theirs
+    // to read, not ours
+    bool ok = x.IsMap();
+    for (auto it = x.begin(); ok && it != x.end(); ++it) ok = it->second.IsMap() || it->second.IsNull();
+    if (!ok)
+      throw InputError(root.ErrorAt(x, "external", "expected a mapping from an own estimator's label to its params"));
+  }
   root.Finish();
   // the ranges: the options' own (one statement each), reported at the key's line
   Checker check;

@@ -43,7 +43,9 @@ inline Eigen::Vector3d LeverArmOf(const EstimatorParams& p, const Eigen::Vector3
   return p.lever_arm_m ? *p.lever_arm_m : dataset_r_rv_inv;
 }
 
-// Reads a parameters file over the defaults. Throws InputError.
+// Reads a parameters file over the defaults. Throws InputError. A top-level `external:` mapping
+// (own estimator label -> its params) is for the scenario's own estimators (a job lays it over
+// theirs, tools/batch/jobs.h); ours only check its shape.
 EstimatorParams LoadEstimatorParams(const std::string& path);
 EstimatorParams ParseEstimatorParams(const std::string& text, const std::string& file);
 

@@ -1,6 +1,8 @@
 #include "tools/config/method.h"
 #include "tools/pipeline/run.h"
 
+#include "tools/pipeline/external.h"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -83,6 +85,28 @@ EstimatorParams ParamsOf(const EstimatorRun& r) {
   return EstimatorParams{};
 }
 
+// The user's own estimators: their commands, how each ended, the tail of a failure's stderr.
+std::string ExternalsMarkdown(const RunFigures& f) {
+  if (f.externals.empty()) return "";
+  std::ostringstream r;
+  r << "## Your own estimators\n\n"
+    << (f.ExternalsOk() ? "Each ran and gave a trajectory." : "**An estimator failed: it is left out, and `gvo run` exits 1.**")
+    << "\n\n| estimator | command | result | wall time |\n|---|---|---|---|\n";
+  for (const auto& x : f.externals) {
+    std::string cmd;
+    for (const auto& w : x.command) {
+      const bool plain = !w.empty() && w.find_first_of(" \t'\"\\|&;<>()$`*?") == std::string::npos;
+      cmd += (cmd.empty() ? "" : " ") + (plain ? w : "'" + w + "'");
+    }
+    r << "| " << x.label << " | `" << cmd << "` | " << (x.ok ? "ok" : "**FAILED:** " + x.failure) << " | "
+      << F(x.wall_s, 2) << " s |\n";
+  }
+  for (const auto& x : f.externals)
+    if (!x.ok && !x.stderr_tail.empty()) r << "\n" << x.label << ", the end of its stderr:\n\n```\n" << x.stderr_tail << "\n```\n";
+  r << "\n";
+  return r.str();
+}
+
 std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFigures& f, const Evaluation& ev,
                            const std::vector<std::string>& plots) {
   std::ostringstream r;
@@ -137,8 +161,8 @@ std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFi
       if (d.count == 0) r << " n/a | n/a |";
       else r << " " << F(d.mean_m, 3) << " m (" << F(d.mean_pct, 2) << " %) | " << F(d.max_m, 3) << " m |";
     }
-    r << " " << F(m.final_drift_m, 3) << " m | " << F(m.ape_rmse_m, 3) << " m | " << F(m.median_update_us, 0)
-      << " us |\n";
+    r << " " << F(m.final_drift_m, 3) << " m | " << F(m.ape_rmse_m, 3) << " m | "
+      << (m.method == MethodName(Method::kExternal) ? std::string("n/a") : F(m.median_update_us, 0) + " us") << " |\n";
   }
   r << "\nSegment counts:";
   if (!f.methods.empty())
@@ -155,6 +179,7 @@ std::string ReportMarkdown(const Scenario& s, const Simulation& sim, const RunFi
         << " | " << F(g.gate.max, 4) << " | " << (g.pass ? "pass" : "**FAIL**") << " |\n";
     r << "\n";
   }
+  r << ExternalsMarkdown(f);
   r << "## Plots\n\n";
   for (const auto& p : plots) r << "![" << p << "](evaluation/" << p << ")\n\n";
   for (const auto& n : ev.notes) r << "- " << n << "\n";
@@ -207,6 +232,13 @@ nlohmann::json FiguresJson(const RunFigures& f, bool with_timing) {
                              {"segments_m", d.errors_m}});
     if (with_timing) mj["timing"] = {{"estimate_s", m.estimate_s}, {"per_epoch_median_us", m.median_update_us}};
     j["methods"].push_back(mj);
+  }
+  for (const auto& x : f.externals) {
+    nlohmann::json xj = {{"label", x.label},   {"command", x.command},         {"ok", x.ok},
+                         {"failure", x.failure}, {"exit_status", x.exit_status}, {"signal", x.signal},
+                         {"timed_out", x.timed_out}, {"stderr_tail", x.stderr_tail}};
+    if (with_timing) xj["wall_s"] = x.wall_s;
+    j["external_estimators"].push_back(xj);
   }
   for (const auto& g : f.gates)
     j["gates"].push_back({{"label", g.gate.label}, {"metric", g.gate.metric}, {"max", g.gate.max},
@@ -321,7 +353,52 @@ void FillMethodFigures(Evaluation* ev_out, RunFigures* f_out) {
   }
 }
 
+// A user's own estimator (tools/pipeline/external.h): run, recorded, and its trajectory kept
+// for the evaluation when it gave one; a failure is recorded and the others go on.
+// staged_root -> out_dir in a message: the run is staged in a temporary folder, renamed when done.
+void RunExternalEstimator(const Scenario& s, const EstimatorRun& e, const std::string& dataset_dir,
+                          const std::string& dir, const Truth& truth, const std::string& staged_root,
+                          const std::string& out_dir, std::vector<EstimateFolder>* folders, RunFigures* f) {
+  const std::string scenario_dir = s.file.empty() ? "." : fs::path(s.file).parent_path().string();
+  ExternalOutcome o = RunExternal(e, dataset_dir, dir, s.seed, scenario_dir, ContextOfTruth(truth));
+  const auto final_paths = [&](std::string text) {
+    const std::string from = fs::absolute(staged_root).lexically_normal().string();
+    for (const std::string& stage : {from, staged_root})
+      for (size_t k = text.find(stage); !stage.empty() && k != std::string::npos; k = text.find(stage, k + out_dir.size()))
+        text.replace(k, stage.size(), out_dir);
+    return text;
+  };
+  ExternalRunFigures x;
+  x.label = e.label;
+  x.command = e.external.command;  // as the scenario wrote it: the run's paths are temporary
+  x.ok = o.ok;
+  x.failure = final_paths(o.failure);
+  x.exit_status = o.exit_status;
+  x.signal = o.signal;
+  x.timed_out = o.timed_out;
+  x.wall_s = o.wall_s;
+  x.stderr_tail = final_paths(o.stderr_tail);
+  f->externals.push_back(x);
+  if (!o.ok) return;
+  MethodFigures m;
+  m.label = e.label;
+  m.method = MethodName(Method::kExternal);
+  m.epochs = o.estimate.antenna.size();
+  m.estimate_s = o.wall_s;
+  o.estimate.dir = e.label;  // as seen from the run folder
+  o.estimate.source = e.label + "/" + e.external.output_file;
+  folders->push_back(o.estimate);
+  f->methods.push_back(m);
+}
+
 }  // namespace
+
+std::string ExternalFailures(const RunFigures& f) {
+  std::string out;
+  for (const auto& x : f.externals)
+    if (!x.ok) out += (out.empty() ? "" : "; ") + x.label + ": " + x.failure;
+  return out;
+}
 
 RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunOptions& opt) {
   const auto t_start = Clock::now();
@@ -330,7 +407,7 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
   f.dir = out_dir;
   // the parameters first: a bad one fails before minutes of simulation
   std::vector<EstimatorParams> params;
-  for (const auto& e : s.estimators) params.push_back(ParamsOf(e));
+  for (const auto& e : s.estimators) params.push_back(e.method == Method::kExternal ? EstimatorParams{} : ParamsOf(e));
 
   std::string vo_key;
   std::unique_ptr<VoSink> vo_sink = PlanVoSink(s, params, &vo_key);
@@ -371,11 +448,18 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     have_vo = true;
   }
   bool vo_counted = false;  // the shared VO's time goes to the first stereo method
+  const Truth truth = LoadTruth(dataset_dir);
   for (size_t i = 0; i < s.estimators.size(); ++i) {
     const EstimatorRun& e = s.estimators[i];
     progress.Show(e.label, 0.0);
     const std::string dir = fs::path(stage.PathOf(e.label + "/solution.json")).parent_path().string();
     fs::remove_all(dir);
+    if (e.method == Method::kExternal) {
+      RunExternalEstimator(s, e, dataset_dir, dir, truth, fs::path(dataset_dir).parent_path().string(), out_dir,
+                           &folders, &f);
+      progress.Show(e.label, 1.0);
+      continue;
+    }
     const bool needs_vo = NeedsStereo(e.method);
     double vo_s = 0.0;
     if (needs_vo) {
@@ -413,7 +497,9 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
     progress.Show(e.label, 1.0);
   }
   progress.Show("evaluate", 0.0);
-  Evaluation ev = Evaluate(LoadTruth(dataset_dir), folders, s.evaluation);
+  if (folders.empty())
+    throw InputError(s.file + ": no estimator gave a trajectory to evaluate: " + ExternalFailures(f));
+  Evaluation ev = Evaluate(truth, folders, s.evaluation);
   ev.truth.path = "dataset";  // relative to the run folder, as above
   for (size_t i = 0; i < ev.methods.size() && i < f.methods.size(); ++i) ev.methods[i].dir = f.methods[i].label;
   FillMethodFigures(&ev, &f);

@@ -364,6 +364,8 @@ TEST(Scenario, DocsListEveryKeyTheParserKnows) {
                                    "world: {buildings: [{centre_m: [0, 0], size_m: [1, 1, 1], zz_unknown: 1}]}",
                                    "vehicle: {follower: {zz_unknown: 1}}",
                                    "estimators: [{method: tdcp, zz_unknown: 1}]",
+                                   "estimators: [{label: a, command: [x], output: {file: f}, zz_unknown: 1}]",
+                                   "estimators: [{label: a, command: [x], output: {file: f, zz_unknown: 1}}]",
                                    "evaluation: {zz_unknown: 1}",
                                    "camera: {zz_unknown: 1}",
                                    "camera: {effects: {zz_unknown: 1}}"};

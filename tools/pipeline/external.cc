@@ -1,0 +1,241 @@
+#include "tools/pipeline/external.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <thread>
+
+#include <yaml-cpp/yaml.h>
+
+#include "sensors/common/atomic_file.h"
+#include "sensors/common/error.h"
+#include "tools/io/csv.h"
+#include "tools/io/yaml_util.h"
+
+extern char** environ;
+
+namespace gvo::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void Flatten(const YAML::Node& n, const std::string& prefix, std::map<std::string, std::string>* out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) Flatten(kv.second, prefix.empty() ? kv.first.Scalar() : prefix + "." + kv.first.Scalar(), out);
+  } else if (n.IsScalar()) {
+    (*out)[prefix] = n.Scalar();
+  }
+}
+
+// The last lines of a file: at most max_lines lines and max_bytes bytes ("" when unreadable).
+std::string Tail(const std::string& path, size_t max_lines, size_t max_bytes) {
+  std::string text;
+  try {
+    text = ReadFileOrThrow(path);
+  } catch (const std::exception&) {
+    return "";
+  }
+  for (char& c : text)
+    if (c == '\r') c = '\n';  // progress lines redrawn in place count as lines
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  size_t start = text.size();
+  for (size_t lines = 0; lines < max_lines && start > 0; ++lines) {
+    const size_t nl = text.rfind('\n', start - 1);
+    start = nl == std::string::npos ? 0 : nl;
+    if (nl == std::string::npos) break;
+  }
+  std::string tail = text.substr(start);
+  if (!tail.empty() && tail.front() == '\n') tail.erase(0, 1);
+  if (tail.size() > max_bytes) tail = tail.substr(tail.size() - max_bytes);
+  return tail;
+}
+
+struct Spawned {
+  pid_t pid = -1;
+  int error = 0;  // errno of posix_spawnp
+};
+
+Spawned Spawn(const std::vector<std::string>& argv_s, const std::string& cwd, const std::string& out_log,
+              const std::string& err_log) {
+  std::vector<char*> argv;
+  for (const auto& a : argv_s) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, out_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err_log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
+  posix_spawnattr_t at;
+  posix_spawnattr_init(&at);
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  for (int sig : {SIGINT, SIGTERM, SIGPIPE, SIGHUP}) sigaddset(&defaults, sig);
+  posix_spawnattr_setsigmask(&at, &none);
+  posix_spawnattr_setsigdefault(&at, &defaults);
+  posix_spawnattr_setpgroup(&at, 0);  // a group of its own: a timeout kills what it started too
+  posix_spawnattr_setflags(&at, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  Spawned s;
+  s.error = posix_spawnp(&s.pid, argv[0], &fa, &at, argv.data(), environ);
+  posix_spawnattr_destroy(&at);
+  posix_spawn_file_actions_destroy(&fa);
+  if (s.error != 0) s.pid = -1;
+  return s;
+}
+
+// Waits for pid; after timeout_s, SIGTERM to its group, then SIGKILL 2 s later.
+int WaitWithTimeout(pid_t pid, double timeout_s, bool* timed_out) {
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  bool termed = false;
+  int status = 0;
+  for (auto sleep = std::chrono::milliseconds(1);; sleep = std::min(sleep * 2, std::chrono::milliseconds(20))) {
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) return status;
+    if (r < 0 && errno != EINTR) return status;
+    const double t = elapsed();
+    if (!termed && t > timeout_s) {
+      *timed_out = true;
+      kill(-pid, SIGTERM);
+      termed = true;
+    } else if (termed && t > timeout_s + 2.0) {
+      kill(-pid, SIGKILL);
+    }
+    std::this_thread::sleep_for(sleep);
+  }
+}
+
+}  // namespace
+
+std::map<std::string, std::string> ParamsScalars(const std::string& yaml_text, const std::string& file) {
+  std::map<std::string, std::string> out;
+  if (Trim(yaml_text).empty()) return out;
+  const YAML::Node root = ParseYaml(yaml_text, file);
+  if (!root.IsMap() && !root.IsNull()) throw InputError(file + ": expected a mapping of the estimator's parameters");
+  Flatten(root, "", &out);
+  return out;
+}
+
+std::vector<std::string> ExpandCommand(const std::vector<std::string>& command, const ExternalPlaceholders& p,
+                                       const std::string& where) {
+  std::vector<std::string> out;
+  for (size_t w = 0; w < command.size(); ++w) {
+    const std::string& word = command[w];
+    const std::string at = where + ": command[" + std::to_string(w) + "] '" + word + "'";
+    std::string r;
+    for (size_t i = 0; i < word.size(); ++i) {
+      const char c = word[i];
+      if ((c == '{' || c == '}') && i + 1 < word.size() && word[i + 1] == c) {
+        r += c;
+        ++i;
+        continue;
+      }
+      if (c == '}') throw InputError(at + ": a '}' without its '{'; write }} for a brace");
+      if (c != '{') {
+        r += c;
+        continue;
+      }
+      const size_t end = word.find('}', i);
+      if (end == std::string::npos) throw InputError(at + ": a '{' without its '}'; write {{ for a brace");
+      const std::string name = word.substr(i + 1, end - i - 1);
+      if (name == "dataset") r += p.dataset;
+      else if (name == "out") r += p.out;
+      else if (name == "params") r += p.params;
+      else if (name == "seed") r += std::to_string(p.seed);
+      else if (name == "scenario_dir") r += p.scenario_dir;
+      else if (name.rfind("params.", 0) == 0) {
+        const auto it = p.params_values.find(name.substr(7));
+        if (it == p.params_values.end())
+          throw InputError(at + ": {" + name + "}: the params hold no '" + name.substr(7) +
+                           "'; expected a scalar of the estimator's params (or params_file)");
+        r += it->second;
+      } else {
+        throw InputError(at + ": unknown placeholder {" + name +
+                         "}; expected {dataset}, {out}, {params}, {seed}, {scenario_dir} or {params.KEY}");
+      }
+      i = end;
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
+ExternalOutcome RunExternal(const EstimatorRun& e, const std::string& dataset_dir, const std::string& out_dir,
+                            uint64_t seed, const std::string& scenario_dir, const TrajectoryContext& context) {
+  ExternalOutcome o;
+  o.label = e.label;
+  MakeDirectories(out_dir);
+  const std::string params_text = !e.params_file.empty() ? ReadFileOrThrow(e.params_file) : e.params_yaml;
+  const std::string params_name = !e.params_file.empty() ? e.params_file : e.where + ".params";
+  ExternalPlaceholders p;
+  // relative to {out}, the working directory: what the estimator writes of its paths (RTKLIB
+  // echoes its inputs) then names no temporary folder, so a run stays byte for byte the same
+  const std::string out_abs = fs::absolute(out_dir).lexically_normal().string();
+  p.dataset = fs::absolute(dataset_dir).lexically_normal().lexically_relative(out_abs).string();
+  if (p.dataset.empty()) p.dataset = fs::absolute(dataset_dir).lexically_normal().string();
+  p.out = ".";
+  p.params = "./params.yaml";
+  p.scenario_dir = fs::absolute(scenario_dir.empty() ? "." : scenario_dir).lexically_normal().string();
+  while (p.scenario_dir.size() > 1 && p.scenario_dir.back() == '/') p.scenario_dir.pop_back();
+  p.seed = seed;
+  p.params_values = ParamsScalars(params_text, params_name);
+  WriteFileAtomically(out_abs + "/params.yaml", Trim(params_text).empty() ? "{}\n" : params_text + "\n");
+  o.command = ExpandCommand(e.external.command, p, e.where);
+
+  const auto t0 = Clock::now();
+  const std::string err_log = out_abs + "/stderr.log";
+  const Spawned sp = Spawn(o.command, out_abs, out_abs + "/stdout.log", err_log);
+  if (sp.pid < 0) {
+    o.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    o.failure = sp.error == ENOENT ? "command not found: '" + o.command[0] + "' (not in PATH, or no such file)"
+                                   : "cannot start '" + o.command[0] + "': " + std::strerror(sp.error);
+    return o;
+  }
+  const int status = WaitWithTimeout(sp.pid, e.external.timeout_s, &o.timed_out);
+  o.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  o.stderr_tail = Tail(err_log, 20, 2000);
+  if (WIFEXITED(status)) o.exit_status = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) o.signal = WTERMSIG(status);
+  char buf[160];
+  if (o.timed_out) {
+    std::snprintf(buf, sizeof(buf), "timed out after %g s (timeout_s) and was killed", e.external.timeout_s);
+    o.failure = buf;
+    return o;
+  }
+  if (o.signal != 0) {
+    o.failure = std::string("killed by signal ") + std::to_string(o.signal) + " (" + strsignal(o.signal) + ")";
+    return o;
+  }
+  if (o.exit_status != 0) {
+    o.failure = "exit status " + std::to_string(o.exit_status);
+    return o;
+  }
+  const std::string output = out_abs + "/" + e.external.output_file;
+  std::error_code ec;
+  if (!fs::is_regular_file(output, ec)) {
+    o.failure = "exit status 0 but no output file " + e.external.output_file + " in its folder";
+    return o;
+  }
+  try {
+    o.estimate = ReadTrajectoryFile(output, e.external.format, e.external.point, context, e.label);
+    o.estimate.method = "external";
+    o.ok = true;
+  } catch (const InputError& err) {
+    o.failure = std::string("its output does not read: ") + err.what();
+  }
+  return o;
+}
+
+}  // namespace gvo::tools
