@@ -13,6 +13,7 @@
 #include "tools/pipeline/estimate_vo.h"
 #include "tools/dataset/stereo_folder.h"
 #include "tools/eval/evaluate.h"
+#include "tools/eval/trajectory_file.h"
 #include "tests/testing/scratch.h"
 
 namespace gvo::tools {
@@ -190,6 +191,18 @@ TEST_F(RealDataTest, KittiClipStereoVoEndPointError) {
   EXPECT_LT(end_error / length, 0.046);
   EXPECT_LT(rot_error, 1.2 * M_PI / 180.0);
   EXPECT_LT(worst_step, 1.5);  // about 1 m per frame at 10 Hz; no wild pose
+  // the same poses through poses_kitti.txt and gvo evaluate with the clip as a KITTI truth: the
+  // camera placed on the Earth, scored by the evaluation's own drift from the start
+  const std::string out = (fs::temp_directory_path() / ("gvo_kitti_vo_" + std::to_string(::getpid()))).string();
+  WriteVoEstimate(out, folder, run, est::VoOptions{}, Eigen::Vector3d::Zero());
+  const Truth kitti = LoadTruth(dir);
+  const Evaluation ev = Evaluate(
+      kitti, {ReadTrajectoryFile(out + "/poses_kitti.txt", TrajectoryFormat::kAuto, TrajectoryPoint::kDefault,
+                                 ContextOfTruth(kitti))},
+      EvaluateOptions{});
+  EXPECT_NEAR(ev.methods.at(0).drift_from_start_final_m, end_error, 1e-5);
+  std::error_code ec;
+  fs::remove_all(out, ec);
 }
 
 }  // namespace

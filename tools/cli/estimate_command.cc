@@ -39,8 +39,8 @@ constexpr const char* kUsage =
     "With --dataset the lever arm comes from DIR/meta.yaml; with field files give\n"
     "--lever-arm (the antenna relative to the vehicle centre, vehicle frame, metres; default 0).\n"
     "--stereo DIR: a stereo image folder (KITTI layout: image_0/ image_1/ or image_l/ image_r/,\n"
-    "calib.txt with P0 and P1, optional times.txt); writes trajectory.tum, vo_frames.csv and\n"
-    "solution.json.\n";
+    "calib.txt with P0 and P1, optional times.txt); writes trajectory.tum, poses_kitti.txt (the\n"
+    "left camera's KITTI poses), vo_frames.csv and solution.json.\n";
 
 // The DATASET's lever arm, or zero for a field log without meta.yaml.
 Eigen::Vector3d LeverArmFromMeta(const std::string& meta_path) {

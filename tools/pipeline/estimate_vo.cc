@@ -135,6 +135,23 @@ void WriteVoEstimate(const std::string& dir, const StereoFolder& folder, const V
   }
   WriteFileAtomically(stage.PathOf("trajectory.tum"), tum);
   WriteFileAtomically(stage.PathOf("vo_frames.csv"), csv);
+  // the left camera in the first frame's camera frame, T_c0_ck (KITTI odometry poses), for
+  // KITTI's tools and `gvo evaluate --truth KITTI_FOLDER`
+  std::string kitti;
+  if (!run.frames.empty()) {
+    const Eigen::Matrix4d& T_cv = folder.rig.T_cv;
+    const Eigen::Matrix4d T_c0_g = T_cv * run.frames.front().T_vg;
+    for (const auto& f : run.frames) {
+      const Eigen::Matrix4d T = T_c0_g * Se3Inverse(f.T_vg) * Se3Inverse(T_cv);
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) {
+          std::snprintf(buf, sizeof(buf), "%s%.9e", r + c == 0 ? "" : " ", T(r, c));
+          kitti += buf;
+        }
+      kitti += "\n";
+    }
+  }
+  WriteFileAtomically(stage.PathOf("poses_kitti.txt"), kitti);
   nlohmann::ordered_json j;
   j["method"] = "vo";
   j["inputs"] = {{"stereo", folder.dir}, {"layout", folder.layout}};

@@ -2,6 +2,8 @@
 // folder (tools/dataset/stereo_folder.h) and its output folder:
 //   trajectory.tum   one pose per frame: the vehicle frame v in g (g = the first
 //                    frame's vehicle frame), t = the frame time (s)
+//   poses_kitti.txt  the same poses as KITTI odometry rows: the left camera in the first
+//                    frame's camera frame, T_c0_ck (row-major 3x4; gvo evaluate --truth KITTI)
 //   vo_frames.csv    per frame: status (ok, initialised, few_features,
 //                    tracking_lost, rejected_motion), keyframe, feature counts,
 //                    the translation sigma of the pose against the map, timing

@@ -135,8 +135,9 @@ TuneEvaluator InProcessEvaluator(Method method, double length_m, int threads,
 }
 
 TuneEvaluator JobRunnerEvaluator(Method method, double length_m, const RunnerOptions& runner,
-                                 const std::string& work_dir) {
+                                 const std::string& work_dir, const std::string& label) {
   auto batch = std::make_shared<int>(0);
+  const std::string name = label.empty() ? MethodName(method) : label;
   return [=](const std::vector<Candidate>& cands, const std::vector<TuneDataset>& data) {
     const std::string dir = (fs::path(work_dir) / ("batch_" + std::to_string((*batch)++))).string();
     MakeDirectories(dir + "/params");
@@ -149,7 +150,7 @@ TuneEvaluator JobRunnerEvaluator(Method method, double length_m, const RunnerOpt
         j.scenario = d.scenario;
         j.seed = d.seed;
         j.params = params;
-        j.methods = {MethodName(method)};
+        j.methods = {name};
         j.out = dir + "/jobs/c" + std::to_string(c) + "/" + d.name;
         jobs.push_back(j);
       }
@@ -166,8 +167,12 @@ TuneEvaluator JobRunnerEvaluator(Method method, double length_m, const RunnerOpt
         sc.error = o.failure;
         continue;
       }
+      if (o.result.estimator_failures.count(name)) {
+        sc.error = name + ": " + o.result.estimator_failures.at(name);
+        continue;
+      }
       for (const auto& m : o.result.methods) {
-        if (m.label != MethodName(method) && m.method != MethodName(method)) continue;
+        if (m.label != name && (!label.empty() || m.method != name)) continue;
         auto it = m.segments_m.find(key);
         if (it == m.segments_m.end()) break;
         for (double e : it->second) {
@@ -177,7 +182,7 @@ TuneEvaluator JobRunnerEvaluator(Method method, double length_m, const RunnerOpt
         break;
       }
       sc.ok = !sc.drift_m.empty();
-      if (!sc.ok) sc.error = o.job.out + "/result.json: no segment of " + FormatNumber(length_m, false) + " m for " + MethodName(method);
+      if (!sc.ok) sc.error = o.job.out + "/result.json: no segment of " + FormatNumber(length_m, false) + " m for " + name;
     }
     return scores;
   };

@@ -58,8 +58,9 @@ TuneEvaluator InProcessEvaluator(Method method, double length_m, int threads,
 // stereo method must be among the scenario's estimators: the job runs those). Each
 // batch the search asks for is one job list. The scores equal InProcessEvaluator's when the
 // scenario's evaluation already holds length_m (tune_test).
+// `label`: the estimator's label in the scenarios (an own estimator's; "" for a method's name).
 TuneEvaluator JobRunnerEvaluator(Method method, double length_m, const RunnerOptions& runner,
-                                 const std::string& work_dir);
+                                 const std::string& work_dir, const std::string& label = "");
 
 // Pooled over datasets: the figures of one candidate.
 struct TuneFigures {

@@ -118,7 +118,9 @@ std::string BestParamsYaml(const TuneSpace& space, const std::string& space_path
 // report.md: the set-up and the parameters.
 void ReportSetup(std::ostringstream& md, const TuneSpace& space, const std::string& space_path, const TuneRun& run) {
   md << "# gvo tune: " << space_path << "\n\n";
-  md << "Method `" << MethodName(space.method) << "`; objective = mean " << FormatNumber(space.objective.length_m, false)
+  md << (space.estimator.empty() ? "Method `" + MethodName(space.method) + "`"
+                                   : "Your own estimator `" + space.estimator + "` (scored as gvo jobs)")
+     << "; objective = mean " << FormatNumber(space.objective.length_m, false)
      << " m drift (% of L, pooled over every segment of every dataset) + " << space.objective.worst_weight
      << " x worst segment (%).\n\n";
   md << "Scenarios (" << space.scenario_files.size() << "):";

@@ -26,6 +26,7 @@
 #include "tools/dataset/dataset.h"
 #include "tools/pipeline/estimate_vo.h"
 #include "tools/eval/plot.h"
+#include "tools/pipeline/external.h"
 #include "tools/pipeline/run.h"
 #include "tools/config/scenario.h"
 #include "tools/simulate/simulate.h"
@@ -385,6 +386,19 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     if (std::find(sp.train_seeds.begin(), sp.train_seeds.end(), s) != sp.train_seeds.end())
       throw InputError(root.Error("heldout_seeds", "seed " + std::to_string(s) +
                                                         " is also a train seed; held-out seeds must be unseen"));
+  if (root.Has("estimator")) {
+    if (root.Has("method"))
+      throw InputError(root.Error("estimator", "give method (ours) or estimator (your own), not both"));
+    root.Read("estimator", &sp.estimator);
+    sp.method = Method::kExternal;
+    for (const auto& f : sp.scenario_files) {
+      bool found = false;
+      for (const auto& e : LoadScenario(f).estimators) found = found || (e.method == Method::kExternal && e.label == sp.estimator);
+      if (!found)
+        throw InputError(root.Error("estimator", "the scenario " + f + " has no own estimator labelled '" + sp.estimator +
+                                                     "'; expected an estimators entry with that label and a command"));
+    }
+  }
   root.ReadEnum("method", &sp.method, MethodNames());
   if (NeedsStereo(sp.method))
     // the stereo methods score on rendered images: the scenario's camera, as `gvo run` renders it
@@ -422,6 +436,11 @@ TuneSpace ParseTuneSpace(const std::string& text, const std::string& file, const
     for (const auto& pn : list) {
       const std::string path = "parameters[" + std::to_string(i++) + "]";
       sp.parameters.push_back(ReadParameter(pn, file, path, sp, base, &names, &keys));
+      // an own estimator reads only its section: any other key would change nothing it scores
+      for (const auto& key : sp.parameters.back().keys)
+        if (!sp.estimator.empty() && key.rfind("external." + sp.estimator + ".", 0) != 0)
+          throw InputError(sp.parameters.back().where + ": " + path + ".key: '" + key + "': expected external." +
+                           sp.estimator + ".KEY (the params of the estimator being tuned)");
     }
   }
   root.Finish();
@@ -449,6 +468,29 @@ EstimatorParams CandidateParams(const TuneSpace& space, const TunePoint& point) 
   return ParseEstimatorParams(CandidateParamsYaml(space, point), "candidate params");
 }
 
+namespace {
+
+// external.<label>.KEY's value: the base params' own, else the first scenario's estimator's params.
+std::string OwnEstimatorValue(const TuneSpace& space, const std::string& key) {
+  const std::string prefix = "external." + space.estimator + ".";
+  if (key.rfind(prefix, 0) != 0 || space.scenario_files.empty()) return "";
+  const std::string rest = key.substr(prefix.size());
+  if (!space.base_params_yaml.empty()) {
+    YAML::Node n = ParseYaml(space.base_params_yaml, space.base_params_file)["external"][space.estimator];
+    const auto v = ParamsScalars(n ? YAML::Dump(n) : "", space.base_params_file);
+    if (v.count(rest)) return v.at(rest);
+  }
+  for (const auto& e : LoadScenario(space.scenario_files.front()).estimators)
+    if (e.method == Method::kExternal && e.label == space.estimator) {
+      const std::string own = !e.params_file.empty() ? ReadFileOrThrow(e.params_file) : e.params_yaml;
+      const auto v = ParamsScalars(own, e.where + ".params");
+      if (v.count(rest)) return v.at(rest);
+    }
+  return "";
+}
+
+}  // namespace
+
 TunePoint BasePoint(const TuneSpace& space) {
   const EstimatorParams base = BaseParams(space);
   TunePoint pt;
@@ -457,6 +499,7 @@ TunePoint BasePoint(const TuneSpace& space) {
     SplitKey(p.keys.front(), &k);
     const nlohmann::ordered_json v = BaseValueJson(base, k);
     std::string s;
+    if (!space.estimator.empty() && v.is_null()) s = OwnEstimatorValue(space, p.keys.front());
     if (v.is_string()) s = v.get<std::string>();
     else if (v.is_boolean()) s = v.get<bool>() ? "true" : "false";
     else if (v.is_number()) s = FormatNumber(v.get<double>(), v.is_number_integer());

@@ -7,6 +7,9 @@
 //   heldout_seeds  seeds it never sees, scored only for the report
 //   method         the estimator (spp, doppler, tdcp, tdcp_batch; vo, tdcp+vo, tdcp+vo_tight on the
 //                  scenario's rendered stereo images)
+//   estimator      or, in its place, the label of an own estimator of every scenario
+//                  (docs/own_estimator.md): its parameters are keys external.<label>.KEY, scored
+//                  as `gvo job`s (a local pool unless --runner says otherwise)
 //   base_params    an optional params file the candidates override (default: the in-code defaults)
 //   objective      mean drift over length_m segments in % of L, plus worst_weight times the worst one
 //   search         methods (grid, random, coordinate), budget (evaluations), seed, threads
@@ -72,6 +75,7 @@ struct TuneSpace {
   std::vector<std::string> scenario_files;  // resolved, in order
   std::vector<uint64_t> train_seeds, heldout_seeds;
   Method method = Method::kTdcp;
+  std::string estimator;         // an own estimator's label (method kExternal), or empty
   std::string base_params_file;  // resolved, or empty
   std::string base_params_yaml;  // its text (or "")
   TuneObjective objective;

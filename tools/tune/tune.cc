@@ -117,9 +117,16 @@ TuneRun RunTune(const TuneSpace& space, const TuneRunOptions& opt) {
   run.train = PrepareDatasets(space, space.train_seeds, opt.cache_dir, opt.quiet);
   run.held = PrepareDatasets(space, space.heldout_seeds, opt.cache_dir, opt.quiet);
   run.simulate_s = SecondsSince(t0);
+  // an own estimator runs inside `gvo job`s: through the given runner, else a local pool
+  std::optional<RunnerOptions> runner = opt.runner;
+  if (!runner && space.method == Method::kExternal) {
+    runner = RunnerOptions{};
+    runner->jobs = space.search.threads;
+    runner->quiet = true;
+  }
   const TuneEvaluator evaluator =
-      opt.runner ? JobRunnerEvaluator(space.method, space.objective.length_m, *opt.runner, opt.work_dir)
-                 : InProcessEvaluator(space.method, space.objective.length_m, space.search.threads, opt.work_dir);
+      runner ? JobRunnerEvaluator(space.method, space.objective.length_m, *runner, opt.work_dir, space.estimator)
+             : InProcessEvaluator(space.method, space.objective.length_m, space.search.threads, opt.work_dir);
   MemoScorer scorer(space, evaluator, run.train);
   const PointScorer train_scorer = [&](const std::vector<TunePoint>& pts) { return scorer.Train(pts); };
 

@@ -363,5 +363,38 @@ TEST_F(TuneTest, TheCliExitsTwoOnABadSweepAndWritesNothing) {
   EXPECT_EQ(gvo::testing::RunGvo("tune --help").status, 0);
 }
 
+// An own estimator tuned (docs/own_estimator.md): RTKLIB's rnx2rtkp with its elevation mask as
+// {params.mask}, scored as gvo jobs. A 50 deg mask leaves too few satellites for a position,
+// so the search must keep 10 deg; keys outside its section, an estimator the scenario lacks and
+// both method and estimator are refused.
+TEST_F(TuneTest, AnOwnEstimatorIsTunedThroughItsParamsSection) {
+  Write("own/tiny.yaml", std::string(kTiny) +
+                             "estimators:\n  - label: rtk\n"
+                             "    command: [rnx2rtkp, -p, \"0\", -m, \"{params.mask}\", -o, \"{out}/a.pos\", "
+                             "\"{dataset}/gnss/obs.rnx\", \"{dataset}/gnss/nav.rnx\"]\n"
+                             "    output: {file: a.pos, format: rtklib_pos}\n    params: {mask: 30}\n");
+  const auto space = [&](const std::string& name, const std::string& head, const std::string& key) {
+    return Write(name, "scenarios: [own]\ntrain_seeds: [1]\n" + head + "objective: {length_m: 25}\n"
+                       "search: {methods: [grid], budget: 2}\nparameters:\n  - {key: " + key + ", grid: [10, 50]}\n");
+  };
+  ExpectInputError([&] { LoadTuneSpace(space("a.yaml", "estimator: rtk\n", "tdcp.robust_k")); },
+                   {"a.yaml", "'tdcp.robust_k'", "expected external.rtk.KEY"});
+  ExpectInputError([&] { LoadTuneSpace(space("b.yaml", "estimator: nope\n", "external.nope.mask")); },
+                   {"b.yaml:3", "no own estimator labelled 'nope'"});
+  ExpectInputError([&] { LoadTuneSpace(space("c.yaml", "estimator: rtk\nmethod: tdcp\n", "external.rtk.mask")); },
+                   {"c.yaml", "not both"});
+  const TuneSpace sp = LoadTuneSpace(space("s.yaml", "estimator: rtk\n", "external.rtk.mask"));
+  EXPECT_EQ(sp.method, Method::kExternal);
+  EXPECT_EQ(BasePoint(sp), (TunePoint{"10"}));  // the scenario's own 30 is not in the grid: the nearest
+  if (std::system("command -v rnx2rtkp >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "rnx2rtkp not found on PATH (Debian package rtklib; bash tools/setup.sh installs it)";
+  const std::string gvo = std::string(GVO_BINARY_DIR) + "/bin/gvo";
+  ASSERT_EQ(RunTuneCommand({Path("s.yaml"), "--out", Path("out"), "--cache", Path("cache"), "--quiet", "--gvo", gvo}), 0);
+  const std::string best = ReadFileOrThrow(Path("out/best_params.yaml"));
+  EXPECT_NE(best.find("external:\n  rtk:\n    mask: 10"), std::string::npos) << best;
+  const std::string csv = ReadFileOrThrow(Path("out/evaluations.csv"));
+  EXPECT_NE(csv.find("inf"), std::string::npos) << csv;  // the 50 deg candidate failed
+}
+
 }  // namespace
 }  // namespace gvo::tools
