@@ -110,7 +110,8 @@ Scenario JobScenario(const Job& job) {
   if (kept.empty()) throw InputError(job.scenario + ": estimators: the job has no GNSS estimator to run");
   bool stereo = false;
   for (auto& e : kept) {
-    stereo = stereo || NeedsStereo(e.method);
+    // an own estimator sees the dataset `gvo run` would write: the scenario's camera stays on
+    stereo = stereo || NeedsStereo(e.method) || e.method == Method::kExternal;
     // an own estimator: the job params' external.<label> section over its own params
     if (!job.params.empty() && e.method == Method::kExternal) {
       LoadEstimatorParams(job.params);  // its shape, with its own lines

@@ -227,10 +227,13 @@ std::vector<Cell> Cells(const std::vector<JobOutcome>& outcomes) {
 
 std::string MonteCarloMarkdown(const std::vector<JobOutcome>& outcomes, const std::string& title) {
   std::ostringstream r;
-  size_t failed = 0;
+  size_t failed = 0, own_failed_jobs = 0;
   for (const auto& o : outcomes) failed += !o.ok;
+  for (const auto& o : outcomes) own_failed_jobs += o.ok && !o.result.estimator_failures.empty();
   r << "# " << title << "\n\n";
-  r << outcomes.size() << " jobs, " << outcomes.size() - failed << " completed, " << failed << " failed. "
+  r << outcomes.size() << " jobs, " << outcomes.size() - failed << " completed, " << failed << " failed";
+  if (own_failed_jobs > 0) r << " (and " << own_failed_jobs << " completed without one of your own estimators, below)";
+  r << ". "
     << "Each cell: mean over the completed seeds and its 95 % Student-t confidence interval (n seeds); "
        "metres; lower is better.\n\n";
   const std::vector<Cell> cells = Cells(outcomes);
@@ -300,6 +303,10 @@ nlohmann::json MonteCarloJson(const std::vector<JobOutcome>& outcomes) {
   j["failed"] = nlohmann::json::array();
   for (const auto& o : outcomes)
     if (!o.ok) j["failed"].push_back({{"scenario", o.job.scenario}, {"seed", o.job.seed}, {"why", o.failure}});
+  for (const auto& o : outcomes)
+    if (o.ok)
+      for (const auto& [label, why] : o.result.estimator_failures)
+        j["estimator_failures"].push_back({{"scenario", o.job.scenario}, {"seed", o.job.seed}, {"label", label}, {"why", why}});
   j["cells"] = nlohmann::json::array();
   auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const auto& c : Cells(outcomes)) {

@@ -338,6 +338,9 @@ void ParseExternalEstimator(StrictMap& em, const YAML::Node& en, const std::stri
   out.ReadEnum("point", &point, {"vehicle", "antenna"});
   out.Finish();
   x.format = ParseTrajectoryFormat(format, out.Path("format"));
+  if (x.format == TrajectoryFormat::kKitti)
+    throw InputError(out.Error("format", "kitti poses are scored against a KITTI truth, and a scenario's truth is its "
+                                         "DATASET; expected tum, rtklib_pos or ecef_csv"));
   if (!point.empty()) x.point = ParseTrajectoryPoint(point, out.Path("point"));
   em.Read("timeout_s", &x.timeout_s, 0.1, 86400.0);
   em.Read("params_file", &r->params_file);

@@ -32,7 +32,7 @@ struct MethodFigures {
 // it failed if it did (then it has no MethodFigures).
 struct ExternalRunFigures {
   std::string label;
-  std::vector<std::string> command;  // placeholders replaced
+  std::vector<std::string> command;  // as the scenario wrote it (the run's paths are temporary)
   bool ok = false;
   std::string failure;
   int exit_status = -1, signal = 0;

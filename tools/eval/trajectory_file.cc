@@ -35,10 +35,16 @@ PosLayout ReadPosHeader(const std::string& path, const std::vector<std::string>&
     const std::string t = Trim(lines[i]);
     if (!StartsWith(t, "%")) continue;
     const int n = static_cast<int>(i) + 1;
-    if (t.find("height=WGS84/geodetic") != std::string::npos || t.find("height=geodetic") != std::string::npos)
-      throw InputError(Where(path, n,
-                             "geodetic (geoid) heights; expected ellipsoidal heights (rnx2rtkp without -g, "
-                             "out-height=ellipsoidal) or ECEF output (-e)"));
+    // "(lat/lon/height=WGS84/ellipsoidal,Q=...": the datum and the height
+    const size_t dh = t.find("lat/lon/height=");
+    if (dh != std::string::npos) {
+      const std::string what = t.substr(dh + 15, t.find_first_of(",)", dh + 15) - (dh + 15));
+      if (what != "WGS84/ellipsoidal")
+        throw InputError(Where(path, n,
+                               "positions in " + what +
+                                   "; expected WGS84 with ellipsoidal heights (RTKLIB out-datum=wgs84, "
+                                   "out-height=ellipsoidal) or ECEF output (rnx2rtkp -e)"));
+    }
     const std::vector<std::string> f = SplitSpace(Trim(t.substr(1)));
     if (f.size() < 2 || (f[0] != "GPST" && f[0] != "UTC" && f[0] != "JST")) continue;
     layout.line = n;
@@ -242,6 +248,11 @@ EstimateFolder ReadTrajectoryFile(const std::string& path, TrajectoryFormat form
   switch (format) {
     case TrajectoryFormat::kTum: {
       gnss::Geodetic origin;
+      for (const std::string& line : ReadLines(path, "expected TUM rows"))
+        if (StartsWith(Trim(line), "#") && line.find("(not ENU)") != std::string::npos)
+          throw InputError(path + ": its header says its frame is not ENU ('" + Trim(line) +
+                           "'): a VO trajectory in its own frame; score its folder (gvo evaluate --estimate DIR), "
+                           "which aligns it");
       if (TumOrigin(path, &origin)) {
         e.point_note = "vehicle poses in the ENU frame of the file's '# g origin' comment";
       } else if (context.enu_origin) {

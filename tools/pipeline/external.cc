@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <yaml-cpp/yaml.h>
@@ -38,14 +39,41 @@ void Flatten(const YAML::Node& n, const std::string& prefix, std::map<std::strin
   }
 }
 
-// The last lines of a file: at most max_lines lines and max_bytes bytes ("" when unreadable).
-std::string Tail(const std::string& path, size_t max_lines, size_t max_bytes) {
-  std::string text;
-  try {
-    text = ReadFileOrThrow(path);
-  } catch (const std::exception&) {
-    return "";
+}  // namespace
+
+// Valid UTF-8 (JSON needs it): a byte that does not start or continue a well-formed sequence
+// becomes '?'.
+std::string ValidUtf8(const std::string& in) {
+  std::string out;
+  for (size_t i = 0; i < in.size();) {
+    const unsigned char c = static_cast<unsigned char>(in[i]);
+    const size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = n > 0 && i + n <= in.size() && !(n == 2 && c < 0xC2);
+    for (size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(in[i + k]) & 0xC0) == 0x80;
+    if (ok) {
+      out.append(in, i, n);
+      i += n;
+    } else {
+      out += '?';
+      ++i;
+    }
   }
+  return out;
+}
+
+namespace {
+
+// The last lines of a file: at most max_lines lines of its last max_bytes bytes ("" when
+// unreadable), valid UTF-8.
+std::string Tail(const std::string& path, size_t max_lines, size_t max_bytes) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return "";
+  const std::streamoff size = in.tellg();
+  const std::streamoff from = size > static_cast<std::streamoff>(max_bytes) ? size - static_cast<std::streamoff>(max_bytes) : 0;
+  in.seekg(from);
+  std::string text(static_cast<size_t>(size - from), '\0');
+  in.read(&text[0], static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
   for (char& c : text)
     if (c == '\r') c = '\n';  // progress lines redrawn in place count as lines
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
@@ -57,8 +85,10 @@ std::string Tail(const std::string& path, size_t max_lines, size_t max_bytes) {
   }
   std::string tail = text.substr(start);
   if (!tail.empty() && tail.front() == '\n') tail.erase(0, 1);
-  if (tail.size() > max_bytes) tail = tail.substr(tail.size() - max_bytes);
-  return tail;
+  // a cut inside a character at the front: drop its continuation bytes
+  size_t lead = 0;
+  while (from > 0 && lead < tail.size() && (static_cast<unsigned char>(tail[lead]) & 0xC0) == 0x80) ++lead;
+  return ValidUtf8(tail.substr(lead));
 }
 
 struct Spawned {
@@ -96,7 +126,7 @@ Spawned Spawn(const std::vector<std::string>& argv_s, const std::string& cwd, co
 }
 
 // Waits for pid; after timeout_s, SIGTERM to its group, then SIGKILL 2 s later.
-int WaitWithTimeout(pid_t pid, double timeout_s, bool* timed_out) {
+int WaitWithTimeout(pid_t pid, double timeout_s, bool* timed_out, bool* wait_error) {
   const auto t0 = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   bool termed = false;
@@ -104,7 +134,10 @@ int WaitWithTimeout(pid_t pid, double timeout_s, bool* timed_out) {
   for (auto sleep = std::chrono::milliseconds(1);; sleep = std::min(sleep * 2, std::chrono::milliseconds(20))) {
     const pid_t r = waitpid(pid, &status, WNOHANG);
     if (r == pid) return status;
-    if (r < 0 && errno != EINTR) return status;
+    if (r < 0 && errno != EINTR) {
+      *wait_error = true;
+      return status;
+    }
     const double t = elapsed();
     if (!termed && t > timeout_s) {
       *timed_out = true;
@@ -115,6 +148,16 @@ int WaitWithTimeout(pid_t pid, double timeout_s, bool* timed_out) {
     }
     std::this_thread::sleep_for(sleep);
   }
+}
+
+// What the leader left behind in its group ('helper & main'): SIGTERM, then SIGKILL 2 s later.
+void EndGroup(pid_t pgid) {
+  if (kill(-pgid, 0) != 0) return;  // nothing left
+  kill(-pgid, SIGTERM);
+  const auto t0 = Clock::now();
+  while (kill(-pgid, 0) == 0 && std::chrono::duration<double>(Clock::now() - t0).count() < 2.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  kill(-pgid, SIGKILL);
 }
 
 }  // namespace
@@ -172,6 +215,14 @@ std::vector<std::string> ExpandCommand(const std::vector<std::string>& command, 
   return out;
 }
 
+void CheckExternal(const EstimatorRun& e) {
+  const std::string params_text = !e.params_file.empty() ? ReadFileOrThrow(e.params_file) : e.params_yaml;
+  ExternalPlaceholders p;
+  p.dataset = p.out = p.params = p.scenario_dir = "x";
+  p.params_values = ParamsScalars(params_text, !e.params_file.empty() ? e.params_file : e.where + ".params");
+  ExpandCommand(e.external.command, p, e.where);
+}
+
 ExternalOutcome RunExternal(const EstimatorRun& e, const std::string& dataset_dir, const std::string& out_dir,
                             uint64_t seed, const std::string& scenario_dir, const TrajectoryContext& context) {
   ExternalOutcome o;
@@ -203,9 +254,15 @@ ExternalOutcome RunExternal(const EstimatorRun& e, const std::string& dataset_di
                                    : "cannot start '" + o.command[0] + "': " + std::strerror(sp.error);
     return o;
   }
-  const int status = WaitWithTimeout(sp.pid, e.external.timeout_s, &o.timed_out);
+  bool wait_error = false;
+  const int status = WaitWithTimeout(sp.pid, e.external.timeout_s, &o.timed_out, &wait_error);
+  EndGroup(sp.pid);
   o.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   o.stderr_tail = Tail(err_log, 20, 2000);
+  if (wait_error) {
+    o.failure = std::string("lost track of its process: ") + std::strerror(errno);
+    return o;
+  }
   if (WIFEXITED(status)) o.exit_status = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) o.signal = WTERMSIG(status);
   char buf[160];
@@ -230,10 +287,9 @@ ExternalOutcome RunExternal(const EstimatorRun& e, const std::string& dataset_di
   }
   try {
     o.estimate = ReadTrajectoryFile(output, e.external.format, e.external.point, context, e.label);
-    o.estimate.method = "external";
     o.ok = true;
   } catch (const InputError& err) {
-    o.failure = std::string("its output does not read: ") + err.what();
+    o.failure = ValidUtf8(std::string("its output does not read: ") + err.what());
   }
   return o;
 }

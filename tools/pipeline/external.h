@@ -45,6 +45,13 @@ struct ExternalPlaceholders {
 std::vector<std::string> ExpandCommand(const std::vector<std::string>& command, const ExternalPlaceholders& p,
                                        const std::string& where);
 
+// Checks an own estimator before anything runs: its params read, and every placeholder of its
+// command is known and held by its params. Throws InputError naming e.where.
+void CheckExternal(const EstimatorRun& e);
+
+// The text with each byte that is not part of well-formed UTF-8 replaced by '?' (for JSON).
+std::string ValidUtf8(const std::string& text);
+
 // The scalars of a params YAML text as dotted keys ("a: {b: 2}" gives "a.b" -> "2"). Throws
 // InputError naming `file` for a YAML error or a text that is not a mapping.
 std::map<std::string, std::string> ParamsScalars(const std::string& yaml_text, const std::string& file);

@@ -234,9 +234,10 @@ nlohmann::json FiguresJson(const RunFigures& f, bool with_timing) {
     j["methods"].push_back(mj);
   }
   for (const auto& x : f.externals) {
-    nlohmann::json xj = {{"label", x.label},   {"command", x.command},         {"ok", x.ok},
+    nlohmann::json xj = {{"label", x.label},     {"command", x.command},         {"ok", x.ok},
                          {"failure", x.failure}, {"exit_status", x.exit_status}, {"signal", x.signal},
-                         {"timed_out", x.timed_out}, {"stderr_tail", x.stderr_tail}};
+                         {"timed_out", x.timed_out}};
+    if (!x.ok) xj["stderr_tail"] = x.stderr_tail;  // a working estimator's chatter (timings) stays out
     if (with_timing) xj["wall_s"] = x.wall_s;
     j["external_estimators"].push_back(xj);
   }
@@ -378,8 +379,18 @@ void RunExternalEstimator(const Scenario& s, const EstimatorRun& e, const std::s
   x.timed_out = o.timed_out;
   x.wall_s = o.wall_s;
   x.stderr_tail = final_paths(o.stderr_tail);
+  if (o.ok) {
+    // a trajectory that reads but cannot be scored (no epoch in common with the truth, an
+    // alignment that fails) is this estimator's failure too, not the run's
+    try {
+      Evaluate(truth, {o.estimate}, s.evaluation);
+    } catch (const InputError& err) {
+      x.ok = false;
+      x.failure = ValidUtf8(final_paths(std::string("its trajectory cannot be scored: ") + err.what()));
+    }
+  }
   f->externals.push_back(x);
-  if (!o.ok) return;
+  if (!x.ok) return;
   MethodFigures m;
   m.label = e.label;
   m.method = MethodName(Method::kExternal);
@@ -407,7 +418,10 @@ RunFigures RunScenario(const Scenario& s, const std::string& out_dir, const RunO
   f.dir = out_dir;
   // the parameters first: a bad one fails before minutes of simulation
   std::vector<EstimatorParams> params;
-  for (const auto& e : s.estimators) params.push_back(e.method == Method::kExternal ? EstimatorParams{} : ParamsOf(e));
+  for (const auto& e : s.estimators) {
+    if (e.method == Method::kExternal) CheckExternal(e);  // its placeholders and params, before minutes of simulation
+    params.push_back(e.method == Method::kExternal ? EstimatorParams{} : ParamsOf(e));
+  }
 
   std::string vo_key;
   std::unique_ptr<VoSink> vo_sink = PlanVoSink(s, params, &vo_key);

@@ -127,7 +127,10 @@ TEST_F(TrajectoryFileTest, RtklibLayoutsAndTimeSystemsGiveOnePosition) {
 TEST_F(TrajectoryFileTest, RtklibFilesItCannotScoreAreRefusedByLine) {
   std::string geoid = kPosLlhGpst;
   geoid.replace(geoid.find("WGS84/ellipsoidal"), 17, "WGS84/geodetic");
-  testing::ExpectInputError([&] { ReadRtklibPos(Write("g.pos", geoid)); }, {"g.pos:2", "geodetic", "ellipsoidal"});
+  testing::ExpectInputError([&] { ReadRtklibPos(Write("g.pos", geoid)); }, {"g.pos:2", "WGS84/geodetic", "ellipsoidal"});
+  std::string tokyo = kPosLlhGpst;
+  tokyo.replace(tokyo.find("WGS84/ellipsoidal"), 5, "Tokyo");
+  testing::ExpectInputError([&] { ReadRtklibPos(Write("k.pos", tokyo)); }, {"k.pos:2", "Tokyo/ellipsoidal"});
   std::string enu = kPosEcefCalendar;
   enu.replace(enu.find("x-ecef(m)"), 9, "e-baseline(m)");
   testing::ExpectInputError([&] { ReadRtklibPos(Write("e.pos", enu)); }, {"e.pos:2", "e-baseline", "relative"});
@@ -178,6 +181,13 @@ TEST_F(TrajectoryFileTest, TumPosesAreTheVehicleInTheirEnuFrame) {
   none.enu_origin.reset();
   testing::ExpectInputError([&] { ReadTrajectoryFile(bare, TrajectoryFormat::kTum, TrajectoryPoint::kDefault, none); },
                             {"bare.tum", "'# g origin", "DATASET"});
+  testing::ExpectInputError(
+      [&] {
+        ReadTrajectoryFile(Write("vo.tum", "# gvo estimate: vo: vehicle frame v in g, the vehicle frame of the first "
+                                           "image (not ENU)\n1 0 0 0 0 0 0 1\n"),
+                           TrajectoryFormat::kTum, TrajectoryPoint::kDefault, context);
+      },
+      {"vo.tum", "not ENU", "--estimate DIR"});
   testing::ExpectInputError(
       [&] {
         ReadTrajectoryFile(Write("bad.tum", "# g origin: lat 1 lon 2\n1 0 0 0 0 0 0 1\n"), TrajectoryFormat::kTum,

@@ -3,11 +3,14 @@
 // and its Monte Carlo jobs beside ours.
 #include "tools/pipeline/external.h"
 
+#include <signal.h>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -89,6 +92,17 @@ TEST_F(ExternalTest, TheCommandRunsInItsFolderAndItsOutputIsRead) {
   EXPECT_EQ(Slurp(Path("out/arg.txt")), "a b;$HOME");  // no shell between gvo and the program
   EXPECT_EQ(fs::path(Slurp(Path("out/where.txt"))), fs::canonical(Path("out")));
   EXPECT_EQ(Slurp(Path("out/params.yaml")), "mask: 15\n");
+  // what the program leaves running in its group is ended with it
+  const ExternalOutcome bg = Run(Own({"sh", "-c", "sleep 30 & echo $! > bg.pid; cp \"$1\" r.csv", "sh", Path("src.csv")},
+                                     "r.csv"), "bg");
+  ASSERT_TRUE(bg.ok) << bg.failure;
+  const pid_t left = static_cast<pid_t>(std::stol(Slurp(Path("bg/bg.pid"))));
+  bool gone = false;
+  for (int i = 0; i < 200 && !gone; ++i) {  // reaped by init: give it a moment
+    gone = kill(left, 0) != 0;
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(gone) << "the background sleep " << left << " outlived its estimator";
 }
 
 TEST_F(ExternalTest, EveryFailureIsTheEstimatorsAndSaysWhy) {
@@ -162,6 +176,12 @@ TEST_F(ExternalTest, TheScenarioKeysAndTheirErrors) {
   ExpectInputError([&] { parse("{label: spp, command: [x], output: {file: a}}"); }, {"label 'spp' is used twice"});
   ExpectInputError([&] { parse("{label: r, command: [x], output: {file: a}, params: [1]}"); }, {"params", "mapping"});
   ExpectInputError([&] { ParseScenario("estimators: [external]\n", "s.yaml", "/base"); }, {"'external' is not one of"});
+  ExpectInputError([&] { parse("{label: r, command: [x], output: {file: a, format: kitti}}"); },
+                   {"output.format", "KITTI truth"});
+  // a placeholder the params lack fails before the simulation, and writes nothing
+  const Scenario bad = parse("{label: r, command: [x, \"{params.mask}\"], output: {file: a}}");
+  ExpectInputError([&] { RunScenario(bad, Path("never"), RunOptions{}); }, {"s.yaml:3", "{params.mask}"});
+  EXPECT_FALSE(fs::exists(Path("never")));
 }
 
 // A kinematic drive with spp and two own estimators: one hands back a copy of spp's antenna
@@ -178,8 +198,11 @@ TEST_F(ExternalTest, InsideARunTheOthersAreKept) {
       "    command: [cp, \"{out}/../spp/antenna_ecef.csv\", \"{out}/copy.csv\"]\n"
       "    output: {file: copy.csv, format: ecef_csv}\n"
       "  - label: broken\n"
-      "    command: [sh, -c, \"echo no luck >&2; exit 1\"]\n"
-      "    output: {file: x.tum}\n";
+      "    command: [sh, -c, \"printf 'no luck \\\\377\\\\376' >&2; exit 1\"]\n"
+      "    output: {file: x.tum}\n"
+      "  - label: elsewhen\n"
+      "    command: [sh, -c, \"printf 'gps_week,tow_s,x_m,y_m,z_m\\\\n1000,5,843231.4,-4534643.4,4390741.0\\\\n' > w.csv\"]\n"
+      "    output: {file: w.csv}\n";
   const std::string file = Write("own.yaml", yaml);
   const Scenario s = LoadScenario(file);
   const RunFigures f = RunScenario(s, Path("run"), RunOptions{});
@@ -191,10 +214,14 @@ TEST_F(ExternalTest, InsideARunTheOthersAreKept) {
     EXPECT_NEAR(f.methods[1].drift[i].mean_m, f.methods[0].drift[i].mean_m, 1e-9);
   EXPECT_NEAR(f.methods[1].ape_rmse_m, f.methods[0].ape_rmse_m, 1e-9);
   EXPECT_FALSE(f.ExternalsOk());
-  EXPECT_EQ(ExternalFailures(f), "broken: exit status 1");
+  const std::string failures = ExternalFailures(f);
+  EXPECT_EQ(failures.rfind("broken: exit status 1; elsewhen: its trajectory cannot be scored: ", 0), 0u) << failures;
+  EXPECT_NE(failures.find("no epoch in common"), std::string::npos) << failures;
+  EXPECT_EQ(failures.find(".partial."), std::string::npos) << failures;  // no temporary path
   const nlohmann::json j = nlohmann::json::parse(Slurp(Path("run/run.json")));
-  ASSERT_EQ(j["external_estimators"].size(), 2u);
-  EXPECT_EQ(j["external_estimators"][1]["stderr_tail"], "no luck");
+  ASSERT_EQ(j["external_estimators"].size(), 3u);
+  EXPECT_EQ(j["external_estimators"][1]["stderr_tail"], "no luck ??");  // not UTF-8: replaced
+  EXPECT_FALSE(j["external_estimators"][0].contains("stderr_tail"));  // a working one's stays out
   const std::string report = Slurp(Path("run/report.md"));
   EXPECT_NE(report.find("**FAILED:** exit status 1"), std::string::npos);
   EXPECT_NE(report.find("| copy |"), std::string::npos);
@@ -207,6 +234,7 @@ TEST_F(ExternalTest, InsideARunTheOthersAreKept) {
   EXPECT_EQ(r.status, 0) << r.error;
   ASSERT_EQ(r.methods.size(), 2u);
   EXPECT_EQ(r.estimator_failures.at("broken"), "exit status 1");
+  EXPECT_EQ(r.estimator_failures.size(), 2u);
   const JobResult back = ParseJobResult(Slurp(Path("job/result.json")), "result.json");
   EXPECT_EQ(back.estimator_failures, r.estimator_failures);
   // a job's params: external.<label> over the own estimator's, ours untouched
