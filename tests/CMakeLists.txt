@@ -3,6 +3,7 @@
 # sensors/common/png_io (which the programs use instead; png_io.h says why).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs features2d)
 gvo_add_test(sensors/common/lie_test.cc DEPS gvo_common)
+gvo_add_test(sensors/common/cleanup_test.cc DEPS gvo_common)
 gvo_add_test(sensors/common/png_io_test.cc DEPS gvo_common ${OpenCV_LIBS})
 gvo_add_test(sensors/common/rng_test.cc DEPS gvo_common)
 gvo_add_test(sensors/common/statistics_test.cc DEPS gvo_common)

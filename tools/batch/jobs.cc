@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "sensors/common/atomic_file.h"
+#include "sensors/common/cleanup.h"
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
 #include "tools/pipeline/run.h"
@@ -456,6 +457,7 @@ pid_t Spawn(const std::vector<std::string>& argv, const std::string& in, const s
                              : posix_spawn(&pid, a[0], &fa, nullptr, a.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
+  RegisterChild(pid);  // signalled if a signal ends this process (sensors/common/cleanup.h)
   return pid;
 }
 
@@ -463,6 +465,7 @@ int WaitFor(pid_t pid) {
   int st = 0;
   while (waitpid(pid, &st, 0) < 0)
     if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+  UnregisterChild(pid);
   return st;
 }
 
@@ -519,6 +522,7 @@ RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, 
         if (errno == EINTR) continue;
         throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
       }
+      UnregisterChild(pid);
       const auto it = running.find(pid);
       if (it == running.end()) continue;
       if (WIFSIGNALED(st)) {

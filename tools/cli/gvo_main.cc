@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sensors/common/error.h"
+#include "sensors/common/cleanup.h"
 #include "tools/cli/commands.h"
 
 namespace {
@@ -55,6 +56,8 @@ int main(int argc, char** argv) {
   }
   const std::string cmd = args[0];
   args.erase(args.begin());
+  // SIGINT, SIGTERM, SIGHUP: remove the staged outputs and signal the children first
+  gvo::InstallSignalCleanup();
   try {
     if (cmd == "simulate") return gvo::tools::RunSimulateCommand(args);
     if (cmd == "estimate") return gvo::tools::RunEstimateCommand(args);

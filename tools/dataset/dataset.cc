@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "sensors/common/atomic_file.h"
+#include "sensors/common/cleanup.h"
 #include "sensors/common/error.h"
 #include "tools/io/csv.h"
 #include "tools/io/yaml_util.h"
@@ -99,13 +100,18 @@ DatasetStaging::DatasetStaging(const std::string& dir, const std::vector<std::st
                        "); refusing to replace it");
   }
   dir_ = p.string();
-  tmp_ = (p.parent_path() / ("." + leaf + ".partial." + std::to_string(::getpid()))).string();
+  // what runs that died on this output left (never a live process's, nor another host's)
+  for (const std::string& what : RemoveStaleTemporaries(p.parent_path().string(), leaf))
+    std::fprintf(stderr, "gvo: %s: %s, left by a process that no longer runs\n", dir.c_str(), what.c_str());
+  tmp_ = (p.parent_path() / TemporaryName(leaf)).string();
   fs::remove_all(tmp_, ec);
   fs::remove_all(tmp_ + ".old", ec);  // left by a run that died inside Commit()
   MakeDirectories(tmp_);
+  RegisterTemporaryPath(tmp_);  // removed if a signal ends the process (sensors/common/cleanup.h)
 }
 
 DatasetStaging::~DatasetStaging() {
+  UnregisterTemporaryPath(tmp_);
   if (!committed_) {
     std::error_code ec;
     fs::remove_all(tmp_, ec);
@@ -120,6 +126,8 @@ std::string DatasetStaging::PathOf(const std::string& rel) {
 
 void DatasetStaging::Commit() {
   if (committed_) throw std::logic_error("DatasetStaging::Commit called twice for " + dir_);
+  // from here a signal leaves the folders as they are: a later run restores or removes them
+  UnregisterTemporaryPath(tmp_);
   std::error_code ec;
   const std::string old = tmp_ + ".old";
   const bool had = fs::exists(dir_);

@@ -17,6 +17,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "sensors/common/atomic_file.h"
+#include "sensors/common/cleanup.h"
 #include "sensors/common/error.h"
 #include "tools/io/csv.h"
 #include "tools/io/yaml_util.h"
@@ -254,9 +255,11 @@ ExternalOutcome RunExternal(const EstimatorRun& e, const std::string& dataset_di
                                    : "cannot start '" + o.command[0] + "': " + std::strerror(sp.error);
     return o;
   }
+  RegisterChild(-sp.pid);  // its group, signalled if a signal ends gvo (sensors/common/cleanup.h)
   bool wait_error = false;
   const int status = WaitWithTimeout(sp.pid, e.external.timeout_s, &o.timed_out, &wait_error);
   EndGroup(sp.pid);
+  UnregisterChild(-sp.pid);
   o.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   o.stderr_tail = Tail(err_log, 20, 2000);
   if (wait_error) {

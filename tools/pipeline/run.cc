@@ -96,7 +96,9 @@ std::string ExternalsMarkdown(const RunFigures& f) {
     std::string cmd;
     for (const auto& w : x.command) {
       const bool plain = !w.empty() && w.find_first_of(" \t'\"\\|&;<>()$`*?") == std::string::npos;
-      cmd += (cmd.empty() ? "" : " ") + (plain ? w : "'" + w + "'");
+      std::string quoted = "'";
+      for (char c : w) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      cmd += (cmd.empty() ? "" : " ") + (plain ? w : quoted + "'");
     }
     r << "| " << x.label << " | `" << cmd << "` | " << (x.ok ? "ok" : "**FAILED:** " + x.failure) << " | "
       << F(x.wall_s, 2) << " s |\n";
