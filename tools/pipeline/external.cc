@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
 #include <fstream>
 #include <thread>
 
@@ -19,6 +20,7 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/cleanup.h"
 #include "sensors/common/error.h"
+#include "tools/eval/evaluate.h"
 #include "tools/io/csv.h"
 #include "tools/io/yaml_util.h"
 
@@ -295,6 +297,85 @@ ExternalOutcome RunExternal(const EstimatorRun& e, const std::string& dataset_di
     o.failure = ValidUtf8(std::string("its output does not read: ") + err.what());
   }
   return o;
+}
+
+// The user's own estimators: their commands, how each ended, the tail of a failure's stderr.
+std::string ExternalsMarkdown(const RunFigures& f) {
+  if (f.externals.empty()) return "";
+  std::ostringstream r;
+  r << "## Your own estimators\n\n"
+    << (f.ExternalsOk() ? "Each ran and gave a trajectory." : "**An estimator failed: it is left out, and `gvo run` exits 1.**")
+    << "\n\n| estimator | command | result | wall time |\n|---|---|---|---|\n";
+  for (const auto& x : f.externals) {
+    std::string cmd;
+    for (const auto& w : x.command) {
+      const bool plain = !w.empty() && w.find_first_of(" \t'\"\\|&;<>()$`*?") == std::string::npos;
+      std::string quoted = "'";
+      for (char c : w) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      cmd += (cmd.empty() ? "" : " ") + (plain ? w : quoted + "'");
+    }
+    r << "| " << x.label << " | `" << cmd << "` | " << (x.ok ? "ok" : "**FAILED:** " + x.failure) << " | "
+      << FormatFixedOrNa(x.wall_s, 2) << " s |\n";
+  }
+  for (const auto& x : f.externals)
+    if (!x.ok && !x.stderr_tail.empty()) r << "\n" << x.label << ", the end of its stderr:\n\n```\n" << x.stderr_tail << "\n```\n";
+  r << "\n";
+  return r.str();
+}
+
+// A user's own estimator (tools/pipeline/external.h): run, recorded, and its trajectory kept
+// for the evaluation when it gave one; a failure is recorded and the others go on.
+// staged_root -> out_dir in a message: the run is staged in a temporary folder, renamed when done.
+void RunExternalEstimator(const Scenario& s, const EstimatorRun& e, const std::string& dataset_dir,
+                          const std::string& dir, const Truth& truth, const std::string& staged_root,
+                          const std::string& out_dir, std::vector<EstimateFolder>* folders, RunFigures* f) {
+  const std::string scenario_dir = s.file.empty() ? "." : fs::path(s.file).parent_path().string();
+  ExternalOutcome o = RunExternal(e, dataset_dir, dir, s.seed, scenario_dir, ContextOfTruth(truth));
+  const auto final_paths = [&](std::string text) {
+    const std::string from = fs::absolute(staged_root).lexically_normal().string();
+    for (const std::string& stage : {from, staged_root})
+      for (size_t k = text.find(stage); !stage.empty() && k != std::string::npos; k = text.find(stage, k + out_dir.size()))
+        text.replace(k, stage.size(), out_dir);
+    return text;
+  };
+  ExternalRunFigures x;
+  x.label = e.label;
+  x.command = e.external.command;  // as the scenario wrote it: the run's paths are temporary
+  x.ok = o.ok;
+  x.failure = final_paths(o.failure);
+  x.exit_status = o.exit_status;
+  x.signal = o.signal;
+  x.timed_out = o.timed_out;
+  x.wall_s = o.wall_s;
+  x.stderr_tail = final_paths(o.stderr_tail);
+  if (o.ok) {
+    // a trajectory that reads but cannot be scored (no epoch in common with the truth, an
+    // alignment that fails) is this estimator's failure too, not the run's
+    try {
+      Evaluate(truth, {o.estimate}, s.evaluation);
+    } catch (const InputError& err) {
+      x.ok = false;
+      x.failure = ValidUtf8(final_paths(std::string("its trajectory cannot be scored: ") + err.what()));
+    }
+  }
+  f->externals.push_back(x);
+  if (!x.ok) return;
+  MethodFigures m;
+  m.label = e.label;
+  m.method = MethodName(Method::kExternal);
+  m.epochs = o.estimate.antenna.size();
+  m.estimate_s = o.wall_s;
+  o.estimate.dir = e.label;  // as seen from the run folder
+  o.estimate.source = e.label + "/" + e.external.output_file;
+  folders->push_back(o.estimate);
+  f->methods.push_back(m);
+}
+
+std::string ExternalFailures(const RunFigures& f) {
+  std::string out;
+  for (const auto& x : f.externals)
+    if (!x.ok) out += (out.empty() ? "" : "; ") + x.label + ": " + x.failure;
+  return out;
 }
 
 }  // namespace gvo::tools

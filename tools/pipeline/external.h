@@ -29,6 +29,8 @@
 #include <vector>
 
 #include "tools/config/scenario.h"
+#include "tools/eval/run_figures.h"
+#include "tools/eval/truth.h"
 #include "tools/eval/estimate_folder.h"
 #include "tools/eval/trajectory_file.h"
 
@@ -74,5 +76,19 @@ struct ExternalOutcome {
 // (a bad placeholder, unreadable params); every failure of the command is in the outcome.
 ExternalOutcome RunExternal(const EstimatorRun& e, const std::string& dataset_dir, const std::string& out_dir,
                             uint64_t seed, const std::string& scenario_dir, const TrajectoryContext& context);
+
+// An own estimator inside `gvo run` (tools/pipeline/run.h): run into dir, recorded in
+// f->externals, and, when it gave a trajectory that the truth can score, its trajectory in
+// *folders and its MethodFigures in f->methods. staged_root (the run's temporary folder) is
+// written as out_dir in its messages.
+void RunExternalEstimator(const Scenario& s, const EstimatorRun& e, const std::string& dataset_dir,
+                          const std::string& dir, const Truth& truth, const std::string& staged_root,
+                          const std::string& out_dir, std::vector<EstimateFolder>* folders, RunFigures* f);
+
+// report.md's section on the run's own estimators ("" when it has none).
+std::string ExternalsMarkdown(const RunFigures& f);
+
+// "LABEL: why; ..." for each of the run's own estimators that failed ("" when none did).
+std::string ExternalFailures(const RunFigures& f);
 
 }  // namespace gvo::tools

@@ -34,9 +34,6 @@ struct RunOptions {
 // Runs one scenario into out_dir (replaced whole on success).
 RunFigures RunScenario(const Scenario& scenario, const std::string& out_dir, const RunOptions& opt);
 
-// "LABEL: why; ..." for each of the run's own estimators that failed ("" when none did).
-std::string ExternalFailures(const RunFigures& f);
-
 // run.json (with_timing) or a summary.json entry of one run.
 nlohmann::json FiguresJson(const RunFigures& f, bool with_timing);
 
