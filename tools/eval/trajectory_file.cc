@@ -110,10 +110,15 @@ bool ParsePosTime(const std::string& a, const std::string& b, PosLayout::Time sy
   return true;
 }
 
-// The "# g origin: lat_deg A lon_deg B h_m C" comment of a gvo estimate TUM file.
+// The "# g origin: lat_deg A lon_deg B h_m C" comment of a gvo estimate TUM file, read from its
+// comment lines; a header that says its frame is not ENU (our VO's) is refused there too.
 bool TumOrigin(const std::string& path, gnss::Geodetic* g) {
   for (const std::string& line : ReadLines(path, "expected TUM rows 't tx ty tz qx qy qz qw'")) {
     const std::string t = Trim(line);
+    if (StartsWith(t, "#") && t.find("(not ENU)") != std::string::npos)
+      throw InputError(path + ": its header says its frame is not ENU ('" + t +
+                       "'): a VO trajectory in its own frame; score its folder (gvo evaluate --estimate DIR), "
+                       "which aligns it");
     if (!StartsWith(t, "# g origin:")) continue;
     const std::vector<std::string> f = SplitSpace(t.substr(11));
     if (f.size() == 6 && f[0] == "lat_deg" && f[2] == "lon_deg" && f[4] == "h_m" && ParseGeodetic(f[1], f[3], f[5], g))
@@ -248,11 +253,6 @@ EstimateFolder ReadTrajectoryFile(const std::string& path, TrajectoryFormat form
   switch (format) {
     case TrajectoryFormat::kTum: {
       gnss::Geodetic origin;
-      for (const std::string& line : ReadLines(path, "expected TUM rows"))
-        if (StartsWith(Trim(line), "#") && line.find("(not ENU)") != std::string::npos)
-          throw InputError(path + ": its header says its frame is not ENU ('" + Trim(line) +
-                           "'): a VO trajectory in its own frame; score its folder (gvo evaluate --estimate DIR), "
-                           "which aligns it");
       if (TumOrigin(path, &origin)) {
         e.point_note = "vehicle poses in the ENU frame of the file's '# g origin' comment";
       } else if (context.enu_origin) {
