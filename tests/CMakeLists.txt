@@ -27,6 +27,7 @@ gvo_add_test(sensors/gnss/emulator/propagation_test.cc DEPS gvo_gnss LABELS emul
 gvo_add_test(sensors/gnss/emulator/multipath_test.cc DEPS gvo_gnss LABELS emulator)
 gvo_add_test(sensors/gnss/emulator/signal_test.cc DEPS gvo_gnss LABELS emulator)
 gvo_add_test(sensors/gnss/emulator/tracking_test.cc DEPS gvo_gnss LABELS emulator)
+gvo_add_test(sensors/gnss/emulator/tracking_profile_test.cc DEPS gvo_gnss LABELS emulator)
 gvo_add_test(sensors/gnss/models/phase_windup_test.cc DEPS gvo_gnss)
 gvo_add_test(tools/gnss_quality/error_budget_test.cc DEPS gvo_gnss_quality)
 gvo_add_test(tools/rtklib_crosscheck_test.cc DEPS gvo_simulate)
