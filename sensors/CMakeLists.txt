@@ -3,7 +3,7 @@ find_package(PNG REQUIRED)
 # Boost.Math (headers only) for Student's t (common/statistics.h)
 find_package(Boost 1.74 REQUIRED)
 gvo_add_library(gvo_common
-  SOURCES common/atomic_file.cc common/cleanup.cc common/lie.cc common/png_io.cc common/rng.cc common/statistics.cc common/validation.cc
+  SOURCES common/atomic_file.cc common/cleanup.cc common/lie.cc common/output_lock.cc common/png_io.cc common/rng.cc common/statistics.cc common/validation.cc
   DEPS Eigen3::Eigen PNG::PNG Boost::headers)
 
 # gnss/: the types (time, frames, ephemerides, observations), models/ (the published

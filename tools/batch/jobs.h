@@ -16,17 +16,9 @@
 // runner or the time, so a job gives the same bytes wherever it runs. (The wall
 // time of the job goes to DIR/timing.json.)
 //
-// Runners (RunJobs):
-//   pool      a local process pool: posix_spawn of the gvo binary (`gvo job ...`),
-//             `jobs` at a time (default: every core), each job's output in DIR/job.log
-//   parallel  writes WORK/jobs.txt (one shell command per job) and runs GNU parallel
-//             on it (`parallel --joblog WORK/joblog.tsv -j N [parallel_args] < jobs.txt`);
-//             on a cluster pass `--sshloginfile FILE` (and a shared folder) in parallel_args
-//   slurm     writes WORK/jobs.txt and WORK/sweep.sbatch, a job array (`--array=1-N`) whose
-//             task k runs line k; without emit_only it submits it with `sbatch --wait`
-// Then GatherResults reads every job's result.json: a job without one (it
-// crashed or never ran) or with a non-zero status is a failure, listed, and
-// left out of every statistic.
+// The runners that execute many jobs are in tools/batch/runner.h; then GatherResults reads
+// every job's result.json: a job without one (it crashed or never ran) or with a non-zero
+// status is a failure, listed, and left out of every statistic.
 //
 // Metrics (all in metres, lower is better): for each segment length L of the
 // scenario's evaluation, drift_<L>m_mean_m and drift_<L>m_max_m (segment drift,
@@ -99,37 +91,12 @@ nlohmann::json JobResultJson(const JobResult& r);
 // Parses a result.json text; throws InputError naming `file` and the key.
 JobResult ParseJobResult(const std::string& text, const std::string& file);
 
-struct RunnerOptions {
-  std::string runner = "pool";     // pool, parallel or slurm
-  int jobs = 0;                    // concurrent jobs on this machine; 0: every core (pool, parallel)
-  std::string gvo_exe;             // the gvo binary; "": this process's (/proc/self/exe)
-  std::vector<std::string> parallel_args;  // extra GNU parallel arguments (--sshloginfile FILE, ...)
-  std::vector<std::string> sbatch_args;    // extra #SBATCH lines' options (--partition=x, --time=10, ...)
-  bool emit_only = false;          // parallel/slurm: write jobs.txt (and sweep.sbatch), run nothing
-  bool quiet = false;              // no progress lines on stderr
-  // True if usable; otherwise says why.
-  bool IsValid(std::string* why) const;
-};
-
 struct JobOutcome {
   Job job;
   bool ok = false;
   JobResult result;     // valid when ok (and when a failed job wrote one)
   std::string failure;  // why not ok: "no result.json (...)" or the job's message
 };
-
-struct RunnerReport {
-  size_t launched = 0;
-  double wall_s = 0.0;
-  std::string note;  // e.g. "emitted WORK/jobs.txt and WORK/sweep.sbatch"
-};
-
-// Runs the jobs with the chosen runner; WORK receives jobs.txt, jobs.json
-// (the manifest, ReadJobManifest) and the runner's logs. Old result.json files
-// of the jobs are removed first. Throws InputError for invalid options or jobs,
-// std::runtime_error when the runner itself cannot start (GNU parallel or
-// sbatch missing). Failed jobs are not errors here: GatherResults reports them.
-RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, const RunnerOptions& opt);
 
 // The manifest WORK/jobs.json: the job list, so that `gvo gather WORK` can
 // collect results after an emitted job list ran elsewhere.
@@ -139,8 +106,5 @@ std::vector<Job> ParseJobManifest(const std::string& text, const std::string& fi
 // Reads each job's result.json (never throws for a missing or unreadable one:
 // that job is a failure).
 std::vector<JobOutcome> GatherResults(const std::vector<Job>& jobs);
-
-// The number of cores (at least 1).
-int HardwareJobs();
 
 }  // namespace gvo::tools

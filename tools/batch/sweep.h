@@ -26,7 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "tools/batch/jobs.h"
+#include "tools/batch/runner.h"
 
 namespace gvo::tools {
 

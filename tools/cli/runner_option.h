@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/batch/jobs.h"
+#include "tools/batch/runner.h"
 #include "tools/cli/args.h"
 
 namespace gvo::tools {

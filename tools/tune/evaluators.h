@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "tools/batch/jobs.h"
+#include "tools/batch/runner.h"
 #include "tools/eval/evaluate.h"
 #include "tools/tune/space.h"
 

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "tools/batch/jobs.h"
+#include "tools/batch/runner.h"
 #include "tools/tune/search.h"
 
 namespace gvo::tools {
