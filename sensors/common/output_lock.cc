@@ -42,6 +42,8 @@ std::string Holder(int fd) {
 }  // namespace
 
 OutputLock::OutputLock(const std::string& dir) : path_(OutputLockPath(dir)) {
+  std::error_code ec;
+  fs::create_directories(fs::path(path_).parent_path(), ec);  // an error shows at open()
   for (int attempt = 0; attempt < 100; ++attempt) {
     // no O_CLOEXEC: the jobs and estimators that gvo starts hold the lock with it
     const int fd = open(path_.c_str(), O_RDWR | O_CREAT, 0644);

@@ -20,7 +20,7 @@ namespace gvo {
 
 class OutputLock {
  public:
-  // Locks the output `dir` (it need not exist; its parent must). Throws InputError when another
+  // Locks the output `dir` (it need not exist; its parent is made). Throws InputError when another
   // process holds it ("DIR: in use by gvo pid N on HOST (since ...)") and std::runtime_error when
   // the lock file cannot be made.
   explicit OutputLock(const std::string& dir);

@@ -150,13 +150,106 @@ Scenario JobScenario(const Job& job) {
 
 namespace {
 
-int Crashes(const Job& job) {
-  // fault injection for the runner tests (docs/scale_out.md): the job of this seed aborts
-  const char* c = std::getenv("GVO_JOB_CRASH_SEED");
+bool SeedIs(const char* var, const Job& job) {
+  const char* c = std::getenv(var);
   return c && *c && std::strtoull(c, nullptr, 10) == job.seed;
 }
 
+// Fault injection for the runner tests (docs/scale_out.md), after the run and before result.json:
+//   GVO_JOB_SLEEP_S=X          every job waits X s (a runner can then be killed mid-sweep)
+//   GVO_JOB_CRASH_SEED=N       the job of seed N aborts, every time
+//   GVO_JOB_CRASH_ONCE_SEED=N  the job of seed N aborts the first time (a marker in its folder)
+void InjectFaults(const Job& job) {
+  if (const char* s = std::getenv("GVO_JOB_SLEEP_S"))
+    std::this_thread::sleep_for(std::chrono::duration<double>(std::strtod(s, nullptr)));
+  if (SeedIs("GVO_JOB_CRASH_SEED", job)) std::abort();
+  if (SeedIs("GVO_JOB_CRASH_ONCE_SEED", job)) {
+    const std::string marker = job.out + "/fault_crashed_once";
+    std::error_code ec;
+    if (!fs::exists(marker, ec)) {
+      WriteFileAtomically(marker, "");
+      std::abort();
+    }
+  }
+}
+
 }  // namespace
+
+std::string BuildHash(const std::string& exe) {
+  try {
+    return Hex64(Fnv1a64(ReadFileOrThrow(exe)));
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+std::string SelfBuildHash() {
+  static const std::string h = [] {
+    std::error_code ec;
+    const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? std::string() : BuildHash(p.string());
+  }();
+  return h;
+}
+
+namespace {
+
+// length-prefixed fields: no two different inputs concatenate to one text
+void AddField(std::string* text, const std::string& field) {
+  *text += "\n" + std::to_string(field.size()) + ":" + field;
+}
+
+void AddFile(std::string* text, const std::string& path) {
+  AddField(text, path);
+  try {
+    AddField(text, ReadFileOrThrow(path));
+  } catch (const std::exception&) {
+    AddField(text, "<unreadable>");
+  }
+}
+
+// The scenario file and every file it names.
+std::string ScenarioPart(const std::string& scenario) {
+  std::string text;
+  AddFile(&text, scenario);
+  try {
+    const Scenario s = LoadScenario(scenario);
+    for (const auto& e : s.estimators)
+      if (!e.params_file.empty()) AddFile(&text, e.params_file);
+    if (!s.nav_file.empty()) AddFile(&text, s.nav_file);
+    else AddFile(&text, s.tle_file.empty() ? DefaultDataDir() + "/gnss_tle_20201201.txt" : s.tle_file);
+    if (!s.path.poses_file.empty()) AddFile(&text, s.path.poses_file);
+  } catch (const std::exception&) {
+    AddField(&text, "<unreadable scenario>");
+  }
+  return text;
+}
+
+}  // namespace
+
+std::string JobHasher::Hash(const Job& job) {
+  auto sit = scenario_part_.find(job.scenario);
+  if (sit == scenario_part_.end()) sit = scenario_part_.emplace(job.scenario, ScenarioPart(job.scenario)).first;
+  std::string params;
+  if (!job.params.empty()) {
+    auto pit = params_part_.find(job.params);
+    if (pit == params_part_.end()) {
+      std::string t;
+      AddFile(&t, job.params);
+      pit = params_part_.emplace(job.params, t).first;
+    }
+    params = pit->second;
+  }
+  std::string text = "gvo-job-hash-1";
+  AddField(&text, build_hash_);
+  AddField(&text, std::to_string(job.seed));
+  AddField(&text, Join(job.methods, ","));
+  AddField(&text, sit->second);
+  AddField(&text, params);
+  return Hex64(Fnv1a64(text));
+}
+
+std::string JobHash(const Job& job, const std::string& build_hash) { return JobHasher(build_hash).Hash(job); }
 
 bool Job::IsValid(std::string* why) const {
   auto fail = [&](const std::string& w) {
@@ -213,6 +306,8 @@ nlohmann::json JobResultJson(const JobResult& r) {
   j["seed"] = r.seed;
   j["params"] = r.params;
   j["params_hash"] = r.params_hash;
+  if (!r.build_hash.empty()) j["build_hash"] = r.build_hash;
+  if (!r.job_hash.empty()) j["job_hash"] = r.job_hash;
   j["status"] = r.status;
   j["error"] = r.error;
   j["methods"] = nlohmann::json::array();
@@ -259,6 +354,8 @@ JobResult ParseJobResult(const std::string& text, const std::string& file) {
   r.seed = need(j, "seed", T::number_unsigned, "").get<uint64_t>();
   r.params = need(j, "params", T::string, "").get<std::string>();
   r.params_hash = need(j, "params_hash", T::string, "").get<std::string>();
+  if (j.contains("build_hash")) r.build_hash = need(j, "build_hash", T::string, "").get<std::string>();
+  if (j.contains("job_hash")) r.job_hash = need(j, "job_hash", T::string, "").get<std::string>();
   const int64_t st = need(j, "status", T::number_integer, "").get<int64_t>();
   if (st < 0 || st > 255) throw InputError(file + ": status: expected 0 to 255");
   r.status = static_cast<int>(st);
@@ -313,6 +410,8 @@ JobResult RunJob(const Job& job, bool keep_run) {
   MakeDirectories(job.out);
   const std::string run_dir = job.out + "/run";
   try {
+    r.build_hash = SelfBuildHash();
+    r.job_hash = JobHash(job, r.build_hash);
     r.scenario_hash = Hex64(Fnv1a64(ReadFileOrThrow(job.scenario)));
     if (!job.params.empty()) r.params_hash = Hex64(Fnv1a64(ReadFileOrThrow(job.params)));
     const Scenario s = JobScenario(job);
@@ -320,7 +419,7 @@ JobResult RunJob(const Job& job, bool keep_run) {
     RunOptions ro;
     ro.quiet = true;
     const RunFigures f = RunScenario(s, run_dir, ro);
-    if (Crashes(job)) std::abort();
+    InjectFaults(job);
     for (const auto& m : f.methods) r.methods.push_back(MetricsOf(m));
     for (const auto& x : f.externals)
       if (!x.ok) r.estimator_failures[x.label] = x.failure;

@@ -69,6 +69,8 @@ struct JobResult {
   uint64_t seed = 0;
   std::string params;         // the params file as given, or ""
   std::string params_hash;    // FNV-1a 64 of the params file, hex, or ""
+  std::string build_hash;     // BuildHash of the gvo that ran the job ("" in files before it)
+  std::string job_hash;       // JobHash: what a resumed run compares ("" in files before it)
   // outcome
   int status = 0;             // 0 ok, 2 bad input, 1 internal failure
   std::string error;          // the message when status != 0
@@ -81,6 +83,31 @@ struct JobResult {
 // The scenario a job runs: the file read, the seed, the methods and the params
 // file applied. Throws InputError (an unknown method, no GNSS estimator left).
 Scenario JobScenario(const Job& job);
+
+// The build that runs a job: FNV-1a 64 of the executable's bytes, hex. The project's libraries
+// are linked in statically, so this names the code; "" if the file cannot be read.
+std::string BuildHash(const std::string& exe);
+// BuildHash of this process's executable (/proc/self/exe), computed once.
+std::string SelfBuildHash();
+
+// A job's identity, for resuming a sweep (tools/batch/runner.h): FNV-1a 64, hex, over the build
+// hash, the seed, the methods, the bytes of the scenario file, of the params file, and of every
+// file the scenario names (its estimators' params files, the navigation or TLE file, a poses
+// file). Two jobs with one hash write the same result.json. A scenario that does not read
+// hashes its own bytes only (the job then fails, and a failure is never reused).
+std::string JobHash(const Job& job, const std::string& build_hash);
+
+// JobHash for many jobs of few scenarios: a scenario's part (its file and the files it names) is
+// read once per scenario file.
+class JobHasher {
+ public:
+  explicit JobHasher(std::string build_hash) : build_hash_(std::move(build_hash)) {}
+  std::string Hash(const Job& job);
+
+ private:
+  std::string build_hash_;
+  std::map<std::string, std::string> scenario_part_, params_part_;
+};
 
 // Runs one job in this process and writes job.out/result.json (also for a
 // failure: status and message). Returns the result; never throws for a failure

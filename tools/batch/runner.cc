@@ -47,6 +47,10 @@ bool RunnerOptions::IsValid(std::string* why) const {
     return fail("--runner: expected pool, parallel or slurm, got '" + runner + "'");
   if (jobs < 0 || jobs > 4096) return fail("-j: expected 0 (every core) to 4096");
   if (emit_only && runner == "pool") return fail("--emit-only: needs --runner parallel or slurm");
+  if (retries < 0 || retries > 100) return fail("--retries: expected 0 to 100");
+  if (max_failures < -1) return fail("--max-failures: expected a number of jobs >= 0");
+  if (max_failures >= 0 && runner == "slurm")
+    return fail("--max-failures: not with --runner slurm (the array runs whole; its failures are counted after)");
   return true;
 }
 
@@ -101,37 +105,55 @@ void Progress(const RunnerOptions& opt, size_t done, size_t n) {
 
 }  // namespace
 
-RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, const RunnerOptions& opt) {
-  std::string why;
-  if (!opt.IsValid(&why)) throw InputError(why);
-  for (const auto& j : jobs)
-    if (!j.IsValid(&why)) throw InputError(why);
-  const std::string exe = opt.gvo_exe.empty() ? SelfExe() : fs::absolute(opt.gvo_exe).string();
+namespace {
+
+// What a failed job's outcome says about running it again: a bad input (status 2) fails the same
+// way every time; a crash, a kill, a lost node, an unreadable result or an internal error may not.
+bool Retryable(const JobOutcome& o) { return !o.ok && o.result.status != 2; }
+
+// The result.json of an earlier run that this run can keep: complete (it parses), a success, of
+// this job, and with the job hash of this build and these inputs. Otherwise says why not ("" when
+// there is none).
+bool Reusable(const Job& job, const std::string& hash, std::string* why_not) {
+  const std::string path = job.out + "/result.json";
+  std::error_code ec;
+  why_not->clear();
+  if (!fs::exists(path, ec)) return false;
+  const JobOutcome o = GatherResults({job}).front();
+  if (!o.ok) *why_not = o.failure;
+  else if (o.result.job_hash != hash)
+    *why_not = path + ": its job hash differs (the build, the scenario, a file it names or the params changed)";
+  else
+    return true;
+  return false;
+}
+
+void AppendLine(const std::string& path, const std::string& line) {
+  FILE* f = std::fopen(path.c_str(), "a");
+  if (!f) return;
+  std::fprintf(f, "%s\n", line.c_str());
+  std::fclose(f);
+}
+
+// One round of the pending jobs through the runner. The pool stops launching once `budget` jobs
+// have failed without a retry left (budget < 0: no bound) and says so in *stopped.
+void RunRound(const std::vector<Job>& jobs, const std::string& work, const std::string& exe, const RunnerOptions& opt,
+              bool retry_left, long budget, RunnerReport* rep, bool* stopped) {
   const int n_par = opt.jobs > 0 ? opt.jobs : HardwareJobs();
-  MakeDirectories(work_dir);
-  const std::string work = fs::absolute(work_dir).string();
-  // the job list in both forms, and clean job folders
   std::string lines;
-  for (const auto& j : jobs) {
-    MakeDirectories(j.out);
-    std::error_code ec;
-    fs::remove(j.out + "/result.json", ec);
-    lines += JobCommandLine(exe, j) + "\n";
-  }
+  for (const auto& j : jobs) lines += JobCommandLine(exe, j) + "\n";
   WriteFileAtomically(work + "/jobs.txt", lines);
-  WriteFileAtomically(work + "/jobs.json", JobManifestJson(jobs).dump(2) + "\n");
-  RunnerReport rep;
-  const auto t0 = Clock::now();
   if (opt.runner == "pool") {
     std::map<pid_t, size_t> running;
     size_t next = 0, done = 0;
-    while (next < jobs.size() || !running.empty()) {
-      while (next < jobs.size() && running.size() < static_cast<size_t>(n_par)) {
+    long failed = 0;
+    while ((next < jobs.size() && !*stopped) || !running.empty()) {
+      while (!*stopped && next < jobs.size() && running.size() < static_cast<size_t>(n_par)) {
         std::vector<std::string> argv = {exe};
         for (const auto& a : JobArgs(jobs[next])) argv.push_back(a);
         running[Spawn(argv, "/dev/null", jobs[next].out + "/job.log", false)] = next;
         ++next;
-        ++rep.launched;
+        ++rep->launched;
       }
       int st = 0;
       const pid_t pid = waitpid(-1, &st, 0);
@@ -142,61 +164,154 @@ RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, 
       UnregisterChild(pid);
       const auto it = running.find(pid);
       if (it == running.end()) continue;
-      if (WIFSIGNALED(st)) {
-        // a crash leaves no result.json; say how it ended where GatherResults looks
-        FILE* f = std::fopen((jobs[it->second].out + "/job.log").c_str(), "a");
-        if (f) {
-          std::fprintf(f, "gvo: the job was killed by signal %d (%s)\n", WTERMSIG(st), strsignal(WTERMSIG(st)));
-          std::fclose(f);
-        }
-      }
+      const Job& job = jobs[it->second];
+      // a crash leaves no result.json; say how it ended where GatherResults looks
+      if (WIFSIGNALED(st))
+        AppendLine(job.out + "/job.log", "gvo: the job was killed by signal " + std::to_string(WTERMSIG(st)) + " (" +
+                                             strsignal(WTERMSIG(st)) + ")");
       running.erase(it);
       Progress(opt, ++done, jobs.size());
+      if (budget >= 0) {
+        const JobOutcome o = GatherResults({job}).front();
+        if (!o.ok && !(retry_left && Retryable(o)) && ++failed > budget) *stopped = true;
+      }
     }
-  } else if (opt.runner == "parallel") {
-    if (opt.emit_only) {
-      rep.note = "emitted " + work + "/jobs.txt (run: parallel --joblog " + work + "/joblog.tsv -j N < " + work +
-                 "/jobs.txt)";
-    } else {
-      if (!OnPath("parallel")) throw std::runtime_error("GNU parallel is not installed (Debian package 'parallel')");
-      std::vector<std::string> argv = {"parallel", "--joblog", work + "/joblog.tsv", "-j", std::to_string(n_par)};
-      for (const auto& a : opt.parallel_args) argv.push_back(a);
-      const int st = WaitFor(Spawn(argv, work + "/jobs.txt", work + "/parallel.log", true));
-      rep.launched = jobs.size();
-      // parallel exits with the number of failed jobs (1-100), 101 for more, 255 for its own errors
-      if (!WIFEXITED(st) || WEXITSTATUS(st) == 255)
-        throw std::runtime_error("GNU parallel failed; see " + work + "/parallel.log");
-    }
-  } else {  // slurm
-    std::ostringstream sb;
-    sb << "#!/bin/bash\n"
-       << "# A Slurm job array of " << jobs.size() << " gvo jobs: task k runs line k of jobs.txt\n"
-       << "# (written by gvo; docs/scale_out.md). Submit: sbatch " << work << "/sweep.sbatch\n"
-       << "# then collect: gvo gather " << work << "\n"
-       << "#SBATCH --job-name=gvo-sweep\n"
-       << "#SBATCH --array=1-" << jobs.size() << "\n"
-       << "#SBATCH --ntasks=1\n"
-       << "#SBATCH --cpus-per-task=1\n"
-       << "#SBATCH --output=" << work << "/slurm/%A_%a.out\n";
-    for (const auto& a : opt.sbatch_args) sb << "#SBATCH " << a << "\n";
-    sb << "set -eu\n"
-       << "line=$(sed -n \"${SLURM_ARRAY_TASK_ID}p\" " << ShellQuote(work + "/jobs.txt") << ")\n"
-       << "exec /bin/bash -c \"$line\"\n";
-    MakeDirectories(work + "/slurm");
-    WriteFileAtomically(work + "/sweep.sbatch", sb.str());
-    fs::permissions(work + "/sweep.sbatch", fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
-    if (opt.emit_only) {
-      rep.note = "emitted " + work + "/jobs.txt and " + work + "/sweep.sbatch (sbatch it, then gvo gather " + work + ")";
-    } else {
-      if (!OnPath("sbatch")) throw std::runtime_error("sbatch is not installed (Debian package 'slurm-wlm')");
-      const int st = WaitFor(Spawn({"sbatch", "--wait", work + "/sweep.sbatch"}, "/dev/null", work + "/sbatch.log", true));
-      rep.launched = jobs.size();
-      // sbatch --wait exits non-zero when any task failed: the results say which
-      if (!WIFEXITED(st)) throw std::runtime_error("sbatch failed; see " + work + "/sbatch.log");
-    }
+    return;
   }
+  if (opt.runner == "parallel") {
+    if (!OnPath("parallel")) throw std::runtime_error("GNU parallel is not installed (Debian package 'parallel')");
+    std::vector<std::string> argv = {"parallel", "--joblog", work + "/joblog.tsv", "-j", std::to_string(n_par)};
+    // GNU parallel's own bound: it starts no new job after that many failed, and waits for the others
+    if (budget >= 0) argv.insert(argv.end(), {"--halt", "soon,fail=" + std::to_string(budget + 1)});
+    for (const auto& a : opt.parallel_args) argv.push_back(a);
+    const int st = WaitFor(Spawn(argv, work + "/jobs.txt", work + "/parallel.log", true));
+    rep->launched += jobs.size();
+    // parallel exits with the number of failed jobs (1-100), 101 for more, 255 for its own errors
+    if (!WIFEXITED(st) || WEXITSTATUS(st) == 255)
+      throw std::runtime_error("GNU parallel failed; see " + work + "/parallel.log");
+    if (budget >= 0 && WEXITSTATUS(st) > budget) *stopped = true;
+    return;
+  }
+  // slurm
+  std::ostringstream sb;
+  sb << "#!/bin/bash\n"
+     << "# A Slurm job array of " << jobs.size() << " gvo jobs: task k runs line k of jobs.txt\n"
+     << "# (written by gvo; docs/scale_out.md). Submit: sbatch " << work << "/sweep.sbatch\n"
+     << "# then collect: gvo gather " << work << "\n"
+     << "#SBATCH --job-name=gvo-sweep\n"
+     << "#SBATCH --array=1-" << jobs.size() << (opt.jobs > 0 ? "%" + std::to_string(opt.jobs) : std::string()) << "\n"
+     << "#SBATCH --ntasks=1\n"
+     << "#SBATCH --cpus-per-task=1\n"
+     << "#SBATCH --requeue\n"
+     << "#SBATCH --output=" << work << "/slurm/%A_%a.out\n";
+  for (const auto& a : opt.sbatch_args) sb << "#SBATCH " << a << "\n";
+  sb << "set -eu\n"
+     << "line=$(sed -n \"${SLURM_ARRAY_TASK_ID}p\" " << ShellQuote(work + "/jobs.txt") << ")\n"
+     << "exec /bin/bash -c \"$line\"\n";
+  MakeDirectories(work + "/slurm");
+  WriteFileAtomically(work + "/sweep.sbatch", sb.str());
+  fs::permissions(work + "/sweep.sbatch", fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
+  if (opt.emit_only) return;
+  if (!OnPath("sbatch")) throw std::runtime_error("sbatch is not installed (Debian package 'slurm-wlm')");
+  const int st = WaitFor(Spawn({"sbatch", "--wait", work + "/sweep.sbatch"}, "/dev/null", work + "/sbatch.log", true));
+  rep->launched += jobs.size();
+  // sbatch --wait exits non-zero when any task failed: the results say which
+  if (!WIFEXITED(st)) throw std::runtime_error("sbatch failed; see " + work + "/sbatch.log");
+}
+
+}  // namespace
+
+RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, const RunnerOptions& opt) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError(why);
+  for (const auto& j : jobs)
+    if (!j.IsValid(&why)) throw InputError(why);
+  const std::string exe = opt.gvo_exe.empty() ? SelfExe() : fs::absolute(opt.gvo_exe).string();
+  const std::string build = BuildHash(exe);
+  if (build.empty()) throw std::runtime_error(exe + ": cannot read the gvo binary the jobs run");
+  MakeDirectories(work_dir);
+  const std::string work = fs::absolute(work_dir).string();
+  WriteFileAtomically(work + "/jobs.json", JobManifestJson(jobs).dump(2) + "\n");
+  RunnerReport rep;
+  rep.jobs = jobs.size();
+  const auto t0 = Clock::now();
+  // what an earlier run on this output finished is kept; everything else starts clean
+  JobHasher hasher(build);
+  std::vector<Job> pending;
+  for (const auto& j : jobs) {
+    MakeDirectories(j.out);
+    std::string why_not;
+    if (!opt.fresh && Reusable(j, hasher.Hash(j), &why_not)) {
+      ++rep.reused;
+      continue;
+    }
+    if (!why_not.empty()) rep.rerun.push_back(why_not);
+    std::error_code ec;
+    fs::remove(j.out + "/result.json", ec);
+    fs::remove(j.out + "/attempts.log", ec);
+    fs::remove(j.out + "/job.log", ec);
+    pending.push_back(j);
+  }
+  if (!opt.quiet && (rep.reused > 0 || !rep.rerun.empty())) {
+    std::fprintf(stderr, "gvo: %zu of %zu jobs reused from an earlier run on this output (their job hash matched); %zu to run\n",
+                 rep.reused, jobs.size(), pending.size());
+    for (size_t i = 0; i < rep.rerun.size() && i < 5; ++i) std::fprintf(stderr, "gvo:   run again: %s\n", rep.rerun[i].c_str());
+    if (rep.rerun.size() > 5) std::fprintf(stderr, "gvo:   run again: %zu more\n", rep.rerun.size() - 5);
+  }
+  if (opt.emit_only) {
+    RunRound(pending, work, exe, opt, false, -1, &rep, &rep.stopped_early);
+    rep.note = opt.runner == "slurm"
+                   ? "emitted " + work + "/jobs.txt and " + work + "/sweep.sbatch (sbatch it, then gvo gather " + work + ")"
+                   : "emitted " + work + "/jobs.txt (run: parallel --joblog " + work + "/joblog.tsv -j N < " + work +
+                         "/jobs.txt)";
+    if (rep.reused > 0) rep.note += "; " + std::to_string(pending.size()) + " jobs, " + std::to_string(rep.reused) + " reused";
+    rep.wall_s = Since(t0);
+    return rep;
+  }
+  long failed = 0;
+  for (int attempt = 1; !pending.empty(); ++attempt) {
+    const bool retry_left = attempt <= opt.retries;
+    const long budget = opt.max_failures < 0 ? -1 : std::max(0L, opt.max_failures - failed);
+    RunRound(pending, work, exe, opt, retry_left, budget, &rep, &rep.stopped_early);
+    std::vector<Job> again;
+    for (const auto& o : GatherResults(pending)) {
+      if (o.ok) continue;
+      AppendLine(o.job.out + "/attempts.log", "attempt " + std::to_string(attempt) + " (" + opt.runner + "): " + o.failure);
+      const bool ran = fs::exists(o.job.out + "/job.log");
+      if (!ran && rep.stopped_early) continue;  // never started: the sweep stopped before it
+      if (retry_left && Retryable(o) && !rep.stopped_early) {
+        again.push_back(o.job);
+        rep.retries.push_back(o.job.out + ": attempt " + std::to_string(attempt) + ": " + o.failure);
+      } else {
+        ++failed;
+      }
+    }
+    if (!again.empty() && !opt.quiet)
+      std::fprintf(stderr, "gvo: %zu jobs failed for a reason that may pass; attempt %d of %d (--retries %d)\n",
+                   again.size(), attempt + 1, opt.retries + 1, opt.retries);
+    if (rep.stopped_early) break;
+    pending = again;
+  }
+  if (rep.stopped_early && !opt.quiet)
+    std::fprintf(stderr, "gvo: STOPPED EARLY: more than %d jobs failed (--max-failures %d); the jobs not run are listed "
+                 "as failed, and a re-run on this output resumes\n", opt.max_failures, opt.max_failures);
   rep.wall_s = Since(t0);
+  WriteFileAtomically(work + "/runner.json", RunnerReportJson(rep, opt).dump(2) + "\n");
   return rep;
+}
+
+nlohmann::json RunnerReportJson(const RunnerReport& rep, const RunnerOptions& opt) {
+  nlohmann::json j;
+  j["format"] = "gvo-runner-1";
+  j["runner"] = opt.runner;
+  j["jobs"] = rep.jobs;
+  j["reused"] = rep.reused;
+  j["launched"] = rep.launched;
+  j["retries"] = rep.retries;
+  j["rerun"] = rep.rerun;
+  j["stopped_early"] = rep.stopped_early;
+  j["wall_s"] = rep.wall_s;
+  return j;
 }
 
 }  // namespace gvo::tools

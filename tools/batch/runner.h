@@ -28,12 +28,20 @@ struct RunnerOptions {
   std::vector<std::string> sbatch_args;    // extra #SBATCH lines' options (--partition=x, --time=10, ...)
   bool emit_only = false;          // parallel/slurm: write jobs.txt (and sweep.sbatch), run nothing
   bool quiet = false;              // no progress lines on stderr
+  bool fresh = false;              // run every job, even one whose result an earlier run left (--fresh)
+  int retries = 0;                 // runs again a job that failed for a reason that may pass (--retries N)
+  int max_failures = -1;           // stop starting jobs once more than this many failed; -1: never (--max-failures K)
   // True if usable; otherwise says why.
   bool IsValid(std::string* why) const;
 };
 
 struct RunnerReport {
-  size_t launched = 0;
+  size_t jobs = 0;                  // the jobs asked for
+  size_t reused = 0;                // kept from an earlier run on the output (their job hash matched)
+  size_t launched = 0;              // job starts, retries included
+  std::vector<std::string> retries; // "JOB_DIR: attempt N: why" for every job run again
+  std::vector<std::string> rerun;   // why an earlier run's result.json was not kept
+  bool stopped_early = false;       // --max-failures was exceeded: jobs were left unstarted
   double wall_s = 0.0;
   std::string note;  // e.g. "emitted WORK/jobs.txt and WORK/sweep.sbatch"
 };
@@ -44,6 +52,9 @@ struct RunnerReport {
 // std::runtime_error when the runner itself cannot start (GNU parallel or
 // sbatch missing). Failed jobs are not errors here: GatherResults reports them.
 RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, const RunnerOptions& opt);
+
+// WORK/runner.json: what the last RunJobs on WORK did (jobs, reused, launched, retries, ...).
+nlohmann::json RunnerReportJson(const RunnerReport& rep, const RunnerOptions& opt);
 
 // The number of cores (at least 1).
 int HardwareJobs();

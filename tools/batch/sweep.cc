@@ -12,6 +12,7 @@
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/output_lock.h"
 #include "tools/io/csv.h"
 #include "tools/pipeline/estimate.h"
 #include "tools/batch/mc_stats.h"
@@ -328,11 +329,14 @@ size_t SummariseJobs(const std::vector<Job>& jobs, const std::string& out_dir, b
   WriteFileAtomically(out_dir + "/summary.md", MonteCarloMarkdown(outcomes, "Monte Carlo summary"));
   WriteFileAtomically(out_dir + "/summary.json", MonteCarloJson(outcomes).dump(2) + "\n");
   size_t failed = 0;
+  const size_t kListed = 20;  // on stderr; summary.md lists every one
   for (const auto& o : outcomes)
     if (!o.ok) {
-      ++failed;
-      std::fprintf(stderr, "gvo: FAILED job %s seed %llu: %s\n", o.job.scenario.c_str(),
-                   static_cast<unsigned long long>(o.job.seed), o.failure.c_str());
+      if (++failed <= kListed)
+        std::fprintf(stderr, "gvo: FAILED job %s seed %llu: %s\n", o.job.scenario.c_str(),
+                     static_cast<unsigned long long>(o.job.seed), o.failure.c_str());
+      else if (failed == kListed + 1)
+        std::fprintf(stderr, "gvo: FAILED: more jobs; %s/summary.md lists them all\n", out_dir.c_str());
     } else if (!o.result.estimator_failures.empty()) {
       ++failed;  // the job's own estimators that failed count: the others' figures are kept
       for (const auto& [label, why] : o.result.estimator_failures)
@@ -345,6 +349,7 @@ size_t SummariseJobs(const std::vector<Job>& jobs, const std::string& out_dir, b
 }
 
 size_t RunSweep(const SweepSpec& spec, const std::string& out_dir, const RunnerOptions& opt) {
+  const OutputLock lock(out_dir);  // a second sweep on this output is refused, not mixed in
   CheckSweepOutput(out_dir);
   const std::vector<Job> jobs = PlanJobs(spec, out_dir + "/jobs");
   std::error_code ec;
@@ -355,7 +360,9 @@ size_t RunSweep(const SweepSpec& spec, const std::string& out_dir, const RunnerO
     if (!opt.quiet) std::fprintf(stderr, "gvo: %zu jobs: %s\n", jobs.size(), rep.note.c_str());
     return 0;
   }
-  if (!opt.quiet) std::fprintf(stderr, "gvo: %zu jobs through %s in %.1f s\n", jobs.size(), opt.runner.c_str(), rep.wall_s);
+  if (!opt.quiet)
+    std::fprintf(stderr, "gvo: %zu jobs through %s in %.1f s (%zu reused, %zu started)\n", jobs.size(),
+                 opt.runner.c_str(), rep.wall_s, rep.reused, rep.launched);
   return SummariseJobs(jobs, out_dir, opt.quiet);
 }
 

@@ -16,6 +16,7 @@
 #include "tools/batch/compare.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/output_lock.h"
 #include "tools/io/csv.h"
 #include "tools/pipeline/estimate.h"
 #include "tools/pipeline/run.h"
@@ -195,6 +196,7 @@ int RunCompareCommand(const std::vector<std::string>& args) {
     const std::string plan = gather + "/compare_plan.json";
     std::error_code ec;
     if (!fs::is_regular_file(plan, ec)) throw InputError(plan + ": missing; expected the folder of gvo compare --emit-only");
+    const OutputLock lock(gather);  // not while the comparison's jobs still write there
     return FinishCompare(ParseComparePlan(ReadFileOrThrow(plan), plan), gather);
   }
   if (ropt.emit_only && update) throw InputError("--emit-only: --update-baseline runs its jobs");
@@ -256,6 +258,7 @@ int RunCompareCommand(const std::vector<std::string>& args) {
     }
   }
   if (update && out.empty()) out = (fs::temp_directory_path() / ("gvo_baseline_" + std::to_string(::getpid()))).string();
+  const OutputLock lock(out);  // a second comparison on this output is refused, not mixed in
   CheckSweepOutput(out);
   const bool tmp_out = update && out.rfind(fs::temp_directory_path().string(), 0) == 0;
 
@@ -285,7 +288,9 @@ int RunCompareCommand(const std::vector<std::string>& args) {
     if (!ropt.quiet) std::fprintf(stderr, "gvo compare: %zu jobs: %s; then gvo compare --gather %s\n", all.size(), rep.note.c_str(), out.c_str());
     return 0;
   }
-  if (!ropt.quiet) std::fprintf(stderr, "gvo compare: %zu jobs through %s in %.1f s\n", all.size(), ropt.runner.c_str(), rep.wall_s);
+  if (!ropt.quiet)
+    std::fprintf(stderr, "gvo compare: %zu jobs through %s in %.1f s (%zu reused, %zu started)\n", all.size(),
+                 ropt.runner.c_str(), rep.wall_s, rep.reused, rep.launched);
   const Side cand = Collect(GatherResults(cand_jobs));
 
   if (update) return WriteBaseline(c, spec, cand, out, tmp_out);

@@ -16,12 +16,19 @@ const char* const kRunnerUsage =
     "  --sbatch-arg OPT    an extra #SBATCH option for the array script (repeatable)\n"
     "  --emit-only         parallel/slurm: write jobs.txt (and sweep.sbatch) and stop;\n"
     "                      run them elsewhere, then 'gvo gather DIR'\n"
-    "  --gvo EXE           the gvo binary the jobs run (default: this one)\n";
+    "  --gvo EXE           the gvo binary the jobs run (default: this one)\n"
+    "  --fresh             run every job again; by default a job whose result.json an earlier\n"
+    "                      run on this --out left, with the same job hash (build, scenario and\n"
+    "                      the files it names, seed, params), is kept and not run\n"
+    "  --retries N         run a job that failed for a reason that may pass (killed, crashed,\n"
+    "                      lost node, internal error) up to N times more; never a bad input\n"
+    "  --max-failures K    start no job once more than K failed (pool, parallel); the sweep says\n"
+    "                      so and exits 1, and the same command resumes it\n";
 
 namespace {
 
-const char* const kRunnerOptionNames[] = {"--runner", "--jobs", "--parallel-args", "--sbatch-arg", "--emit-only",
-                                          "--gvo"};
+const char* const kRunnerOptionNames[] = {"--runner", "--jobs",  "--parallel-args", "--sbatch-arg",  "--emit-only",
+                                          "--gvo",    "--fresh", "--retries",       "--max-failures"};
 
 }  // namespace
 
@@ -39,6 +46,9 @@ void AddRunnerOptions(ArgParser* p, RunnerOptions* opt) {
   });
   p->Flag("--emit-only", &opt->emit_only);
   p->Value("--gvo", &opt->gvo_exe);
+  p->Flag("--fresh", &opt->fresh);
+  p->WholeNumber("--retries", &opt->retries, 0, 100);
+  p->WholeNumber("--max-failures", &opt->max_failures, 0, 100000000);
 }
 
 bool RunnerOptionGiven(const ArgParser& p) {

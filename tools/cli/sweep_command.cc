@@ -16,6 +16,7 @@
 #include "tools/batch/sweep.h"
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
+#include "sensors/common/output_lock.h"
 #include "tools/io/csv.h"
 #include "tools/pipeline/estimate.h"
 #include "tools/batch/mc_stats.h"
@@ -68,6 +69,7 @@ int RunGatherCommand(const std::vector<std::string>& args) {
   const std::string manifest = dir + "/jobs.json";
   std::error_code ec;
   if (!fs::is_regular_file(manifest, ec)) throw InputError(manifest + ": missing; expected the folder of a sweep");
+  const OutputLock lock(dir);  // not while a sweep still writes there
   const std::vector<Job> jobs = ParseJobManifest(ReadFileOrThrow(manifest), manifest);
   return SummariseJobs(jobs, dir, quiet) == 0 ? 0 : 1;
 }

@@ -86,6 +86,7 @@ DatasetStaging::DatasetStaging(const std::string& dir, const std::vector<std::st
   const std::string leaf = p.filename().string();
   if (d.empty() || leaf.empty() || leaf == "." || leaf == "..")
     throw InputError("'" + dir + "': expected a dataset folder name such as out/run");
+  lock_ = std::make_unique<OutputLock>(p.string());
   // replacing a folder deletes it: only ever replace an earlier dataset
   std::error_code ec;
   if (fs::exists(p, ec)) {

@@ -14,6 +14,7 @@
 // increase strictly. The writer rounds tow to 0.1 ms, carrying into the week.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "sensors/common/output_lock.h"
 #include "sensors/gnss/gps_time.h"
 #include "sensors/gnss/wgs84.h"
 
@@ -64,6 +66,7 @@ class DatasetStaging {
   void Commit();
 
  private:
+  std::unique_ptr<OutputLock> lock_;  // one process at a time on dir (sensors/common/output_lock.h)
   std::string dir_, tmp_;
   bool committed_ = false;
 };

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include <gtest/gtest.h>
 
 #include "sensors/common/atomic_file.h"
@@ -71,7 +73,7 @@ TEST_F(JobsTest, SlurmArrayScriptRunsEachLine) {
   const RunnerReport r = RunJobs(jobs, Path("work"), o);
   EXPECT_EQ(r.launched, 0u);
   const std::string script = ReadFileOrThrow(Path("work/sweep.sbatch"));
-  EXPECT_NE(script.find("#SBATCH --array=1-2\n"), std::string::npos);
+  EXPECT_NE(script.find("#SBATCH --array=1-2%2\n"), std::string::npos);
   EXPECT_NE(script.find("#SBATCH --time=5\n"), std::string::npos);
   for (int k : {1, 2}) {
     const std::string cmd = "SLURM_ARRAY_TASK_ID=" + std::to_string(k) + " bash " + ShellQuote(Path("work/sweep.sbatch"));
@@ -102,6 +104,146 @@ TEST_F(JobsTest, BadRunnerOptionsAndStaleResults) {
   const auto g = GatherResults(jobs);
   EXPECT_FALSE(g[0].ok);
   EXPECT_NE(g[0].failure.find("another job"), std::string::npos);
+}
+
+// Resume: a second run on the same job folders keeps every result whose job hash matches and
+// starts nothing; an edit of the scenario (a comment only) changes the hash and runs them all;
+// --fresh runs them all whatever the hash.
+TEST_F(JobsTest, ARunResumesFromTheResultsWhoseJobHashMatches) {
+  const std::string scen = Write("tiny.yaml", kTiny);
+  const std::vector<Job> jobs = Jobs("mc", scen, {1, 2, 3});
+  const RunnerReport first = RunJobs(jobs, Path("work"), Runner("pool"));
+  EXPECT_EQ(first.reused, 0u);
+  EXPECT_EQ(first.launched, 3u);
+  std::vector<std::string> bytes;
+  for (const auto& j : jobs) bytes.push_back(ReadFileOrThrow(j.out + "/result.json"));
+  const RunnerReport second = RunJobs(jobs, Path("work"), Runner("pool"));
+  EXPECT_EQ(second.reused, 3u);
+  EXPECT_EQ(second.launched, 0u);
+  for (size_t i = 0; i < jobs.size(); ++i) EXPECT_EQ(ReadFileOrThrow(jobs[i].out + "/result.json"), bytes[i]);
+  const nlohmann::json log = nlohmann::json::parse(ReadFileOrThrow(Path("work/runner.json")));
+  EXPECT_EQ(log["reused"], 3);
+  // the job hash names the build, the seed and the inputs
+  const JobResult r = ParseJobResult(bytes[0], "result.json");
+  EXPECT_EQ(r.build_hash, BuildHash(kGvo));
+  EXPECT_EQ(r.job_hash, JobHash(jobs[0], r.build_hash));
+  EXPECT_NE(JobHash(jobs[0], r.build_hash), JobHash(jobs[1], r.build_hash));
+  EXPECT_NE(JobHash(jobs[0], r.build_hash), JobHash(jobs[0], "another build"));
+  Write("tiny.yaml", std::string(kTiny) + "# an edit\n");
+  const RunnerReport edited = RunJobs(jobs, Path("work"), Runner("pool"));
+  EXPECT_EQ(edited.reused, 0u);
+  EXPECT_EQ(edited.launched, 3u);
+  ASSERT_EQ(edited.rerun.size(), 3u);
+  EXPECT_NE(edited.rerun[0].find("job hash differs"), std::string::npos) << edited.rerun[0];
+  RunnerOptions fresh = Runner("pool");
+  fresh.fresh = true;
+  EXPECT_EQ(RunJobs(jobs, Path("work"), fresh).launched, 3u);
+}
+
+// A params file that a scenario's estimator names is part of the job's identity.
+TEST_F(JobsTest, TheJobHashCoversTheFilesTheScenarioNames) {
+  const std::string p = Write("tdcp.yaml", "tdcp: {zupt_phase_m: 0.05}\n");
+  const std::string scen =
+      Write("named.yaml", std::string(kTiny).replace(std::string(kTiny).find("estimators: [doppler, tdcp]"), 27,
+                                                     "estimators: [{method: tdcp, params_file: tdcp.yaml}]"));
+  Job j = Jobs("j", scen, {1})[0];
+  const std::string before = JobHash(j, "b");
+  Write("tdcp.yaml", "tdcp: {zupt_phase_m: 0.04}\n");
+  EXPECT_NE(JobHash(j, "b"), before);
+  j.methods = {"tdcp"};
+  EXPECT_NE(JobHash(j, "b"), JobHash(Jobs("j", scen, {1})[0], "b"));
+}
+
+// A result.json cut short (a crash of the file system, a copy that stopped) is not taken for a
+// result: the job runs again and writes the same bytes as before.
+TEST_F(JobsTest, ACorruptResultIsRunAgain) {
+  const std::string scen = Write("tiny.yaml", kTiny);
+  const std::vector<Job> jobs = Jobs("mc", scen, {1, 2});
+  RunJobs(jobs, Path("work"), Runner("pool"));
+  const std::string good = ReadFileOrThrow(jobs[1].out + "/result.json");
+  WriteFileAtomically(jobs[1].out + "/result.json", good.substr(0, good.size() / 2));
+  const RunnerReport r = RunJobs(jobs, Path("work"), Runner("pool"));
+  EXPECT_EQ(r.reused, 1u);
+  EXPECT_EQ(r.launched, 1u);
+  ASSERT_EQ(r.rerun.size(), 1u);
+  EXPECT_NE(r.rerun[0].find("not JSON"), std::string::npos) << r.rerun[0];
+  EXPECT_EQ(ReadFileOrThrow(jobs[1].out + "/result.json"), good);
+}
+
+// --retries: a job that crashed once passes on its second attempt, and its first is recorded; a
+// bad input (status 2) is not tried again.
+TEST_F(JobsTest, RetriesRunATransientFailureAgainButNeverABadInput) {
+  const std::string scen = Write("tiny.yaml", kTiny);
+  const std::string bad = Write("leave.yaml", "name: leave\npath: {waypoints: [[0, 0], [400, 0]]}\n");
+  for (const std::string kind : {"pool", "parallel"}) {
+    std::vector<Job> jobs = Jobs(kind + "/mc", scen, {1, 2});
+    jobs.push_back(Jobs(kind + "/bad", bad, {1})[0]);
+    RunnerOptions o = Runner(kind);
+    o.retries = 2;
+    ASSERT_EQ(setenv("GVO_JOB_CRASH_ONCE_SEED", "2", 1), 0);
+    const RunnerReport r = RunJobs(jobs, Path(kind + "/work"), o);
+    unsetenv("GVO_JOB_CRASH_ONCE_SEED");
+    EXPECT_EQ(r.launched, 4u) << kind;  // 3 jobs, and seed 2 once more
+    ASSERT_EQ(r.retries.size(), 1u) << kind;
+    EXPECT_NE(r.retries[0].find("seed_2: attempt 1: no result.json"), std::string::npos) << r.retries[0];
+    const auto g = GatherResults(jobs);
+    EXPECT_TRUE(g[1].ok) << g[1].failure;
+    EXPECT_FALSE(g[2].ok);
+    const std::string attempts = ReadFileOrThrow(jobs[1].out + "/attempts.log");
+    EXPECT_EQ(attempts.rfind("attempt 1 (" + kind + "): no result.json", 0), 0u) << attempts;
+    EXPECT_NE(ReadFileOrThrow(jobs[2].out + "/attempts.log").find("status 2"), std::string::npos);
+  }
+}
+
+// --max-failures K: once more than K jobs failed no job starts; the unstarted ones have no log,
+// and the same call without the bound resumes (what finished is kept).
+TEST_F(JobsTest, MaxFailuresStopsStartingJobs) {
+  const std::string scen = Write("tiny.yaml", kTiny);
+  const std::string bad = Write("leave.yaml", "name: leave\npath: {waypoints: [[0, 0], [400, 0]]}\n");
+  for (const std::string kind : {"pool", "parallel"}) {
+    std::vector<Job> jobs = Jobs(kind + "/mc", scen, {1});
+    for (const Job& b : Jobs(kind + "/bad", bad, {1, 2, 3})) jobs.push_back(b);
+    for (const Job& t : Jobs(kind + "/late", scen, {4})) jobs.push_back(t);
+    RunnerOptions o = Runner(kind);
+    o.jobs = 1;
+    o.max_failures = 1;
+    const RunnerReport r = RunJobs(jobs, Path(kind + "/work"), o);
+    EXPECT_TRUE(r.stopped_early) << kind;
+    EXPECT_EQ(r.launched, kind == "pool" ? 3u : 5u) << kind;  // parallel counts the list it was given
+    EXPECT_TRUE(fs::exists(jobs[2].out + "/job.log")) << kind;
+    EXPECT_FALSE(fs::exists(jobs[3].out + "/job.log")) << kind << ": a job started after the bound";
+    EXPECT_FALSE(fs::exists(jobs[4].out + "/result.json")) << kind;
+    RunnerOptions resume = Runner(kind);
+    const RunnerReport again = RunJobs(jobs, Path(kind + "/work"), resume);
+    EXPECT_EQ(again.reused, 1u) << kind;
+    EXPECT_FALSE(again.stopped_early);
+    EXPECT_TRUE(GatherResults(jobs)[4].ok) << kind;
+  }
+}
+
+TEST_F(JobsTest, RunnerOptionsOfTheFaultBudget) {
+  RunnerOptions o;
+  std::string why;
+  o.retries = 101;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("--retries"), std::string::npos);
+  o.retries = 0;
+  o.runner = "slurm";
+  o.max_failures = 3;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("--max-failures: not with --runner slurm"), std::string::npos);
+}
+
+// -j with Slurm throttles the array (`%N`); every task may be requeued when its node fails.
+TEST_F(JobsTest, SlurmArrayIsThrottledAndRequeued) {
+  const std::string scen = Write("tiny.yaml", kTiny);
+  RunnerOptions o = Runner("slurm");
+  o.emit_only = true;
+  o.jobs = 3;
+  RunJobs(Jobs("s", scen, {1, 2, 3, 4, 5}), Path("work"), o);
+  const std::string script = ReadFileOrThrow(Path("work/sweep.sbatch"));
+  EXPECT_NE(script.find("#SBATCH --array=1-5%3\n"), std::string::npos) << script;
+  EXPECT_NE(script.find("#SBATCH --requeue\n"), std::string::npos) << script;
 }
 
 }  // namespace

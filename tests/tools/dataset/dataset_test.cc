@@ -199,7 +199,8 @@ TEST_F(DatasetTest, WithoutCommitNothingIsLeftBehind) {
   {
     DatasetStaging stage(target.string());
     std::ofstream(stage.PathOf("gnss/obs.rnx")) << "partial";
-    EXPECT_EQ(Listing().size(), 1u) << "the staging folder exists while staging";
+    EXPECT_EQ(Listing().size(), 2u) << "the staging folder and the output's lock exist while staging";
+    EXPECT_EQ(Listing().count(".run.lock"), 1u);
   }
   EXPECT_FALSE(fs::exists(target));
   EXPECT_TRUE(Listing().empty()) << "no partial folder left";
