@@ -2,6 +2,7 @@
 #include "tools/cli/runner_option.h"
 
 #include <sstream>
+#include <string>
 
 #include "sensors/common/error.h"
 
@@ -51,9 +52,9 @@ void AddRunnerOptions(ArgParser* p, RunnerOptions* opt) {
   p->WholeNumber("--max-failures", &opt->max_failures, 0, 100000000);
 }
 
-bool RunnerOptionGiven(const ArgParser& p) {
+bool RunnerOptionGiven(const ArgParser& p, bool count_fresh) {
   for (const char* name : kRunnerOptionNames)
-    if (p.Given(name)) return true;
+    if (p.Given(name) && (count_fresh || std::string(name) != "--fresh")) return true;
   return false;
 }
 

@@ -13,8 +13,8 @@ namespace gvo::tools {
 // -j N (--jobs N, 0 to 4096), --parallel-args "ARGS" (split at spaces), --sbatch-arg OPT
 // (repeatable, one line), --emit-only, --gvo EXE.
 void AddRunnerOptions(ArgParser* p, RunnerOptions* opt);
-// Whether the last p->Parse met one of them.
-bool RunnerOptionGiven(const ArgParser& p);
+// Whether the last p->Parse met one of them (--fresh too, unless count_fresh is false).
+bool RunnerOptionGiven(const ArgParser& p, bool count_fresh = true);
 // The usage lines of those options.
 extern const char* const kRunnerUsage;
 

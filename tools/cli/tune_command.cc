@@ -37,7 +37,8 @@ int RunTuneCommand(const std::vector<std::string>& args) {
   p.Positional(&space_path, "one sweep file").Value("--out", &out).Value("--cache", &cache).Flag("--quiet", &quiet);
   AddRunnerOptions(&p, &runner);
   if (!p.Parse(args)) return 0;
-  const bool runner_given = RunnerOptionGiven(p);
+  // --fresh alone keeps the in-process evaluator
+  const bool runner_given = RunnerOptionGiven(p, /*count_fresh=*/false);
   if (space_path.empty()) throw InputError("gvo tune: expected a sweep file SPACE.yaml (see --help)");
   if (out.empty()) throw InputError("gvo tune: expected --out DIR (see --help)");
   const TuneSpace space = LoadTuneSpace(space_path);
@@ -70,6 +71,7 @@ int RunTuneCommand(const std::vector<std::string>& args) {
   opt.work_dir = fs::path(stage.PathOf("work/.keep")).parent_path().string();
   if (runner_given) opt.runner = runner;
   opt.quiet = quiet;
+  opt.fresh = runner.fresh;
   const TuneRun run = RunTune(space, opt);
   WriteTuneReport(fs::path(stage.PathOf("report.md")).parent_path().string(), space, space_path, cache, run);
   {

@@ -23,6 +23,7 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/error.h"
 #include "sensors/common/rng.h"
+#include "tools/batch/jobs.h"
 #include "tools/io/csv.h"
 #include "tools/dataset/dataset.h"
 #include "tools/pipeline/estimate_vo.h"
@@ -64,10 +65,11 @@ std::vector<TuneDataset> PrepareDatasets(const TuneSpace& space, const std::vect
       d.evaluation = s.evaluation;
       auto& L = d.evaluation.segment_lengths_m;
       if (std::find(L.begin(), L.end(), space.objective.length_m) == L.end()) L.push_back(space.objective.length_m);
-      char key[128];
-      std::snprintf(key, sizeof(key), "scenario_fnv1a64 %016llx seed %llu camera %s\n",
+      // a new build may simulate otherwise: its datasets are made again
+      char key[160];
+      std::snprintf(key, sizeof(key), "scenario_fnv1a64 %016llx seed %llu camera %s build %s\n",
                     static_cast<unsigned long long>(s.hash), static_cast<unsigned long long>(seed),
-                    camera ? "on" : "off");
+                    camera ? "on" : "off", SelfBuildHash().c_str());
       const std::string key_file = d.dir + "/tune_source.txt";
       std::error_code ec;
       const bool cached = fs::exists(d.dir + "/meta.yaml", ec) && fs::exists(key_file, ec) &&

@@ -9,6 +9,10 @@
 #include <set>
 
 #include "sensors/common/error.h"
+#include "sensors/common/output_lock.h"
+#include "tools/batch/jobs.h"
+#include "tools/config/method.h"
+#include "tools/tune/score_journal.h"
 #include "tools/io/csv.h"
 
 namespace gvo::tools {
@@ -113,6 +117,7 @@ SensitivityCurve Sensitivity(const TuneSpace& space, size_t i, const TunePoint& 
 
 TuneRun RunTune(const TuneSpace& space, const TuneRunOptions& opt) {
   TuneRun run;
+  const OutputLock cache_lock(opt.cache_dir);  // its datasets and scores are this tune's alone
   const auto t0 = std::chrono::steady_clock::now();
   run.train = PrepareDatasets(space, space.train_seeds, opt.cache_dir, opt.quiet);
   run.held = PrepareDatasets(space, space.heldout_seeds, opt.cache_dir, opt.quiet);
@@ -124,9 +129,17 @@ TuneRun RunTune(const TuneSpace& space, const TuneRunOptions& opt) {
     runner->jobs = space.search.threads;
     runner->quiet = true;
   }
-  const TuneEvaluator evaluator =
+  // the scores of an earlier tune with this build, method and objective are reused
+  const std::string build = runner && !runner->gvo_exe.empty() ? BuildHash(runner->gvo_exe) : SelfBuildHash();
+  const std::string identity = build + "|" + MethodName(space.method) + "|" + space.estimator + "|" +
+                               std::to_string(space.objective.length_m) + "|" + (runner ? "jobs" : "in-process");
+  ScoreJournal journal(opt.cache_dir + "/scores.jsonl", identity, opt.fresh, opt.quiet);
+  if (!opt.quiet && journal.loaded() > 0)
+    std::fprintf(stderr, "gvo tune: %zu scores of an earlier tune in %s (reused where the key matches)\n",
+                 journal.loaded(), journal.path().c_str());
+  const TuneEvaluator evaluator = journal.Wrap(
       runner ? JobRunnerEvaluator(space.method, space.objective.length_m, *runner, opt.work_dir, space.estimator)
-             : InProcessEvaluator(space.method, space.objective.length_m, space.search.threads, opt.work_dir);
+             : InProcessEvaluator(space.method, space.objective.length_m, space.search.threads, opt.work_dir));
   MemoScorer scorer(space, evaluator, run.train);
   const PointScorer train_scorer = [&](const std::vector<TunePoint>& pts) { return scorer.Train(pts); };
 
@@ -164,6 +177,11 @@ TuneRun RunTune(const TuneSpace& space, const TuneRunOptions& opt) {
     for (size_t i = 0; i < space.parameters.size(); ++i) run.curves.push_back(Sensitivity(space, i, run.best, &scorer));
   run.estimates = scorer.estimates();
   run.distinct_train = scorer.distinct_train();
+  run.scores_reused = journal.reused();
+  run.scores_recorded = journal.recorded();
+  if (!opt.quiet)
+    std::fprintf(stderr, "gvo tune: %zu scores reused from %s, %zu computed\n", run.scores_reused,
+                 journal.path().c_str(), run.scores_recorded);
   return run;
 }
 

@@ -27,6 +27,7 @@ struct TuneRunOptions {
   std::string work_dir;                 // scratch folders of the evaluators (removed by the caller)
   std::optional<RunnerOptions> runner;  // score as `gvo job`s through a runner; else in this process
   bool quiet = false;                   // no progress lines on stderr
+  bool fresh = false;                   // ignore the scores an earlier tune left (CACHE/scores.jsonl)
 };
 
 // One parameter moved through the optimum, the others held at it (train seeds).
@@ -50,9 +51,13 @@ struct TuneRun {
   std::vector<SensitivityCurve> curves;  // per parameter (empty with sensitivity_points 0)
   long estimates = 0;                   // estimate+evaluate runs in all
   size_t distinct_train = 0;            // distinct candidates scored on the train seeds
+  size_t scores_reused = 0;             // (candidate, dataset) scores taken from an earlier tune
+  size_t scores_recorded = 0;           // scores this run added to the journal
 };
 
-// Runs the searches of `space` (throws InputError when the search scored nothing).
+// Runs the searches of `space` (throws InputError when the search scored nothing). The scores
+// are kept in CACHE/scores.jsonl (tools/tune/score_journal.h), which a later run reuses; one
+// tune at a time on a cache folder (sensors/common/output_lock.h).
 TuneRun RunTune(const TuneSpace& space, const TuneRunOptions& opt);
 
 }  // namespace gvo::tools

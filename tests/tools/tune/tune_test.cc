@@ -3,7 +3,9 @@
 // a known minimum, and one short tuning run end to end.
 #include "tools/tune/tune.h"
 #include "tools/cli/commands.h"
+#include "tools/tune/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -208,6 +210,57 @@ TEST_F(TuneTest, ATuningRunScoresRealEstimatesAndWritesLoadableBestParams) {
   ASSERT_EQ(RunTuneCommand({space, "--out", Path("out"), "--cache", Path("cache"), "--quiet"}), 0);
   EXPECT_EQ(fs::last_write_time(Path("cache/tiny_seed1/meta.yaml")), stamp);
   EXPECT_EQ(ReadFileOrThrow(Path("out/evaluations.csv")), csv);
+}
+
+// The tune's memory (tools/tune/score_journal.h): a second tune scores nothing and writes the
+// same evaluations.csv; one whose journal a kill cut short (two whole lines and half a third)
+// scores the rest and still writes the same file; --fresh scores everything again.
+TEST_F(TuneTest, ATuneResumesFromItsScoreJournal) {
+  const std::string space_file = Space(
+      "objective: {length_m: 25, worst_weight: 0.1}\nsearch: {methods: [grid, coordinate], budget: 3}\n"
+      "parameters:\n  - {key: tdcp.tdcp_sigma_m, grid: [3.0, 0.03, 0.3]}\n");
+  const TuneSpace space = LoadTuneSpace(space_file);
+  TuneRunOptions opt;
+  opt.cache_dir = Path("cache");
+  opt.work_dir = Path("work");
+  opt.quiet = true;
+  int reports = 0;
+  const auto csv_of = [&](const TuneRun& r) {
+    const std::string d = Path("report" + std::to_string(reports++));
+    MakeDirectories(d);
+    WriteTuneReport(d, space, space_file, opt.cache_dir, r);
+    return ReadFileOrThrow(d + "/evaluations.csv");
+  };
+  const TuneRun first = RunTune(space, opt);
+  EXPECT_EQ(first.scores_reused, 0u);
+  const size_t scored = first.scores_recorded;
+  EXPECT_GE(scored, 4u);  // base, three grid points on train; the held-out ones
+  const std::string csv = csv_of(first);
+  const std::string journal = ReadFileOrThrow(Path("cache/scores.jsonl"));
+  EXPECT_EQ(static_cast<size_t>(std::count(journal.begin(), journal.end(), '\n')), scored);
+
+  const TuneRun again = RunTune(space, opt);
+  EXPECT_EQ(again.scores_recorded, 0u);
+  EXPECT_EQ(again.scores_reused, scored);
+  EXPECT_EQ(csv_of(again), csv);
+
+  size_t cut = 0;
+  for (int k = 0; k < 2; ++k) cut = journal.find('\n', cut) + 1;
+  const size_t third = journal.find('\n', cut);
+  WriteFileAtomically(Path("cache/scores.jsonl"), journal.substr(0, cut + (third - cut) / 2));
+  const TuneRun resumed = RunTune(space, opt);
+  EXPECT_EQ(resumed.scores_recorded, scored - 2);
+  EXPECT_EQ(csv_of(resumed), csv);
+
+  opt.fresh = true;
+  EXPECT_EQ(RunTune(space, opt).scores_recorded, scored);
+  // another objective is another tune: nothing of this one's is reused
+  TuneSpace other = space;
+  other.objective.worst_weight = 0.5;
+  opt.fresh = false;
+  EXPECT_EQ(RunTune(other, opt).scores_reused, scored) << "the objective's weight does not change a score";
+  other.objective.length_m = 20;
+  EXPECT_EQ(RunTune(other, opt).scores_reused, 0u);
 }
 
 // Through the job runners (one `gvo job` per candidate and dataset, each simulating its own
