@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -14,7 +16,8 @@ namespace gvo {
 AtomicFile::AtomicFile(const std::string& path)
     : path_(path), tmp_path_(path + ".tmp." + std::to_string(::getpid())) {
   out_.open(tmp_path_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw std::runtime_error("cannot open " + tmp_path_ + " for writing");
+  if (!out_) throw std::runtime_error("cannot open " + tmp_path_ + " for writing: " + std::strerror(errno));
+  errno = 0;  // what a write into the stream meets (ENOSPC, EFBIG) is told at Commit
 }
 
 AtomicFile::~AtomicFile() {
@@ -26,8 +29,11 @@ AtomicFile::~AtomicFile() {
 
 void AtomicFile::Commit() {
   out_.flush();
-  if (!out_) throw std::runtime_error("write failed: " + tmp_path_);
+  // a full disk (ENOSPC) or a file-size limit (EFBIG) shows here or at close
+  if (!out_) throw std::runtime_error("write failed: " + tmp_path_ + (errno ? std::string(": ") + std::strerror(errno) : ""));
   out_.close();
+  if (out_.fail())
+    throw std::runtime_error("write failed at close: " + tmp_path_ + (errno ? std::string(": ") + std::strerror(errno) : ""));
   if (std::rename(tmp_path_.c_str(), path_.c_str()) != 0) {
     std::remove(tmp_path_.c_str());
     throw std::runtime_error("cannot rename " + tmp_path_ + " to " + path_);

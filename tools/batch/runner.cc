@@ -99,8 +99,13 @@ bool OnPath(const std::string& tool) {
   return false;
 }
 
+// A progress line on a terminal (rewritten in place), nothing in CI or into a file: the summary
+// line after the sweep says what happened.
 void Progress(const RunnerOptions& opt, size_t done, size_t n) {
-  if (!opt.quiet) std::fprintf(stderr, "gvo: jobs %zu/%zu done\n", done, n);
+  static const bool tty = isatty(STDERR_FILENO) && std::getenv("CI") == nullptr;
+  if (opt.quiet || !tty) return;
+  std::fprintf(stderr, "\rgvo: jobs %zu/%zu done", done, n);
+  if (done == n) std::fprintf(stderr, "\n");
 }
 
 }  // namespace
