@@ -1,6 +1,9 @@
 #include "sensors/common/cleanup.h"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -10,6 +13,9 @@
 #include <mutex>
 #include <set>
 #include <thread>
+#include <vector>
+
+extern char** environ;
 
 namespace gvo {
 
@@ -29,6 +35,30 @@ std::set<pid_t>& Children() {
   static std::set<pid_t> c;
   return c;
 }
+std::set<std::vector<std::string>>& Commands() {
+  static std::set<std::vector<std::string>> c;
+  return c;
+}
+
+// Runs a command to its end, 10 s at most (stdin, stdout and stderr at /dev/null).
+void RunBriefly(const std::vector<std::string>& argv) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  for (int fd : {0, 1, 2}) posix_spawn_file_actions_addopen(&fa, fd, "/dev/null", fd == 0 ? O_RDONLY : O_WRONLY, 0);
+  std::vector<char*> a;
+  for (const auto& w : argv) a.push_back(const_cast<char*>(w.c_str()));
+  a.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, a[0], &fa, nullptr, a.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return;
+  for (int i = 0; i < 100; ++i) {
+    int st = 0;
+    if (waitpid(pid, &st, WNOHANG) != 0) return;
+    usleep(100000);
+  }
+  kill(pid, SIGKILL);
+}
 int g_pipe[2] = {-1, -1};
 
 extern "C" void OnSignal(int sig) {
@@ -46,6 +76,7 @@ void Watch() {
   const int sig = b;
   {
     std::lock_guard<std::mutex> lock(Mutex());
+    for (const auto& c : Commands()) RunBriefly(c);  // e.g. scancel of a Slurm array
     for (pid_t c : Children()) kill(c, SIGTERM);
     std::error_code ec;
     for (const auto& p : Paths()) fs::remove_all(p, ec);
@@ -86,6 +117,14 @@ void RegisterChild(pid_t pid) {
 void UnregisterChild(pid_t pid) {
   std::lock_guard<std::mutex> lock(Mutex());
   Children().erase(pid);
+}
+void RegisterSignalCommand(const std::vector<std::string>& argv) {
+  std::lock_guard<std::mutex> lock(Mutex());
+  Commands().insert(argv);
+}
+void UnregisterSignalCommand(const std::vector<std::string>& argv) {
+  std::lock_guard<std::mutex> lock(Mutex());
+  Commands().erase(argv);
 }
 
 std::string HostName() {

@@ -1,9 +1,10 @@
 // What a process leaves behind when a signal ends it, and what it finds of others'.
 //
-// On SIGINT, SIGTERM or SIGHUP (after InstallSignalCleanup), gvo removes the temporary folders
-// it registered (its staged outputs, tools/dataset/dataset.h DatasetStaging), sends SIGTERM to
-// the child processes and process groups it registered (its jobs, its users' own estimators),
-// and then dies of the same signal. The handler only writes the signal's number to a pipe; a
+// On SIGINT, SIGTERM or SIGHUP (after InstallSignalCleanup), gvo runs the commands it
+// registered (the cancel of a Slurm array), sends SIGTERM to the child processes and process
+// groups it registered (its jobs, its users' own estimators), removes the temporary folders it
+// registered (its staged outputs, tools/dataset/dataset.h DatasetStaging), and then dies of the
+// same signal. The handler only writes the signal's number to a pipe; a
 // thread of its own does the work, so nothing unsafe runs inside the handler.
 //
 // Temporary folders carry the host and the process that own them (TemporaryName): a later run
@@ -28,6 +29,10 @@ void UnregisterTemporaryPath(const std::string& path);
 // pid > 0: that process; pid < 0: the process group -pid.
 void RegisterChild(pid_t pid);
 void UnregisterChild(pid_t pid);
+// A command run (to its end, 10 s at most) before the children are signalled: `scancel ID` for a
+// Slurm array this process submitted and waits for.
+void RegisterSignalCommand(const std::vector<std::string>& argv);
+void UnregisterSignalCommand(const std::vector<std::string>& argv);
 
 // This host's name (gethostname; "localhost" if it has none).
 std::string HostName();

@@ -9,7 +9,10 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <mutex>
+#include <set>
 #include <stdexcept>
+#include <vector>
 
 #include "sensors/common/cleanup.h"
 #include "sensors/common/error.h"
@@ -39,14 +42,30 @@ std::string Holder(int fd) {
   return s;
 }
 
+std::mutex& HeldMutex() {
+  static std::mutex m;
+  return m;
+}
+std::set<int>& Held() {
+  static std::set<int> h;
+  return h;
+}
+
 }  // namespace
+
+std::vector<int> HeldOutputLockFds() {
+  std::lock_guard<std::mutex> guard(HeldMutex());
+  return std::vector<int>(Held().begin(), Held().end());
+}
 
 OutputLock::OutputLock(const std::string& dir) : path_(OutputLockPath(dir)) {
   std::error_code ec;
   fs::create_directories(fs::path(path_).parent_path(), ec);  // an error shows at open()
   for (int attempt = 0; attempt < 100; ++attempt) {
-    // no O_CLOEXEC: the jobs and estimators that gvo starts hold the lock with it
-    const int fd = open(path_.c_str(), O_RDWR | O_CREAT, 0644);
+    // close-on-exec: only the jobs that the runners hand it to hold the lock (HeldOutputLockFds);
+    // a file another user left may be read-only to us, and flock works on a read-only file too
+    int fd = open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0 && errno == EACCES) fd = open(path_.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0)
       throw std::runtime_error(path_ + ": cannot make the lock file of " + dir + " (" + std::strerror(errno) + ")");
     if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
@@ -72,6 +91,8 @@ OutputLock::OutputLock(const std::string& dir) : path_(OutputLockPath(dir)) {
         // the holder's name is a courtesy to the next process; the lock holds without it
       }
       fd_ = fd;
+      std::lock_guard<std::mutex> guard(HeldMutex());
+      Held().insert(fd_);
       return;
     }
     close(fd);
@@ -81,6 +102,10 @@ OutputLock::OutputLock(const std::string& dir) : path_(OutputLockPath(dir)) {
 
 OutputLock::~OutputLock() {
   if (fd_ < 0) return;
+  {
+    std::lock_guard<std::mutex> guard(HeldMutex());
+    Held().erase(fd_);
+  }
   unlink(path_.c_str());  // while still locked: a process that opened it before checks and retries
   close(fd_);
 }

@@ -5,9 +5,11 @@
 // that asks for the same output while the first holds it is refused at once, with the holder's
 // process and host, so two runs on one --out never mix their files.
 //
-// - The lock belongs to the open file, which the processes that gvo starts inherit: it holds
-//   until the last of them ends, even when the runner itself was killed (a sweep's jobs that
-//   still run are not run twice beside them).
+// - The lock belongs to the open file. The runners hand it to the jobs they start (the pool's
+//   `gvo job` processes, GNU parallel and its jobs; HeldOutputLockFds), and nothing else
+//   inherits it: it holds until the last job ends, even when the runner itself was killed (a
+//   sweep's jobs that still run are not run twice beside them), and a helper that a user's
+//   estimator leaves behind never keeps an output locked.
 // - A process that dies leaves the file but not the lock; the next one takes it.
 // - Removing the file on release cannot let two processes in: a taker checks, once it holds
 //   the lock, that the path still names the file it locked, and starts again if not.
@@ -15,6 +17,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace gvo {
 
@@ -34,6 +37,10 @@ class OutputLock {
   std::string path_;
   int fd_ = -1;
 };
+
+// The descriptors of the locks this process holds, for a child that must hold them too (the file
+// is opened close-on-exec: posix_spawn_file_actions_adddup2(fd, fd) passes it on).
+std::vector<int> HeldOutputLockFds();
 
 // The lock file of an output folder: PARENT/.LEAF.lock ("out/run/" names the folder out/run).
 std::string OutputLockPath(const std::string& dir);

@@ -208,14 +208,36 @@ void AddFile(std::string* text, const std::string& path) {
   }
 }
 
-// The scenario file and every file it names.
+// The program an own estimator's command starts, as a file: {scenario_dir} expanded, a bare name
+// looked up in PATH; "" when it cannot be told before the run ({params.KEY}, not found).
+std::string ProgramFile(const std::vector<std::string>& command, const std::string& scenario) {
+  if (command.empty()) return "";
+  std::string p = command[0];
+  const std::string key = "{scenario_dir}";
+  const std::string dir = fs::absolute(scenario).parent_path().string();
+  for (size_t at = p.find(key); at != std::string::npos; at = p.find(key, at + dir.size())) p.replace(at, key.size(), dir);
+  if (p.find('{') != std::string::npos) return "";
+  if (p.find('/') != std::string::npos) return p;
+  const char* path = std::getenv("PATH");
+  std::stringstream ss(path ? path : "");
+  for (std::string d; std::getline(ss, d, ':');)
+    if (!d.empty() && access((d + "/" + p).c_str(), X_OK) == 0) return d + "/" + p;
+  return "";
+}
+
+// The scenario file and every file it names (an own estimator's program too).
 std::string ScenarioPart(const std::string& scenario) {
   std::string text;
   AddFile(&text, scenario);
   try {
     const Scenario s = LoadScenario(scenario);
-    for (const auto& e : s.estimators)
+    for (const auto& e : s.estimators) {
       if (!e.params_file.empty()) AddFile(&text, e.params_file);
+      if (e.method == Method::kExternal) {
+        const std::string program = ProgramFile(e.external.command, scenario);
+        if (!program.empty()) AddFile(&text, program);
+      }
+    }
     if (!s.nav_file.empty()) AddFile(&text, s.nav_file);
     else AddFile(&text, s.tle_file.empty() ? DefaultDataDir() + "/gnss_tle_20201201.txt" : s.tle_file);
     if (!s.path.poses_file.empty()) AddFile(&text, s.path.poses_file);

@@ -13,8 +13,9 @@
 // interface between a runner and the aggregation: it holds the job's identity,
 // its exit status (0, 2 bad input, 1 internal failure; with the message) and
 // the metrics of each method, and nothing that depends on the machine, the
-// runner or the time, so a job gives the same bytes wherever it runs. (The wall
-// time of the job goes to DIR/timing.json.)
+// runner or the time, so a job of one build gives the same bytes wherever it
+// runs (the build's hash is in it: BuildHash). (The wall time of the job goes
+// to DIR/timing.json.)
 //
 // The runners that execute many jobs are in tools/batch/runner.h; then GatherResults reads
 // every job's result.json: a job without one (it crashed or never ran) or with a non-zero

@@ -1,10 +1,12 @@
 #include "tools/batch/runner.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -19,6 +21,8 @@
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/cleanup.h"
 #include "sensors/common/error.h"
+#include "sensors/common/output_lock.h"
+#include "tools/io/csv.h"
 
 extern char** environ;
 
@@ -49,12 +53,17 @@ bool RunnerOptions::IsValid(std::string* why) const {
   if (emit_only && runner == "pool") return fail("--emit-only: needs --runner parallel or slurm");
   if (retries < 0 || retries > 100) return fail("--retries: expected 0 to 100");
   if (max_failures < -1) return fail("--max-failures: expected a number of jobs >= 0");
+  if (emit_only && (retries > 0 || max_failures >= 0))
+    return fail("--retries and --max-failures: not with --emit-only (nothing runs; gvo gather reports the failures)");
   if (max_failures >= 0 && runner == "slurm")
     return fail("--max-failures: not with --runner slurm (the array runs whole; its failures are counted after)");
   return true;
 }
 
 namespace {
+
+// The tasks of one Slurm array at most: Slurm's default MaxArraySize (1001) allows indices to 1000.
+constexpr size_t kMaxArrayTasks = 1000;
 
 std::string SelfExe() {
   std::error_code ec;
@@ -63,13 +72,19 @@ std::string SelfExe() {
   return p.string();
 }
 
-// Spawns argv with stdin from `in` and stdout+stderr to `log`; returns the pid.
-pid_t Spawn(const std::vector<std::string>& argv, const std::string& in, const std::string& log, bool search_path) {
+// Spawns argv with stdin from `in` and stdout+stderr to `log`; returns the pid. With hold_lock the
+// child inherits the output locks this process holds (sensors/common/output_lock.h), so the
+// output stays locked while it runs, even if this process dies.
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& in, const std::string& log, bool search_path,
+            bool hold_lock) {
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 0, in.c_str(), O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, 1, 2);
+  // dup2 of a descriptor onto itself clears its close-on-exec flag in the child (POSIX 2008, glibc 2.29)
+  if (hold_lock)
+    for (int fd : HeldOutputLockFds()) posix_spawn_file_actions_adddup2(&fa, fd, fd);
   std::vector<char*> a;
   for (const auto& s : argv) a.push_back(const_cast<char*>(s.c_str()));
   a.push_back(nullptr);
@@ -108,25 +123,36 @@ void Progress(const RunnerOptions& opt, size_t done, size_t n) {
   if (done == n) std::fprintf(stderr, "\n");
 }
 
-}  // namespace
+// A job that did not give its figures: no result, a failed one, or one of the scenario's own
+// estimators failed in it (its other figures are kept, but the job is not done).
+bool Failed(const JobOutcome& o) { return !o.ok || !o.result.estimator_failures.empty(); }
 
-namespace {
+// Why a job counts as failed, in one line.
+std::string FailureOf(const JobOutcome& o) {
+  if (!o.ok) return o.failure;
+  std::string w = "its own estimators failed:";
+  for (const auto& [label, why] : o.result.estimator_failures) w += " " + label + " (" + why.substr(0, 200) + ")";
+  return w;
+}
 
 // What a failed job's outcome says about running it again: a bad input (status 2) fails the same
-// way every time; a crash, a kill, a lost node, an unreadable result or an internal error may not.
-bool Retryable(const JobOutcome& o) { return !o.ok && o.result.status != 2; }
+// way every time; a crash, a kill, a lost node, an unreadable result, an internal error or a
+// failed own estimator (a time limit) may not.
+bool Retryable(const JobOutcome& o) { return Failed(o) && o.result.status != 2; }
 
-// The result.json of an earlier run that this run can keep: complete (it parses), a success, of
-// this job, and with the job hash of this build and these inputs. Otherwise says why not ("" when
-// there is none).
+// The result.json of an earlier run that this run can keep: complete (it parses), a success with
+// every estimator's figures, of this job, and with the job hash of this build and these inputs.
+// Otherwise says why not ("" when there is none).
 bool Reusable(const Job& job, const std::string& hash, std::string* why_not) {
   const std::string path = job.out + "/result.json";
   std::error_code ec;
   why_not->clear();
   if (!fs::exists(path, ec)) return false;
   const JobOutcome o = GatherResults({job}).front();
-  if (!o.ok) *why_not = o.failure;
-  else if (o.result.job_hash != hash)
+  if (Failed(o)) {
+    *why_not = FailureOf(o);
+    if (why_not->rfind(path, 0) != 0) *why_not = path + ": " + *why_not;  // a parse error names it
+  } else if (o.result.job_hash != hash)
     *why_not = path + ": its job hash differs (the build, the scenario, a file it names or the params changed)";
   else
     return true;
@@ -140,23 +166,21 @@ void AppendLine(const std::string& path, const std::string& line) {
   std::fclose(f);
 }
 
-// One round of the pending jobs through the runner. The pool stops launching once `budget` jobs
-// have failed without a retry left (budget < 0: no bound) and says so in *stopped.
-void RunRound(const std::vector<Job>& jobs, const std::string& work, const std::string& exe, const RunnerOptions& opt,
-              bool retry_left, long budget, RunnerReport* rep, bool* stopped) {
+// The pool: `n_par` `gvo job` processes at a time. It stops launching once more than `budget`
+// jobs failed for good (budget < 0: no bound) and says so in *stopped. If it cannot go on (a
+// spawn or a wait fails), it stops the jobs it started before it throws: none runs on unwaited.
+void RunPool(const std::vector<Job>& jobs, const std::string& exe, const RunnerOptions& opt, bool retry_left,
+             long budget, RunnerReport* rep, bool* stopped) {
   const int n_par = opt.jobs > 0 ? opt.jobs : HardwareJobs();
-  std::string lines;
-  for (const auto& j : jobs) lines += JobCommandLine(exe, j) + "\n";
-  WriteFileAtomically(work + "/jobs.txt", lines);
-  if (opt.runner == "pool") {
-    std::map<pid_t, size_t> running;
-    size_t next = 0, done = 0;
-    long failed = 0;
+  std::map<pid_t, size_t> running;
+  size_t next = 0, done = 0;
+  long failed = 0;
+  try {
     while ((next < jobs.size() && !*stopped) || !running.empty()) {
       while (!*stopped && next < jobs.size() && running.size() < static_cast<size_t>(n_par)) {
         std::vector<std::string> argv = {exe};
         for (const auto& a : JobArgs(jobs[next])) argv.push_back(a);
-        running[Spawn(argv, "/dev/null", jobs[next].out + "/job.log", false)] = next;
+        running[Spawn(argv, "/dev/null", jobs[next].out + "/job.log", false, true)] = next;
         ++next;
         ++rep->launched;
       }
@@ -178,50 +202,128 @@ void RunRound(const std::vector<Job>& jobs, const std::string& work, const std::
       Progress(opt, ++done, jobs.size());
       if (budget >= 0) {
         const JobOutcome o = GatherResults({job}).front();
-        if (!o.ok && !(retry_left && Retryable(o)) && ++failed > budget) *stopped = true;
+        if (Failed(o) && !(retry_left && Retryable(o)) && ++failed > budget) *stopped = true;
       }
     }
-    return;
+  } catch (...) {
+    for (const auto& r : running) kill(r.first, SIGTERM);
+    for (const auto& r : running) {
+      int st = 0;
+      while (waitpid(r.first, &st, 0) < 0 && errno == EINTR) {
+      }
+      UnregisterChild(r.first);
+    }
+    throw;
   }
-  if (opt.runner == "parallel") {
-    if (!OnPath("parallel")) throw std::runtime_error("GNU parallel is not installed (Debian package 'parallel')");
-    std::vector<std::string> argv = {"parallel", "--joblog", work + "/joblog.tsv", "-j", std::to_string(n_par)};
-    // GNU parallel's own bound: it starts no new job after that many failed, and waits for the others
-    if (budget >= 0) argv.insert(argv.end(), {"--halt", "soon,fail=" + std::to_string(budget + 1)});
-    for (const auto& a : opt.parallel_args) argv.push_back(a);
-    const int st = WaitFor(Spawn(argv, work + "/jobs.txt", work + "/parallel.log", true));
-    rep->launched += jobs.size();
-    // parallel exits with the number of failed jobs (1-100), 101 for more, 255 for its own errors
-    if (!WIFEXITED(st) || WEXITSTATUS(st) == 255)
-      throw std::runtime_error("GNU parallel failed; see " + work + "/parallel.log");
-    if (budget >= 0 && WEXITSTATUS(st) > budget) *stopped = true;
-    return;
+}
+
+// GNU parallel over jobs.txt. Its own bound (--halt) only when no retry is left: a failure that
+// will be retried must not stop the sweep.
+void RunParallel(const std::vector<Job>& jobs, const std::string& work, const RunnerOptions& opt, bool retry_left,
+                 long budget, RunnerReport* rep, bool* stopped) {
+  if (!OnPath("parallel")) throw std::runtime_error("GNU parallel is not installed (Debian package 'parallel')");
+  const int n_par = opt.jobs > 0 ? opt.jobs : HardwareJobs();
+  std::vector<std::string> argv = {"parallel", "--joblog", work + "/joblog.tsv", "-j", std::to_string(n_par)};
+  // it starts no new job once that many failed, and waits for the running ones
+  if (budget >= 0 && !retry_left) argv.insert(argv.end(), {"--halt", "soon,fail=" + std::to_string(budget + 1)});
+  for (const auto& a : opt.parallel_args) argv.push_back(a);
+  const int st = WaitFor(Spawn(argv, work + "/jobs.txt", work + "/parallel.log", true, true));
+  // parallel exits with the number of failed jobs (1-100), 101 for more, 255 for its own errors
+  if (!WIFEXITED(st) || WEXITSTATUS(st) == 255)
+    throw std::runtime_error("GNU parallel failed; see " + work + "/parallel.log");
+  // what started is what has a log (the round's logs were removed before it)
+  for (const auto& j : jobs) {
+    std::error_code ec;
+    if (fs::exists(j.out + "/job.log", ec)) ++rep->launched;
+    else if (budget >= 0) *stopped = true;
   }
-  // slurm
+}
+
+// The Slurm array script: at most kMaxArrayTasks tasks (Slurm's default MaxArraySize is 1001),
+// task k running lines k, k + tasks, k + 2 tasks, ... of jobs.txt.
+std::string SlurmScript(size_t n_jobs, const std::string& work, const RunnerOptions& opt) {
+  const size_t tasks = std::min(n_jobs, kMaxArrayTasks);
   std::ostringstream sb;
   sb << "#!/bin/bash\n"
-     << "# A Slurm job array of " << jobs.size() << " gvo jobs: task k runs line k of jobs.txt\n"
+     << "# A Slurm job array of " << n_jobs << " gvo jobs in " << tasks << " tasks: task k runs lines k, k+" << tasks
+     << ", ... of jobs.txt\n"
      << "# (written by gvo; docs/scale_out.md). Submit: sbatch " << work << "/sweep.sbatch\n"
      << "# then collect: gvo gather " << work << "\n"
      << "#SBATCH --job-name=gvo-sweep\n"
-     << "#SBATCH --array=1-" << jobs.size() << (opt.jobs > 0 ? "%" + std::to_string(opt.jobs) : std::string()) << "\n"
+     << "#SBATCH --array=1-" << tasks << (opt.jobs > 0 ? "%" + std::to_string(opt.jobs) : std::string()) << "\n"
      << "#SBATCH --ntasks=1\n"
      << "#SBATCH --cpus-per-task=1\n"
      << "#SBATCH --requeue\n"
      << "#SBATCH --output=" << work << "/slurm/%A_%a.out\n";
   for (const auto& a : opt.sbatch_args) sb << "#SBATCH " << a << "\n";
-  sb << "set -eu\n"
-     << "line=$(sed -n \"${SLURM_ARRAY_TASK_ID}p\" " << ShellQuote(work + "/jobs.txt") << ")\n"
-     << "exec /bin/bash -c \"$line\"\n";
+  sb << "set -u\n"
+     << "status=0\n"
+     << "for ((k = SLURM_ARRAY_TASK_ID; k <= " << n_jobs << "; k += " << tasks << ")); do\n"
+     << "  # a job list the node cannot read is this task's failure, not an empty success\n"
+     << "  line=$(sed -n \"${k}p\" " << ShellQuote(work + "/jobs.txt") << ") && [ -n \"$line\" ] || {\n"
+     << "    echo \"gvo: line $k of " << work << "/jobs.txt is not readable here\" >&2; status=1; continue; }\n"
+     << "  /bin/bash -c \"$line\" || status=$?\n"
+     << "done\n"
+     << "exit $status\n";
+  return sb.str();
+}
+
+// Submits the array and waits for it: sbatch --parsable gives the job id at once; a signal that
+// ends gvo meanwhile cancels the array (scancel), so no task runs on without its runner.
+void RunSlurm(const std::vector<Job>& jobs, const std::string& work, const RunnerOptions& opt, RunnerReport* rep) {
   MakeDirectories(work + "/slurm");
-  WriteFileAtomically(work + "/sweep.sbatch", sb.str());
+  WriteFileAtomically(work + "/sweep.sbatch", SlurmScript(jobs.size(), work, opt));
   fs::permissions(work + "/sweep.sbatch", fs::perms::owner_exec | fs::perms::group_exec, fs::perm_options::add);
   if (opt.emit_only) return;
-  if (!OnPath("sbatch")) throw std::runtime_error("sbatch is not installed (Debian package 'slurm-wlm')");
-  const int st = WaitFor(Spawn({"sbatch", "--wait", work + "/sweep.sbatch"}, "/dev/null", work + "/sbatch.log", true));
-  rep->launched += jobs.size();
-  // sbatch --wait exits non-zero when any task failed: the results say which
-  if (!WIFEXITED(st)) throw std::runtime_error("sbatch failed; see " + work + "/sbatch.log");
+  for (const char* tool : {"sbatch", "squeue"})
+    if (!OnPath(tool)) throw std::runtime_error(std::string(tool) + " is not installed (Debian package 'slurm-wlm')");
+  const std::string log = work + "/sbatch.log";
+  const int st = WaitFor(Spawn({"sbatch", "--parsable", work + "/sweep.sbatch"}, "/dev/null", log, true, false));
+  std::string id = ReadFileOrThrow(log);
+  id = id.substr(0, id.find_first_of(";\n"));
+  if (!WIFEXITED(st) || WEXITSTATUS(st) != 0 || id.empty() || id.find_first_not_of("0123456789") != std::string::npos)
+    throw std::runtime_error("sbatch could not submit the array; see " + log);
+  RegisterSignalCommand({"scancel", id});
+  // until no task of the array is pending or running (squeue lists none)
+  int errors = 0;
+  for (;;) {
+    const std::string q = work + "/squeue.log";
+    const int qs = WaitFor(Spawn({"squeue", "-h", "-j", id, "-o", "%i"}, "/dev/null", q, true, false));
+    if (WIFEXITED(qs) && WEXITSTATUS(qs) == 0) {
+      errors = 0;
+      if (Trim(ReadFileOrThrow(q)).empty()) break;
+    } else if (++errors > 30) {
+      UnregisterSignalCommand({"scancel", id});
+      throw std::runtime_error("squeue keeps failing for array " + id + "; see " + q);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  }
+  UnregisterSignalCommand({"scancel", id});
+  for (const auto& j : jobs) {
+    std::error_code ec;
+    rep->launched += fs::exists(j.out + "/job.log", ec);
+  }
+}
+
+// One round of the pending jobs through the runner.
+void RunRound(const std::vector<Job>& jobs, const std::string& work, const std::string& exe, const RunnerOptions& opt,
+              bool retry_left, long budget, RunnerReport* rep, bool* stopped) {
+  std::string lines;
+  for (const auto& j : jobs) lines += JobCommandLine(exe, j) + "\n";
+  WriteFileAtomically(work + "/jobs.txt", lines);
+  if (opt.runner == "pool") RunPool(jobs, exe, opt, retry_left, budget, rep, stopped);
+  else if (opt.runner == "parallel") {
+    if (!opt.emit_only) RunParallel(jobs, work, opt, retry_left, budget, rep, stopped);
+  } else
+    RunSlurm(jobs, work, opt, rep);
+}
+
+// A clean slate for a job that runs (again): no result, log or record of an earlier attempt.
+void ClearJob(const Job& j, bool attempts_too) {
+  std::error_code ec;
+  fs::remove(j.out + "/result.json", ec);
+  fs::remove(j.out + "/job.log", ec);
+  if (attempts_too) fs::remove(j.out + "/attempts.log", ec);
 }
 
 }  // namespace
@@ -251,10 +353,7 @@ RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, 
       continue;
     }
     if (!why_not.empty()) rep.rerun.push_back(why_not);
-    std::error_code ec;
-    fs::remove(j.out + "/result.json", ec);
-    fs::remove(j.out + "/attempts.log", ec);
-    fs::remove(j.out + "/job.log", ec);
+    ClearJob(j, true);
     pending.push_back(j);
   }
   if (!opt.quiet && (rep.reused > 0 || !rep.rerun.empty())) {
@@ -264,12 +363,16 @@ RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, 
     if (rep.rerun.size() > 5) std::fprintf(stderr, "gvo:   run again: %zu more\n", rep.rerun.size() - 5);
   }
   if (opt.emit_only) {
-    RunRound(pending, work, exe, opt, false, -1, &rep, &rep.stopped_early);
-    rep.note = opt.runner == "slurm"
-                   ? "emitted " + work + "/jobs.txt and " + work + "/sweep.sbatch (sbatch it, then gvo gather " + work + ")"
-                   : "emitted " + work + "/jobs.txt (run: parallel --joblog " + work + "/joblog.tsv -j N < " + work +
-                         "/jobs.txt)";
-    if (rep.reused > 0) rep.note += "; " + std::to_string(pending.size()) + " jobs, " + std::to_string(rep.reused) + " reused";
+    if (pending.empty()) {
+      rep.note = "nothing to run: every job's result is there (gvo gather " + work + ")";
+    } else {
+      RunRound(pending, work, exe, opt, false, -1, &rep, &rep.stopped_early);
+      rep.note = opt.runner == "slurm"
+                     ? "emitted " + work + "/jobs.txt and " + work + "/sweep.sbatch (sbatch it, then gvo gather " + work + ")"
+                     : "emitted " + work + "/jobs.txt (run: parallel --joblog " + work + "/joblog.tsv -j N < " + work +
+                           "/jobs.txt)";
+      if (rep.reused > 0) rep.note += "; " + std::to_string(pending.size()) + " jobs, " + std::to_string(rep.reused) + " reused";
+    }
     rep.wall_s = Since(t0);
     return rep;
   }
@@ -280,13 +383,13 @@ RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, 
     RunRound(pending, work, exe, opt, retry_left, budget, &rep, &rep.stopped_early);
     std::vector<Job> again;
     for (const auto& o : GatherResults(pending)) {
-      if (o.ok) continue;
-      AppendLine(o.job.out + "/attempts.log", "attempt " + std::to_string(attempt) + " (" + opt.runner + "): " + o.failure);
-      const bool ran = fs::exists(o.job.out + "/job.log");
-      if (!ran && rep.stopped_early) continue;  // never started: the sweep stopped before it
+      if (!Failed(o)) continue;
+      std::error_code ec;
+      if (rep.stopped_early && !fs::exists(o.job.out + "/job.log", ec)) continue;  // never started
+      AppendLine(o.job.out + "/attempts.log", "attempt " + std::to_string(attempt) + " (" + opt.runner + "): " + FailureOf(o));
       if (retry_left && Retryable(o) && !rep.stopped_early) {
         again.push_back(o.job);
-        rep.retries.push_back(o.job.out + ": attempt " + std::to_string(attempt) + ": " + o.failure);
+        rep.retries.push_back(o.job.out + ": attempt " + std::to_string(attempt) + ": " + FailureOf(o));
       } else {
         ++failed;
       }
@@ -295,6 +398,7 @@ RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, 
       std::fprintf(stderr, "gvo: %zu jobs failed for a reason that may pass; attempt %d of %d (--retries %d)\n",
                    again.size(), attempt + 1, opt.retries + 1, opt.retries);
     if (rep.stopped_early) break;
+    for (const auto& j : again) ClearJob(j, false);
     pending = again;
   }
   if (rep.stopped_early && !opt.quiet)

@@ -9,7 +9,8 @@
 //             on it (`parallel --joblog WORK/joblog.tsv -j N [parallel_args] < jobs.txt`);
 //             on a cluster pass `--sshloginfile FILE` (and a shared folder) in parallel_args
 //   slurm     writes WORK/jobs.txt and WORK/sweep.sbatch, a job array (`--array=1-N`) whose
-//             task k runs line k; without emit_only it submits it with `sbatch --wait`
+//             task k runs line k (and k + 1000, ... past 1000 jobs); without emit_only it submits it
+//             (sbatch --parsable) and waits (squeue), cancelling it on a signal
 // Then GatherResults (tools/batch/jobs.h) reads every job's result.json.
 #pragma once
 

@@ -167,6 +167,9 @@ int WriteBaseline(const CompareArgs& c, const SweepSpec& spec, const Side& cand,
     // the gate compares the metrics; each segment's error (gvo tune's pooling) would make the
     // stored file several times larger
     for (auto& m : r.methods) m.segments_m.clear();
+    // nor the build and the job's inputs: the stored gate compares metrics across builds
+    r.build_hash.clear();
+    r.job_hash.clear();
     b.results.push_back(r);
   }
   WriteFileAtomically(baseline_file, BaselineJson(b).dump(2) + "\n");

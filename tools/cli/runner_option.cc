@@ -11,7 +11,7 @@ namespace gvo::tools {
 const char* const kRunnerUsage =
     "  --runner R          pool (default: a local process pool), parallel (GNU parallel; add\n"
     "                      --parallel-args \"--sshloginfile FILE\" for several hosts) or slurm\n"
-    "                      (a job array through sbatch --wait)\n"
+    "                      (a job array: sbatch, then squeue until it ends)\n"
     "  -j N, --jobs N      concurrent jobs on this machine (default: every core)\n"
     "  --parallel-args A   extra GNU parallel arguments, split at spaces\n"
     "  --sbatch-arg OPT    an extra #SBATCH option for the array script (repeatable)\n"

@@ -65,6 +65,13 @@ int RunTuneCommand(const std::vector<std::string>& args) {
                          " lists no " + MethodName(space.method) + "; expected " + MethodName(space.method) +
                          " in its estimators (or no --runner: the in-process evaluator)");
     }
+  {
+    // the tune locks both; one folder for both would refuse itself
+    std::error_code ec;
+    const fs::path a = fs::absolute(out).lexically_normal(), b = fs::absolute(cache).lexically_normal();
+    if ((b.string() + "/").rfind(a.string() + "/", 0) == 0)
+      throw InputError("--cache " + cache + ": must not be --out or inside it (--out is replaced whole)");
+  }
   DatasetStaging stage(out, {"report.md"});
   TuneRunOptions opt;
   opt.cache_dir = cache;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -54,7 +54,17 @@ ScoreJournal::ScoreJournal(std::string path, std::string identity, bool fresh, b
     WriteFileAtomically(path_, "");
     return;
   }
-  std::ifstream in(path_);
+  std::string text;
+  try {
+    text = ReadFileOrThrow(path_);
+  } catch (const std::exception&) {
+  }
+  // a last line cut short by a kill goes: the next append must start a line of its own
+  if (!text.empty() && text.back() != '\n') {
+    text.erase(text.find_last_of('\n') == std::string::npos ? 0 : text.find_last_of('\n') + 1);
+    WriteFileAtomically(path_, text);
+  }
+  std::istringstream in(text);
   std::string line;
   size_t line_no = 0, skipped = 0;
   while (std::getline(in, line)) {

@@ -66,9 +66,9 @@ TEST_F(OutputLockTest, AFileLeftByADeadProcessIsTakenOver) {
   EXPECT_EQ(line.rfind("pid " + std::to_string(getpid()) + " on ", 0), 0u) << line;
 }
 
-// A process that opened the file before the holder removed it gets a lock on a file that no
-// longer has the name; the taker must see that and lock the new file instead.
-TEST_F(OutputLockTest, ALockOnARemovedFileDoesNotCount) {
+// A lock on a file that no longer has the name (what a process that opened the file just before
+// its holder released it holds) does not hold the output.
+TEST_F(OutputLockTest, ALockOnAnUnlinkedFileDoesNotHoldTheName) {
   const std::string file = Path(".run.lock");
   const int stale = open(file.c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(stale, 0);
@@ -79,30 +79,65 @@ TEST_F(OutputLockTest, ALockOnARemovedFileDoesNotCount) {
   close(stale);
 }
 
-TEST_F(OutputLockTest, AChildThatInheritedTheLockHoldsItAfterItsParentDied) {
-  const std::string out = Path("run");
-  // what a runner killed with SIGKILL leaves: its jobs go on, holding the open file
-  auto* lock = new OutputLock(out);  // never destroyed: a killed process runs no destructor
-  const std::string file = lock->path();
-  pid_t child = 0;
+// A sleeping child; killed and reaped when the guard goes, whatever the test's outcome.
+struct Child {
+  pid_t pid = 0;
+  ~Child() {
+    if (pid > 0) {
+      kill(pid, SIGKILL);
+      int st = 0;
+      waitpid(pid, &st, 0);
+    }
+  }
+};
+
+void SpawnSleep(Child* c, bool hand_locks) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  if (hand_locks)
+    for (int fd : HeldOutputLockFds()) posix_spawn_file_actions_adddup2(&fa, fd, fd);
   char sleep_arg[] = "sleep", secs[] = "30";
   char* argv[] = {sleep_arg, secs, nullptr};
-  ASSERT_EQ(posix_spawnp(&child, "sleep", nullptr, nullptr, argv, environ), 0);
-  // the parent's death: the kernel closes its descriptors, and nothing else
+  ASSERT_EQ(posix_spawnp(&c->pid, "sleep", &fa, nullptr, argv, environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+}
+
+// The parent's death: the kernel closes its descriptors, and nothing else.
+int CloseDescriptorsOf(const std::string& file) {
   int closed = 0;
   for (const auto& e : fs::directory_iterator("/proc/self/fd")) {
     std::error_code ec;
-    if (fs::read_symlink(e.path(), ec).string() == file) {
-      closed += close(std::stoi(e.path().filename().string())) == 0;
-    }
+    if (fs::read_symlink(e.path(), ec).string() == file) closed += close(std::stoi(e.path().filename().string())) == 0;
   }
-  ASSERT_EQ(closed, 1);
-  EXPECT_THROW(OutputLock again(out), InputError) << "the child's inherited lock was not seen";
-  kill(child, SIGKILL);
+  return closed;
+}
+
+// What a runner killed with SIGKILL leaves: the jobs it handed the lock to run on, holding it.
+TEST_F(OutputLockTest, AChildHandedTheLockHoldsItAfterItsParentDied) {
+  const std::string out = Path("run");
+  auto* lock = new OutputLock(out);  // never destroyed: a killed process runs no destructor
+  ASSERT_FALSE(HeldOutputLockFds().empty());
+  Child child;
+  SpawnSleep(&child, true);
+  ASSERT_EQ(CloseDescriptorsOf(lock->path()), 1);
+  EXPECT_THROW(OutputLock again(out), InputError) << "the child's lock was not seen";
+  kill(child.pid, SIGKILL);
   int st = 0;
-  waitpid(child, &st, 0);
+  waitpid(child.pid, &st, 0);
+  child.pid = 0;
   OutputLock after(out);  // the last holder is gone
   EXPECT_TRUE(fs::exists(after.path()));
+}
+
+// Any other child (a user's estimator, a helper it leaves behind) does not inherit the lock.
+TEST_F(OutputLockTest, AChildNotHandedTheLockDoesNotHoldIt) {
+  const std::string out = Path("run");
+  auto* lock = new OutputLock(out);
+  Child child;
+  SpawnSleep(&child, false);
+  ASSERT_EQ(CloseDescriptorsOf(lock->path()), 1);
+  OutputLock again(out);  // granted: the child holds nothing
+  EXPECT_TRUE(fs::exists(again.path()));
 }
 
 }  // namespace

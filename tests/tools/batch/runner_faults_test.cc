@@ -41,53 +41,14 @@ class RunnerFaultsTest : public JobsTest {
     Write("tiny.yaml", kTiny);
     sweep_ = Write("sweep.yaml", "scenarios: [tiny.yaml]\nseeds: 6\n");
   }
-  // Starts `ENV gvo ARGS` through /bin/sh (which execs gvo: the pid is gvo's), output to LOG.
-  pid_t Start(const std::string& env, const std::string& args, const std::string& log) {
-    const std::string cmd = "exec env " + env + " " + ShellQuote(kGvo) + " " + args + " < /dev/null > " +
-                            ShellQuote(log) + " 2>&1";
-    char sh[] = "/bin/sh", c[] = "-c";
-    std::vector<char> text(cmd.begin(), cmd.end());
-    text.push_back('\0');
-    char* argv[] = {sh, c, text.data(), nullptr};
-    pid_t pid = 0;
-    EXPECT_EQ(posix_spawn(&pid, "/bin/sh", nullptr, nullptr, argv, environ), 0);
-    return pid;
-  }
-  // Waits for a process of ours; its exit status, or 128 + signal.
-  static int Wait(pid_t pid) {
-    int st = 0;
-    if (waitpid(pid, &st, 0) != pid) return -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-  }
   int Run(const std::string& env, const std::string& args, std::string* output = nullptr) {
     const std::string log = Path("log_" + std::to_string(runs_++) + ".txt");
-    const int st = Wait(Start(env, args, log));
+    const int st = WaitProcess(StartGvo(env, args, log));
     if (output) *output = ReadFileOrThrow(log);
     return st;
   }
   std::string Sweep(const std::string& out, const std::string& more = "") const {
     return "sweep " + ShellQuote(sweep_) + " --out " + ShellQuote(Path(out)) + " -j 2 " + more;
-  }
-  // The pids of running processes whose command line holds `needle` (and not of a shell).
-  static std::vector<pid_t> ProcessesWith(const std::string& needle) {
-    std::vector<pid_t> out;
-    for (const auto& e : fs::directory_iterator("/proc")) {
-      const std::string name = e.path().filename().string();
-      if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-      std::ifstream in(e.path() / "cmdline", std::ios::binary);
-      std::string cmd((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      if (cmd.find(needle) != std::string::npos && cmd.rfind("/bin/sh", 0) != 0) out.push_back(std::stoi(name));
-    }
-    return out;
-  }
-  template <typename F>
-  static bool WaitUntil(F done, double seconds) {
-    const auto t0 = Clock::now();
-    while (!done()) {
-      if (std::chrono::duration<double>(Clock::now() - t0).count() > seconds) return false;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    return true;
   }
   size_t Results(const std::string& out) const {
     size_t n = 0;
@@ -112,11 +73,11 @@ class RunnerFaultsTest : public JobsTest {
 // A job killed with SIGKILL mid-way: with --retries 1 it runs again, the sweep exits 0 and
 // gives the uninterrupted figures; attempts.log keeps the kill.
 TEST_F(RunnerFaultsTest, AKilledJobIsRetried) {
-  const pid_t runner = Start("GVO_JOB_SLEEP_S=1", Sweep("k", "--retries 1"), Path("k.log"));
+  const pid_t runner = StartGvo("GVO_JOB_SLEEP_S=1", Sweep("k", "--retries 1"), Path("k.log"));
   std::vector<pid_t> job;
   ASSERT_TRUE(WaitUntil([&] { return !(job = ProcessesWith(Path("k/jobs/tiny/seed_2"))).empty(); }, 20));
   ASSERT_EQ(kill(job.front(), SIGKILL), 0);
-  EXPECT_EQ(Wait(runner), 0) << ReadFileOrThrow(Path("k.log"));
+  EXPECT_EQ(WaitProcess(runner), 0) << ReadFileOrThrow(Path("k.log"));
   const std::string log = ReadFileOrThrow(Path("k.log"));
   EXPECT_NE(log.find("1 jobs failed for a reason that may pass; attempt 2 of 2"), std::string::npos) << log;
   EXPECT_NE(ReadFileOrThrow(Path("k/jobs/tiny/seed_2/attempts.log")).find("killed by signal 9"), std::string::npos);
@@ -130,10 +91,11 @@ TEST_F(RunnerFaultsTest, AKilledRunnerResumes) {
   for (const int sig : {SIGKILL, SIGTERM}) {
     const std::string out = sig == SIGKILL ? "r9" : "r15";
     // with SIGKILL the jobs outlive the runner: long enough to meet the second sweep
-    const pid_t runner = Start(sig == SIGKILL ? "GVO_JOB_SLEEP_S=2" : "GVO_JOB_SLEEP_S=0.5", Sweep(out), Path(out + ".log"));
-    ASSERT_TRUE(WaitUntil([&] { return Results(out) >= 2; }, 30));
+    const pid_t runner = StartGvo(sig == SIGKILL ? "GVO_JOB_SLEEP_S=2" : "GVO_JOB_SLEEP_S=0.5", Sweep(out), Path(out + ".log"));
+    // after two results, and while the next jobs run (not between two of them)
+    ASSERT_TRUE(WaitUntil([&] { return Results(out) >= 2 && !ProcessesWith(Path(out + "/jobs/")).empty(); }, 30));
     ASSERT_EQ(kill(runner, sig), 0);
-    EXPECT_EQ(Wait(runner), 128 + sig);
+    EXPECT_EQ(WaitProcess(runner), 128 + sig);
     EXPECT_LT(Results(out), kSeeds.size()) << "the sweep ended before the kill";
     std::string text;
     if (sig == SIGKILL) {
@@ -189,14 +151,14 @@ TEST_F(RunnerFaultsTest, ACorruptResultIsNeverTakenForOne) {
 // Two sweeps started on one --out: the second is refused at once, naming the first; the first
 // finishes undisturbed.
 TEST_F(RunnerFaultsTest, TwoSweepsOnOneOutput) {
-  const pid_t first = Start("GVO_JOB_SLEEP_S=0.3", Sweep("t"), Path("t.log"));
+  const pid_t first = StartGvo("GVO_JOB_SLEEP_S=0.3", Sweep("t"), Path("t.log"));
   ASSERT_TRUE(WaitUntil([&] { return fs::exists(Path(".t.lock")) && fs::file_size(Path(".t.lock")) > 0; }, 20));
   std::string text;
   const auto t0 = Clock::now();
   EXPECT_EQ(Run("", Sweep("t"), &text), 2) << text;
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 5.0);
   EXPECT_NE(text.find("in use by another gvo (pid " + std::to_string(first) + " on "), std::string::npos) << text;
-  EXPECT_EQ(Wait(first), 0) << ReadFileOrThrow(Path("t.log"));
+  EXPECT_EQ(WaitProcess(first), 0) << ReadFileOrThrow(Path("t.log"));
   EXPECT_FALSE(fs::exists(Path(".t.lock"))) << "the lock file stays after the sweep";
   ExpectSameAsReference("t");
 }

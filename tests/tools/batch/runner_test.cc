@@ -209,7 +209,7 @@ TEST_F(JobsTest, MaxFailuresStopsStartingJobs) {
     o.max_failures = 1;
     const RunnerReport r = RunJobs(jobs, Path(kind + "/work"), o);
     EXPECT_TRUE(r.stopped_early) << kind;
-    EXPECT_EQ(r.launched, kind == "pool" ? 3u : 5u) << kind;  // parallel counts the list it was given
+    EXPECT_EQ(r.launched, 3u) << kind;  // the jobs that started: what has a log
     EXPECT_TRUE(fs::exists(jobs[2].out + "/job.log")) << kind;
     EXPECT_FALSE(fs::exists(jobs[3].out + "/job.log")) << kind << ": a job started after the bound";
     EXPECT_FALSE(fs::exists(jobs[4].out + "/result.json")) << kind;
@@ -244,6 +244,74 @@ TEST_F(JobsTest, SlurmArrayIsThrottledAndRequeued) {
   const std::string script = ReadFileOrThrow(Path("work/sweep.sbatch"));
   EXPECT_NE(script.find("#SBATCH --array=1-5%3\n"), std::string::npos) << script;
   EXPECT_NE(script.find("#SBATCH --requeue\n"), std::string::npos) << script;
+}
+
+// Past 1000 jobs (Slurm's default MaxArraySize is 1001) the array has 1000 tasks and task k runs
+// lines k, k + 1000, ...; a line the node cannot read fails its task instead of passing as empty.
+TEST_F(JobsTest, ALargeSlurmArrayRunsSeveralJobsATaskAndAnUnreadableLineFails) {
+  const std::string scen = Write("tiny.yaml", kTiny);
+  std::vector<uint64_t> seeds;
+  for (uint64_t s = 1; s <= 1001; ++s) seeds.push_back(s);
+  const std::vector<Job> jobs = Jobs("big", scen, seeds);
+  RunnerOptions o = Runner("slurm");
+  o.emit_only = true;
+  o.jobs = 0;
+  RunJobs(jobs, Path("work"), o);
+  const std::string script = ReadFileOrThrow(Path("work/sweep.sbatch"));
+  EXPECT_NE(script.find("#SBATCH --array=1-1000\n"), std::string::npos) << script;
+  const std::string run = "SLURM_ARRAY_TASK_ID=1 bash " + ShellQuote(Path("work/sweep.sbatch")) + " 2> " +
+                          ShellQuote(Path("task.log"));
+  ASSERT_EQ(std::system(run.c_str()), 0) << ReadFileOrThrow(Path("task.log"));
+  EXPECT_TRUE(GatherResults({jobs[0]})[0].ok);
+  EXPECT_TRUE(GatherResults({jobs[1000]})[0].ok) << "task 1 did not run line 1001";
+  EXPECT_FALSE(fs::exists(jobs[1].out + "/result.json")) << "task 1 ran line 2";
+  // the job list cut short, as a node without the shared folder's file would see it
+  WriteFileAtomically(Path("work/jobs.txt"), "");
+  const std::string lost = "SLURM_ARRAY_TASK_ID=7 bash " + ShellQuote(Path("work/sweep.sbatch")) + " 2> " +
+                           ShellQuote(Path("lost.log"));
+  EXPECT_NE(std::system(lost.c_str()), 0);
+  EXPECT_NE(ReadFileOrThrow(Path("lost.log")).find("line 7 of"), std::string::npos) << ReadFileOrThrow(Path("lost.log"));
+}
+
+// Emitting when every job's result is there writes no array (an empty one does not submit).
+TEST_F(JobsTest, EmittingWithEveryResultThereWritesNoArray) {
+  const std::string scen = Write("tiny.yaml", kTiny);
+  const std::vector<Job> jobs = Jobs("e", scen, {1});
+  RunJobs(jobs, Path("work"), Runner("pool"));
+  RunnerOptions o = Runner("slurm");
+  o.emit_only = true;
+  const RunnerReport r = RunJobs(jobs, Path("work"), o);
+  EXPECT_EQ(r.reused, 1u);
+  EXPECT_NE(r.note.find("nothing to run"), std::string::npos) << r.note;
+  EXPECT_FALSE(fs::exists(Path("work/sweep.sbatch")));
+  o.retries = 1;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("not with --emit-only"), std::string::npos) << why;
+}
+
+// A job in which one of the scenario's own estimators failed keeps the others' figures but is not
+// done: a second run does not reuse it, and --retries runs it again. Its program is part of the
+// job hash: a new build of it is another job.
+TEST_F(JobsTest, AJobWhoseOwnEstimatorFailedIsNotReused) {
+  const std::string prog = Write("own.sh", "#!/bin/sh\nexit 3\n");
+  fs::permissions(prog, fs::perms::owner_exec, fs::perm_options::add);
+  const std::string scen = Write("own.yaml", std::string(kTiny).replace(
+      std::string(kTiny).find("estimators: [doppler, tdcp]"), 27,
+      "estimators: [tdcp, {label: own, command: [\"{scenario_dir}/own.sh\"], output: {file: a.tum}}]"));
+  const std::vector<Job> jobs = Jobs("own", scen, {1});
+  RunnerOptions o = Runner("pool");
+  o.retries = 1;
+  const RunnerReport first = RunJobs(jobs, Path("work"), o);
+  EXPECT_EQ(first.launched, 2u) << "the job was not retried";
+  ASSERT_EQ(first.retries.size(), 1u);
+  EXPECT_NE(first.retries[0].find("its own estimators failed: own"), std::string::npos) << first.retries[0];
+  const RunnerReport second = RunJobs(jobs, Path("work"), Runner("pool"));
+  EXPECT_EQ(second.reused, 0u);
+  ASSERT_EQ(second.rerun.size(), 1u);
+  const std::string before = JobHash(jobs[0], "b");
+  Write("own.sh", "#!/bin/sh\nexit 4\n");
+  EXPECT_NE(JobHash(jobs[0], "b"), before) << "the program's bytes are not in the job hash";
 }
 
 }  // namespace
