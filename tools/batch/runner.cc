@@ -55,15 +55,14 @@ bool RunnerOptions::IsValid(std::string* why) const {
   if (max_failures < -1) return fail("--max-failures: expected a number of jobs >= 0");
   if (emit_only && (retries > 0 || max_failures >= 0))
     return fail("--retries and --max-failures: not with --emit-only (nothing runs; gvo gather reports the failures)");
+  if (array_tasks < 1 || array_tasks > 1000000) return fail("--array-tasks: expected 1 to 1000000");
+  if (array_tasks != 1000 && runner != "slurm") return fail("--array-tasks: goes with --runner slurm");
   if (max_failures >= 0 && runner == "slurm")
     return fail("--max-failures: not with --runner slurm (the array runs whole; its failures are counted after)");
   return true;
 }
 
 namespace {
-
-// The tasks of one Slurm array at most: Slurm's default MaxArraySize (1001) allows indices to 1000.
-constexpr size_t kMaxArrayTasks = 1000;
 
 std::string SelfExe() {
   std::error_code ec;
@@ -239,10 +238,10 @@ void RunParallel(const std::vector<Job>& jobs, const std::string& work, const Ru
   }
 }
 
-// The Slurm array script: at most kMaxArrayTasks tasks (Slurm's default MaxArraySize is 1001),
-// task k running lines k, k + tasks, k + 2 tasks, ... of jobs.txt.
+// The Slurm array script: at most opt.array_tasks tasks (1000 by default: Slurm's default
+// MaxArraySize is 1001), task k running lines k, k + tasks, k + 2 tasks, ... of jobs.txt.
 std::string SlurmScript(size_t n_jobs, const std::string& work, const RunnerOptions& opt) {
-  const size_t tasks = std::min(n_jobs, kMaxArrayTasks);
+  const size_t tasks = std::min(n_jobs, static_cast<size_t>(opt.array_tasks));
   std::ostringstream sb;
   sb << "#!/bin/bash\n"
      << "# A Slurm job array of " << n_jobs << " gvo jobs in " << tasks << " tasks: task k runs lines k, k+" << tasks

@@ -32,6 +32,7 @@ struct RunnerOptions {
   bool fresh = false;              // run every job, even one whose result an earlier run left (--fresh)
   int retries = 0;                 // runs again a job that failed for a reason that may pass (--retries N)
   int max_failures = -1;           // stop starting jobs once more than this many failed; -1: never (--max-failures K)
+  int array_tasks = 1000;          // slurm: at most this many array tasks, each running every that-many-th job
   // True if usable; otherwise says why.
   bool IsValid(std::string* why) const;
 };

@@ -24,12 +24,15 @@ const char* const kRunnerUsage =
     "  --retries N         run a job that failed for a reason that may pass (killed, crashed,\n"
     "                      lost node, internal error) up to N times more; never a bad input\n"
     "  --max-failures K    start no job once more than K failed (pool, parallel); the sweep says\n"
-    "                      so and exits 1, and the same command resumes it\n";
+    "                      so and exits 1, and the same command resumes it\n"
+    "  --array-tasks N     slurm: at most N array tasks (default 1000, under Slurm's default\n"
+    "                      MaxArraySize), task k running jobs k, k+N, ...: fewer tasks for many\n"
+    "                      short jobs (Slurm starts a task in about a second)\n";
 
 namespace {
 
 const char* const kRunnerOptionNames[] = {"--runner", "--jobs",  "--parallel-args", "--sbatch-arg",  "--emit-only",
-                                          "--gvo",    "--fresh", "--retries",       "--max-failures"};
+                                          "--gvo",    "--fresh", "--retries",       "--max-failures", "--array-tasks"};
 
 }  // namespace
 
@@ -50,6 +53,7 @@ void AddRunnerOptions(ArgParser* p, RunnerOptions* opt) {
   p->Flag("--fresh", &opt->fresh);
   p->WholeNumber("--retries", &opt->retries, 0, 100);
   p->WholeNumber("--max-failures", &opt->max_failures, 0, 100000000);
+  p->WholeNumber("--array-tasks", &opt->array_tasks, 1, 1000000);
 }
 
 bool RunnerOptionGiven(const ArgParser& p, bool count_fresh) {

@@ -244,6 +244,18 @@ TEST_F(JobsTest, SlurmArrayIsThrottledAndRequeued) {
   const std::string script = ReadFileOrThrow(Path("work/sweep.sbatch"));
   EXPECT_NE(script.find("#SBATCH --array=1-5%3\n"), std::string::npos) << script;
   EXPECT_NE(script.find("#SBATCH --requeue\n"), std::string::npos) << script;
+  // --array-tasks 2: two tasks, each running every other job
+  o.array_tasks = 2;
+  o.fresh = true;
+  RunJobs(Jobs("s", scen, {1, 2, 3, 4, 5}), Path("work"), o);
+  const std::string two = ReadFileOrThrow(Path("work/sweep.sbatch"));
+  EXPECT_NE(two.find("#SBATCH --array=1-2%3\n"), std::string::npos) << two;
+  EXPECT_NE(two.find("k <= 5; k += 2"), std::string::npos) << two;
+  RunnerOptions pool = Runner("pool");
+  pool.array_tasks = 2;
+  std::string why;
+  EXPECT_FALSE(pool.IsValid(&why));
+  EXPECT_NE(why.find("--array-tasks: goes with --runner slurm"), std::string::npos) << why;
 }
 
 // Past 1000 jobs (Slurm's default MaxArraySize is 1001) the array has 1000 tasks and task k runs
