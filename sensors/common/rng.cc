@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 
 namespace gvo {
 
@@ -12,6 +13,12 @@ uint64_t Fnv1a64(const std::string& bytes) {
     h *= 0x100000001b3ULL;
   }
   return h;
+}
+
+std::string Fnv1a64Hex(const std::string& bytes) {
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(Fnv1a64(bytes)));
+  return buf;
 }
 
 uint64_t SplitMix64(uint64_t x) {

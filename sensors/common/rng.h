@@ -18,6 +18,8 @@ namespace gvo {
 
 // 64-bit FNV-1a of a byte string: used for stream names and scenario hashes.
 uint64_t Fnv1a64(const std::string& bytes);
+// The same as 16 lower-case hex digits (job, build and score hashes in result files).
+std::string Fnv1a64Hex(const std::string& bytes);
 
 // SplitMix64 finaliser: mixes a 64-bit value into a well-distributed one.
 uint64_t SplitMix64(uint64_t x);

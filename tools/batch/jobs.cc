@@ -44,11 +44,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-std::string Hex64(uint64_t v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 std::string Join(const std::vector<std::string>& v, const std::string& sep) {
   std::string s;
@@ -177,7 +172,7 @@ void InjectFaults(const Job& job) {
 
 std::string BuildHash(const std::string& exe) {
   try {
-    return Hex64(Fnv1a64(ReadFileOrThrow(exe)));
+    return Fnv1a64Hex(ReadFileOrThrow(exe));
   } catch (const std::exception&) {
     return "";
   }
@@ -268,7 +263,7 @@ std::string JobHasher::Hash(const Job& job) {
   AddField(&text, Join(job.methods, ","));
   AddField(&text, sit->second);
   AddField(&text, params);
-  return Hex64(Fnv1a64(text));
+  return Fnv1a64Hex(text);
 }
 
 std::string JobHash(const Job& job, const std::string& build_hash) { return JobHasher(build_hash).Hash(job); }
@@ -434,8 +429,8 @@ JobResult RunJob(const Job& job, bool keep_run) {
   try {
     r.build_hash = SelfBuildHash();
     r.job_hash = JobHash(job, r.build_hash);
-    r.scenario_hash = Hex64(Fnv1a64(ReadFileOrThrow(job.scenario)));
-    if (!job.params.empty()) r.params_hash = Hex64(Fnv1a64(ReadFileOrThrow(job.params)));
+    r.scenario_hash = Fnv1a64Hex(ReadFileOrThrow(job.scenario));
+    if (!job.params.empty()) r.params_hash = Fnv1a64Hex(ReadFileOrThrow(job.params));
     const Scenario s = JobScenario(job);
     r.scenario_name = s.name;
     RunOptions ro;

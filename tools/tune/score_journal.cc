@@ -16,11 +16,6 @@ namespace gvo::tools {
 
 namespace {
 
-std::string Hex64(uint64_t v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 void AddField(std::string* text, const std::string& field) {
   *text += "\n" + std::to_string(field.size()) + ":" + field;
@@ -88,7 +83,7 @@ std::string ScoreJournal::Key(const Candidate& c, const TuneDataset& d) const {
   AddField(&text, std::to_string(d.seed));
   std::string bytes;
   try {
-    bytes = Hex64(Fnv1a64(ReadFileOrThrow(d.scenario)));
+    bytes = Fnv1a64Hex(ReadFileOrThrow(d.scenario));
   } catch (const std::exception&) {
     bytes = "<unreadable>";
   }
@@ -96,7 +91,7 @@ std::string ScoreJournal::Key(const Candidate& c, const TuneDataset& d) const {
   std::string lengths;
   for (double L : d.evaluation.segment_lengths_m) lengths += std::to_string(L) + ",";
   AddField(&text, lengths);
-  return Hex64(Fnv1a64(text));
+  return Fnv1a64Hex(text);
 }
 
 void ScoreJournal::Append(const std::string& key, const DatasetScore& s) {

@@ -109,6 +109,8 @@ TEST(Rng, DerivedSeedsDifferByNameAndIndex) {
   EXPECT_EQ(DeriveSeed(9, "orbit"), DeriveSeed(9, "orbit"));
   // FNV-1a 64 of "a" (reference value of the FNV specification).
   EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(Fnv1a64Hex("a"), "af63dc4c8601ec8c");
+  EXPECT_EQ(Fnv1a64Hex(""), "cbf29ce484222325");  // the offset basis
 }
 
 }  // namespace
