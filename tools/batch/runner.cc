@@ -288,9 +288,12 @@ void RunSlurm(const std::vector<Job>& jobs, const std::string& work, const Runne
   for (;;) {
     const std::string q = work + "/squeue.log";
     const int qs = WaitFor(Spawn({"squeue", "-h", "-j", id, "-o", "%i"}, "/dev/null", q, true, false));
+    const std::string listed = ReadFileOrThrow(q);
     if (WIFEXITED(qs) && WEXITSTATUS(qs) == 0) {
       errors = 0;
-      if (Trim(ReadFileOrThrow(q)).empty()) break;
+      if (Trim(listed).empty()) break;
+    } else if (listed.find("Invalid job id") != std::string::npos) {
+      break;  // ended and already purged by the controller (a short MinJobAge)
     } else if (++errors > 30) {
       UnregisterSignalCommand({"scancel", id});
       throw std::runtime_error("squeue keeps failing for array " + id + "; see " + q);
