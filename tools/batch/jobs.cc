@@ -178,28 +178,45 @@ std::string BuildHash(const std::string& exe) {
   }
 }
 
+std::string SelfExecutable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot resolve /proc/self/exe: " + ec.message());
+  return p.string();
+}
+
+std::string FindProgram(const std::string& name) {
+  if (name.find('/') != std::string::npos) return name;
+  const char* path = std::getenv("PATH");
+  std::stringstream ss(path ? path : "");
+  for (std::string d; std::getline(ss, d, ':');)
+    if (!d.empty() && access((d + "/" + name).c_str(), X_OK) == 0) return d + "/" + name;
+  return "";
+}
+
+void AppendHashField(std::string* text, const std::string& field) {
+  *text += "\n" + std::to_string(field.size()) + ":" + field;
+}
+
 std::string SelfBuildHash() {
   static const std::string h = [] {
-    std::error_code ec;
-    const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-    return ec ? std::string() : BuildHash(p.string());
+    try {
+      return BuildHash(SelfExecutable());
+    } catch (const std::exception&) {
+      return std::string();
+    }
   }();
   return h;
 }
 
 namespace {
 
-// length-prefixed fields: no two different inputs concatenate to one text
-void AddField(std::string* text, const std::string& field) {
-  *text += "\n" + std::to_string(field.size()) + ":" + field;
-}
-
 void AddFile(std::string* text, const std::string& path) {
-  AddField(text, path);
+  AppendHashField(text, path);
   try {
-    AddField(text, ReadFileOrThrow(path));
+    AppendHashField(text, ReadFileOrThrow(path));
   } catch (const std::exception&) {
-    AddField(text, "<unreadable>");
+    AppendHashField(text, "<unreadable>");
   }
 }
 
@@ -211,13 +228,7 @@ std::string ProgramFile(const std::vector<std::string>& command, const std::stri
   const std::string key = "{scenario_dir}";
   const std::string dir = fs::absolute(scenario).parent_path().string();
   for (size_t at = p.find(key); at != std::string::npos; at = p.find(key, at + dir.size())) p.replace(at, key.size(), dir);
-  if (p.find('{') != std::string::npos) return "";
-  if (p.find('/') != std::string::npos) return p;
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "");
-  for (std::string d; std::getline(ss, d, ':');)
-    if (!d.empty() && access((d + "/" + p).c_str(), X_OK) == 0) return d + "/" + p;
-  return "";
+  return p.find('{') != std::string::npos ? "" : FindProgram(p);
 }
 
 // The scenario file and every file it names (an own estimator's program too).
@@ -237,7 +248,7 @@ std::string ScenarioPart(const std::string& scenario) {
     else AddFile(&text, s.tle_file.empty() ? DefaultDataDir() + "/gnss_tle_20201201.txt" : s.tle_file);
     if (!s.path.poses_file.empty()) AddFile(&text, s.path.poses_file);
   } catch (const std::exception&) {
-    AddField(&text, "<unreadable scenario>");
+    AppendHashField(&text, "<unreadable scenario>");
   }
   return text;
 }
@@ -258,11 +269,11 @@ std::string JobHasher::Hash(const Job& job) {
     params = pit->second;
   }
   std::string text = "gvo-job-hash-1";
-  AddField(&text, build_hash_);
-  AddField(&text, std::to_string(job.seed));
-  AddField(&text, Join(job.methods, ","));
-  AddField(&text, sit->second);
-  AddField(&text, params);
+  AppendHashField(&text, build_hash_);
+  AppendHashField(&text, std::to_string(job.seed));
+  AppendHashField(&text, Join(job.methods, ","));
+  AppendHashField(&text, sit->second);
+  AppendHashField(&text, params);
   return Fnv1a64Hex(text);
 }
 

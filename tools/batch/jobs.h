@@ -85,6 +85,15 @@ struct JobResult {
 // file applied. Throws InputError (an unknown method, no GNSS estimator left).
 Scenario JobScenario(const Job& job);
 
+// This process's executable (/proc/self/exe). Throws std::runtime_error when it cannot be told.
+std::string SelfExecutable();
+// The file that a program name starts: the name itself when it holds a '/', else the first
+// executable of that name in PATH; "" when there is none.
+std::string FindProgram(const std::string& name);
+// Appends one field to a text that is then hashed, with its length in front, so that no two
+// different lists of fields make one text (job hashes, the tune's score keys).
+void AppendHashField(std::string* text, const std::string& field);
+
 // The build that runs a job: FNV-1a 64 of the executable's bytes, hex. The project's libraries
 // are linked in statically, so this names the code; "" if the file cannot be read.
 std::string BuildHash(const std::string& exe);

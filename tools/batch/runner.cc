@@ -64,13 +64,6 @@ bool RunnerOptions::IsValid(std::string* why) const {
 
 namespace {
 
-std::string SelfExe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot resolve /proc/self/exe: " + ec.message());
-  return p.string();
-}
-
 // Spawns argv with stdin from `in` and stdout+stderr to `log`; returns the pid. With hold_lock the
 // child inherits the output locks this process holds (sensors/common/output_lock.h), so the
 // output stays locked while it runs, even if this process dies.
@@ -104,14 +97,7 @@ int WaitFor(pid_t pid) {
   return st;
 }
 
-bool OnPath(const std::string& tool) {
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "");
-  std::string dir;
-  while (std::getline(ss, dir, ':'))
-    if (!dir.empty() && access((dir + "/" + tool).c_str(), X_OK) == 0) return true;
-  return false;
-}
+bool OnPath(const std::string& tool) { return !FindProgram(tool).empty(); }
 
 // A progress line on a terminal (rewritten in place), nothing in CI or into a file: the summary
 // line after the sweep says what happened.
@@ -335,7 +321,7 @@ RunnerReport RunJobs(const std::vector<Job>& jobs, const std::string& work_dir, 
   if (!opt.IsValid(&why)) throw InputError(why);
   for (const auto& j : jobs)
     if (!j.IsValid(&why)) throw InputError(why);
-  const std::string exe = opt.gvo_exe.empty() ? SelfExe() : fs::absolute(opt.gvo_exe).string();
+  const std::string exe = opt.gvo_exe.empty() ? SelfExecutable() : fs::absolute(opt.gvo_exe).string();
   const std::string build = BuildHash(exe);
   if (build.empty()) throw std::runtime_error(exe + ": cannot read the gvo binary the jobs run");
   MakeDirectories(work_dir);

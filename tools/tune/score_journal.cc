@@ -11,15 +11,11 @@
 
 #include "sensors/common/atomic_file.h"
 #include "sensors/common/rng.h"
+#include "tools/batch/jobs.h"
 
 namespace gvo::tools {
 
 namespace {
-
-
-void AddField(std::string* text, const std::string& field) {
-  *text += "\n" + std::to_string(field.size()) + ":" + field;
-}
 
 bool ParseLine(const std::string& line, std::string* key, DatasetScore* s) {
   try {
@@ -77,20 +73,20 @@ ScoreJournal::ScoreJournal(std::string path, std::string identity, bool fresh, b
 
 std::string ScoreJournal::Key(const Candidate& c, const TuneDataset& d) const {
   std::string text = "gvo-tune-score-1";
-  AddField(&text, identity_);
-  AddField(&text, c.params_yaml);
-  AddField(&text, d.name);
-  AddField(&text, std::to_string(d.seed));
+  AppendHashField(&text, identity_);
+  AppendHashField(&text, c.params_yaml);
+  AppendHashField(&text, d.name);
+  AppendHashField(&text, std::to_string(d.seed));
   std::string bytes;
   try {
     bytes = Fnv1a64Hex(ReadFileOrThrow(d.scenario));
   } catch (const std::exception&) {
     bytes = "<unreadable>";
   }
-  AddField(&text, bytes);
+  AppendHashField(&text, bytes);
   std::string lengths;
   for (double L : d.evaluation.segment_lengths_m) lengths += std::to_string(L) + ",";
-  AddField(&text, lengths);
+  AppendHashField(&text, lengths);
   return Fnv1a64Hex(text);
 }
 
